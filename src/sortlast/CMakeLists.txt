@@ -1,0 +1,26 @@
+# One static library per layer; data flows volume -> partition -> render -> composite -> io.
+# The compositing library (image, encode, schedule, composite, comm) knows nothing of volumes.
+
+add_library(sortlast_image image/pixel.cpp)
+target_include_directories(sortlast_image PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(sortlast_image PRIVATE sortlast_warnings)
+
+add_library(sortlast_comm comm/communicator.cpp comm/mpi_communicator.cpp)
+target_include_directories(sortlast_comm PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(sortlast_comm PRIVATE MPI::MPI_CXX sortlast_warnings)
+
+add_library(sortlast_composite
+  composite/method.cpp
+  composite/statistics.cpp
+  composite/compositor.cpp
+  composite/serial_reference.cpp
+  schedule/schedule.cpp
+  schedule/halves_schedule.cpp
+  schedule/interleaved_schedule.cpp
+)
+target_link_libraries(sortlast_composite PUBLIC sortlast_image sortlast_comm PRIVATE sortlast_warnings)
+
+add_subdirectory(io)
+add_subdirectory(volume)
+add_subdirectory(partition)
+add_subdirectory(render)

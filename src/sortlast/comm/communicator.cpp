@@ -1,0 +1,19 @@
+#include "sortlast/comm/communicator.hpp"
+
+#include <cstdio>
+#include <limits>
+
+namespace sortlast {
+
+bool any_rank_failed(Communicator& comm, const std::string& error) {
+  const std::int64_t none = std::numeric_limits<std::int64_t>::max();
+  const std::int64_t first = comm.min(error.empty() ? none : std::int64_t{comm.rank()});
+  if (first == none) return false;
+  if (first == comm.rank()) {
+    std::fprintf(stderr, "sortlast: error: %s\n", error.c_str());
+    std::fflush(stderr);
+  }
+  return true;
+}
+
+}  // namespace sortlast

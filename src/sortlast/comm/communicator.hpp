@@ -1,0 +1,62 @@
+// The one seam between sortlast and the message-passing layer. Compositing, partitioning and the
+// apps talk to other ranks only through this interface; MpiCommunicator implements it over MPI
+// and tests or a simulator may implement it in memory.
+//
+// Buffers are plain bytes. A call that receives resizes the caller's vector to the message length,
+// so repeated stages reuse its capacity.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace sortlast {
+
+using Bytes = std::vector<std::byte>;
+
+// One message of an exchange: `data` goes to rank `peer`.
+struct Outgoing {
+  int peer;
+  std::span<const std::byte> data;
+};
+
+class Communicator {
+ public:
+  virtual ~Communicator() = default;
+
+  virtual int rank() const = 0;
+  virtual int size() const = 0;
+
+  // Sends every outgoing message and receives exactly one message from each rank in `sources`,
+  // into `received[i]` for sources[i]. Messages are matched by `tag`. Returns when all sends and
+  // receives have completed. received.size() must equal sources.size().
+  virtual void exchange(std::span<const Outgoing> outgoing, std::span<const int> sources,
+                        std::span<Bytes> received, int tag) = 0;
+
+  // Blocking point-to-point send and receive of one message of any length.
+  virtual void send(int peer, std::span<const std::byte> data, int tag) = 0;
+  virtual void receive(int peer, Bytes& into, int tag) = 0;
+
+  // Root receives every rank's `mine` (its own included) into all[r]; other ranks get `all` empty.
+  virtual void gather(std::span<const std::byte> mine, std::vector<Bytes>& all, int root) = 0;
+
+  // Root's `data` is copied to every rank.
+  virtual void broadcast(Bytes& data, int root) = 0;
+
+  virtual double max(double value) = 0;
+  virtual std::int64_t max(std::int64_t value) = 0;
+  virtual std::int64_t min(std::int64_t value) = 0;
+  virtual void barrier() = 0;
+
+  // Ends the whole job at once with `code`, from any rank, after printing `message` to stderr.
+  [[noreturn]] virtual void abort(const std::string& message, int code) = 0;
+};
+
+// Used by every rank after a step that may fail on some ranks only: if any rank passes a
+// non-empty `error`, the lowest such rank prints "sortlast: error: <error>" and every rank gets
+// true back (so all of them can exit non-zero together); otherwise false.
+bool any_rank_failed(Communicator& comm, const std::string& error);
+
+}  // namespace sortlast

@@ -1,0 +1,36 @@
+// Encoding `rect_run_length` (the paper's BSBRC): the rectangle header; when the rectangle is not
+// empty, run lengths of the region's pixels inside it and the non-blank pixels, laid out as in
+// `run_length`.
+#pragma once
+
+#include "sortlast/encode/rect_header.hpp"
+#include "sortlast/encode/run_length_encoding.hpp"
+
+namespace sortlast {
+
+struct RectRunLengthEncoding {
+  // Appends the message for the pixels of `region` within `bounds` (a rectangle known to hold
+  // every non-blank pixel of the region).
+  template <class P>
+  static void encode(const Image<P>& image, const Region& region, const Rect& bounds, Bytes& out) {
+    const Rect r = intersect(bounds, region.rect);
+    put_rect(out, r);
+    if (!r.empty()) detail::encode_runs(image, region, r, out);
+  }
+
+  // Combines the message into `image`; returns the rectangle received and sets `pixels` to the
+  // non-blank pixels combined. Throws WireError for a rectangle outside the region or codes and
+  // lengths that do not fit it.
+  template <class P>
+  static Rect decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode,
+                     std::int64_t& pixels) {
+    const Rect r = get_rect(message, region);
+    const auto body = message.subspan(kRectHeaderBytes);
+    std::size_t code_bytes = 0;
+    detail::check_runs<P>(body, pixel_count(region, r, image.width()), code_bytes, pixels);
+    detail::combine_runs(body, code_bytes, image, region, r, mode);
+    return r;
+  }
+};
+
+}  // namespace sortlast

@@ -1,0 +1,120 @@
+// Encoding `run_length` (the paper's BSLC encoding): the region's pixels in wire order as
+// alternating runs of blank and non-blank pixels, starting with a blank run (possibly of length
+// zero). Each run length is a uint16; a run longer than 65535 is written as 65535, 0, rest...
+// (a zero-length run of the other kind in between). The codes cover exactly the region's pixel
+// count, and are followed by the non-blank pixels in order.
+//
+// The run-length core here also serves `rect_run_length`, which applies it inside a rectangle.
+#pragma once
+
+#include <vector>
+
+#include "sortlast/encode/wire.hpp"
+
+namespace sortlast {
+
+namespace detail {
+
+inline void put_run(Bytes& out, std::int64_t length) {
+  while (length > kMaxRunLength) {
+    put_u16(out, static_cast<std::uint16_t>(kMaxRunLength));
+    put_u16(out, 0);
+    length -= kMaxRunLength;
+  }
+  put_u16(out, static_cast<std::uint16_t>(length));
+}
+
+// Appends codes then non-blank pixels for the pixels of `region` inside `clip`.
+template <class P>
+void encode_runs(const Image<P>& image, const Region& region, const Rect& clip, Bytes& out) {
+  thread_local std::vector<P> nonblank;
+  nonblank.clear();
+  bool blank_run = true;
+  std::int64_t run = 0;
+  const P* pixels = image.data();
+  for_each_span(region, clip, image.width(), [&](const Span& s) {
+    const P* p = pixels + s.start;
+    for (std::int64_t i = 0; i < s.count; ++i, p += s.step) {
+      const bool blank = is_blank(*p);
+      if (blank != blank_run) {
+        put_run(out, run);
+        blank_run = blank;
+        run = 0;
+      }
+      ++run;
+      if (!blank) nonblank.push_back(*p);
+    }
+  });
+  if (run > 0) put_run(out, run);
+  put_bytes(out, nonblank.data(), nonblank.size() * sizeof(P));
+}
+
+// Checks the codes at the front of `body` against the region's `count` pixels and returns the
+// number of code bytes and of non-blank pixels. Throws WireError for codes that run short, run
+// past the region, or a body whose pixel bytes do not match.
+template <class P>
+void check_runs(std::span<const std::byte> body, std::int64_t count, std::size_t& code_bytes, std::int64_t& nonblank) {
+  std::int64_t covered = 0;
+  std::size_t at = 0;
+  bool blank_run = true;
+  nonblank = 0;
+  while (covered < count) {
+    if (at + 2 > body.size())
+      throw WireError("run lengths end after " + std::to_string(covered) + " of " + std::to_string(count) + " pixels");
+    const std::int64_t run = get_u16(body.data() + at);
+    at += 2;
+    covered += run;
+    if (!blank_run) nonblank += run;
+    blank_run = !blank_run;
+  }
+  if (covered != count)
+    throw WireError("run lengths cover " + std::to_string(covered) + " pixels but the region holds " + std::to_string(count));
+  const std::size_t pixel_bytes = body.size() - at;
+  if (pixel_bytes != static_cast<std::size_t>(nonblank) * sizeof(P))
+    throw WireError("run lengths promise " + std::to_string(nonblank) + " non-blank pixels of " + std::to_string(sizeof(P)) +
+                    " bytes but " + std::to_string(pixel_bytes) + " bytes follow");
+  code_bytes = at;
+}
+
+// Combines the runs of `body` (already checked) into the pixels of `region` inside `clip`.
+template <class P>
+void combine_runs(std::span<const std::byte> body, std::size_t code_bytes, Image<P>& image, const Region& region,
+                  const Rect& clip, Combine mode) {
+  RegionCursor cursor(region, clip, image.width());
+  const std::byte* src = body.data() + code_bytes;
+  bool blank_run = true;
+  for (std::size_t at = 0; at < code_bytes; at += 2, blank_run = !blank_run) {
+    const std::int64_t run = get_u16(body.data() + at);
+    if (blank_run) {
+      cursor.skip(run);
+    } else {
+      cursor.take(run, [&](const Span& s) {
+        combine_span(image.data(), s, src, mode);
+        src += static_cast<std::size_t>(s.count) * sizeof(P);
+      });
+    }
+  }
+}
+
+}  // namespace detail
+
+struct RunLengthEncoding {
+  // Appends the message for all pixels of `region`.
+  template <class P>
+  static void encode(const Image<P>& image, const Region& region, Bytes& out) {
+    detail::encode_runs(image, region, region.rect, out);
+  }
+
+  // Combines the message into `region` of `image`; returns the number of pixels combined (the
+  // non-blank ones). Throws WireError when the codes or the length do not fit the region.
+  template <class P>
+  static std::int64_t decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode) {
+    std::size_t code_bytes = 0;
+    std::int64_t nonblank = 0;
+    detail::check_runs<P>(message, pixel_count(region, image.width()), code_bytes, nonblank);
+    detail::combine_runs(message, code_bytes, image, region, region.rect, mode);
+    return nonblank;
+  }
+};
+
+}  // namespace sortlast

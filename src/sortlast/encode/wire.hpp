@@ -1,0 +1,130 @@
+// Shared pieces of the wire format (docs/wire-format.md): little-endian 16-bit fields, pixels as
+// raw bytes, the error a decoder raises, and a cursor that walks a region's pixels in wire order.
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+#include <span>
+#include <stdexcept>
+#include <string>
+
+#include "sortlast/comm/communicator.hpp"
+#include "sortlast/image/image.hpp"
+#include "sortlast/image/region.hpp"
+
+namespace sortlast {
+
+// Raised by every decoder for a message that does not fit the region it was promised.
+class WireError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+inline constexpr std::int64_t kMaxRunLength = 65535;
+inline constexpr std::int64_t kMaxRectCoordinate = 65535;
+inline constexpr std::size_t kRectHeaderBytes = 8;
+
+inline void put_u16(Bytes& out, std::uint16_t v) {
+  out.push_back(static_cast<std::byte>(v & 0xff));
+  out.push_back(static_cast<std::byte>(v >> 8));
+}
+
+inline std::uint16_t get_u16(const std::byte* p) {
+  return static_cast<std::uint16_t>(std::to_integer<unsigned>(p[0]) | (std::to_integer<unsigned>(p[1]) << 8));
+}
+
+// Appends `n` raw bytes.
+inline void put_bytes(Bytes& out, const void* data, std::size_t n) {
+  const std::size_t at = out.size();
+  out.resize(at + n);
+  if (n) std::memcpy(out.data() + at, data, n);
+}
+
+// How received pixels are combined with the pixels already in the image.
+enum class Combine {
+  incoming_in_front,  // image = incoming over image
+  incoming_behind,    // image = image over incoming
+  replace,            // image = incoming (assembling the final image)
+};
+
+// Combines `count` wire pixels starting at `src` into the image pixels of `span`.
+template <class P, Combine mode>
+inline void combine_span(P* image, const Span& span, const std::byte* src) {
+  P* dst = image + span.start;
+  for (std::int64_t i = 0; i < span.count; ++i, dst += span.step) {
+    P in;
+    std::memcpy(&in, src + static_cast<std::size_t>(i) * sizeof(P), sizeof(P));
+    if constexpr (mode == Combine::incoming_in_front) *dst = over(in, *dst);
+    else if constexpr (mode == Combine::incoming_behind) *dst = over(*dst, in);
+    else *dst = in;
+  }
+}
+
+template <class P>
+inline void combine_span(P* image, const Span& span, const std::byte* src, Combine mode) {
+  switch (mode) {
+    case Combine::incoming_in_front: return combine_span<P, Combine::incoming_in_front>(image, span, src);
+    case Combine::incoming_behind: return combine_span<P, Combine::incoming_behind>(image, span, src);
+    case Combine::replace: return combine_span<P, Combine::replace>(image, span, src);
+  }
+}
+
+// Appends the pixels of `span` to `out`.
+template <class P>
+inline void put_span(Bytes& out, const P* image, const Span& span) {
+  if (span.step == 1) return put_bytes(out, image + span.start, static_cast<std::size_t>(span.count) * sizeof(P));
+  const std::size_t at = out.size();
+  out.resize(at + static_cast<std::size_t>(span.count) * sizeof(P));
+  std::byte* dst = out.data() + at;
+  const P* src = image + span.start;
+  for (std::int64_t i = 0; i < span.count; ++i, src += span.step, dst += sizeof(P)) std::memcpy(dst, src, sizeof(P));
+}
+
+// Walks the pixels of a region inside a clip rectangle in wire order, a run at a time: skip(n)
+// passes over n pixels, take(n, f) calls f(span) for the spans holding the next n pixels.
+// Callers must not ask for more pixels than remain (decoders check the run sums first).
+class RegionCursor {
+ public:
+  RegionCursor(const Region& region, const Rect& clip, std::int64_t image_width)
+      : region_(region), clip_(intersect(region.rect, clip)), width_(image_width), y_(clip_.y0 - 1) {
+    next_row();
+  }
+
+  void skip(std::int64_t n) {
+    while (n > 0) {
+      if (span_.count == 0) throw WireError("run lengths run past the end of the region");
+      const std::int64_t k = std::min(n, span_.count - used_);
+      used_ += k;
+      n -= k;
+      if (used_ == span_.count) next_row();
+    }
+  }
+
+  template <class F>
+  void take(std::int64_t n, F&& f) {
+    while (n > 0) {
+      if (span_.count == 0) throw WireError("run lengths run past the end of the region");
+      const std::int64_t k = std::min(n, span_.count - used_);
+      f(Span{span_.start + used_ * span_.step, k, span_.step});
+      used_ += k;
+      n -= k;
+      if (used_ == span_.count) next_row();
+    }
+  }
+
+ private:
+  void next_row() {
+    used_ = 0;
+    span_ = {};
+    while (span_.count == 0 && ++y_ < clip_.y1) span_ = row_span(region_, width_, y_, clip_.x0, clip_.x1);
+  }
+
+  Region region_;
+  Rect clip_;
+  std::int64_t width_;
+  std::int64_t y_;
+  Span span_{};
+  std::int64_t used_ = 0;
+};
+
+}  // namespace sortlast

@@ -1,0 +1,82 @@
+// A full-size image of one pixel format, stored row-major, and helpers on it.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sortlast/image/pixel.hpp"
+#include "sortlast/image/rect.hpp"
+
+namespace sortlast {
+
+template <class P>
+class Image {
+ public:
+  using pixel_type = P;
+
+  Image() = default;
+  // A width x height image of blank pixels. Throws when a side is negative or the byte count
+  // does not fit in memory addresses.
+  Image(std::int64_t width, std::int64_t height) : width_(width), height_(height) {
+    if (width < 0 || height < 0) throw std::invalid_argument("image size must not be negative");
+    if (height != 0 && width > INT64_MAX / static_cast<std::int64_t>(sizeof(P)) / height)
+      throw std::invalid_argument("image of " + std::to_string(width) + "x" + std::to_string(height) +
+                                  " pixels is too large");
+    pixels_.assign(static_cast<std::size_t>(width * height), P{});
+  }
+
+  std::int64_t width() const { return width_; }
+  std::int64_t height() const { return height_; }
+  std::int64_t pixel_count() const { return width_ * height_; }
+  Rect bounds() const { return {0, 0, width_, height_}; }
+
+  P& at(std::int64_t x, std::int64_t y) { return pixels_[static_cast<std::size_t>(y * width_ + x)]; }
+  const P& at(std::int64_t x, std::int64_t y) const {
+    return pixels_[static_cast<std::size_t>(y * width_ + x)];
+  }
+  P* data() { return pixels_.data(); }
+  const P* data() const { return pixels_.data(); }
+  std::vector<P>& pixels() { return pixels_; }
+  const std::vector<P>& pixels() const { return pixels_; }
+
+ private:
+  std::int64_t width_ = 0, height_ = 0;
+  std::vector<P> pixels_;
+};
+
+// The smallest rectangle inside `area` holding every non-blank pixel of `image` (empty if none).
+template <class P>
+Rect bounding_rect(const Image<P>& image, const Rect& area) {
+  const Rect a = intersect(area, image.bounds());
+  std::int64_t x0 = a.x1, x1 = a.x0, y0 = a.y1, y1 = a.y0;
+  for (std::int64_t y = a.y0; y < a.y1; ++y) {
+    const P* row = image.data() + y * image.width();
+    std::int64_t first = a.x0;
+    while (first < a.x1 && is_blank(row[first])) ++first;
+    if (first == a.x1) continue;
+    std::int64_t last = a.x1 - 1;
+    while (is_blank(row[last])) --last;
+    y0 = std::min(y0, y);
+    y1 = y + 1;
+    x0 = std::min(x0, first);
+    x1 = std::max(x1, last + 1);
+  }
+  const Rect r{x0, y0, x1, y1};
+  return r.empty() ? Rect{} : r;
+}
+
+template <class P>
+Rect bounding_rect(const Image<P>& image) {
+  return bounding_rect(image, image.bounds());
+}
+
+template <class P>
+std::int64_t count_nonblank(const Image<P>& image) {
+  std::int64_t n = 0;
+  for (const P& p : image.pixels()) n += !is_blank(p);
+  return n;
+}
+
+}  // namespace sortlast

@@ -1,0 +1,70 @@
+// A Region is the set of pixels of an image that one rank owns at some point of compositing:
+// the pixels of a rectangle whose row-major linear index y * width + x is congruent to `phase`
+// modulo `stride`. The halves schedule uses stride 1 (a plain rectangle); the interleaved schedule
+// keeps the whole image as the rectangle and doubles the stride at every stage.
+//
+// The pixels of a region have one order, increasing linear index, which every encoder and decoder
+// follows. That order is walked row by row as spans of equally spaced pixels.
+#pragma once
+
+#include <cstdint>
+
+#include "sortlast/image/rect.hpp"
+
+namespace sortlast {
+
+// `count` pixels at linear indices start, start + step, start + 2 * step, ...
+struct Span {
+  std::int64_t start = 0;
+  std::int64_t count = 0;
+  std::int64_t step = 1;
+};
+
+struct Region {
+  Rect rect;
+  std::int64_t phase = 0;   // in [0, stride)
+  std::int64_t stride = 1;  // >= 1
+
+  friend bool operator==(const Region&, const Region&) = default;
+};
+
+inline Region whole_image(std::int64_t width, std::int64_t height) { return {{0, 0, width, height}, 0, 1}; }
+
+// The pixels of `region` in row `y` restricted to columns [x0, x1), as one span (count may be 0).
+inline Span row_span(const Region& region, std::int64_t image_width, std::int64_t y, std::int64_t x0,
+                     std::int64_t x1) {
+  const std::int64_t base = y * image_width;
+  if (x1 <= x0) return {base + x0, 0, region.stride};
+  if (region.stride == 1) return {base + x0, x1 - x0, 1};
+  const std::int64_t s = region.stride;
+  std::int64_t offset = (region.phase - (base + x0)) % s;
+  if (offset < 0) offset += s;
+  const std::int64_t first = x0 + offset;
+  if (first >= x1) return {base + first, 0, s};
+  return {base + first, (x1 - 1 - first) / s + 1, s};
+}
+
+// Calls f(span) for each row of `region` within `clip`, top to bottom.
+template <class F>
+void for_each_span(const Region& region, const Rect& clip, std::int64_t image_width, F&& f) {
+  const Rect r = intersect(region.rect, clip);
+  for (std::int64_t y = r.y0; y < r.y1; ++y) {
+    const Span s = row_span(region, image_width, y, r.x0, r.x1);
+    if (s.count > 0) f(s);
+  }
+}
+
+// The number of pixels of `region` inside `clip`.
+inline std::int64_t pixel_count(const Region& region, const Rect& clip, std::int64_t image_width) {
+  const Rect r = intersect(region.rect, clip);
+  if (region.stride == 1) return r.area();
+  std::int64_t n = 0;
+  for_each_span(region, r, image_width, [&](const Span& s) { n += s.count; });
+  return n;
+}
+
+inline std::int64_t pixel_count(const Region& region, std::int64_t image_width) {
+  return pixel_count(region, region.rect, image_width);
+}
+
+}  // namespace sortlast
