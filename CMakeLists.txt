@@ -24,6 +24,10 @@ find_package(CLI11 REQUIRED)
 
 add_library(sortlast_warnings INTERFACE)
 target_compile_options(sortlast_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 reports false -Wrestrict positives inside std::string at -O2 and above (GCC bug 105329).
+  target_compile_options(sortlast_warnings INTERFACE -Wno-restrict)
+endif()
 if(SORTLAST_WERROR)
   target_compile_options(sortlast_warnings INTERFACE -Werror)
 endif()

@@ -47,16 +47,28 @@ enum class Combine {
   replace,            // image = incoming (assembling the final image)
 };
 
-// Combines `count` wire pixels starting at `src` into the image pixels of `span`.
+template <class P, Combine mode>
+inline void combine_pixel(P& dst, const std::byte* src) {
+  // Channel by channel: one memcpy of the whole pixel becomes a wide load that GCC then cannot
+  // vectorise across pixels.
+  using T = typename P::channel_type;
+  P in;
+  for (int c = 0; c < P::channels; ++c) std::memcpy(&in.c[c], src + c * sizeof(T), sizeof(T));
+  if constexpr (mode == Combine::incoming_in_front) dst = over(in, dst);
+  else if constexpr (mode == Combine::incoming_behind) dst = over(dst, in);
+  else dst = in;
+}
+
+// Combines `span.count` wire pixels starting at `src` into the image pixels of `span`. The
+// contiguous case is a loop of its own so that the compiler can vectorise it.
 template <class P, Combine mode>
 inline void combine_span(P* image, const Span& span, const std::byte* src) {
   P* dst = image + span.start;
-  for (std::int64_t i = 0; i < span.count; ++i, dst += span.step) {
-    P in;
-    std::memcpy(&in, src + static_cast<std::size_t>(i) * sizeof(P), sizeof(P));
-    if constexpr (mode == Combine::incoming_in_front) *dst = over(in, *dst);
-    else if constexpr (mode == Combine::incoming_behind) *dst = over(*dst, in);
-    else *dst = in;
+  const auto n = static_cast<std::size_t>(span.count);
+  if (span.step == 1) {
+    for (std::size_t i = 0; i < n; ++i) combine_pixel<P, mode>(dst[i], src + i * sizeof(P));
+  } else {
+    for (std::size_t i = 0; i < n; ++i, dst += span.step) combine_pixel<P, mode>(*dst, src + i * sizeof(P));
   }
 }
 

@@ -79,11 +79,12 @@ inline Pixel<T, N> over(const Pixel<T, N>& front, const Pixel<T, N>& back) {
 // the inputs were not premultiplied.
 template <>
 inline RGBA8 over(const RGBA8& front, const RGBA8& back) {
+  // 16-bit arithmetic throughout (255 * 255 + 128 + 254 < 65536), which vectorises well.
   RGBA8 out;
-  const unsigned transmit = 255u - front.c[3];
+  const std::uint16_t transmit = static_cast<std::uint16_t>(255u - front.c[3]);
   for (int i = 0; i < 4; ++i) {
-    const unsigned scaled = transmit * back.c[i] + 128u;
-    const unsigned v = front.c[i] + ((scaled + (scaled >> 8)) >> 8);
+    const auto scaled = static_cast<std::uint16_t>(transmit * back.c[i] + 128u);
+    const auto v = static_cast<std::uint16_t>(front.c[i] + ((scaled + (scaled >> 8)) >> 8));
     out.c[i] = static_cast<std::uint8_t>(v > 255u ? 255u : v);
   }
   return out;

@@ -1,0 +1,7 @@
+# End-to-end tests of the command line, driven by Python with NumPy (Debian's python3-numpy).
+set(SORTLAST_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with NumPy for the command-line tests")
+string(REPLACE ";" " " _mpirun "${SORTLAST_MPIRUN}")
+add_test(NAME cli.composite
+         COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_composite_cli.py
+                 --sortlast $<TARGET_FILE:sortlast> --mpirun "${_mpirun}")
+set_tests_properties(cli.composite PROPERTIES TIMEOUT 600 LABELS mpi)

@@ -1,0 +1,142 @@
+"""End-to-end checks of `sortlast composite`: results against NumPy, statistics keys and values,
+and one clear error with a non-zero exit and no output for every kind of bad input."""
+import argparse
+import json
+import os
+import re
+import shlex
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+
+FAILURES = []
+
+
+def check(condition, what):
+    if not condition:
+        FAILURES.append(what)
+        print("FAIL:", what)
+
+
+def make_images(folder, ranks, shape, dtype, seed):
+    rng = np.random.default_rng(seed)
+    h, w, c = shape
+    yy, xx = np.mgrid[:h, :w]
+    paths, arrays = [], []
+    for i in range(ranks):
+        cx, cy, r = rng.uniform(0.3, 0.7) * w, rng.uniform(0.3, 0.7) * h, rng.uniform(0.25, 0.45) * min(w, h)
+        inside = (xx - cx) ** 2 + (yy - cy) ** 2 < r * r
+        alpha = rng.uniform(0.05, 0.95, (h, w))
+        a = np.zeros(shape, np.float64)
+        a[..., c - 1] = np.where(inside, alpha, 0)
+        for k in range(c - 1):
+            a[..., k] = np.where(inside, rng.uniform(0, 1, (h, w)) * alpha, 0)
+        a = a.astype(dtype)
+        path = os.path.join(folder, f"sub_{i}.npy")
+        np.save(path, a)
+        paths.append(path)
+        arrays.append(a.astype(np.float64))
+    return paths, arrays
+
+
+def over_front_to_back(arrays):
+    acc = np.zeros_like(arrays[0])
+    for a in arrays:
+        acc = acc + (1 - acc[..., -1:]) * a
+    return acc
+
+
+def run(args, ranks, extra):
+    cmd = shlex.split(args.mpirun) + ["-n", str(ranks), args.sortlast, "composite"] + extra
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+
+
+def test_results(args, folder):
+    cases = [((48, 64, 2), np.float64, 1e-12), ((37, 29, 4), np.float32, 1e-5), ((40, 40, 2), np.float32, 1e-5)]
+    for ranks in (1, 2, 4):
+        for shape, dtype, tol in cases:
+            paths, arrays = make_images(folder, ranks, shape, dtype, seed=ranks)
+            want = over_front_to_back(arrays)
+            for method in ("serial", "bs", "bsbr", "bslc", "bsbrc"):
+                out = os.path.join(folder, "final.npy")
+                stats = os.path.join(folder, "stats.json")
+                png = os.path.join(folder, "final.png")
+                p = run(args, ranks, ["--method", method, "--out", out, "--png", png, "--stats", stats] + paths)
+                what = f"{method} P={ranks} {shape} {np.dtype(dtype).name}"
+                check(p.returncode == 0, f"{what}: exit {p.returncode}: {p.stderr.strip()}")
+                if p.returncode != 0:
+                    continue
+                got = np.load(out)
+                check(got.dtype == dtype and got.shape == shape, f"{what}: output {got.dtype} {got.shape}")
+                check(np.abs(got.astype(np.float64) - want).max() <= tol, f"{what}: differs from NumPy")
+                check(open(png, "rb").read(8) == b"\x89PNG\r\n\x1a\n", f"{what}: PNG signature")
+                s = json.load(open(stats))
+                for key in ("method", "ranks", "width", "height", "pixel_bytes", "t_comp", "t_comm", "t_total",
+                            "t_gather", "m_max", "per_rank"):
+                    check(key in s, f"{what}: stats lack {key}")
+                check(s["method"] == method and s["ranks"] == ranks, f"{what}: stats method/ranks")
+                check(s["width"] == shape[1] and s["height"] == shape[0], f"{what}: stats size")
+                check(len(s["per_rank"]) == ranks, f"{what}: per_rank length")
+                check(s["m_max"] == max(r["bytes_received"] for r in s["per_rank"]), f"{what}: m_max")
+                check(s["t_total"] >= max(r["t_comp"] for r in s["per_rank"]), f"{what}: t_total")
+                if method == "bs" and shape[0] % 4 == 0 and shape[1] % 4 == 0:
+                    expected = s["pixel_bytes"] * shape[0] * shape[1] * (1 - 1 / ranks)
+                    check(s["m_max"] == expected, f"{what}: m_max {s['m_max']} != {expected}")
+
+
+def test_errors(args, folder):
+    paths, _ = make_images(folder, 4, (16, 16, 4), np.float32, seed=9)
+    small = os.path.join(folder, "small.npy")
+    np.save(small, np.zeros((8, 8, 4), np.float32))
+    ints = os.path.join(folder, "ints.npy")
+    np.save(ints, np.zeros((16, 16, 4), np.int32))
+    three = os.path.join(folder, "three.npy")
+    np.save(three, np.zeros((16, 16, 3), np.float32))
+    truncated = os.path.join(folder, "truncated.npy")
+    with open(paths[0], "rb") as f:
+        data = f.read()
+    with open(truncated, "wb") as f:
+        f.write(data[: len(data) // 2])
+    out = os.path.join(folder, "out.npy")
+    cases = [
+        (4, paths[:3], "composite got 3 images for 4 ranks"),
+        (3, paths[:3], "needs a power-of-two number of ranks, got 3"),
+        (4, [paths[0], paths[1], small, paths[3]], "small.npy has shape \\(8, 8, 4\\) float32 but"),
+        (2, [paths[0], ints], "ints.npy: .*dtype"),
+        (2, [paths[0], three], "three.npy"),
+        (2, [paths[0], os.path.join(folder, "missing.npy")], "missing.npy: cannot open"),
+        (2, [paths[0], truncated], "truncated.npy"),
+    ]
+    for ranks, images, pattern in cases:
+        if os.path.exists(out):
+            os.remove(out)
+        p = run(args, ranks, ["--out", out] + images)
+        lines = [l for l in p.stderr.splitlines() if l.startswith("sortlast: error:")]
+        what = f"bad input {pattern!r}"
+        check(p.returncode != 0, f"{what}: exit code 0")
+        check(len(lines) == 1, f"{what}: {len(lines)} error lines: {p.stderr.strip()}")
+        check(any(re.search(pattern, l) for l in lines), f"{what}: message was {lines}")
+        check(not os.path.exists(out), f"{what}: left {out} behind")
+        check(not [n for n in os.listdir(folder) if n.startswith(".out.npy")], f"{what}: left a temporary file")
+    p = run(args, 2, ["--method", "nonsense", "--out", out] + paths[:2])
+    check(p.returncode != 0 and "unknown method 'nonsense'" in p.stderr, "unknown method refused")
+    p = run(args, 2, ["--out", os.path.join(folder, "no", "such", "dir.npy")] + paths[:2])
+    check(p.returncode != 0 and "does not exist" in p.stderr, "missing output folder refused")
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--sortlast", required=True)
+    parser.add_argument("--mpirun", required=True)
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as folder:
+        test_results(args, folder)
+        test_errors(args, folder)
+    print(f"{len(FAILURES)} failures")
+    sys.exit(1 if FAILURES else 0)
+
+
+if __name__ == "__main__":
+    main()
