@@ -1,0 +1,12 @@
+# Files in and out: .npy arrays, PNG pictures, statistics as JSON, and the atomic writes they all
+# go through.
+add_library(sortlast_io
+  atomic_file.cpp
+  npy.cpp
+  image_io.cpp
+  png.cpp
+  stats_json.cpp
+)
+target_link_libraries(sortlast_io
+  PUBLIC sortlast_image sortlast_composite nlohmann_json::nlohmann_json
+  PRIVATE PNG::PNG ZLIB::ZLIB sortlast_warnings)

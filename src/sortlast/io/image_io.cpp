@@ -1,0 +1,170 @@
+#include "sortlast/io/image_io.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+#include <type_traits>
+
+namespace sortlast {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& name, const std::string& problem) {
+  throw std::runtime_error(name + ": " + problem);
+}
+
+// Clamps to [0, 1], sending NaN to 0.
+double clamp01(double v) { return !(v > 0.0) ? 0.0 : (v > 1.0 ? 1.0 : v); }
+
+std::uint8_t to_byte(double v) { return static_cast<std::uint8_t>(std::lround(clamp01(v) * 255.0)); }
+
+// Element i of `array`, whose data the caller has checked holds at least i + 1 elements.
+double element(const NpyArray& array, std::size_t i) {
+  switch (array.type) {
+    case NpyType::float32: {
+      float v;
+      std::memcpy(&v, array.data.data() + i * sizeof v, sizeof v);
+      return v;
+    }
+    case NpyType::float64: {
+      double v;
+      std::memcpy(&v, array.data.data() + i * sizeof v, sizeof v);
+      return v;
+    }
+    case NpyType::uint8: return std::to_integer<unsigned>(array.data[i]) / 255.0;
+  }
+  return 0.0;
+}
+
+template <class T>
+void put(std::vector<std::byte>& data, std::size_t i, T v) {
+  std::memcpy(data.data() + i * sizeof v, &v, sizeof v);
+}
+
+// A channel of pixel type P as a double in the units of the float formats.
+template <class P>
+double channel_value(const P& p, int c) {
+  if constexpr (std::is_same_v<typename P::channel_type, std::uint8_t>) return p.c[c] / 255.0;
+  else return static_cast<double>(p.c[c]);
+}
+
+}  // namespace
+
+template <class P>
+Image<P> image_from_npy(const NpyArray& array, const std::string& name) {
+  constexpr int channels = P::channels;
+  const std::string format(format_name(FormatOf<P>::value));
+  const std::string shape = npy_shape_string(array.shape);
+  if (array.shape.size() != 3 || array.shape[2] != channels)
+    fail(name, "shape " + shape + " is not an image of shape (height, width, " + std::to_string(channels) +
+                   ") as format " + format + " needs");
+  const std::int64_t count = npy_element_count(array.shape);
+  const auto element_size = static_cast<std::int64_t>(npy_type_size(array.type));
+  if (count < 0 || count > INT64_MAX / element_size ||
+      static_cast<std::int64_t>(array.data.size()) != count * element_size)
+    fail(name, "data holds " + std::to_string(array.data.size()) + " bytes, which does not match shape " +
+                   shape + " of " + std::string(npy_type_name(array.type)));
+  Image<P> image;
+  try {
+    image = Image<P>(array.shape[1], array.shape[0]);
+  } catch (const std::exception& e) {
+    fail(name, e.what());
+  }
+  P* out = image.data();
+  const auto pixels = static_cast<std::size_t>(image.pixel_count());
+  const auto where = [&](std::size_t i, int c) {
+    const auto w = static_cast<std::size_t>(image.width());
+    return "channel " + std::to_string(c) + " of pixel (x " + std::to_string(i % w) + ", y " +
+           std::to_string(i / w) + ")";
+  };
+  for (std::size_t i = 0; i < pixels; ++i) {
+    for (int c = 0; c < channels; ++c) {
+      const double v = element(array, i * channels + static_cast<std::size_t>(c));
+      if (!std::isfinite(v)) fail(name, where(i, c) + " is " + (std::isnan(v) ? "NaN" : "infinite"));
+      using T = typename P::channel_type;
+      if constexpr (std::is_same_v<T, std::uint8_t>) {
+        out[i].c[c] = to_byte(v);
+      } else {
+        if (std::fabs(v) > static_cast<double>(std::numeric_limits<T>::max()))
+          fail(name, where(i, c) + " is " + std::to_string(v) + ", outside the range of " + format);
+        out[i].c[c] = static_cast<T>(v);
+      }
+    }
+  }
+  return image;
+}
+
+template <class P>
+NpyArray npy_from_image(const Image<P>& image, NpyType type) {
+  constexpr int channels = P::channels;
+  constexpr bool byte_pixels = std::is_same_v<typename P::channel_type, std::uint8_t>;
+  if (type == NpyType::uint8 && !byte_pixels)
+    throw std::invalid_argument("uint8 arrays are written only from rgba8 images, not " +
+                                std::string(format_name(FormatOf<P>::value)));
+  NpyArray array;
+  array.type = type;
+  array.shape = {image.height(), image.width(), channels};
+  const auto pixels = static_cast<std::size_t>(image.pixel_count());
+  array.data.resize(pixels * channels * npy_type_size(type));
+  const P* in = image.data();
+  for (std::size_t i = 0; i < pixels; ++i) {
+    for (int c = 0; c < channels; ++c) {
+      const std::size_t k = i * channels + static_cast<std::size_t>(c);
+      switch (type) {
+        case NpyType::float32: put(array.data, k, static_cast<float>(channel_value(in[i], c))); break;
+        case NpyType::float64: put(array.data, k, channel_value(in[i], c)); break;
+        case NpyType::uint8: array.data[k] = std::byte{static_cast<std::uint8_t>(in[i].c[c])}; break;
+      }
+    }
+  }
+  return array;
+}
+
+PixelFormat default_format_for(const NpyArray& array, const std::string& name) {
+  const std::string shape = npy_shape_string(array.shape);
+  if (array.shape.size() != 3 || (array.shape[2] != 2 && array.shape[2] != 4))
+    fail(name, "shape " + shape + " is not an image of shape (height, width, 2) or (height, width, 4)");
+  const bool rgba = array.shape[2] == 4;
+  switch (array.type) {
+    case NpyType::float64: return rgba ? PixelFormat::rgba32 : PixelFormat::ga64;
+    case NpyType::float32: return rgba ? PixelFormat::rgba32 : PixelFormat::ga32;
+    case NpyType::uint8:
+      if (rgba) return PixelFormat::rgba8;
+      fail(name, "uint8 image of shape " + shape + " is not supported (uint8 images are RGBA)");
+  }
+  fail(name, "unsupported dtype");
+}
+
+template <class P>
+std::vector<std::uint8_t> display_rgb(const Image<P>& image, DisplayColor background) {
+  const double bg[3] = {clamp01(background.r), clamp01(background.g), clamp01(background.b)};
+  const auto pixels = static_cast<std::size_t>(image.pixel_count());
+  std::vector<std::uint8_t> rgb(pixels * 3);
+  const P* in = image.data();
+  for (std::size_t i = 0; i < pixels; ++i) {
+    const double transmit = 1.0 - clamp01(channel_value(in[i], P::channels - 1));
+    for (int k = 0; k < 3; ++k) {
+      const double colour = clamp01(channel_value(in[i], P::channels == 2 ? 0 : k));
+      rgb[i * 3 + static_cast<std::size_t>(k)] = to_byte(colour + transmit * bg[k]);
+    }
+  }
+  return rgb;
+}
+
+template Image<GA64> image_from_npy<GA64>(const NpyArray&, const std::string&);
+template Image<RGBA32> image_from_npy<RGBA32>(const NpyArray&, const std::string&);
+template Image<GA32> image_from_npy<GA32>(const NpyArray&, const std::string&);
+template Image<RGBA8> image_from_npy<RGBA8>(const NpyArray&, const std::string&);
+
+template NpyArray npy_from_image<GA64>(const Image<GA64>&, NpyType);
+template NpyArray npy_from_image<RGBA32>(const Image<RGBA32>&, NpyType);
+template NpyArray npy_from_image<GA32>(const Image<GA32>&, NpyType);
+template NpyArray npy_from_image<RGBA8>(const Image<RGBA8>&, NpyType);
+
+template std::vector<std::uint8_t> display_rgb<GA64>(const Image<GA64>&, DisplayColor);
+template std::vector<std::uint8_t> display_rgb<RGBA32>(const Image<RGBA32>&, DisplayColor);
+template std::vector<std::uint8_t> display_rgb<GA32>(const Image<GA32>&, DisplayColor);
+template std::vector<std::uint8_t> display_rgb<RGBA8>(const Image<RGBA8>&, DisplayColor);
+
+}  // namespace sortlast

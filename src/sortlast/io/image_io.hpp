@@ -1,0 +1,45 @@
+// Conversions between .npy arrays and images, and from images to 8-bit display colour.
+//
+// An image array has shape (height, width, channels), row 0 first, with channels equal to the
+// pixel's channel count (2 for intensity + opacity, 4 for RGBA), premultiplied.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sortlast/image/image.hpp"
+#include "sortlast/image/pixel.hpp"
+#include "sortlast/io/npy.hpp"
+
+namespace sortlast {
+
+// The image in `array`, converted to pixel type P (P is GA64, RGBA32, GA32 or RGBA8). Accepts
+// float32, float64 and uint8 (read as v / 255) data; into RGBA8 a value v becomes
+// round(clamp(v, 0, 1) * 255). Throws std::runtime_error starting with `name` when the shape is
+// not (H, W, P::channels), the data length disagrees with it, or a value is NaN or infinite.
+template <class P>
+Image<P> image_from_npy(const NpyArray& array, const std::string& name);
+
+// `image` as an array of shape (height, width, P::channels) of `type`: float32 or float64, or
+// uint8 for RGBA8 images only (RGBA8 channels become v / 255 as floats). Throws
+// std::invalid_argument for uint8 with another pixel type.
+template <class P>
+NpyArray npy_from_image(const Image<P>& image, NpyType type);
+
+// The pixel format a compositing run would use for `array`: float64 with 2 channels is ga64,
+// float32 with 2 is ga32, float32 or float64 with 4 is rgba32, uint8 with 4 is rgba8. Throws
+// std::runtime_error starting with `name` when the array is not such an image.
+PixelFormat default_format_for(const NpyArray& array, const std::string& name);
+
+// A display colour with components in [0, 1].
+struct DisplayColor {
+  double r = 0, g = 0, b = 0;
+};
+
+// `image` as 8-bit RGB, 3 bytes per pixel, row 0 first, composited over `background`: channels are
+// clamped to [0, 1], intensity images become gray, and each colour is c + (1 - alpha) * bg.
+template <class P>
+std::vector<std::uint8_t> display_rgb(const Image<P>& image, DisplayColor background = {});
+
+}  // namespace sortlast
