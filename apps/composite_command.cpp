@@ -23,6 +23,7 @@ struct CompositeArgs {
   std::string png;
   std::string stats;
   std::vector<std::string> images;
+  int repeat = 1;
 };
 
 // Runs `step` and turns an exception into an error message; returns "" on success.
@@ -63,12 +64,21 @@ std::string composite_and_write(Communicator& comm, const NpyArray& input, const
   Image<P> local;
   if (any_rank_failed(comm, attempt([&] { local = image_from_npy<P>(input, name); }))) return "failed";
   const std::int64_t width = local.width(), height = local.height();
-  const CompositeResult<P> result = composite(comm, std::move(local), CompositeOptions{method, {}});
+  // Each repetition composites a fresh copy of the same subimage; the barrier keeps one rank's
+  // late start from counting as another's communication time.
+  CompositeResult<P> result;
+  std::vector<Summary> runs;
+  for (int i = 0; i < args.repeat; ++i) {
+    comm.barrier();
+    Image<P> subimage = i + 1 < args.repeat ? Image<P>(local) : std::move(local);
+    result = composite(comm, std::move(subimage), CompositeOptions{method, {}});
+    runs.push_back(result.summary);
+  }
   const std::string error = comm.rank() != 0 ? std::string() : attempt([&] {
     write_npy(args.out, npy_from_image(result.image, input.type));
     if (!args.png.empty()) write_png(args.png, result.image);
     if (!args.stats.empty()) {
-      const auto json = stats_to_json(method, format, width, height, result.all, result.summary);
+      const auto json = stats_to_json(method, format, width, height, result.all, runs);
       const std::string text = json.dump(2) + "\n";
       write_file_atomically(args.stats, std::as_bytes(std::span(text)));
     }
@@ -130,6 +140,9 @@ void add_composite_command(CLI::App& app, CommandRunner& runner) {
   sub->add_option("--out", args->out, "final image as .npy (the input's shape and dtype)")->required();
   sub->add_option("--png", args->png, "also write the final image as PNG (over black)");
   sub->add_option("--stats", args->stats, "write statistics as JSON");
+  sub->add_option("--repeat", args->repeat, "composite the same subimages this many times; times are medians")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
   sub->add_option("images", args->images, "one .npy per rank, front to back: (H, W, 2) or (H, W, 4), float32 or float64")
       ->required();
   sub->callback([args, &runner] { runner = [args](Communicator& comm) { return run(comm, *args); }; });

@@ -1,5 +1,7 @@
 #include "sortlast/io/stats_json.hpp"
 
+#include <algorithm>
+
 namespace sortlast {
 
 nlohmann::json stats_to_json(const Method& method, PixelFormat format, std::int64_t width, std::int64_t height,
@@ -37,6 +39,34 @@ nlohmann::json stats_to_json(const Method& method, PixelFormat format, std::int6
           {"m_max", summary.m_max},
           {"bytes_sent", summary.bytes_sent},
           {"per_rank", per_rank}};
+}
+
+double median(std::vector<double> values) {
+  if (values.empty()) return 0;
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+nlohmann::json stats_to_json(const Method& method, PixelFormat format, std::int64_t width, std::int64_t height,
+                             const std::vector<RankStats>& last_run, const std::vector<Summary>& runs) {
+  nlohmann::json out = stats_to_json(method, format, width, height, last_run, runs.back());
+  const auto median_of = [&](double Summary::*field) {
+    std::vector<double> v;
+    for (const Summary& s : runs) v.push_back(s.*field);
+    return median(v);
+  };
+  out["t_comp"] = median_of(&Summary::t_comp);
+  out["t_comm"] = median_of(&Summary::t_comm);
+  out["t_total"] = median_of(&Summary::t_total);
+  out["t_gather"] = median_of(&Summary::t_gather);
+  out["repeat"] = runs.size();
+  nlohmann::json list = nlohmann::json::array();
+  for (const Summary& s : runs)
+    list.push_back({{"t_comp", s.t_comp}, {"t_comm", s.t_comm}, {"t_total", s.t_total}, {"t_gather", s.t_gather},
+                    {"m_max", s.m_max}});
+  out["runs"] = list;
+  return out;
 }
 
 }  // namespace sortlast
