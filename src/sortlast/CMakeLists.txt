@@ -13,6 +13,7 @@ add_library(sortlast_composite
   composite/method.cpp
   composite/statistics.cpp
   composite/compositor.cpp
+  composite/fault_injection.cpp
   composite/serial_reference.cpp
   schedule/schedule.cpp
   schedule/halves_schedule.cpp

@@ -5,6 +5,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "sortlast/composite/fault_injection.hpp"
 #include "sortlast/composite/gather.hpp"
 #include "sortlast/composite/serial_reference.hpp"
 #include "sortlast/composite/stopwatch.hpp"
@@ -78,6 +79,7 @@ CompositeResult<P> composite(Communicator& comm, Image<P> local, const Composite
   std::vector<Bytes> incoming;
   for (std::size_t k = 0; k < plan.rounds.size(); ++k) {
     const Round& round = plan.rounds[k];
+    inject_fault_if_asked(comm.rank(), static_cast<int>(k) + 1);
     StageStats stage;
     Stopwatch clock;
 
