@@ -1,5 +1,6 @@
 // `sortlast composite`: composites subimages rendered anywhere, one .npy file per rank, listed
 // front to back, and writes the final image and the statistics from rank 0.
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -11,7 +12,6 @@
 #include "sortlast/io/npy.hpp"
 #include "sortlast/io/png.hpp"
 #include "sortlast/io/stats_json.hpp"
-#include "sortlast/schedule/schedule.hpp"
 
 namespace sortlast::app {
 namespace {
@@ -24,6 +24,10 @@ struct CompositeArgs {
   std::string stats;
   std::vector<std::string> images;
   int repeat = 1;
+  std::string remainder = "telescope";
+  std::vector<int> radix;
+  std::string wire = "native";
+  bool sanitize = false;  // clamp NaN, infinite, negative and opacity > 1 values instead of refusing
 };
 
 // Runs `step` and turns an exception into an error message; returns "" on success.
@@ -57,6 +61,10 @@ std::string check_same_shape(Communicator& comm, const NpyArray& mine, const Com
          " has " + reference;
 }
 
+CompositeOptions options_from(const CompositeArgs& args, const Method& method) {
+  return CompositeOptions{method, {}, parse_remainder(args.remainder), args.radix, parse_wire_format(args.wire)};
+}
+
 template <class P>
 std::string composite_and_write(Communicator& comm, const NpyArray& input, const CompositeArgs& args, const Method& method,
                                 PixelFormat format) {
@@ -64,6 +72,11 @@ std::string composite_and_write(Communicator& comm, const NpyArray& input, const
   Image<P> local;
   if (any_rank_failed(comm, attempt([&] { local = image_from_npy<P>(input, name); }))) return "failed";
   const std::int64_t width = local.width(), height = local.height();
+  const CompositeOptions options = options_from(args, method);
+  if (any_rank_failed(comm, attempt([&] {
+        if (!method.serial) plans_for(options, comm.size(), width, height, format);
+      })))
+    return "failed";
   // Each repetition composites a fresh copy of the same subimage; the barrier keeps one rank's
   // late start from counting as another's communication time.
   CompositeResult<P> result;
@@ -71,7 +84,7 @@ std::string composite_and_write(Communicator& comm, const NpyArray& input, const
   for (int i = 0; i < args.repeat; ++i) {
     comm.barrier();
     Image<P> subimage = i + 1 < args.repeat ? Image<P>(local) : std::move(local);
-    result = composite(comm, std::move(subimage), CompositeOptions{method, {}});
+    result = composite(comm, std::move(subimage), options);
     runs.push_back(result.summary);
   }
   const std::string error = comm.rank() != 0 ? std::string() : attempt([&] {
@@ -94,13 +107,8 @@ int run(Communicator& comm, const CompositeArgs& args) {
       throw std::invalid_argument("composite got " + std::to_string(args.images.size()) + " images for " +
                                   std::to_string(ranks) + " ranks: pass exactly one image per rank, front to back");
     method = parse_method(args.method);
-    if (!method.serial) {
-      try {
-        check_process_count(method.schedule, ranks);
-      } catch (const std::invalid_argument& e) {
-        throw std::invalid_argument("method '" + args.method + "': " + e.what());
-      }
-    }
+    parse_remainder(args.remainder);
+    parse_wire_format(args.wire);
     if (!args.format.empty()) parse_format(args.format);
   });
   for (const auto& [path, option] : {std::pair{args.out, "--out"}, {args.png, "--png"}, {args.stats, "--stats"}})
@@ -118,6 +126,12 @@ int run(Communicator& comm, const CompositeArgs& args) {
       throw std::invalid_argument(name + ": --format " + std::string(format_name(format)) + " has " +
                                   std::to_string(format_channels(format)) + " channels but the image has " +
                                   std::to_string(channels));
+    const std::int64_t clamped = check_pixel_values(input, name, args.sanitize);
+    if (clamped > 0) {
+      std::fprintf(stderr, "sortlast: warning: %s: --sanitize clamped %lld values (NaN, infinite, negative or opacity above 1)\n",
+                   name.c_str(), static_cast<long long>(clamped));
+      std::fflush(stderr);
+    }
   });
   if (any_rank_failed(comm, error)) return 1;
   if (any_rank_failed(comm, check_same_shape(comm, input, args))) return 1;
@@ -134,15 +148,24 @@ void add_composite_command(CLI::App& app, CommandRunner& runner) {
   auto args = std::make_shared<CompositeArgs>();
   CLI::App* sub = app.add_subcommand("composite", "composite one subimage per rank (.npy, front to back) into one image");
   sub->add_option("--method", args->method,
-                  "serial, bs, bsbr, bslc, bsbrc, or <bs|bsi>-<full|br|rle|brc>")
+                  "serial, bs, bsbr, bslc, bsbrc, or <bs|bsi|radixk|direct>-<full|br|rle|brc|auto>")
       ->capture_default_str();
   sub->add_option("--format", args->format, "pixel format while compositing: ga64, rgba32, ga32, rgba8 (default: from the input)");
   sub->add_option("--out", args->out, "final image as .npy (the input's shape and dtype)")->required();
   sub->add_option("--png", args->png, "also write the final image as PNG (over black)");
   sub->add_option("--stats", args->stats, "write statistics as JSON");
+  sub->add_option("--remainder", args->remainder,
+                  "how bs and bsi run on a process count that is not a power of two: telescope or fold")
+      ->capture_default_str();
+  sub->add_option("--radix", args->radix, "radixk: the k of each round, multiplying to the number of ranks (default: from P)")
+      ->delimiter(',');
+  sub->add_option("--wire-format", args->wire, "pixels on the wire: native, half or rgba8 (compositing stays in --format)")
+      ->capture_default_str();
   sub->add_option("--repeat", args->repeat, "composite the same subimages this many times; times are medians")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
+  sub->add_flag("--sanitize", args->sanitize,
+                "clamp NaN, infinite and negative values to 0 and opacities above 1 to 1 instead of refusing them");
   sub->add_option("images", args->images, "one .npy per rank, front to back: (H, W, 2) or (H, W, 4), float32 or float64")
       ->required();
   sub->callback([args, &runner] { runner = [args](Communicator& comm) { return run(comm, *args); }; });

@@ -48,7 +48,7 @@ void BM_OverDense(benchmark::State& state) {
   const Image<P> start = dst;
   const auto* bytes = reinterpret_cast<const std::byte*>(src.data());
   for (auto _ : state) {
-    combine_span<P, Combine::incoming_in_front>(dst.data(), Span{0, dst.pixel_count(), 1}, bytes);
+    combine_span<P, P, Combine::incoming_in_front>(dst.data(), Span{0, dst.pixel_count(), 1}, bytes);
     benchmark::DoNotOptimize(dst.data());
     benchmark::ClobberMemory();
   }

@@ -15,9 +15,13 @@ add_library(sortlast_composite
   composite/compositor.cpp
   composite/fault_injection.cpp
   composite/serial_reference.cpp
+  composite/simulator.cpp
+  composite/network_model.cpp
   schedule/schedule.cpp
   schedule/halves_schedule.cpp
   schedule/interleaved_schedule.cpp
+  schedule/radix_k_schedule.cpp
+  schedule/remainder.cpp
 )
 target_link_libraries(sortlast_composite PUBLIC sortlast_image sortlast_comm PRIVATE sortlast_warnings)
 

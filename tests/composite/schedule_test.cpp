@@ -1,7 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <map>
 #include <numeric>
-#include <set>
+#include <random>
 
 #include "sortlast/composite/method.hpp"
 #include "sortlast/schedule/schedule.hpp"
@@ -15,66 +16,178 @@ std::vector<int> identity(int n) {
   return v;
 }
 
+std::vector<int> shuffled(int n) {
+  std::vector<int> v = identity(n);
+  std::mt19937 rng(static_cast<unsigned>(n));
+  std::shuffle(v.begin(), v.end(), rng);
+  return v;
+}
+
+const ScheduleOptions kAllSchedules[] = {
+    {ScheduleKind::halves, Remainder::telescope, {}},
+    {ScheduleKind::halves, Remainder::fold, {}},
+    {ScheduleKind::interleaved, Remainder::telescope, {}},
+    {ScheduleKind::interleaved, Remainder::fold, {}},
+    {ScheduleKind::radix_k, Remainder::telescope, {}},
+    {ScheduleKind::direct, Remainder::telescope, {}},
+};
+
+std::string describe(const ScheduleOptions& o, int p) {
+  return std::string(schedule_name(o.kind)) + "/" + std::string(remainder_name(o.remainder)) + " P=" + std::to_string(p);
+}
+
 // The final pieces of all ranks cover every pixel exactly once.
-void expect_partition(ScheduleKind schedule, std::int64_t w, std::int64_t h, const std::vector<int>& order) {
+void expect_partition(const std::vector<Plan>& plans, std::int64_t w, std::int64_t h, const std::string& what) {
   std::vector<int> owner(static_cast<std::size_t>(w * h), -1);
-  for (int r = 0; r < static_cast<int>(order.size()); ++r) {
-    const Plan plan = make_plan(schedule, w, h, order, r);
-    for_each_span(plan.result, plan.result.rect, w, [&](const Span& s) {
+  for (std::size_t r = 0; r < plans.size(); ++r) {
+    for_each_span(plans[r].result, plans[r].result.rect, w, [&](const Span& s) {
       for (std::int64_t i = 0; i < s.count; ++i) {
         auto& o = owner[static_cast<std::size_t>(s.start + i * s.step)];
-        EXPECT_EQ(o, -1);
-        o = r;
+        ASSERT_EQ(o, -1) << what << ": pixel owned twice";
+        o = static_cast<int>(r);
       }
     });
   }
-  for (int o : owner) ASSERT_NE(o, -1);
+  for (int o : owner) ASSERT_NE(o, -1) << what << ": pixel owned by nobody";
 }
 
-TEST(Schedules, FinalPiecesPartitionTheImage) {
-  for (ScheduleKind s : {ScheduleKind::halves, ScheduleKind::interleaved})
-    for (int p : {1, 2, 4, 8, 16, 32})
-      for (auto [w, h] : {std::pair<std::int64_t, std::int64_t>{64, 64}, {769, 383}, {5, 3}}) {
-        std::vector<int> order = identity(p);
-        std::reverse(order.begin(), order.end());
-        expect_partition(s, w, h, order);
+// Every send of round k has a matching receive of the same region in the peer's round k, and
+// the two sides disagree on who is in front.
+void expect_matched(const std::vector<Plan>& plans, const std::vector<int>& order, const std::string& what) {
+  const std::vector<int> position = positions_of(order, static_cast<int>(order.size()));
+  std::size_t rounds = plans[0].rounds.size();
+  for (std::size_t r = 0; r < plans.size(); ++r) ASSERT_EQ(plans[r].rounds.size(), rounds) << what;
+  for (std::size_t k = 0; k < rounds; ++k) {
+    std::map<std::pair<int, int>, Region> sent;
+    for (std::size_t r = 0; r < plans.size(); ++r)
+      for (const Transfer& t : plans[r].rounds[k].sends) {
+        ASSERT_TRUE(sent.emplace(std::pair{static_cast<int>(r), t.peer}, t.region).second) << what << ": two messages";
+        EXPECT_EQ(t.peer_in_front, position[t.peer] < position[r]) << what;
+      }
+    std::size_t received = 0;
+    for (std::size_t r = 0; r < plans.size(); ++r)
+      for (const Transfer& t : plans[r].rounds[k].receives) {
+        const auto it = sent.find({t.peer, static_cast<int>(r)});
+        ASSERT_NE(it, sent.end()) << what << ": round " << k << " rank " << r << " waits for " << t.peer;
+        EXPECT_EQ(it->second, t.region) << what;
+        EXPECT_EQ(t.peer_in_front, position[t.peer] < position[r]) << what;
+        ++received;
+      }
+    EXPECT_EQ(received, sent.size()) << what << ": a message nobody receives";
+  }
+}
+
+TEST(Schedules, EveryScheduleOnEveryProcessCountPartitionsAndMatches) {
+  for (const ScheduleOptions& o : kAllSchedules)
+    for (int p : {1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 24, 31, 32})
+      for (auto [w, h] : {std::pair<std::int64_t, std::int64_t>{64, 48}, {77, 31}}) {
+        const std::vector<int> order = shuffled(p);
+        const std::vector<Plan> plans = make_plans(o, w, h, order);
+        expect_partition(plans, w, h, describe(o, p));
+        expect_matched(plans, order, describe(o, p));
       }
 }
 
-TEST(Schedules, PartnersAgreeOnWhatTheyExchange) {
-  const std::vector<int> order{5, 2, 7, 0, 3, 6, 1, 4};
-  for (ScheduleKind s : {ScheduleKind::halves, ScheduleKind::interleaved})
-    for (int r = 0; r < 8; ++r) {
-      const Plan mine = make_plan(s, 96, 64, order, r);
-      ASSERT_EQ(mine.rounds.size(), 3u);
-      for (std::size_t k = 0; k < 3; ++k) {
-        const Transfer& send = mine.rounds[k].sends.at(0);
-        const Plan theirs = make_plan(s, 96, 64, order, send.peer);
-        const Transfer& recv = theirs.rounds[k].receives.at(0);
-        EXPECT_EQ(recv.peer, r);
-        EXPECT_EQ(recv.region, send.region);
-        EXPECT_NE(recv.peer_in_front, send.peer_in_front);
-        EXPECT_EQ(mine.rounds[k].receives.at(0).region, mine.rounds[k].keep);
-      }
+TEST(Schedules, PowerOfTwoBinarySwapHasLogPRoundsAndHalvesEachTime) {
+  const std::vector<Plan> plans = make_plans({ScheduleKind::halves}, 64, 64, identity(16));
+  for (const Plan& plan : plans) {
+    ASSERT_EQ(plan.rounds.size(), 4u);
+    std::int64_t owned = 64 * 64;
+    for (const Round& r : plan.rounds) {
+      ASSERT_EQ(r.sends.size(), 1u);
+      owned /= 2;
+      EXPECT_EQ(pixel_count(r.keep, 64), owned);
     }
+  }
 }
 
 TEST(Schedules, HalvesSplitTheLongerSide) {
-  const Plan plan = make_plan(ScheduleKind::halves, 768, 384, identity(4), 3);
+  const Plan plan = make_plans({ScheduleKind::halves}, 768, 384, identity(4))[3];
   EXPECT_EQ(plan.rounds[0].keep.rect, (Rect{384, 0, 768, 384}));
   EXPECT_EQ(plan.rounds[1].keep.rect, (Rect{576, 0, 768, 384}));
 }
 
-TEST(Schedules, RefuseNonPowersOfTwoAndBadOrders) {
-  EXPECT_THROW(make_plan(ScheduleKind::halves, 8, 8, identity(3), 0), std::invalid_argument);
-  EXPECT_THROW(make_plan(ScheduleKind::interleaved, 8, 8, identity(6), 0), std::invalid_argument);
-  EXPECT_THROW(make_plan(ScheduleKind::halves, 8, 8, std::vector<int>{0, 0}, 0), std::invalid_argument);
-  EXPECT_THROW(make_plan(ScheduleKind::halves, 8, 8, std::vector<int>{0, 2}, 0), std::invalid_argument);
-  try {
-    check_process_count(ScheduleKind::halves, 6);
-  } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "schedule 'bs' needs a power-of-two number of ranks, got 6");
+TEST(Schedules, FoldingHandsTheExtraImagesToANeighbourFirst) {
+  const std::vector<Plan> plans = make_plans({ScheduleKind::halves, Remainder::fold, {}}, 32, 32, identity(6));
+  // P = 6: positions 1 and 3 fold into 0 and 2 in round 0, then 4 ranks swap in 2 rounds.
+  ASSERT_EQ(plans[1].rounds.size(), 3u);
+  EXPECT_EQ(plans[1].rounds[0].sends.at(0).peer, 0);
+  EXPECT_EQ(plans[1].rounds[0].sends.at(0).region, whole_image(32, 32));
+  EXPECT_TRUE(is_empty(plans[1].result));
+  EXPECT_EQ(plans[0].rounds[0].receives.at(0).peer, 1);
+  EXPECT_FALSE(plans[0].rounds[0].receives.at(0).peer_in_front);
+  EXPECT_TRUE(plans[4].rounds[0].receives.empty());
+  EXPECT_EQ(pixel_count(plans[5].result, 32), 32 * 32 / 4);
+}
+
+TEST(Schedules, TelescopingSendsTheBackGroupsPiecesIntoTheFrontGroup) {
+  const std::vector<Plan> plans = make_plans({ScheduleKind::halves, Remainder::telescope, {}}, 32, 32, identity(6));
+  // P = 6: ranks 0..3 swap in rounds 0 and 1; ranks 4, 5 swap in round 0 and send in round 2.
+  ASSERT_EQ(plans[0].rounds.size(), 3u);
+  for (int r = 4; r < 6; ++r) {
+    EXPECT_TRUE(plans[r].rounds[1].sends.empty());
+    EXPECT_EQ(plans[r].rounds[2].sends.size(), 2u);
+    EXPECT_TRUE(is_empty(plans[r].result));
   }
+  for (int r = 0; r < 4; ++r) {
+    ASSERT_EQ(plans[r].rounds[2].receives.size(), 1u);
+    EXPECT_EQ(pixel_count(plans[r].result, 32), 32 * 32 / 4);
+  }
+}
+
+TEST(Schedules, RadixKRoundsFollowTheFactors) {
+  const std::vector<Plan> plans = make_plans({ScheduleKind::radix_k, Remainder::telescope, {4, 3}}, 48, 48, identity(12));
+  for (const Plan& plan : plans) {
+    ASSERT_EQ(plan.rounds.size(), 2u);
+    EXPECT_EQ(plan.rounds[0].sends.size(), 3u);
+    EXPECT_EQ(plan.rounds[1].sends.size(), 2u);
+    EXPECT_EQ(pixel_count(plan.result, 48), 48 * 48 / 12);
+  }
+  // Receives: front senders nearest first, then senders behind nearest first.
+  const auto& receives = plans[2].rounds[0].receives;
+  ASSERT_EQ(receives.size(), 3u);
+  EXPECT_EQ(receives[0].peer, 1);
+  EXPECT_EQ(receives[1].peer, 0);
+  EXPECT_EQ(receives[2].peer, 3);
+}
+
+TEST(Schedules, DirectSendIsOneRound) {
+  for (const Plan& plan : make_plans({ScheduleKind::direct}, 40, 30, identity(5))) {
+    ASSERT_EQ(plan.rounds.size(), 1u);
+    EXPECT_EQ(plan.rounds[0].sends.size(), 4u);
+    EXPECT_EQ(plan.rounds[0].receives.size(), 4u);
+  }
+}
+
+TEST(Schedules, DefaultRadix) {
+  EXPECT_EQ(default_radix(1), std::vector<int>{});
+  EXPECT_EQ(default_radix(64), (std::vector<int>{8, 8}));
+  EXPECT_EQ(default_radix(12), (std::vector<int>{6, 2}));
+  EXPECT_EQ(default_radix(1000), (std::vector<int>{8, 5, 5, 5}));
+  EXPECT_EQ(default_radix(4096), (std::vector<int>{8, 8, 8, 8}));
+  EXPECT_EQ(default_radix(26), (std::vector<int>{2, 13}));
+}
+
+TEST(Schedules, RefuseWhatCannotRun) {
+  EXPECT_THROW(make_plans({ScheduleKind::radix_k, Remainder::telescope, {2, 2}}, 8, 8, identity(6)), std::invalid_argument);
+  EXPECT_THROW(make_plans({ScheduleKind::radix_k, Remainder::telescope, {0, 6}}, 8, 8, identity(6)), std::invalid_argument);
+  EXPECT_THROW(make_plans({ScheduleKind::halves}, 8, 8, std::vector<int>{0, 0}), std::invalid_argument);
+  EXPECT_THROW(make_plans({ScheduleKind::halves}, 8, 8, std::vector<int>{0, 2}), std::invalid_argument);
+  try {
+    make_plans({ScheduleKind::radix_k, Remainder::telescope, {2, 2}}, 8, 8, identity(6));
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "radix 2,2 multiplies to 4, not to the 6 ranks");
+  }
+  EXPECT_THROW(parse_remainder("squash"), std::invalid_argument);
+}
+
+TEST(RegionIntersect, ChineseRemainder) {
+  const Region a{{0, 0, 10, 10}, 1, 2}, b{{0, 0, 10, 10}, 3, 4}, c{{0, 0, 10, 10}, 0, 4};
+  EXPECT_EQ(intersect(a, b), (Region{{0, 0, 10, 10}, 3, 4}));
+  EXPECT_TRUE(is_empty(intersect(a, c)));
+  const Region d{{0, 0, 10, 10}, 2, 3};
+  EXPECT_EQ(intersect(a, d), (Region{{0, 0, 10, 10}, 5, 6}));
+  EXPECT_EQ(intersect(Region{{0, 0, 5, 5}, 0, 1}, Region{{3, 3, 8, 8}, 0, 1}), (Region{{3, 3, 5, 5}, 0, 1}));
 }
 
 TEST(Methods, NamesAndAliases) {
@@ -82,9 +195,13 @@ TEST(Methods, NamesAndAliases) {
   EXPECT_EQ(parse_method("bsbr"), parse_method("bs-br"));
   EXPECT_EQ(parse_method("bslc"), parse_method("bsi-rle"));
   EXPECT_EQ(parse_method("bsbrc"), parse_method("bs-brc"));
-  for (const char* name : {"serial", "bs", "bsbr", "bslc", "bsbrc", "bs-rle", "bsi-full", "bsi-br", "bsi-brc"})
-    EXPECT_EQ(method_name(parse_method(name)), name);
+  EXPECT_EQ(parse_method("radixk"), parse_method("radixk-full"));
+  for (const std::string& name : all_method_names()) EXPECT_EQ(method_name(parse_method(name)), name);
+  EXPECT_EQ(all_method_names().size(), 1u + 4u * 5u);
   EXPECT_THROW(parse_method("bsx"), std::invalid_argument);
+  EXPECT_THROW(parse_method("radixk-zip"), std::invalid_argument);
+  EXPECT_EQ(parse_wire_format("half"), WireFormat::half);
+  EXPECT_THROW(parse_wire_format("png"), std::invalid_argument);
 }
 
 }  // namespace

@@ -107,7 +107,7 @@ TEST(RunLength, LongRunsAreSplitWithZeroLengthRuns) {
   image.at(70000, 0) = GA32{{0.5f, 0.5f}};
   image.at(70001, 0) = GA32{{0.5f, 0.5f}};
   Bytes message;
-  RunLengthEncoding::encode(image, whole_image(70002, 1), message);
+  RunLengthEncoding::encode<GA32>(image, whole_image(70002, 1), message);
   ASSERT_EQ(message.size(), 4 * 2 + 2 * sizeof(GA32));
   EXPECT_EQ(get_u16(&message[0]), 65535);
   EXPECT_EQ(get_u16(&message[2]), 0);
@@ -119,7 +119,7 @@ TEST(RunLength, StartsWithABlankRunEvenWhenEmpty) {
   Image<GA64> image(4, 1);
   image.at(0, 0) = GA64{{0.5, 0.5}};
   Bytes message;
-  RunLengthEncoding::encode(image, whole_image(4, 1), message);
+  RunLengthEncoding::encode<GA64>(image, whole_image(4, 1), message);
   ASSERT_EQ(message.size(), 3 * 2 + sizeof(GA64));
   EXPECT_EQ(get_u16(&message[0]), 0);
   EXPECT_EQ(get_u16(&message[2]), 1);

@@ -1,5 +1,5 @@
-// The driver: carries out a schedule's plan with an encoding over the communicator, measuring
-// every stage, then assembles the final image on rank 0.
+// The MPI driver: carries out this rank's plan with a RankCompositor, moving each round's
+// messages over the communicator, then assembles the final image on rank 0.
 #include "sortlast/composite/compositor.hpp"
 
 #include <numeric>
@@ -7,15 +7,14 @@
 
 #include "sortlast/composite/fault_injection.hpp"
 #include "sortlast/composite/gather.hpp"
+#include "sortlast/composite/rank_compositor.hpp"
 #include "sortlast/composite/serial_reference.hpp"
-#include "sortlast/composite/stopwatch.hpp"
-#include "sortlast/encode/encoding.hpp"
-#include "sortlast/schedule/schedule.hpp"
+#include "sortlast/composite/wire_pixel.hpp"
 
 namespace sortlast {
 namespace {
 
-constexpr int kStageTagBase = 1000;
+constexpr int kRoundTagBase = 1000;
 
 std::vector<int> resolve_order(const CompositeOptions& options, int ranks) {
   std::vector<int> order = options.order;
@@ -27,101 +26,73 @@ std::vector<int> resolve_order(const CompositeOptions& options, int ranks) {
   return order;
 }
 
-// Rank 0 places every rank's final piece (sent with the full encoding) into `image`.
+// Rank 0 places every rank's final piece (sent as full compositing pixels) into `image`.
 template <class P>
-double gather_image(Communicator& comm, Image<P>& image, ScheduleKind schedule, const std::vector<int>& order,
-                    const Region& mine) {
+double gather_image(Communicator& comm, Image<P>& image, const std::vector<Plan>& plans, const Region& mine) {
   Stopwatch clock;
   Bytes piece;
-  FullEncoding::encode(image, mine, piece);
+  FullEncoding::encode<P>(image, mine, piece);
   std::vector<Bytes> pieces;
   comm.gather(piece, pieces, 0);
-  if (comm.rank() == 0) {
-    for (int r = 1; r < comm.size(); ++r) {
-      const Region theirs = make_plan(schedule, image.width(), image.height(), order, r).result;
-      FullEncoding::decode(pieces[r], image, theirs, Combine::replace);
-    }
-  }
+  if (comm.rank() == 0)
+    for (int r = 1; r < comm.size(); ++r) FullEncoding::decode<P>(pieces[r], image, plans[r].result, Combine::replace);
   return clock.lap();
 }
 
-}  // namespace
-
-template <class P>
-CompositeResult<P> composite(Communicator& comm, Image<P> local, const CompositeOptions& options) {
-  const std::vector<int> order = resolve_order(options, comm.size());
-  const Method& method = options.method;
-  if (method.serial) return serial_composite(comm, std::move(local), order);
-
-  const EncodingKind encoding = method.encoding;
-  if (uses_rect(encoding) && (local.width() > kMaxRectCoordinate || local.height() > kMaxRectCoordinate))
-    throw std::invalid_argument("method '" + method_name(method) + "' sends 16-bit rectangle coordinates; the image of " +
-                                std::to_string(local.width()) + "x" + std::to_string(local.height()) +
-                                " exceeds 65535 on a side");
-  const Plan plan = make_plan(method.schedule, local.width(), local.height(), order, comm.rank());
-
-  CompositeResult<P> result;
-  result.stats.rank = comm.rank();
-
-  // A rectangle known to hold every non-blank pixel this rank owns. The rectangle encodings find
-  // it once over the whole subimage, then keep it up to date in O(1) per stage (the paper's BSBR).
-  Rect bounds = local.bounds();
-  double t_initial_bounds = 0;
-  if (uses_rect(encoding)) {
-    Stopwatch clock;
-    bounds = bounding_rect(local);
-    t_initial_bounds = clock.lap();
-  }
-
+template <class P, class W>
+CompositeResult<P> run_plan(Communicator& comm, Image<P> local, const std::vector<Plan>& plans, EncodingKind encoding) {
+  RankCompositor<P, W> rank(std::move(local), plans[static_cast<std::size_t>(comm.rank())], encoding, comm.rank());
   std::vector<Bytes> outgoing_bytes;
   std::vector<Outgoing> outgoing;
   std::vector<int> sources;
   std::vector<Bytes> incoming;
-  for (std::size_t k = 0; k < plan.rounds.size(); ++k) {
-    const Round& round = plan.rounds[k];
+  for (std::size_t k = 0; k < rank.rounds(); ++k) {
     inject_fault_if_asked(comm.rank(), static_cast<int>(k) + 1);
-    StageStats stage;
-    Stopwatch clock;
-
-    outgoing_bytes.resize(round.sends.size());
+    const Round& round = rank.round(k);
+    rank.encode_round(k, outgoing_bytes);
     outgoing.clear();
-    for (std::size_t i = 0; i < round.sends.size(); ++i) {
-      outgoing_bytes[i].clear();
-      encode(encoding, local, round.sends[i].region, bounds, outgoing_bytes[i]);
-      outgoing.push_back({round.sends[i].peer, outgoing_bytes[i]});
-      stage.bytes_sent += static_cast<std::int64_t>(outgoing_bytes[i].size());
-    }
-    stage.messages_sent = static_cast<std::int64_t>(outgoing.size());
-    bounds = intersect(bounds, round.keep.rect);
-    stage.t_encode = clock.lap() + (k == 0 ? t_initial_bounds : 0);
-
+    for (std::size_t i = 0; i < round.sends.size(); ++i) outgoing.push_back({round.sends[i].peer, outgoing_bytes[i]});
     sources.clear();
     for (const Transfer& t : round.receives) sources.push_back(t.peer);
     incoming.resize(sources.size());
-    comm.exchange(outgoing, sources, incoming, kStageTagBase + static_cast<int>(k));
-    stage.t_comm = clock.lap();
-
-    for (std::size_t i = 0; i < round.receives.size(); ++i) {
-      const Transfer& t = round.receives[i];
-      const Combine mode = t.peer_in_front ? Combine::incoming_in_front : Combine::incoming_behind;
-      Decoded d;
-      try {
-        d = decode(encoding, incoming[i], local, t.region, mode);
-      } catch (const WireError& e) {
-        throw WireError("stage " + std::to_string(k + 1) + ": message from rank " + std::to_string(t.peer) + ": " + e.what());
-      }
-      bounds = unite(bounds, d.bounds);
-      stage.pixels_composited += d.pixels;
-      stage.bytes_received += static_cast<std::int64_t>(incoming[i].size());
-    }
-    stage.t_composite = clock.lap();
-    result.stats.stages.push_back(stage);
+    Stopwatch clock;
+    if (!outgoing.empty() || !sources.empty())
+      comm.exchange(outgoing, sources, incoming, kRoundTagBase + static_cast<int>(k));
+    rank.add_comm_time(k, clock.lap());
+    rank.composite_round(k, incoming);
   }
 
-  result.stats.t_gather = gather_image(comm, local, method.schedule, order, plan.result);
-  if (comm.rank() == 0) result.image = std::move(local);
+  CompositeResult<P> result;
+  result.stats = rank.stats();
+  result.stats.t_gather = gather_image(comm, rank.image(), plans, rank.result());
+  if (comm.rank() == 0) result.image = std::move(rank.image());
   gather_statistics(comm, result);
   return result;
+}
+
+}  // namespace
+
+ScheduleOptions schedule_options(const CompositeOptions& options) {
+  return ScheduleOptions{options.method.schedule, options.remainder, options.radix};
+}
+
+std::vector<Plan> plans_for(const CompositeOptions& options, int ranks, std::int64_t width, std::int64_t height,
+                            PixelFormat format) {
+  const Method& method = options.method;
+  if (uses_rect(method.encoding) && (width > kMaxRectCoordinate || height > kMaxRectCoordinate))
+    throw std::invalid_argument("method '" + method_name(method) + "' sends 16-bit rectangle coordinates; the image of " +
+                                std::to_string(width) + "x" + std::to_string(height) + " exceeds 65535 on a side");
+  visit_format(format, [&](auto pixel) { visit_wire<decltype(pixel)>(options.wire, [](auto) {}); });
+  return make_plans(schedule_options(options), width, height, resolve_order(options, ranks));
+}
+
+template <class P>
+CompositeResult<P> composite(Communicator& comm, Image<P> local, const CompositeOptions& options) {
+  if (options.method.serial) return serial_composite(comm, std::move(local), resolve_order(options, comm.size()));
+  const std::vector<Plan> plans = plans_for(options, comm.size(), local.width(), local.height(), FormatOf<P>::value);
+  return visit_wire<P>(options.wire, [&](auto wire) {
+    return run_plan<P, decltype(wire)>(comm, std::move(local), plans, options.method.encoding);
+  });
 }
 
 template CompositeResult<GA64> composite(Communicator&, Image<GA64>, const CompositeOptions&);

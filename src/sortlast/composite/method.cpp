@@ -1,5 +1,6 @@
 #include "sortlast/composite/method.hpp"
 
+#include <algorithm>
 #include <array>
 #include <stdexcept>
 
@@ -19,9 +20,10 @@ constexpr std::array<Alias, 4> kPaperNames{{
     {"bsbrc", ScheduleKind::halves, EncodingKind::rect_run_length},
 }};
 
-constexpr std::array<ScheduleKind, 2> kSchedules{ScheduleKind::halves, ScheduleKind::interleaved};
-constexpr std::array<EncodingKind, 4> kEncodings{EncodingKind::full, EncodingKind::rect, EncodingKind::run_length,
-                                                 EncodingKind::rect_run_length};
+constexpr std::array<ScheduleKind, 4> kSchedules{ScheduleKind::halves, ScheduleKind::interleaved, ScheduleKind::radix_k,
+                                                 ScheduleKind::direct};
+constexpr std::array<EncodingKind, 5> kEncodings{EncodingKind::full, EncodingKind::rect, EncodingKind::run_length,
+                                                 EncodingKind::rect_run_length, EncodingKind::adaptive};
 
 }  // namespace
 
@@ -29,6 +31,8 @@ std::string_view schedule_name(ScheduleKind schedule) {
   switch (schedule) {
     case ScheduleKind::halves: return "bs";
     case ScheduleKind::interleaved: return "bsi";
+    case ScheduleKind::radix_k: return "radixk";
+    case ScheduleKind::direct: return "direct";
   }
   return "?";
 }
@@ -39,6 +43,7 @@ std::string_view encoding_name(EncodingKind encoding) {
     case EncodingKind::rect: return "br";
     case EncodingKind::run_length: return "rle";
     case EncodingKind::rect_run_length: return "brc";
+    case EncodingKind::adaptive: return "auto";
   }
   return "?";
 }
@@ -47,11 +52,13 @@ Method parse_method(std::string_view name) {
   if (name == "serial") return Method{true, ScheduleKind::halves, EncodingKind::full};
   for (const Alias& a : kPaperNames)
     if (a.name == name) return Method{false, a.schedule, a.encoding};
-  for (ScheduleKind s : kSchedules)
+  for (ScheduleKind s : kSchedules) {
+    if (name == schedule_name(s) && s != ScheduleKind::halves) return Method{false, s, EncodingKind::full};
     for (EncodingKind e : kEncodings)
       if (name == std::string(schedule_name(s)) + "-" + std::string(encoding_name(e))) return Method{false, s, e};
+  }
   throw std::invalid_argument("unknown method '" + std::string(name) +
-                              "' (expected serial, bs, bsbr, bslc, bsbrc, or <bs|bsi>-<full|br|rle|brc>)");
+                              "' (expected serial, bs, bsbr, bslc, bsbrc, or <bs|bsi|radixk|direct>-<full|br|rle|brc|auto>)");
 }
 
 std::string method_name(const Method& method) {
@@ -59,6 +66,32 @@ std::string method_name(const Method& method) {
   for (const Alias& a : kPaperNames)
     if (a.schedule == method.schedule && a.encoding == method.encoding) return std::string(a.name);
   return std::string(schedule_name(method.schedule)) + "-" + std::string(encoding_name(method.encoding));
+}
+
+std::vector<std::string> all_method_names() {
+  std::vector<std::string> names{"serial"};
+  for (const Alias& a : kPaperNames) names.emplace_back(a.name);
+  for (ScheduleKind s : kSchedules)
+    for (EncodingKind e : kEncodings) {
+      const std::string name = method_name(Method{false, s, e});
+      if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+    }
+  return names;
+}
+
+std::string_view wire_format_name(WireFormat wire) {
+  switch (wire) {
+    case WireFormat::native: return "native";
+    case WireFormat::half: return "half";
+    case WireFormat::rgba8: return "rgba8";
+  }
+  return "?";
+}
+
+WireFormat parse_wire_format(std::string_view name) {
+  for (WireFormat w : {WireFormat::native, WireFormat::half, WireFormat::rgba8})
+    if (wire_format_name(w) == name) return w;
+  throw std::invalid_argument("unknown wire format '" + std::string(name) + "' (expected native, half or rgba8)");
 }
 
 }  // namespace sortlast

@@ -36,7 +36,7 @@ CompositeResult<P> serial_composite(Communicator& comm, Image<P> local, const st
         pixels = incoming.data();
       }
       Stopwatch clock;
-      combine_span<P, Combine::incoming_behind>(accumulated.data(), Span{0, accumulated.pixel_count(), 1}, pixels);
+      combine_span<P, P, Combine::incoming_behind>(accumulated.data(), Span{0, accumulated.pixel_count(), 1}, pixels);
       stage.t_composite += clock.lap();
       stage.pixels_composited += accumulated.pixel_count();
     }

@@ -50,14 +50,15 @@ Summary summarize(const std::vector<RankStats>& ranks) {
 
 namespace {
 constexpr std::size_t kHeader = 3;  // rank, stage count, t_gather
-constexpr std::size_t kPerStage = 7;
+constexpr std::size_t kPerStage = 8;
 }  // namespace
 
 std::vector<double> serialize(const RankStats& stats) {
   std::vector<double> flat{static_cast<double>(stats.rank), static_cast<double>(stats.stages.size()), stats.t_gather};
   for (const StageStats& s : stats.stages) {
     flat.insert(flat.end(), {static_cast<double>(s.bytes_sent), static_cast<double>(s.bytes_received),
-                             static_cast<double>(s.messages_sent), static_cast<double>(s.pixels_composited), s.t_encode,
+                             static_cast<double>(s.messages_sent), static_cast<double>(s.messages_received),
+                             static_cast<double>(s.pixels_composited), s.t_encode,
                              s.t_composite, s.t_comm});
   }
   return flat;
@@ -73,7 +74,8 @@ RankStats deserialize_rank_stats(const std::vector<double>& flat) {
   for (std::size_t i = 0; i < n; ++i) {
     const double* v = flat.data() + kHeader + i * kPerStage;
     r.stages.push_back({static_cast<std::int64_t>(v[0]), static_cast<std::int64_t>(v[1]),
-                        static_cast<std::int64_t>(v[2]), static_cast<std::int64_t>(v[3]), v[4], v[5], v[6]});
+                        static_cast<std::int64_t>(v[2]), static_cast<std::int64_t>(v[3]),
+                        static_cast<std::int64_t>(v[4]), v[5], v[6], v[7]});
   }
   return r;
 }

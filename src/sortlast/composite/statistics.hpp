@@ -10,6 +10,7 @@ struct StageStats {
   std::int64_t bytes_sent = 0;
   std::int64_t bytes_received = 0;
   std::int64_t messages_sent = 0;
+  std::int64_t messages_received = 0;
   std::int64_t pixels_composited = 0;  // pixels on which "over" ran
   double t_encode = 0;     // seconds spent finding rectangles and encoding messages
   double t_composite = 0;  // seconds spent decoding and compositing received pixels

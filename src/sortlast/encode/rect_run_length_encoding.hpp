@@ -10,25 +10,34 @@ namespace sortlast {
 
 struct RectRunLengthEncoding {
   // Appends the message for the pixels of `region` within `bounds` (a rectangle known to hold
-  // every non-blank pixel of the region).
-  template <class P>
+  // every non-blank pixel of the region), as wire pixels W.
+  template <class W, class P>
   static void encode(const Image<P>& image, const Region& region, const Rect& bounds, Bytes& out) {
     const Rect r = intersect(bounds, region.rect);
     put_rect(out, r);
-    if (!r.empty()) detail::encode_runs(image, region, r, out);
+    if (!r.empty()) detail::encode_runs<W>(image, region, r, out);
+  }
+
+  // Combines the body that follows an already checked rectangle `r` into `image`; returns the
+  // non-blank pixels combined. Throws WireError for codes and lengths that do not fit `r`.
+  template <class W, class P>
+  static std::int64_t decode_body(std::span<const std::byte> body, const Rect& r, Image<P>& image, const Region& region,
+                                  Combine mode) {
+    std::size_t code_bytes = 0;
+    std::int64_t pixels = 0;
+    detail::check_runs<W>(body, pixel_count(region, r, image.width()), code_bytes, pixels);
+    detail::combine_runs<W>(body, code_bytes, image, region, r, mode);
+    return pixels;
   }
 
   // Combines the message into `image`; returns the rectangle received and sets `pixels` to the
   // non-blank pixels combined. Throws WireError for a rectangle outside the region or codes and
   // lengths that do not fit it.
-  template <class P>
+  template <class W, class P>
   static Rect decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode,
                      std::int64_t& pixels) {
     const Rect r = get_rect(message, region);
-    const auto body = message.subspan(kRectHeaderBytes);
-    std::size_t code_bytes = 0;
-    detail::check_runs<P>(body, pixel_count(region, r, image.width()), code_bytes, pixels);
-    detail::combine_runs(body, code_bytes, image, region, r, mode);
+    pixels = decode_body<W>(message.subspan(kRectHeaderBytes), r, image, region, mode);
     return r;
   }
 };

@@ -24,11 +24,11 @@ inline void put_run(Bytes& out, std::int64_t length) {
   put_u16(out, static_cast<std::uint16_t>(length));
 }
 
-// Appends codes then non-blank pixels for the pixels of `region` inside `clip`.
-template <class P>
-void encode_runs(const Image<P>& image, const Region& region, const Rect& clip, Bytes& out) {
-  thread_local std::vector<P> nonblank;
-  nonblank.clear();
+// Appends to `codes` the run lengths of the pixels of `region` inside `clip`, and to
+// `nonblank` their non-blank pixels as wire pixels W; returns the number of non-blank pixels.
+template <class W, class P>
+std::int64_t scan_runs(const Image<P>& image, const Region& region, const Rect& clip, Bytes& codes, Bytes& nonblank) {
+  std::int64_t count = 0;
   bool blank_run = true;
   std::int64_t run = 0;
   const P* pixels = image.data();
@@ -37,22 +37,34 @@ void encode_runs(const Image<P>& image, const Region& region, const Rect& clip, 
     for (std::int64_t i = 0; i < s.count; ++i, p += s.step) {
       const bool blank = is_blank(*p);
       if (blank != blank_run) {
-        put_run(out, run);
+        put_run(codes, run);
         blank_run = blank;
         run = 0;
       }
       ++run;
-      if (!blank) nonblank.push_back(*p);
+      if (!blank) {
+        put_pixel<W>(nonblank, *p);
+        ++count;
+      }
     }
   });
-  if (run > 0) put_run(out, run);
-  put_bytes(out, nonblank.data(), nonblank.size() * sizeof(P));
+  if (run > 0) put_run(codes, run);
+  return count;
+}
+
+// Appends codes then non-blank pixels for the pixels of `region` inside `clip`.
+template <class W, class P>
+void encode_runs(const Image<P>& image, const Region& region, const Rect& clip, Bytes& out) {
+  thread_local Bytes nonblank;
+  nonblank.clear();
+  scan_runs<W>(image, region, clip, out, nonblank);
+  put_bytes(out, nonblank.data(), nonblank.size());
 }
 
 // Checks the codes at the front of `body` against the region's `count` pixels and returns the
 // number of code bytes and of non-blank pixels. Throws WireError for codes that run short, run
 // past the region, or a body whose pixel bytes do not match.
-template <class P>
+template <class W>
 void check_runs(std::span<const std::byte> body, std::int64_t count, std::size_t& code_bytes, std::int64_t& nonblank) {
   std::int64_t covered = 0;
   std::size_t at = 0;
@@ -70,14 +82,14 @@ void check_runs(std::span<const std::byte> body, std::int64_t count, std::size_t
   if (covered != count)
     throw WireError("run lengths cover " + std::to_string(covered) + " pixels but the region holds " + std::to_string(count));
   const std::size_t pixel_bytes = body.size() - at;
-  if (pixel_bytes != static_cast<std::size_t>(nonblank) * sizeof(P))
-    throw WireError("run lengths promise " + std::to_string(nonblank) + " non-blank pixels of " + std::to_string(sizeof(P)) +
+  if (pixel_bytes != static_cast<std::size_t>(nonblank) * sizeof(W))
+    throw WireError("run lengths promise " + std::to_string(nonblank) + " non-blank pixels of " + std::to_string(sizeof(W)) +
                     " bytes but " + std::to_string(pixel_bytes) + " bytes follow");
   code_bytes = at;
 }
 
 // Combines the runs of `body` (already checked) into the pixels of `region` inside `clip`.
-template <class P>
+template <class W, class P>
 void combine_runs(std::span<const std::byte> body, std::size_t code_bytes, Image<P>& image, const Region& region,
                   const Rect& clip, Combine mode) {
   RegionCursor cursor(region, clip, image.width());
@@ -89,8 +101,8 @@ void combine_runs(std::span<const std::byte> body, std::size_t code_bytes, Image
       cursor.skip(run);
     } else {
       cursor.take(run, [&](const Span& s) {
-        combine_span(image.data(), s, src, mode);
-        src += static_cast<std::size_t>(s.count) * sizeof(P);
+        combine_span<P, W>(image.data(), s, src, mode);
+        src += static_cast<std::size_t>(s.count) * sizeof(W);
       });
     }
   }
@@ -99,20 +111,20 @@ void combine_runs(std::span<const std::byte> body, std::size_t code_bytes, Image
 }  // namespace detail
 
 struct RunLengthEncoding {
-  // Appends the message for all pixels of `region`.
-  template <class P>
+  // Appends the message for all pixels of `region`, as wire pixels W.
+  template <class W, class P>
   static void encode(const Image<P>& image, const Region& region, Bytes& out) {
-    detail::encode_runs(image, region, region.rect, out);
+    detail::encode_runs<W>(image, region, region.rect, out);
   }
 
   // Combines the message into `region` of `image`; returns the number of pixels combined (the
   // non-blank ones). Throws WireError when the codes or the length do not fit the region.
-  template <class P>
+  template <class W, class P>
   static std::int64_t decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode) {
     std::size_t code_bytes = 0;
     std::int64_t nonblank = 0;
-    detail::check_runs<P>(message, pixel_count(region, image.width()), code_bytes, nonblank);
-    detail::combine_runs(message, code_bytes, image, region, region.rect, mode);
+    detail::check_runs<W>(message, pixel_count(region, image.width()), code_bytes, nonblank);
+    detail::combine_runs<W>(message, code_bytes, image, region, region.rect, mode);
     return nonblank;
   }
 };

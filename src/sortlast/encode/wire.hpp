@@ -7,8 +7,10 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "sortlast/comm/communicator.hpp"
+#include "sortlast/image/half.hpp"
 #include "sortlast/image/image.hpp"
 #include "sortlast/image/region.hpp"
 
@@ -47,13 +49,57 @@ enum class Combine {
   replace,            // image = incoming (assembling the final image)
 };
 
-template <class P, Combine mode>
-inline void combine_pixel(P& dst, const std::byte* src) {
+// Pixels travel as W, the wire pixel: by default the image's own pixel type P, or a compact one
+// with the same channels (8-bit or half-float channels) while compositing stays in P.
+template <class To, class From>
+inline To convert_channel(From v) {
+  if constexpr (std::is_same_v<To, From>) {
+    return v;
+  } else if constexpr (std::is_same_v<To, Half>) {
+    return half_from_float(static_cast<float>(v));
+  } else if constexpr (std::is_same_v<From, Half>) {
+    return convert_channel<To>(float_from_half(v));
+  } else if constexpr (std::is_same_v<To, std::uint8_t>) {
+    const double x = v < From(0) ? 0.0 : (v > From(1) ? 1.0 : static_cast<double>(v));
+    return static_cast<std::uint8_t>(x * 255.0 + 0.5);
+  } else if constexpr (std::is_same_v<From, std::uint8_t>) {
+    return static_cast<To>(static_cast<float>(v) * (1.0f / 255.0f));
+  } else {
+    return static_cast<To>(v);
+  }
+}
+
+template <class W, class P>
+inline W to_wire(const P& p) {
+  if constexpr (std::is_same_v<W, P>) {
+    return p;
+  } else {
+    W w;
+    for (int c = 0; c < P::channels; ++c) w.c[c] = convert_channel<typename W::channel_type>(p.c[c]);
+    return w;
+  }
+}
+
+// Reads one wire pixel at `src` (any alignment) as a P.
+template <class P, class W>
+inline P read_wire(const std::byte* src) {
   // Channel by channel: one memcpy of the whole pixel becomes a wide load that GCC then cannot
   // vectorise across pixels.
-  using T = typename P::channel_type;
-  P in;
-  for (int c = 0; c < P::channels; ++c) std::memcpy(&in.c[c], src + c * sizeof(T), sizeof(T));
+  using T = typename W::channel_type;
+  W w;
+  for (int c = 0; c < W::channels; ++c) std::memcpy(&w.c[c], src + c * sizeof(T), sizeof(T));
+  if constexpr (std::is_same_v<W, P>) {
+    return w;
+  } else {
+    P p;
+    for (int c = 0; c < P::channels; ++c) p.c[c] = convert_channel<typename P::channel_type>(w.c[c]);
+    return p;
+  }
+}
+
+template <class P, class W, Combine mode>
+inline void combine_pixel(P& dst, const std::byte* src) {
+  const P in = read_wire<P, W>(src);
   if constexpr (mode == Combine::incoming_in_front) dst = over(in, dst);
   else if constexpr (mode == Combine::incoming_behind) dst = over(dst, in);
   else dst = in;
@@ -61,35 +107,62 @@ inline void combine_pixel(P& dst, const std::byte* src) {
 
 // Combines `span.count` wire pixels starting at `src` into the image pixels of `span`. The
 // contiguous case is a loop of its own so that the compiler can vectorise it.
-template <class P, Combine mode>
+template <class P, class W, Combine mode>
 inline void combine_span(P* image, const Span& span, const std::byte* src) {
   P* dst = image + span.start;
   const auto n = static_cast<std::size_t>(span.count);
   if (span.step == 1) {
-    for (std::size_t i = 0; i < n; ++i) combine_pixel<P, mode>(dst[i], src + i * sizeof(P));
+    for (std::size_t i = 0; i < n; ++i) combine_pixel<P, W, mode>(dst[i], src + i * sizeof(W));
   } else {
-    for (std::size_t i = 0; i < n; ++i, dst += span.step) combine_pixel<P, mode>(*dst, src + i * sizeof(P));
+    for (std::size_t i = 0; i < n; ++i, dst += span.step) combine_pixel<P, W, mode>(*dst, src + i * sizeof(W));
   }
 }
 
-template <class P>
+template <class P, class W>
 inline void combine_span(P* image, const Span& span, const std::byte* src, Combine mode) {
   switch (mode) {
-    case Combine::incoming_in_front: return combine_span<P, Combine::incoming_in_front>(image, span, src);
-    case Combine::incoming_behind: return combine_span<P, Combine::incoming_behind>(image, span, src);
-    case Combine::replace: return combine_span<P, Combine::replace>(image, span, src);
+    case Combine::incoming_in_front: return combine_span<P, W, Combine::incoming_in_front>(image, span, src);
+    case Combine::incoming_behind: return combine_span<P, W, Combine::incoming_behind>(image, span, src);
+    case Combine::replace: return combine_span<P, W, Combine::replace>(image, span, src);
   }
 }
 
-// Appends the pixels of `span` to `out`.
-template <class P>
+// Appends one pixel, as W.
+template <class W, class P>
+inline void put_pixel(Bytes& out, const P& p) {
+  const W w = to_wire<W>(p);
+  put_bytes(out, &w, sizeof(W));
+}
+
+// Appends the pixels of `span` to `out`, as W.
+template <class W, class P>
 inline void put_span(Bytes& out, const P* image, const Span& span) {
-  if (span.step == 1) return put_bytes(out, image + span.start, static_cast<std::size_t>(span.count) * sizeof(P));
+  if (std::is_same_v<W, P> && span.step == 1)
+    return put_bytes(out, image + span.start, static_cast<std::size_t>(span.count) * sizeof(P));
   const std::size_t at = out.size();
-  out.resize(at + static_cast<std::size_t>(span.count) * sizeof(P));
+  out.resize(at + static_cast<std::size_t>(span.count) * sizeof(W));
   std::byte* dst = out.data() + at;
   const P* src = image + span.start;
-  for (std::int64_t i = 0; i < span.count; ++i, src += span.step, dst += sizeof(P)) std::memcpy(dst, src, sizeof(P));
+  for (std::int64_t i = 0; i < span.count; ++i, src += span.step, dst += sizeof(W)) {
+    const W w = to_wire<W>(*src);
+    std::memcpy(dst, &w, sizeof(W));
+  }
+}
+
+// Appends the pixels of `region` inside `clip`, as W.
+template <class W, class P>
+inline void put_region(Bytes& out, const Image<P>& image, const Region& region, const Rect& clip) {
+  out.reserve(out.size() + static_cast<std::size_t>(pixel_count(region, clip, image.width())) * sizeof(W));
+  for_each_span(region, clip, image.width(), [&](const Span& s) { put_span<W>(out, image.data(), s); });
+}
+
+// Combines wire pixels, laid out one after the other, into the pixels of `region` inside `clip`.
+template <class P, class W>
+inline void combine_region(const std::byte* src, Image<P>& image, const Region& region, const Rect& clip, Combine mode) {
+  for_each_span(region, clip, image.width(), [&](const Span& s) {
+    combine_span<P, W>(image.data(), s, src, mode);
+    src += static_cast<std::size_t>(s.count) * sizeof(W);
+  });
 }
 
 // Walks the pixels of a region inside a clip rectangle in wire order, a run at a time: skip(n)

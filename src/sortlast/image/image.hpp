@@ -2,6 +2,8 @@
 #pragma once
 
 #include <cstdint>
+#include <cstdlib>
+#include <new>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -10,6 +12,38 @@
 #include "sortlast/image/rect.hpp"
 
 namespace sortlast {
+
+// Storage for pixels that starts out zero without writing it: memory comes from calloc, whose
+// large blocks are fresh pages the system zeroes on first touch, and default construction
+// writes nothing. A mostly blank subimage (or the thousands of them the simulator holds) thus
+// occupies memory only where pixels were written. Valid for the pixel types, whose all-zero
+// bytes are the blank pixel.
+template <class T>
+struct ZeroedAllocator {
+  using value_type = T;
+  ZeroedAllocator() = default;
+  template <class U>
+  ZeroedAllocator(const ZeroedAllocator<U>&) {}
+  T* allocate(std::size_t n) {
+    void* p = std::calloc(n, sizeof(T));
+    if (!p) throw std::bad_alloc();
+    return static_cast<T*>(p);
+  }
+  void deallocate(T* p, std::size_t) { std::free(p); }
+  template <class U>
+  void construct(U*) {}  // already zero
+  template <class U, class... A>
+  void construct(U* p, A&&... a) {
+    ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
+  }
+  template <class U>
+  friend bool operator==(const ZeroedAllocator&, const ZeroedAllocator<U>&) {
+    return true;
+  }
+};
+
+template <class P>
+using PixelBuffer = std::vector<P, ZeroedAllocator<P>>;
 
 template <class P>
 class Image {
@@ -24,7 +58,7 @@ class Image {
     if (height != 0 && width > INT64_MAX / static_cast<std::int64_t>(sizeof(P)) / height)
       throw std::invalid_argument("image of " + std::to_string(width) + "x" + std::to_string(height) +
                                   " pixels is too large");
-    pixels_.assign(static_cast<std::size_t>(width * height), P{});
+    pixels_.resize(static_cast<std::size_t>(width * height));
   }
 
   std::int64_t width() const { return width_; }
@@ -38,12 +72,12 @@ class Image {
   }
   P* data() { return pixels_.data(); }
   const P* data() const { return pixels_.data(); }
-  std::vector<P>& pixels() { return pixels_; }
-  const std::vector<P>& pixels() const { return pixels_; }
+  PixelBuffer<P>& pixels() { return pixels_; }
+  const PixelBuffer<P>& pixels() const { return pixels_; }
 
  private:
   std::int64_t width_ = 0, height_ = 0;
-  std::vector<P> pixels_;
+  PixelBuffer<P> pixels_;
 };
 
 // The smallest rectangle inside `area` holding every non-blank pixel of `image` (empty if none).

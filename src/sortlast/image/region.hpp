@@ -67,4 +67,24 @@ inline std::int64_t pixel_count(const Region& region, std::int64_t image_width) 
   return pixel_count(region, region.rect, image_width);
 }
 
+inline bool is_empty(const Region& region) { return region.rect.empty(); }
+
+// The pixels in both regions, as a region (empty when none): the rectangles' overlap, and the
+// linear indices congruent to both phases, found by the Chinese remainder theorem.
+inline Region intersect(const Region& a, const Region& b) {
+  const Rect r = intersect(a.rect, b.rect);
+  if (r.empty()) return {};
+  std::int64_t g = a.stride, h = b.stride;
+  while (h != 0) {
+    const std::int64_t t = g % h;
+    g = h;
+    h = t;
+  }
+  if ((a.phase - b.phase) % g != 0) return {};
+  const std::int64_t lcm = a.stride / g * b.stride;
+  std::int64_t x = a.phase;
+  while (x % b.stride != b.phase) x += a.stride;  // at most b.stride / g steps
+  return {r, x % lcm, lcm};
+}
+
 }  // namespace sortlast

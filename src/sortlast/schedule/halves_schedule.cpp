@@ -1,25 +1,38 @@
-// Binary-swap over halves (Ma et al.; the paper's BS, BSBR and BSBRC): at every stage the owned
-// rectangle is split across its longer side (the width on a tie) and the first half is the left
-// or top one. On a W x H image with sides divisible enough, every stage halves the pixels owned.
+// The rectangle split of binary-swap (Ma et al.; the paper's BS, BSBR and BSBRC) and of radix-k
+// and direct-send: a rectangle is cut into a grid of a x b tiles with a * b = k, the pair chosen
+// so that tiles are as square as possible (more columns on a tie). For k = 2 that is halving
+// across the longer side, the width on a tie, the left or top half first. Tiles are numbered
+// row by row. On a W x H image with sides divisible enough, every tile holds W H / k pixels.
+#include <cmath>
+
 #include "sortlast/schedule/schedule.hpp"
 
 namespace sortlast {
-namespace {
 
-RegionSplit split_in_halves(const Region& owned) {
-  Rect first = owned.rect, second = owned.rect;
-  if (owned.rect.width() >= owned.rect.height()) {
-    first.x1 = second.x0 = owned.rect.x0 + owned.rect.width() / 2;
-  } else {
-    first.y1 = second.y0 = owned.rect.y0 + owned.rect.height() / 2;
+std::vector<Region> split_tiles(const Region& owned, int k) {
+  const Rect& r = owned.rect;
+  const double w = static_cast<double>(std::max<std::int64_t>(r.width(), 1));
+  const double h = static_cast<double>(std::max<std::int64_t>(r.height(), 1));
+  int columns = 1;
+  double best = INFINITY;
+  for (int a = k; a >= 1; --a) {
+    if (k % a != 0) continue;
+    const double skew = std::abs(std::log((w / a) / (h / (k / a))));
+    if (skew < best - 1e-12) {
+      best = skew;
+      columns = a;
+    }
   }
-  return {{first, 0, 1}, {second, 0, 1}};
-}
-
-}  // namespace
-
-Plan halves_plan(std::int64_t width, std::int64_t height, std::span<const int> order, int rank) {
-  return binary_swap_plan(ScheduleKind::halves, whole_image(width, height), order, rank, split_in_halves);
+  const int rows = k / columns;
+  std::vector<Region> parts;
+  parts.reserve(static_cast<std::size_t>(k));
+  for (int j = 0; j < rows; ++j)
+    for (int i = 0; i < columns; ++i) {
+      const Rect tile{r.x0 + r.width() * i / columns, r.y0 + r.height() * j / rows, r.x0 + r.width() * (i + 1) / columns,
+                      r.y0 + r.height() * (j + 1) / rows};
+      parts.push_back(Region{tile.empty() ? Rect{} : tile, 0, 1});
+    }
+  return parts;
 }
 
 }  // namespace sortlast

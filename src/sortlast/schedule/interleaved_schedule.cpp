@@ -1,21 +1,16 @@
-// Binary-swap over interleaved pixels (the paper's BSLC static load balance): instead of a half of
-// its rectangle a rank keeps every other pixel of its region in wire order, so the region
-// (phase, stride) of the image's linear index splits into (phase, 2 stride) and
-// (phase + stride, 2 stride). Non-blank pixels clustered in one part of the image are so spread
-// evenly over all ranks.
+// The interleaved split of the paper's BSLC (static load balance): instead of a tile of its
+// rectangle, member j of a round keeps every k-th pixel of the owned region in wire order, so
+// the region (phase, stride) of the image's linear index splits into (phase + j stride, k stride).
+// Non-blank pixels clustered in one part of the image are so spread evenly over all ranks.
 #include "sortlast/schedule/schedule.hpp"
 
 namespace sortlast {
-namespace {
 
-RegionSplit split_interleaved(const Region& owned) {
-  return {{owned.rect, owned.phase, owned.stride * 2}, {owned.rect, owned.phase + owned.stride, owned.stride * 2}};
-}
-
-}  // namespace
-
-Plan interleaved_plan(std::int64_t width, std::int64_t height, std::span<const int> order, int rank) {
-  return binary_swap_plan(ScheduleKind::interleaved, whole_image(width, height), order, rank, split_interleaved);
+std::vector<Region> split_interleaved(const Region& owned, int k) {
+  std::vector<Region> parts;
+  parts.reserve(static_cast<std::size_t>(k));
+  for (int j = 0; j < k; ++j) parts.push_back(Region{owned.rect, owned.phase + j * owned.stride, owned.stride * k});
+  return parts;
 }
 
 }  // namespace sortlast

@@ -5,6 +5,16 @@
 
 namespace sortlast {
 
+std::string_view remainder_name(Remainder remainder) {
+  return remainder == Remainder::telescope ? "telescope" : "fold";
+}
+
+Remainder parse_remainder(std::string_view name) {
+  if (name == "telescope") return Remainder::telescope;
+  if (name == "fold") return Remainder::fold;
+  throw std::invalid_argument("unknown remainder strategy '" + std::string(name) + "' (expected telescope or fold)");
+}
+
 std::vector<int> positions_of(std::span<const int> order, int ranks) {
   if (static_cast<int>(order.size()) != ranks)
     throw std::invalid_argument("visibility order lists " + std::to_string(order.size()) + " ranks but there are " +
@@ -20,44 +30,62 @@ std::vector<int> positions_of(std::span<const int> order, int ranks) {
   return position;
 }
 
-void check_process_count(ScheduleKind schedule, int ranks) {
-  if (ranks < 1) throw std::invalid_argument("need at least one rank");
-  if ((ranks & (ranks - 1)) != 0)
-    throw std::invalid_argument("schedule '" + std::string(schedule_name(schedule)) + "' needs a power-of-two number of ranks, got " +
-                                std::to_string(ranks));
+Round& round_at(Plan& plan, int k, const Region& owned_before) {
+  while (static_cast<int>(plan.rounds.size()) <= k) {
+    const Region keep = plan.rounds.empty() ? owned_before : plan.rounds.back().keep;
+    plan.rounds.push_back(Round{{}, {}, keep});
+  }
+  return plan.rounds[static_cast<std::size_t>(k)];
 }
 
-Plan binary_swap_plan(ScheduleKind schedule, Region whole, std::span<const int> order, int rank,
-                      RegionSplit (*split)(const Region&)) {
+const Region& owned_now(const Plan& plan, const Region& initial) {
+  return plan.rounds.empty() ? initial : plan.rounds.back().keep;
+}
+
+std::vector<Plan> make_plans(const ScheduleOptions& options, std::int64_t width, std::int64_t height,
+                             std::span<const int> order) {
   const int ranks = static_cast<int>(order.size());
-  check_process_count(schedule, ranks);
-  const std::vector<int> position = positions_of(order, ranks);
-  const int me = position[rank];
+  if (ranks < 1) throw std::invalid_argument("need at least one rank");
+  positions_of(order, ranks);
+  const Region whole = whole_image(width, height);
+  std::vector<Plan> plans(static_cast<std::size_t>(ranks));
 
-  Plan plan;
-  Region owned = whole;
-  for (int bit = 1; bit < ranks; bit <<= 1) {
-    const int partner_position = me ^ bit;
-    const RegionSplit parts = split(owned);
-    const bool keep_first = (me & bit) == 0;
-    const Region& keep = keep_first ? parts.first : parts.second;
-    const Region& give = keep_first ? parts.second : parts.first;
-    const int partner = order[partner_position];
-    const bool partner_in_front = partner_position < me;
-    plan.rounds.push_back(Round{{Transfer{partner, give, partner_in_front}},
-                                {Transfer{partner, keep, partner_in_front}}, keep});
-    owned = keep;
+  switch (options.kind) {
+    case ScheduleKind::halves:
+      add_binary_rounds(plans, order, split_tiles, whole, options.remainder, 0);
+      break;
+    case ScheduleKind::interleaved:
+      add_binary_rounds(plans, order, split_interleaved, whole, options.remainder, 0);
+      break;
+    case ScheduleKind::radix_k: {
+      const std::vector<int> factors = options.radix.empty() ? default_radix(ranks) : options.radix;
+      long long product = 1;
+      std::string listed;
+      for (int k : factors) {
+        if (k < 1) throw std::invalid_argument("radix " + std::to_string(k) + " is not a positive number");
+        product *= k;
+        listed += (listed.empty() ? "" : ",") + std::to_string(k);
+      }
+      if (product != ranks)
+        throw std::invalid_argument("radix " + listed + " multiplies to " + std::to_string(product) + ", not to the " +
+                                    std::to_string(ranks) + " ranks");
+      add_radix_rounds(plans, order, factors, split_tiles, whole, 0);
+      break;
+    }
+    case ScheduleKind::direct: {
+      const int k = ranks;
+      add_radix_rounds(plans, order, std::span<const int>(&k, 1), split_tiles, whole, 0);
+      break;
+    }
   }
-  plan.result = owned;
-  return plan;
-}
 
-Plan make_plan(ScheduleKind schedule, std::int64_t width, std::int64_t height, std::span<const int> order, int rank) {
-  switch (schedule) {
-    case ScheduleKind::halves: return halves_plan(width, height, order, rank);
-    case ScheduleKind::interleaved: return interleaved_plan(width, height, order, rank);
+  std::size_t rounds = 0;
+  for (const Plan& p : plans) rounds = std::max(rounds, p.rounds.size());
+  for (Plan& p : plans) {
+    if (rounds > 0) round_at(p, static_cast<int>(rounds) - 1, whole);
+    p.result = owned_now(p, whole);
   }
-  throw std::logic_error("unknown schedule");
+  return plans;
 }
 
 }  // namespace sortlast

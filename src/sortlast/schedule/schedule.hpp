@@ -1,10 +1,15 @@
-// A schedule says, for one rank, what happens at each stage of compositing: which region it sends
-// to whom, which region it receives (and whether the sender is in front), and which region it
-// keeps. It knows nothing of pixels or encodings; the driver in composite/ carries plans out.
+// A schedule says, for every rank, what happens at each round of compositing: which regions it
+// sends to whom, which regions it receives (and whether the sender is in front), and which
+// region it keeps. It knows nothing of pixels or encodings; composite/ carries plans out.
+//
+// All plans of one run have the same number of rounds, and a message sent in round k is
+// received in round k, so that ranks can run the rounds in lock step (over MPI, or all in one
+// process in the simulator). A rank with nothing to do in a round has an empty round.
 #pragma once
 
 #include <cstdint>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "sortlast/composite/method.hpp"
@@ -15,15 +20,16 @@ namespace sortlast {
 struct Transfer {
   int peer = 0;
   Region region;               // the pixels that travel
-  bool peer_in_front = false;  // for receives: the sender's pixels lie in front of ours
+  bool peer_in_front = false;  // the peer's pixels lie in front of this rank's
 };
 
-// One stage. Receives are listed in an order in which compositing them one after the other
-// into the kept region is correct ("over" is associative but not commutative).
+// One round. Receives are listed in an order in which compositing them one after the other
+// into the kept region is correct ("over" is associative but not commutative): senders in front
+// nearest first, then senders behind nearest first.
 struct Round {
   std::vector<Transfer> sends;
   std::vector<Transfer> receives;
-  Region keep;  // the region this rank owns after the stage
+  Region keep;  // the region this rank owns after the round
 };
 
 struct Plan {
@@ -31,28 +37,57 @@ struct Plan {
   Region result;  // the piece of the final image this rank owns after the last round
 };
 
+// How the binary schedules (bs, bsi) run on a process count that is not a power of two.
+enum class Remainder {
+  telescope,  // the largest power-of-two group swaps; the rest composites among itself (the
+              // same way, recursively) and sends its pieces into the group's
+  fold,       // the extra ranks first hand their whole image to a neighbour, then the
+              // power-of-two schedule runs
+};
+
+std::string_view remainder_name(Remainder remainder);
+Remainder parse_remainder(std::string_view name);  // telescope or fold; throws otherwise
+
+struct ScheduleOptions {
+  ScheduleKind kind = ScheduleKind::halves;
+  Remainder remainder = Remainder::telescope;
+  std::vector<int> radix = {};  // radixk: k of each round, product = P; empty = default_radix(P)
+};
+
 // The position of every rank in the front-to-back order: position[rank]. Throws
 // std::invalid_argument when `order` is not a permutation of 0..ranks-1.
 std::vector<int> positions_of(std::span<const int> order, int ranks);
 
-// Throws std::invalid_argument naming the problem when `schedule` cannot run on `ranks` ranks.
-void check_process_count(ScheduleKind schedule, int ranks);
+// Radix-k's default rounds for `ranks`: factors of at most 8 where P allows (8 x 8 for 64, 6 x 2
+// for 12), a prime factor above 8 as a round of its own.
+std::vector<int> default_radix(int ranks);
 
-// The plan of `rank` for compositing a width x height image over ranks in `order` (front to back).
-Plan make_plan(ScheduleKind schedule, std::int64_t width, std::int64_t height, std::span<const int> order, int rank);
+// The plans of all ranks (indexed by rank) for compositing a width x height image over the
+// ranks in `order`, front to back. Throws std::invalid_argument naming the problem for options
+// the process count does not allow (a radix whose product is not P, P < 1).
+std::vector<Plan> make_plans(const ScheduleOptions& options, std::int64_t width, std::int64_t height,
+                             std::span<const int> order);
 
-// The pairing shared by the binary-swap schedules: at stage k (k = 0, 1, ...) the rank at
-// position j pairs with position j xor 2^k, both split the region they own with `split`, and the
-// one whose bit k is clear keeps the first part. Pairing by position means the partner's pixels
-// are in front exactly when its position is smaller, for any front-to-back order.
-struct RegionSplit {
-  Region first, second;
-};
-Plan binary_swap_plan(ScheduleKind schedule, Region whole, std::span<const int> order, int rank,
-                      RegionSplit (*split)(const Region&));
+// --- Building blocks, one file each ---------------------------------------------------------
 
-// The schedules, one file each.
-Plan halves_plan(std::int64_t width, std::int64_t height, std::span<const int> order, int rank);
-Plan interleaved_plan(std::int64_t width, std::int64_t height, std::span<const int> order, int rank);
+// Splits a region into k parts for the k members of a round, part j for member j.
+using SplitFn = std::vector<Region> (*)(const Region& owned, int k);
+std::vector<Region> split_tiles(const Region& owned, int k);        // halves_schedule.cpp
+std::vector<Region> split_interleaved(const Region& owned, int k);  // interleaved_schedule.cpp
+
+// Appends radix-k rounds, from round `first_round` on, to the plans of `group` (ranks front to
+// back, all owning `owned` at the start). The product of `factors` must be group.size().
+void add_radix_rounds(std::vector<Plan>& plans, std::span<const int> group, std::span<const int> factors,
+                      SplitFn split, const Region& owned, int first_round);  // radix_k_schedule.cpp
+
+// Binary-swap of `group` for any size, from round `first_round` on (remainder.cpp).
+void add_binary_rounds(std::vector<Plan>& plans, std::span<const int> group, SplitFn split, const Region& owned,
+                       Remainder remainder, int first_round);
+
+// The round `k` of `plan`, adding empty rounds (keeping what the plan owns) up to it.
+Round& round_at(Plan& plan, int k, const Region& owned_before);
+
+// What `plan` owns after its last round so far (`initial` when it has none).
+const Region& owned_now(const Plan& plan, const Region& initial);
 
 }  // namespace sortlast

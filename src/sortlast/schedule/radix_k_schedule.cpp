@@ -1,0 +1,58 @@
+// Radix-k (Peterka et al.): the group's positions are written in mixed radix with digits
+// d_1 .. d_r for the rounds' k_1 .. k_r. In round i the k_i members that differ only in digit i
+// all own the same region; each splits it into k_i parts, keeps part d_i, and sends part j to
+// the member whose digit is j. Members with a smaller digit hold pixels in front. Binary-swap is
+// radix-k with every k = 2; direct-send is one round with k = P.
+#include "sortlast/schedule/schedule.hpp"
+
+namespace sortlast {
+
+std::vector<int> default_radix(int ranks) {
+  std::vector<int> factors;
+  int rest = ranks;
+  while (rest > 1) {
+    int k = 1;
+    for (int d = 8; d >= 2; --d)
+      if (rest % d == 0) {
+        k = d;
+        break;
+      }
+    if (k == 1) {  // no factor up to 8: the smallest prime factor becomes a round of its own
+      k = 11;
+      while (rest % k != 0) ++k;
+    }
+    factors.push_back(k);
+    rest /= k;
+  }
+  return factors;
+}
+
+void add_radix_rounds(std::vector<Plan>& plans, std::span<const int> group, std::span<const int> factors,
+                      SplitFn split, const Region& owned, int first_round) {
+  const int n = static_cast<int>(group.size());
+  std::vector<Region> region(static_cast<std::size_t>(n), owned);
+  int digit_weight = 1;  // product of the factors of earlier rounds
+  for (std::size_t i = 0; i < factors.size(); ++i) {
+    const int k = factors[i];
+    const int round = first_round + static_cast<int>(i);
+    for (int j = 0; j < n; ++j) {
+      const int digit = (j / digit_weight) % k;
+      const int base = j - digit * digit_weight;  // the member of this round with digit 0
+      const std::vector<Region> parts = split(region[static_cast<std::size_t>(j)], k);
+      Plan& plan = plans[static_cast<std::size_t>(group[static_cast<std::size_t>(j)])];
+      Round& r = round_at(plan, round, region[static_cast<std::size_t>(j)]);
+      const auto member = [&](int t) { return group[static_cast<std::size_t>(base + t * digit_weight)]; };
+      for (int t = 0; t < k; ++t)
+        if (t != digit) r.sends.push_back(Transfer{member(t), parts[static_cast<std::size_t>(t)], t < digit});
+      for (int t = digit - 1; t >= 0; --t) r.receives.push_back(Transfer{member(t), parts[digit], true});
+      for (int t = digit + 1; t < k; ++t) r.receives.push_back(Transfer{member(t), parts[digit], false});
+      r.keep = parts[static_cast<std::size_t>(digit)];
+    }
+    for (int j = 0; j < n; ++j)
+      region[static_cast<std::size_t>(j)] =
+          plans[static_cast<std::size_t>(group[static_cast<std::size_t>(j)])].rounds[static_cast<std::size_t>(round)].keep;
+    digit_weight *= k;
+  }
+}
+
+}  // namespace sortlast
