@@ -158,7 +158,8 @@ void add_composite_command(CLI::App& app, CommandRunner& runner) {
                   "how bs and bsi run on a process count that is not a power of two: telescope or fold")
       ->capture_default_str();
   sub->add_option("--radix", args->radix, "radixk: the k of each round, multiplying to the number of ranks (default: from P)")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->allow_extra_args(false);
   sub->add_option("--wire-format", args->wire, "pixels on the wire: native, half or rgba8 (compositing stays in --format)")
       ->capture_default_str();
   sub->add_option("--repeat", args->repeat, "composite the same subimages this many times; times are medians")

@@ -55,11 +55,12 @@ def run(args, ranks, extra):
 
 def test_results(args, folder):
     cases = [((48, 64, 2), np.float64, 1e-12), ((37, 29, 4), np.float32, 1e-5), ((40, 40, 2), np.float32, 1e-5)]
-    for ranks in (1, 2, 4):
+    methods = ("serial", "bs", "bsbr", "bslc", "bsbrc", "radixk-auto", "direct-brc", "bsi-auto")
+    for ranks in (1, 2, 3, 4, 6):
         for shape, dtype, tol in cases:
             paths, arrays = make_images(folder, ranks, shape, dtype, seed=ranks)
             want = over_front_to_back(arrays)
-            for method in ("serial", "bs", "bsbr", "bslc", "bsbrc"):
+            for method in methods:
                 out = os.path.join(folder, "final.npy")
                 stats = os.path.join(folder, "stats.json")
                 png = os.path.join(folder, "final.png")
@@ -81,7 +82,7 @@ def test_results(args, folder):
                 check(len(s["per_rank"]) == ranks, f"{what}: per_rank length")
                 check(s["m_max"] == max(r["bytes_received"] for r in s["per_rank"]), f"{what}: m_max")
                 check(s["t_total"] >= max(r["t_comp"] for r in s["per_rank"]), f"{what}: t_total")
-                if method == "bs" and shape[0] % 4 == 0 and shape[1] % 4 == 0:
+                if method == "bs" and ranks in (1, 2, 4) and shape[0] % 4 == 0 and shape[1] % 4 == 0:
                     expected = s["pixel_bytes"] * shape[0] * shape[1] * (1 - 1 / ranks)
                     check(s["m_max"] == expected, f"{what}: m_max {s['m_max']} != {expected}")
 
@@ -102,7 +103,9 @@ def test_errors(args, folder):
     out = os.path.join(folder, "out.npy")
     cases = [
         (4, paths[:3], "composite got 3 images for 4 ranks"),
-        (3, paths[:3], "needs a power-of-two number of ranks, got 3"),
+        (3, ["--method", "radixk", "--radix", "2,2"] + paths[:3], "radix 2,2 multiplies to 4, not to the 3 ranks"),
+        (2, ["--wire-format", "zip"] + paths[:2], "unknown wire format 'zip'"),
+        (2, ["--remainder", "squash"] + paths[:2], "unknown remainder strategy 'squash'"),
         (4, [paths[0], paths[1], small, paths[3]], "small.npy has shape \\(8, 8, 4\\) float32 but"),
         (2, [paths[0], ints], "ints.npy: .*dtype"),
         (2, [paths[0], three], "three.npy"),
@@ -120,6 +123,11 @@ def test_errors(args, folder):
         check(any(re.search(pattern, l) for l in lines), f"{what}: message was {lines}")
         check(not os.path.exists(out), f"{what}: left {out} behind")
         check(not [n for n in os.listdir(folder) if n.startswith(".out.npy")], f"{what}: left a temporary file")
+    fold = os.path.join(folder, "fold.npy")
+    p = run(args, 3, ["--method", "bsbrc", "--remainder", "fold", "--out", fold] + paths[:3])
+    check(p.returncode == 0 and os.path.exists(fold), f"--remainder fold on 3 ranks: {p.stderr.strip()}")
+    p = run(args, 4, ["--method", "radixk", "--radix", "2,2", "--wire-format", "half", "--out", fold] + paths)
+    check(p.returncode == 0, f"--radix 2,2 --wire-format half on 4 ranks: {p.stderr.strip()}")
     p = run(args, 2, ["--method", "nonsense", "--out", out] + paths[:2])
     check(p.returncode != 0 and "unknown method 'nonsense'" in p.stderr, "unknown method refused")
     p = run(args, 2, ["--out", os.path.join(folder, "no", "such", "dir.npy")] + paths[:2])
