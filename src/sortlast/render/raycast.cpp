@@ -1,0 +1,379 @@
+#include "sortlast/render/raycast.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace sortlast {
+
+namespace {
+
+// The transfer function sampled over [vmin, vmax], opacities corrected for the step `dt`.
+struct Table {
+  float vmin = 0, scale = 0;
+  int last = 0;
+  std::vector<float> alpha;     // opacity of one full step
+  std::vector<float> kappa;     // extinction per world unit (for a shorter final step)
+  std::vector<float> rgb;       // unpremultiplied colour, 3 per entry
+
+  Table(const TransferFunction& tf, const VolumeInfo& info, double dt, double unit, int entries) {
+    const double lo = info.min_value, hi = info.max_value;
+    const int n = hi > lo ? entries : 1;
+    last = n - 1;
+    vmin = info.min_value;
+    scale = hi > lo ? static_cast<float>((n - 1) / (hi - lo)) : 0.0f;
+    alpha.resize(static_cast<std::size_t>(n));
+    kappa.resize(static_cast<std::size_t>(n));
+    rgb.resize(3 * static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      const double v = n > 1 ? lo + (hi - lo) * i / (n - 1) : lo;
+      const auto c = tf.evaluate(v, lo, hi);
+      const double a = std::clamp(c[3], 0.0, 1.0);
+      const double k = a >= 1.0 ? 1e30 : -std::log1p(-a) / unit;
+      const auto s = static_cast<std::size_t>(i);
+      kappa[s] = static_cast<float>(std::min(k, 1e30));
+      alpha[s] = static_cast<float>(-std::expm1(-k * dt));
+      for (int ch = 0; ch < 3; ++ch) rgb[3 * s + static_cast<std::size_t>(ch)] = static_cast<float>(c[static_cast<std::size_t>(ch)]);
+    }
+    index_opacity();
+  }
+
+  // next_opaque[i]: the first entry >= i with a non-zero opacity (n when none).
+  std::vector<int> next_opaque;
+  void index_opacity() {
+    const int n = last + 1;
+    next_opaque.assign(static_cast<std::size_t>(n) + 1, n);
+    for (int i = n - 1; i >= 0; --i)
+      next_opaque[static_cast<std::size_t>(i)] = alpha[static_cast<std::size_t>(i)] > 0.0f ? i : next_opaque[static_cast<std::size_t>(i) + 1];
+  }
+  // True when every value in [lo, hi] maps to opacity 0 (one entry of slack each way for the
+  // rounding of interpolation).
+  bool transparent(float lo, float hi) const {
+    const int a = std::max(0, index(lo) - 1), b = std::min(last, index(hi) + 1);
+    return next_opaque[static_cast<std::size_t>(a)] > b;
+  }
+
+  int index(float v) const {
+    const float f = (v - vmin) * scale + 0.5f;
+    if (!(f > 0.0f)) return 0;
+    const int i = static_cast<int>(std::min(f, static_cast<float>(last)));
+    return i;
+  }
+};
+
+// Central-difference gradients at the stored voxels (voxel units), one-sided at the volume's
+// faces: the rule depends on the global voxel index only, so every brick computes the same
+// gradient at a shared voxel.
+std::vector<float> gradients(const Brick& b, const Dims3& volume_dims) {
+  std::vector<float> g(3 * static_cast<std::size_t>(b.voxel_count()));
+  const std::int64_t stride[3] = {1, b.dims[0], b.dims[0] * b.dims[1]};
+  for (std::int64_t z = 0; z < b.dims[2]; ++z)
+    for (std::int64_t y = 0; y < b.dims[1]; ++y)
+      for (std::int64_t x = 0; x < b.dims[0]; ++x) {
+        const std::int64_t local[3] = {x, y, z};
+        const std::int64_t i = x + stride[1] * y + stride[2] * z;
+        for (int a = 0; a < 3; ++a) {
+          const std::int64_t global = b.origin[a] + local[a];
+          const bool has_lo = local[a] > 0, has_hi = local[a] + 1 < b.dims[a];
+          float d = 0;
+          if (global > 0 && global + 1 < volume_dims[a] && has_lo && has_hi)
+            d = 0.5f * (b.voxels[static_cast<std::size_t>(i + stride[a])] - b.voxels[static_cast<std::size_t>(i - stride[a])]);
+          else if (has_hi && (global == 0 || !has_lo))
+            d = b.voxels[static_cast<std::size_t>(i + stride[a])] - b.voxels[static_cast<std::size_t>(i)];
+          else if (has_lo)
+            d = b.voxels[static_cast<std::size_t>(i)] - b.voxels[static_cast<std::size_t>(i - stride[a])];
+          g[3 * static_cast<std::size_t>(i) + static_cast<std::size_t>(a)] = d;
+        }
+      }
+  return g;
+}
+
+// Empty-space skipping: the owned cells in blocks of kBlock^3, each flagged when every value
+// interpolation can produce inside it maps to opacity 0. Skipping the samples of such a block
+// leaves the image exactly as it was, since they would add nothing.
+constexpr std::int64_t kBlock = 8;
+
+struct BlockGrid {
+  std::int64_t n[3] = {0, 0, 0};
+  std::vector<unsigned char> transparent;  // x fastest
+
+  BlockGrid(const Brick& b, const Table& table, bool enabled) {
+    for (int a = 0; a < 3; ++a) n[a] = (b.owned.hi[a] - b.owned.lo[a] + kBlock - 1) / kBlock;
+    transparent.assign(static_cast<std::size_t>(n[0] * n[1] * n[2]), 0);
+    if (!enabled) return;
+    const std::int64_t nx = b.dims[0], nxy = b.dims[0] * b.dims[1];
+    for (std::int64_t bz = 0; bz < n[2]; ++bz)
+      for (std::int64_t by = 0; by < n[1]; ++by)
+        for (std::int64_t bx = 0; bx < n[0]; ++bx) {
+          // The voxels of the block's cells: [lo + k B, min(lo + (k+1) B, hi)] inclusive.
+          std::int64_t v0[3], v1[3];
+          const std::int64_t bk[3] = {bx, by, bz};
+          for (int a = 0; a < 3; ++a) {
+            v0[a] = b.owned.lo[a] + bk[a] * kBlock - b.origin[a];
+            v1[a] = std::min(b.owned.lo[a] + (bk[a] + 1) * kBlock, b.owned.hi[a]) - b.origin[a];
+          }
+          float lo = std::numeric_limits<float>::max(), hi = std::numeric_limits<float>::lowest();
+          for (std::int64_t z = v0[2]; z <= v1[2]; ++z)
+            for (std::int64_t y = v0[1]; y <= v1[1]; ++y) {
+              const float* row = b.voxels.data() + z * nxy + y * nx;
+              for (std::int64_t x = v0[0]; x <= v1[0]; ++x) {
+                lo = std::min(lo, row[x]);
+                hi = std::max(hi, row[x]);
+              }
+            }
+          transparent[static_cast<std::size_t>((bz * n[1] + by) * n[0] + bx)] = table.transparent(lo, hi) ? 1 : 0;
+        }
+  }
+};
+
+// The parameter interval [t_in, t_out] where the line o + t d is inside [lo, hi] on every
+// axis; empty (t_in > t_out) when it misses.
+void slab(const double o[3], const double d[3], const double lo[3], const double hi[3], double& t_in,
+          double& t_out) {
+  t_in = -std::numeric_limits<double>::infinity();
+  t_out = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] == 0.0) {
+      if (o[a] < lo[a] || o[a] > hi[a]) {
+        t_in = 1;
+        t_out = 0;
+        return;
+      }
+      continue;
+    }
+    double t1 = (lo[a] - o[a]) / d[a], t2 = (hi[a] - o[a]) / d[a];
+    if (t1 > t2) std::swap(t1, t2);
+    t_in = std::max(t_in, t1);
+    t_out = std::min(t_out, t2);
+  }
+}
+
+// Headlight shading terms; the specular power comes from a table over n.l in [0, 1].
+struct Lighting {
+  float ambient = 0, diffuse = 0;
+  static constexpr int kSpecularEntries = 1024;
+  std::vector<float> specular;  // specular * x^shininess at x = i / (entries - 1)
+
+  explicit Lighting(const Shading& s)
+      : ambient(static_cast<float>(s.ambient)), diffuse(static_cast<float>(s.diffuse)) {
+    specular.resize(kSpecularEntries);
+    for (int i = 0; i < kSpecularEntries; ++i)
+      specular[static_cast<std::size_t>(i)] =
+          static_cast<float>(s.specular * std::pow(i / double(kSpecularEntries - 1), s.shininess));
+  }
+};
+
+template <bool Shade>
+void cast(const Brick& brick, const VolumeInfo& info, const Table& table, const BlockGrid& blocks, const float* grad,
+          const Lighting& light, const Camera& camera, const VolumeFrame& frame, double dt,
+          float termination, const Rect& rect, Image<RGBA32>& image, RenderStats& stats) {
+  double dom_lo[3], dom_hi[3], own_lo[3], own_hi[3];
+  for (int a = 0; a < 3; ++a) {
+    dom_lo[a] = 0;
+    dom_hi[a] = static_cast<double>(info.dims[a] - 1);
+    own_lo[a] = static_cast<double>(brick.owned.lo[a]);
+    own_hi[a] = static_cast<double>(brick.owned.hi[a]);
+  }
+  const std::int64_t nx = brick.dims[0], nxy = brick.dims[0] * brick.dims[1];
+  const double org[3] = {static_cast<double>(brick.origin[0]), static_cast<double>(brick.origin[1]),
+                         static_cast<double>(brick.origin[2])};
+  const float* vox = brick.voxels.data();
+  const float inv_sp[3] = {static_cast<float>(1.0 / info.spacing[0]), static_cast<float>(1.0 / info.spacing[1]),
+                           static_cast<float>(1.0 / info.spacing[2])};
+  std::int64_t samples = 0;
+  const double inv_block = 1.0 / static_cast<double>(kBlock);
+
+  for (std::int64_t py = rect.y0; py < rect.y1; ++py) {
+    RGBA32* row = image.data() + py * image.width();
+    for (std::int64_t px = rect.x0; px < rect.x1; ++px) {
+      Vec3d wo, wd;
+      camera.ray(px, py, wo, wd);
+      const Vec3d vo = frame.to_voxel(wo), vd = frame.direction_to_voxel(wd);
+      const double o[3] = {vo[0], vo[1], vo[2]}, d[3] = {vd[0], vd[1], vd[2]};
+      // The global lattice: from where the ray enters the whole domain.
+      double t_enter, t_exit;
+      slab(o, d, dom_lo, dom_hi, t_enter, t_exit);
+      if (camera.perspective) t_enter = std::max(t_enter, 0.0);
+      if (!(t_enter < t_exit)) continue;
+      const double t0 = t_enter;
+      // The last lattice index before the exit, found the same way by every brick.
+      const double span = (t_exit - t0) / dt;
+      std::int64_t k_last = static_cast<std::int64_t>(std::min(std::ceil(span), 4.0e15)) - 1;
+      while (k_last >= 0 && t0 + static_cast<double>(k_last) * dt >= t_exit) --k_last;
+      while (t0 + static_cast<double>(k_last + 1) * dt < t_exit) ++k_last;
+      if (k_last < 0) continue;
+      // This brick's part of the ray, widened by a sample each way; ownership is decided per
+      // sample below.
+      double t_in, t_out;
+      slab(o, d, own_lo, own_hi, t_in, t_out);
+      if (!(t_in <= t_out)) continue;
+      const double kb = std::clamp(std::floor((t_in - t0) / dt) - 1.0, 0.0, static_cast<double>(k_last));
+      const double ke = std::clamp(std::ceil((t_out - t0) / dt) + 1.0, 0.0, static_cast<double>(k_last));
+      const auto k_begin = static_cast<std::int64_t>(kb), k_end = static_cast<std::int64_t>(ke);
+      ++stats.rays;
+
+      float lx = 0, ly = 0, lz = 0;
+      if constexpr (Shade) {
+        lx = static_cast<float>(-wd[0]);
+        ly = static_cast<float>(-wd[1]);
+        lz = static_cast<float>(-wd[2]);
+      }
+      float cr = 0, cg = 0, cb = 0, ca = 0;
+      for (std::int64_t k = k_begin; k <= k_end; ++k) {
+        const double t = t0 + static_cast<double>(k) * dt;
+        const double p0 = o[0] + t * d[0], p1 = o[1] + t * d[1], p2 = o[2] + t * d[2];
+        if (!(p0 >= own_lo[0] && p0 < own_hi[0] && p1 >= own_lo[1] && p1 < own_hi[1] && p2 >= own_lo[2] &&
+              p2 < own_hi[2]))
+          continue;
+        {
+          // In a transparent block: jump to the last lattice sample before the block's exit
+          // (at least one dt before it, so no sample outside the block is skipped).
+          const auto bx = static_cast<std::int64_t>((p0 - own_lo[0]) * inv_block);
+          const auto by = static_cast<std::int64_t>((p1 - own_lo[1]) * inv_block);
+          const auto bz = static_cast<std::int64_t>((p2 - own_lo[2]) * inv_block);
+          if (blocks.transparent[static_cast<std::size_t>((bz * blocks.n[1] + by) * blocks.n[0] + bx)]) {
+            const double blo[3] = {own_lo[0] + static_cast<double>(bx * kBlock), own_lo[1] + static_cast<double>(by * kBlock),
+                                   own_lo[2] + static_cast<double>(bz * kBlock)};
+            const double bhi[3] = {blo[0] + kBlock, blo[1] + kBlock, blo[2] + kBlock};
+            double tb_in, tb_out;
+            slab(o, d, blo, bhi, tb_in, tb_out);
+            const double next = std::floor((tb_out - t0) / dt);
+            if (next > static_cast<double>(k + 1)) k = static_cast<std::int64_t>(std::min(next, static_cast<double>(k_end + 1))) - 1;
+            continue;
+          }
+        }
+        ++samples;
+        const double q0 = p0 - org[0], q1 = p1 - org[1], q2 = p2 - org[2];
+        const auto ix = static_cast<std::int64_t>(q0), iy = static_cast<std::int64_t>(q1),
+                   iz = static_cast<std::int64_t>(q2);
+        const auto fx = static_cast<float>(q0 - static_cast<double>(ix)),
+                   fy = static_cast<float>(q1 - static_cast<double>(iy)),
+                   fz = static_cast<float>(q2 - static_cast<double>(iz));
+        const std::int64_t base = ix + nx * iy + nxy * iz;
+        const float* c = vox + base;
+        const float c00 = c[0] + fx * (c[1] - c[0]);
+        const float c10 = c[nx] + fx * (c[nx + 1] - c[nx]);
+        const float c01 = c[nxy] + fx * (c[nxy + 1] - c[nxy]);
+        const float c11 = c[nxy + nx] + fx * (c[nxy + nx + 1] - c[nxy + nx]);
+        const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
+        const float value = c0 + fz * (c1 - c0);
+        const auto e = static_cast<std::size_t>(table.index(value));
+        float a = table.alpha[e];
+        if (a <= 0.0f) continue;
+        if (k == k_last) {  // the final step ends at the domain's face
+          const double s = t_exit - t;
+          a = static_cast<float>(-std::expm1(-static_cast<double>(table.kappa[e]) * s));
+        }
+        float r = table.rgb[3 * e], g = table.rgb[3 * e + 1], b = table.rgb[3 * e + 2];
+        if constexpr (Shade) {
+          float gv[3];
+          for (int ch = 0; ch < 3; ++ch) {
+            const float* G = grad + 3 * base + ch;
+            const auto at = [&](std::int64_t off) { return G[3 * off]; };
+            const float g00 = at(0) + fx * (at(1) - at(0));
+            const float g10 = at(nx) + fx * (at(nx + 1) - at(nx));
+            const float g01 = at(nxy) + fx * (at(nxy + 1) - at(nxy));
+            const float g11 = at(nxy + nx) + fx * (at(nxy + nx + 1) - at(nxy + nx));
+            const float h0 = g00 + fy * (g10 - g00), h1 = g01 + fy * (g11 - g01);
+            gv[ch] = (h0 + fz * (h1 - h0)) * inv_sp[ch];
+          }
+          const float len2 = gv[0] * gv[0] + gv[1] * gv[1] + gv[2] * gv[2];
+          float factor = light.ambient + light.diffuse, spec = 0;
+          if (len2 > 1e-12f) {
+            const float ndotl = std::fabs(gv[0] * lx + gv[1] * ly + gv[2] * lz) / std::sqrt(len2);
+            factor = light.ambient + light.diffuse * ndotl;
+            const auto si = static_cast<std::size_t>(std::min(ndotl, 1.0f) * (Lighting::kSpecularEntries - 1) + 0.5f);
+            spec = light.specular[si];
+          }
+          r = std::min(1.0f, r * factor + spec);
+          g = std::min(1.0f, g * factor + spec);
+          b = std::min(1.0f, b * factor + spec);
+        }
+        const float w = (1.0f - ca) * a;
+        cr += w * r;
+        cg += w * g;
+        cb += w * b;
+        ca += w;
+        if (ca >= termination) break;
+      }
+      if (ca > 0.0f) row[px] = RGBA32{{cr, cg, cb, ca}};
+    }
+  }
+  stats.samples += samples;
+}
+
+// The pixels the brick's owned box can cover: the bounding box of its projected corners,
+// widened by two pixels; the whole image when a corner is behind a perspective eye.
+Rect projected_rect(const Box3& owned, const Camera& camera, const VolumeFrame& frame) {
+  const Rect all{0, 0, camera.width, camera.height};
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (int corner = 0; corner < 8; ++corner) {
+    Vec3d v;
+    for (int a = 0; a < 3; ++a)
+      v[a] = static_cast<double>((corner >> a & 1) ? owned.hi[a] : owned.lo[a]);
+    double px, py;
+    if (!camera.project(frame.to_world(v), px, py)) return all;
+    x0 = std::min(x0, px);
+    y0 = std::min(y0, py);
+    x1 = std::max(x1, px);
+    y1 = std::max(y1, py);
+  }
+  const auto clampi = [](double v, std::int64_t hi) {
+    return static_cast<std::int64_t>(std::clamp(v, 0.0, static_cast<double>(hi)));
+  };
+  return intersect(all, Rect{clampi(std::floor(x0) - 2, camera.width), clampi(std::floor(y0) - 2, camera.height),
+                             clampi(std::ceil(x1) + 2, camera.width), clampi(std::ceil(y1) + 2, camera.height)});
+}
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+Image<RGBA32> render_brick(const Brick& brick, const VolumeInfo& info, const TransferFunction& tf,
+                           const Camera& camera, const RenderOptions& options, RenderStats* stats) {
+  const double start = now();
+  if (!(options.step > 0) || !std::isfinite(options.step))
+    throw std::invalid_argument("the sample step must be a positive number");
+  if (options.table_entries < 2) throw std::invalid_argument("the transfer table needs 2 entries or more");
+  Image<RGBA32> image(camera.width, camera.height);
+  RenderStats local;
+  const VolumeFrame frame{info.dims, info.spacing};
+  const double min_spacing = std::min({info.spacing[0], info.spacing[1], info.spacing[2]});
+  const double dt = options.step * min_spacing;
+  const double unit = tf.opacity_unit > 0 ? tf.opacity_unit : min_spacing;
+  if (!brick.owned.empty() && brick.voxel_count() > 0) {
+    const Table table(tf, info, dt, unit, options.table_entries);
+    const BlockGrid blocks(brick, table, options.skip_empty_space);
+    local.rect = projected_rect(brick.owned, camera, frame);
+    const Lighting light(tf.shading);
+    if (tf.shading.enabled) {
+      const std::vector<float> grad = gradients(brick, info.dims);
+      cast<true>(brick, info, table, blocks, grad.data(), light, camera, frame, dt, options.termination, local.rect,
+                 image, local);
+    } else {
+      cast<false>(brick, info, table, blocks, nullptr, light, camera, frame, dt, options.termination, local.rect,
+                  image, local);
+    }
+  }
+  local.seconds = now() - start;
+  if (stats) *stats = local;
+  return image;
+}
+
+Image<RGBA32> render_volume(const Volume& volume, const TransferFunction& tf, const Camera& camera,
+                            const RenderOptions& options, RenderStats* stats) {
+  const KdTree tree = KdTree::build(volume.dims, 1, volume.spacing);
+  const Brick brick = extract_brick(volume, tree.brick(0));
+  return render_brick(brick, volume_info(volume), tf, camera, options, stats);
+}
+
+std::vector<int> visibility_order(const KdTree& tree, const Camera& camera, const VolumeFrame& frame) {
+  if (camera.perspective) return tree.order_for_eye(frame.to_voxel(camera.position));
+  return tree.order_for_direction(frame.direction_to_voxel(camera.forward));
+}
+
+}  // namespace sortlast

@@ -1,0 +1,17 @@
+# Volumes: the Volume type, file readers (raw, NRRD, NIfTI-1, VolPack .den) and synthetic volumes.
+add_library(sortlast_volume
+  volume.cpp
+  voxel_type.cpp
+  file_bytes.cpp
+  readers.cpp
+  nrrd.cpp
+  nifti.cpp
+  synthetic.cpp
+  load.cpp
+)
+target_include_directories(sortlast_volume PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(sortlast_volume PRIVATE ZLIB::ZLIB sortlast_warnings)
+if(DEFINED SORTLAST_SOURCE_DATA_DIR)
+  set_property(SOURCE load.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+               SORTLAST_SOURCE_DATA_DIR="${SORTLAST_SOURCE_DATA_DIR}")
+endif()

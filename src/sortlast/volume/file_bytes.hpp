@@ -1,0 +1,26 @@
+// File access shared by the volume readers (internal to the volume library).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace sortlast::detail {
+
+// The size of the regular file at `path`; throws std::runtime_error "<path>: no such file" or
+// "<path>: not a regular file" / "cannot read".
+std::int64_t file_size_checked(const std::filesystem::path& path);
+
+// `count` bytes of the file at `path` from `offset` (the file must be at least that long).
+std::vector<std::byte> read_bytes(const std::filesystem::path& path, std::int64_t offset,
+                                  std::int64_t count);
+
+// Inflates a gzip or zlib stream that must decompress to exactly `expected` bytes; throws
+// std::runtime_error naming `what` when it is corrupt, ends early or holds more.
+std::vector<std::byte> inflate_exact(std::span<const std::byte> compressed, std::int64_t expected,
+                                     const std::string& what);
+
+}  // namespace sortlast::detail

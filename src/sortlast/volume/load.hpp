@@ -1,0 +1,41 @@
+// Named volumes and the --volume argument of `sortlast render`.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "sortlast/volume/volume.hpp"
+#include "sortlast/volume/voxel_type.hpp"
+
+namespace sortlast {
+
+// Where `name` (ct-head, mri-head, brainsmall) is stored below a data folder, as written by
+// scripts/get-data; nullopt for a name that is not one of them.
+std::optional<std::filesystem::path> named_volume_path(const std::string& name,
+                                                       const std::filesystem::path& data_dir);
+
+// The data/ folder of the source tree this library was built from (the CMake variable
+// SORTLAST_SOURCE_DATA_DIR); empty when the build did not define it.
+std::filesystem::path source_data_dir();
+
+// The data folder: `explicit_dir` when not empty, else $SORTLAST_DATA when set, else `fallback`.
+std::filesystem::path resolve_data_dir(const std::string& explicit_dir,
+                                       const std::filesystem::path& fallback);
+
+// Parameters for a headerless raw file given as --volume.
+struct RawSpec {
+  Dims3 dims{0, 0, 0};
+  VoxelType type = VoxelType::uint8;
+  Endian endian = Endian::little;
+  Vec3d spacing{1, 1, 1};
+};
+
+// Loads `spec`: a named volume (looked up in `data_dir`), a synthetic one (cube, sphere,
+// marschner-lobb, optionally ":N" or ":XxYxZ" for its size), or a file path (raw when `raw` is
+// given, else by extension). Throws std::runtime_error naming the input on any failure; a named
+// volume that is missing says to run scripts/get-data.
+Volume load_volume(const std::string& spec, const std::filesystem::path& data_dir,
+                   const std::optional<RawSpec>& raw = std::nullopt);
+
+}  // namespace sortlast

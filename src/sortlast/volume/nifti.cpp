@@ -1,0 +1,192 @@
+// NIfTI-1 reader for single files (.nii, .nii.gz). zlib's gzread reads both: a file without a
+// gzip header passes through unchanged. Offsets below are those of the 348-byte nifti_1_header.
+#include <zlib.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sortlast/volume/file_bytes.hpp"
+#include "sortlast/volume/readers.hpp"
+
+namespace sortlast {
+namespace {
+
+class GzFile {
+ public:
+  GzFile(const std::filesystem::path& path, const std::string& what) : what_(what) {
+    file_ = gzopen(path.string().c_str(), "rb");
+    if (!file_) throw std::runtime_error(what + ": cannot open for reading");
+  }
+  ~GzFile() { gzclose(file_); }
+  // True when the file is not gzip-compressed (gzread passes it through).
+  bool direct() { return gzdirect(file_) != 0; }
+  GzFile(const GzFile&) = delete;
+  GzFile& operator=(const GzFile&) = delete;
+
+  // Reads up to `n` bytes into `out`; returns how many were read (fewer at the end of the data).
+  std::int64_t read(std::byte* out, std::int64_t n) {
+    std::int64_t done = 0;
+    while (done < n) {
+      const auto want = static_cast<unsigned>(std::min<std::int64_t>(n - done, 1 << 30));
+      const int got = gzread(file_, out + done, want);
+      if (got < 0) {
+        int errnum = 0;
+        const char* msg = gzerror(file_, &errnum);
+        throw std::runtime_error(what_ + ": corrupt compressed data (zlib: " +
+                                 std::string(msg ? msg : "?") + ")");
+      }
+      if (got == 0) break;
+      done += got;
+    }
+    return done;
+  }
+
+ private:
+  gzFile file_ = nullptr;
+  std::string what_;
+};
+
+template <class T>
+T field(const std::vector<std::byte>& h, std::size_t offset, bool swap) {
+  unsigned char b[sizeof(T)];
+  std::memcpy(b, h.data() + offset, sizeof b);
+  if (swap)
+    for (std::size_t i = 0; i < sizeof b / 2; ++i) std::swap(b[i], b[sizeof b - 1 - i]);
+  T t;
+  std::memcpy(&t, b, sizeof t);
+  return t;
+}
+
+VoxelType nifti_type(std::int16_t datatype, const std::string& what) {
+  switch (datatype) {
+    case 2: return VoxelType::uint8;
+    case 4: return VoxelType::int16;
+    case 8: return VoxelType::int32;
+    case 16: return VoxelType::float32;
+    case 64: return VoxelType::float64;
+    case 256: return VoxelType::int8;
+    case 512: return VoxelType::uint16;
+    case 768: return VoxelType::uint32;
+    default: break;
+  }
+  throw std::runtime_error(what + ": unknown or unsupported NIfTI datatype " +
+                           std::to_string(datatype));
+}
+
+}  // namespace
+
+Volume read_nifti(const std::filesystem::path& path) {
+  const std::string what = path.string();
+  detail::file_size_checked(path);
+  GzFile file(path, what);
+  std::vector<std::byte> h(348);
+  if (file.read(h.data(), 348) != 348)
+    throw std::runtime_error(what + ": truncated NIfTI header (fewer than 348 bytes)");
+
+  const std::int32_t sizeof_hdr = field<std::int32_t>(h, 0, false);
+  bool swap = false;
+  if (sizeof_hdr == 348) swap = false;
+  else if (field<std::int32_t>(h, 0, true) == 348) swap = true;
+  else if (sizeof_hdr == 540 || field<std::int32_t>(h, 0, true) == 540)
+    throw std::runtime_error(what + ": NIfTI-2 files are not supported");
+  else throw std::runtime_error(what + ": not a NIfTI-1 file (sizeof_hdr is not 348)");
+  if (std::memcmp(h.data() + 344, "n+1\0", 4) != 0) {
+    if (std::memcmp(h.data() + 344, "ni1\0", 4) == 0)
+      throw std::runtime_error(what + ": a NIfTI .hdr/.img pair is not supported (only .nii)");
+    throw std::runtime_error(what + ": not a NIfTI-1 file (bad magic)");
+  }
+  Endian endian = Endian::little;
+  {
+    const bool native_little = std::endian::native == std::endian::little;
+    endian = (native_little != swap) ? Endian::little : Endian::big;
+  }
+
+  const auto dim0 = field<std::int16_t>(h, 40, swap);
+  if (dim0 < 1 || dim0 > 7)
+    throw std::runtime_error(what + ": bad NIfTI dim[0] " + std::to_string(dim0));
+  Dims3 dims{1, 1, 1};
+  for (int i = 1; i <= dim0; ++i) {
+    const auto d = field<std::int16_t>(h, 40 + 2 * static_cast<std::size_t>(i), swap);
+    if (d < 1)
+      throw std::runtime_error(what + ": NIfTI dim[" + std::to_string(i) + "] is " +
+                               std::to_string(d));
+    if (i <= 3) dims[static_cast<std::size_t>(i - 1)] = d;
+    else if (d != 1)
+      throw std::runtime_error(what + ": NIfTI volume has " + std::to_string(dim0) +
+                               " dimensions; only 3 are supported");
+  }
+  const VoxelType type = nifti_type(field<std::int16_t>(h, 70, swap), what);
+  const auto bitpix = field<std::int16_t>(h, 72, swap);
+  if (bitpix != static_cast<std::int16_t>(8 * voxel_bytes(type)))
+    throw std::runtime_error(what + ": NIfTI bitpix " + std::to_string(bitpix) +
+                             " does not match the datatype");
+  Vec3d spacing{1, 1, 1};
+  for (int a = 0; a < 3; ++a) {
+    const float p = field<float>(h, 76 + 4 * static_cast<std::size_t>(a + 1), swap);
+    if (!std::isfinite(p)) throw std::runtime_error(what + ": non-finite NIfTI pixdim");
+    spacing[a] = p == 0.0f ? 1.0 : std::fabs(static_cast<double>(p));
+  }
+  validate_geometry(dims, spacing, what);
+  const float vox_offset = field<float>(h, 108, swap);
+  if (!std::isfinite(vox_offset) || vox_offset < 348.0f || vox_offset > 1e9f ||
+      vox_offset != std::floor(vox_offset))
+    throw std::runtime_error(what + ": bad NIfTI vox_offset " + std::to_string(vox_offset));
+  const float slope = field<float>(h, 112, swap);
+  const float inter = field<float>(h, 116, swap);
+
+  // Skip the extensions up to vox_offset, then read exactly the voxels, then expect the end.
+  const auto offset = static_cast<std::int64_t>(vox_offset);
+  std::vector<std::byte> skip(static_cast<std::size_t>(offset - 348));
+  if (file.read(skip.data(), offset - 348) != offset - 348)
+    throw std::runtime_error(what + ": truncated before vox_offset " + std::to_string(offset));
+  const std::int64_t count = dims[0] * dims[1] * dims[2];
+  const std::int64_t need = count * static_cast<std::int64_t>(voxel_bytes(type));
+  if (file.direct()) {
+    const std::int64_t size = detail::file_size_checked(path);
+    if (size - offset < need)
+      throw std::runtime_error(what + ": truncated: " + std::to_string(size - offset) +
+                               " bytes of data where " + dims_string(dims) + " " +
+                               std::string(voxel_type_name(type)) + " needs " + std::to_string(need));
+  }
+  // Grow the buffer as data arrives: a small corrupt .nii.gz claiming huge dimensions costs no
+  // more memory than it really holds.
+  std::vector<std::byte> data;
+  std::int64_t got = 0;
+  while (got < need) {
+    const std::int64_t step = std::min<std::int64_t>(need - got, std::max<std::int64_t>(64 << 20, got / 2));
+    data.resize(static_cast<std::size_t>(got + step));
+    const std::int64_t n = file.read(data.data() + got, step);
+    got += n;
+    if (n < step) break;
+  }
+  if (got < need)
+    throw std::runtime_error(what + ": truncated: " + std::to_string(got) +
+                             " bytes of data where " + dims_string(dims) + " " +
+                             std::string(voxel_type_name(type)) + " needs " + std::to_string(need));
+  std::byte extra[1];
+  if (file.read(extra, 1) != 0)
+    throw std::runtime_error(what + ": more data than dimensions " + dims_string(dims) + " " +
+                             std::string(voxel_type_name(type)) + " need (" + std::to_string(need) +
+                             " bytes)");
+  Volume v;
+  v.dims = dims;
+  v.spacing = spacing;
+  v.source = what;
+  v.voxels = decode_voxels(data, type, endian, count, what);
+  if (std::isfinite(slope) && slope != 0.0f && std::isfinite(inter) && (slope != 1.0f || inter != 0.0f)) {
+    for (float& x : v.voxels) {
+      const double y = static_cast<double>(x) * slope + inter;
+      x = std::fabs(y) <= std::numeric_limits<float>::max() ? static_cast<float>(y) : 0.0f;
+    }
+  }
+  update_value_range(v);
+  return v;
+}
+
+}  // namespace sortlast

@@ -1,0 +1,54 @@
+// A scalar volume on a regular grid: dimensions, voxel spacing and float32 values in the units of
+// the file (after any slope/intercept), stored x fastest, then y, then z.
+//
+// Voxel (i, j, k) sits at the continuous voxel coordinate (i, j, k); the renderable domain is
+// [0, nx-1] x [0, ny-1] x [0, nz-1], the cells between voxel centres.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace sortlast {
+
+using Dims3 = std::array<std::int64_t, 3>;
+using Vec3d = std::array<double, 3>;
+
+// The largest number of voxels any reader accepts (2^31, 8 GiB as float32), and the largest side.
+inline constexpr std::int64_t kMaxVoxels = std::int64_t{1} << 31;
+inline constexpr std::int64_t kMaxSide = std::int64_t{1} << 20;
+
+struct Volume {
+  Dims3 dims{0, 0, 0};
+  Vec3d spacing{1, 1, 1};
+  std::vector<float> voxels;  // dims[0] * dims[1] * dims[2] values, x fastest
+  float min_value = 0;        // the range of `voxels` (0, 0 when empty)
+  float max_value = 0;
+  std::string source;         // file name or synthetic recipe, for messages
+
+  // The number of voxels, the linear index of voxel (x, y, z), and its value (no bounds check).
+  std::int64_t voxel_count() const { return dims[0] * dims[1] * dims[2]; }
+  std::int64_t index(std::int64_t x, std::int64_t y, std::int64_t z) const {
+    return (z * dims[1] + y) * dims[0] + x;
+  }
+  float at(std::int64_t x, std::int64_t y, std::int64_t z) const {
+    return voxels[static_cast<std::size_t>(index(x, y, z))];
+  }
+};
+
+// Checks that `dims` are each in [1, kMaxSide] with a product of at most kMaxVoxels, and that
+// every spacing is finite and in [1e-6, 1e6]; throws std::runtime_error naming `what` otherwise.
+void validate_geometry(const Dims3& dims, const Vec3d& spacing, const std::string& what);
+
+// Recomputes volume.min_value and max_value from the voxels.
+void update_value_range(Volume& volume);
+
+// "256x256x108" (for messages).
+std::string dims_string(const Dims3& dims);
+
+// Parses "N" (a cube) or "XxYxZ"; throws std::runtime_error on anything else or a side < 1.
+Dims3 parse_dims(std::string_view text);
+
+}  // namespace sortlast

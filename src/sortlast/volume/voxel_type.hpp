@@ -1,0 +1,29 @@
+// Voxel types as stored in files, and their decoding into float32.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace sortlast {
+
+enum class VoxelType { uint8, int8, uint16, int16, uint32, int32, float32, float64 };
+enum class Endian { little, big };
+
+// Bytes per voxel of `type` (1, 2, 4 or 8).
+std::size_t voxel_bytes(VoxelType type);
+// The canonical name ("uint8", "int16", ...), and the reverse; parse throws std::runtime_error
+// on an unknown name, quoting it.
+std::string_view voxel_type_name(VoxelType type);
+VoxelType parse_voxel_type(std::string_view name);
+
+// Decodes `count` voxels of `type` and byte order `endian` from `bytes` into float32, after
+// checking that bytes.size() == count * voxel_bytes(type) (else throws std::runtime_error naming
+// `what`). Non-finite floating-point values become 0 so that nothing downstream sees a NaN.
+std::vector<float> decode_voxels(std::span<const std::byte> bytes, VoxelType type, Endian endian,
+                                 std::int64_t count, const std::string& what);
+
+}  // namespace sortlast

@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# `sortlast render` on bad input, under mpirun: every case must end (no hang) with a non-zero
+# exit and exactly one "sortlast: error:" line naming the problem; a good case must write a PNG.
+# Usage: render_cli_test.sh RANKS MPIRUN... -- SORTLAST
+set -uo pipefail
+
+ranks=$1
+shift
+mpirun=()
+while [[ $1 != -- ]]; do mpirun+=("$1"); shift; done
+shift
+sortlast=$1
+
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+cd "$tmp" || exit 1  # nothing lands in the caller's folder
+failures=0 passes=0
+
+header() {  # type, extra lines
+  printf 'NRRD0004\ntype: %s\ndimension: 3\nsizes: 8 8 8\nencoding: raw\nendian: little\n%s\n' "$1" "${2:-}"
+}
+header short > "$tmp/truncated.nrrd"
+head -c 1000 /dev/zero >> "$tmp/truncated.nrrd"
+header uchar > "$tmp/mismatch.nrrd"
+head -c 1024 /dev/zero >> "$tmp/mismatch.nrrd"
+header complex > "$tmp/type.nrrd"
+head -c 512 /dev/zero >> "$tmp/type.nrrd"
+echo '{"opacity": [[0, 2]]}' > "$tmp/bad.json"
+
+# expect_error NAME TEXT ARGS...: a non-zero exit and one error line containing TEXT.
+expect_error() {
+  local name=$1 text=$2
+  shift 2
+  timeout 120 "${mpirun[@]}" -n "$ranks" "$sortlast" render --quiet --size 16 "$@" \
+    > "$tmp/out" 2> "$tmp/err"
+  local rc=$?
+  local lines
+  lines=$(grep -c "sortlast: error:" "$tmp/err")
+  if [[ $rc -eq 124 ]]; then
+    echo "FAIL $name: timed out (hang)"; failures=$((failures + 1))
+  elif [[ $rc -eq 0 ]]; then
+    echo "FAIL $name: exit 0"; failures=$((failures + 1))
+  elif [[ $lines -ne 1 ]] || ! grep "sortlast: error:" "$tmp/err" | grep -qF -- "$text"; then
+    echo "FAIL $name: expected one error line with \"$text\", got:"; cat "$tmp/err"; failures=$((failures + 1))
+  else
+    echo "ok   $name: $(grep "sortlast: error:" "$tmp/err")"; passes=$((passes + 1))
+  fi
+}
+
+expect_error missing-file "no such file" --volume "$tmp/none.nrrd"
+expect_error truncated "truncated" --volume "$tmp/truncated.nrrd"
+expect_error dims-mismatch "do not match" --volume "$tmp/mismatch.nrrd"
+expect_error unknown-type "complex" --volume "$tmp/type.nrrd"
+expect_error unknown-preset "unknown preset" --volume cube:16 --transfer no-such-preset
+expect_error bad-transfer "outside [0, 1]" --volume cube:16 --transfer "$tmp/bad.json"
+expect_error named-missing "scripts/get-data" --volume ct-head --data-dir "$tmp/empty"
+expect_error raw-type "unknown voxel type" --volume "$tmp/mismatch.nrrd" --raw-dims 8 --raw-type complex64
+expect_error bad-method "method" --volume cube:16 --method nonsense
+expect_error out-folder "does not exist" --volume cube:16 --out "$tmp/no/such/folder.png"
+
+if timeout 120 "${mpirun[@]}" -n "$ranks" "$sortlast" render --quiet --volume cube:24 --transfer cube --size 32 \
+     --out "$tmp/good.png" --stats "$tmp/good.json" 2> "$tmp/err" && [[ -s $tmp/good.png ]] &&
+   grep -q '"t_render"' "$tmp/good.json" && grep -q '"nonblank_fraction"' "$tmp/good.json"; then
+  echo "ok   good-render"; passes=$((passes + 1))
+else
+  echo "FAIL good-render:"; cat "$tmp/err"; failures=$((failures + 1))
+fi
+
+echo "$passes passed, $failures failed"
+[[ $failures -eq 0 ]]
