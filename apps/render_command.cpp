@@ -2,6 +2,7 @@
 // volume; the partitioning phase hands every rank a k-d brick; each rank ray-casts its brick into
 // a full-size subimage; the subimages are composited in visibility order; rank 0 writes the PNG,
 // optionally the .npy and the statistics.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -41,6 +42,8 @@ struct RenderArgs {
   std::string raw_dims, raw_type, raw_endian = "little";
   std::vector<double> raw_spacing;
   bool quiet = false;
+  std::string save_subimages;
+  int repeat = 1;
 };
 
 double now() {
@@ -129,9 +132,19 @@ int composite_and_write(Communicator& comm, Image<RGBA32> rendered, const Compos
   const std::int64_t width = rendered.width(), height = rendered.height();
   Image<P> local = convert_image<P>(rendered);
   rendered = Image<RGBA32>();
-  const double start = now();
-  CompositeResult<P> result = composite(comm, std::move(local), options);
-  const double t_composite = comm.max(now() - start);
+  // Each repetition composites a fresh copy of the same subimage; the barrier keeps one rank's
+  // late start from counting as another's communication time.
+  CompositeResult<P> result;
+  std::vector<Summary> runs;
+  double t_composite = 0;
+  for (int i = 0; i < args.repeat; ++i) {
+    comm.barrier();
+    const double start = now();
+    Image<P> subimage = i + 1 < args.repeat ? Image<P>(local) : std::move(local);
+    result = composite(comm, std::move(subimage), options);
+    t_composite = comm.max(now() - start);
+    runs.push_back(result.summary);
+  }
   const std::vector<SubimageStats> subimages = gather_subimage_stats(comm, mine);
   progress.line("composite: %s over %d ranks in %.3f s", method_name(method).c_str(), comm.size(), t_composite);
 
@@ -141,7 +154,7 @@ int composite_and_write(Communicator& comm, Image<RGBA32> rendered, const Compos
       write_npy(args.npy, npy_from_image(result.image, format == PixelFormat::ga64 ? NpyType::float64
                                                                                   : NpyType::float32));
     if (!args.stats.empty()) {
-      nlohmann::json json = stats_to_json(method, format, width, height, result.all, result.summary);
+      nlohmann::json json = stats_to_json(method, format, width, height, result.all, runs);
       double t_partition = 0, t_render = 0;
       nlohmann::json sub = nlohmann::json::array();
       for (std::size_t r = 0; r < subimages.size(); ++r) {
@@ -208,6 +221,8 @@ int run(Communicator& comm, const RenderArgs& args) {
   if (error.empty() && comm.rank() == 0) {
     for (const auto& [path, option] : {std::pair{args.out, "--out"}, {args.npy, "--npy"}, {args.stats, "--stats"}})
       if (error.empty()) error = check_output_folder(path, option);
+    if (error.empty() && !args.save_subimages.empty() && !std::filesystem::is_directory(args.save_subimages))
+      error = "--save-subimages " + args.save_subimages + ": not a folder";
   }
   Bytes tf_text;
   TransferFunction tf;
@@ -271,6 +286,19 @@ int run(Communicator& comm, const RenderArgs& args) {
   progress.line("render: %lldx%lld %s in %.3f s (slowest rank)", static_cast<long long>(args.size),
                 static_cast<long long>(args.size), std::string(format_name(format)).c_str(), t_render);
 
+  // The subimages themselves, for compositing elsewhere: sub_<position>.npy, front to back.
+  if (!args.save_subimages.empty()) {
+    error = attempt([&] {
+      const std::size_t position = static_cast<std::size_t>(
+          std::find(options.order.begin(), options.order.end(), comm.rank()) - options.order.begin());
+      char name[32];
+      std::snprintf(name, sizeof name, "sub_%03zu.npy", position);
+      write_npy(std::filesystem::path(args.save_subimages) / name, npy_from_image(rendered, NpyType::float32));
+    });
+    if (any_rank_failed(comm, error)) return 1;
+    progress.line("wrote %d subimages (front to back) to %s", comm.size(), args.save_subimages.c_str());
+  }
+
   // Compositing phase and output.
   return visit_format(format, [&](auto pixel) {
     return composite_and_write<decltype(pixel)>(comm, std::move(rendered), options, args, method, format, part, mine,
@@ -297,7 +325,8 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
                   "how bs and bsi run on a process count that is not a power of two: telescope or fold")
       ->capture_default_str();
   sub->add_option("--radix", args->radix, "radixk: the k of each round, multiplying to the number of ranks (default: from P)")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->allow_extra_args(false);
   sub->add_option("--wire-format", args->wire, "pixels on the wire: native, half or rgba8 (compositing stays in --format)")
       ->capture_default_str();
   sub->add_option("--format", args->format, "pixel format while compositing: ga64, rgba32, ga32, rgba8")
@@ -317,6 +346,11 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
   sub->add_option("--raw-type", args->raw_type, "voxel type of a raw --volume file: uint8 int8 uint16 int16 uint32 int32 float32 float64");
   sub->add_option("--raw-endian", args->raw_endian, "byte order of a raw --volume file: little or big")->capture_default_str();
   sub->add_option("--raw-spacing", args->raw_spacing, "voxel spacing of a raw --volume file (three numbers)")->expected(3);
+  sub->add_option("--save-subimages", args->save_subimages,
+                  "also write every rank's subimage (float32 RGBA) as FOLDER/sub_NNN.npy, numbered front to back");
+  sub->add_option("--repeat", args->repeat, "composite the same subimages this many times; times are medians")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
   sub->add_flag("--quiet", args->quiet, "no progress lines");
   sub->callback([args, &runner] { runner = [args](Communicator& comm) { return run(comm, *args); }; });
 }
