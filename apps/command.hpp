@@ -15,5 +15,6 @@ using CommandRunner = std::function<int(Communicator&)>;
 // Each registers a subcommand on `app` and writes its runner into `runner` when selected.
 void add_composite_command(CLI::App& app, CommandRunner& runner);
 void add_render_command(CLI::App& app, CommandRunner& runner);
+void add_simulate_command(CLI::App& app, CommandRunner& runner);
 
 }  // namespace sortlast::app

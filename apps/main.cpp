@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   sortlast::app::CommandRunner runner;
   sortlast::app::add_composite_command(app, runner);
   sortlast::app::add_render_command(app, runner);
+  sortlast::app::add_simulate_command(app, runner);
 
   try {
     app.parse(argc, argv);

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <new>
 #include <stdexcept>
+#include <sys/mman.h>
 #include <string>
 #include <vector>
 
@@ -13,23 +14,34 @@
 
 namespace sortlast {
 
-// Storage for pixels that starts out zero without writing it: memory comes from calloc, whose
-// large blocks are fresh pages the system zeroes on first touch, and default construction
-// writes nothing. A mostly blank subimage (or the thousands of them the simulator holds) thus
-// occupies memory only where pixels were written. Valid for the pixel types, whose all-zero
-// bytes are the blank pixel.
+// Storage for pixels that starts out zero without writing it: large blocks are fresh anonymous
+// pages, which the system zeroes on first touch (small ones come from calloc), and default
+// construction writes nothing. A mostly blank subimage (or the thousands of them the simulator
+// holds) thus occupies memory only where pixels were written. Valid for the pixel types, whose
+// all-zero bytes are the blank pixel.
 template <class T>
 struct ZeroedAllocator {
   using value_type = T;
+  static constexpr std::size_t kPagedBytes = std::size_t{1} << 20;
   ZeroedAllocator() = default;
   template <class U>
   ZeroedAllocator(const ZeroedAllocator<U>&) {}
   T* allocate(std::size_t n) {
-    void* p = std::calloc(n, sizeof(T));
-    if (!p) throw std::bad_alloc();
+    if (n > SIZE_MAX / sizeof(T)) throw std::bad_alloc();
+    void* p = nullptr;
+    if (n * sizeof(T) >= kPagedBytes) {
+      p = mmap(nullptr, n * sizeof(T), PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+      if (p == MAP_FAILED) throw std::bad_alloc();
+    } else {
+      p = std::calloc(n, sizeof(T));
+      if (!p) throw std::bad_alloc();
+    }
     return static_cast<T*>(p);
   }
-  void deallocate(T* p, std::size_t) { std::free(p); }
+  void deallocate(T* p, std::size_t n) {
+    if (n * sizeof(T) >= kPagedBytes) munmap(p, n * sizeof(T));
+    else std::free(p);
+  }
   template <class U>
   void construct(U*) {}  // already zero
   template <class U, class... A>
@@ -104,6 +116,17 @@ Rect bounding_rect(const Image<P>& image, const Rect& area) {
 template <class P>
 Rect bounding_rect(const Image<P>& image) {
   return bounding_rect(image, image.bounds());
+}
+
+// A copy of `image` that writes only the rows of `area` (which must hold every non-blank pixel):
+// the rest of the copy stays untouched zero pages.
+template <class P>
+Image<P> sparse_copy(const Image<P>& image, const Rect& area) {
+  Image<P> out(image.width(), image.height());
+  const Rect a = intersect(area, image.bounds());
+  for (std::int64_t y = a.y0; y < a.y1; ++y)
+    std::copy(&image.at(a.x0, y), &image.at(a.x0, y) + a.width(), &out.at(a.x0, y));
+  return out;
 }
 
 template <class P>
