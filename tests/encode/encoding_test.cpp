@@ -13,7 +13,7 @@ namespace {
 using sortlast::testing::make_pixel;
 
 constexpr EncodingKind kAll[] = {EncodingKind::full, EncodingKind::rect, EncodingKind::run_length,
-                                 EncodingKind::rect_run_length};
+                                 EncodingKind::rect_run_length, EncodingKind::adaptive};
 
 template <class P>
 using Pattern = std::function<bool(std::int64_t x, std::int64_t y, std::int64_t width)>;
@@ -140,6 +140,46 @@ TEST(MessageSizes, FollowTheWireFormat) {
   EXPECT_EQ(rle, 7u * 2u + 30u * 16u);
   // Inside the 10 x 3 rectangle everything is non-blank: codes 0, 30.
   EXPECT_EQ(brc, 8u + 2u * 2u + 30u * 16u);
+}
+
+TEST(Adaptive, PicksTheSmallerOfRectangleAndRectangleRunLength) {
+  // Dense rectangle: br wins; sparse rectangle: brc wins. Either way no longer than both.
+  auto dense = make_image<GA64>(40, 30, [](auto x, auto y, auto) { return x >= 10 && x < 20 && y >= 5 && y < 8; });
+  auto sparse = make_image<GA64>(40, 30, [](auto x, auto y, auto) { return (x == 3 && y == 2) || (x == 30 && y == 25); });
+  auto stripes = make_image<GA64>(40, 30, [](auto x, auto, auto) { return x % 2 == 0; });
+  for (const Image<GA64>* image : {&dense, &sparse, &stripes}) {
+    const Region region = whole_image(40, 30);
+    std::size_t br = 0, brc = 0, adaptive = 0;
+    round_trip(*image, region, EncodingKind::rect, &br);
+    round_trip(*image, region, EncodingKind::rect_run_length, &brc);
+    round_trip(*image, region, EncodingKind::adaptive, &adaptive);
+    EXPECT_EQ(adaptive, std::min(br, brc));
+  }
+}
+
+TEST(WirePixels, HalfAndEightBitRoundTripWithinTheirPrecision) {
+  const Image<RGBA32> image = sortlast::testing::random_sparse_image<RGBA32>(53, 29, 11);
+  for (EncodingKind kind : kAll) {
+    Bytes half, bytes8;
+    encode<Pixel<Half, 4>>(kind, image, whole_image(53, 29), bounding_rect(image), half);
+    encode<Pixel<std::uint8_t, 4>>(kind, image, whole_image(53, 29), bounding_rect(image), bytes8);
+    Image<RGBA32> from_half(53, 29), from_bytes8(53, 29);
+    decode<Pixel<Half, 4>>(kind, half, from_half, whole_image(53, 29), Combine::incoming_in_front);
+    decode<Pixel<std::uint8_t, 4>>(kind, bytes8, from_bytes8, whole_image(53, 29), Combine::incoming_in_front);
+    EXPECT_LE(sortlast::testing::max_difference(from_half, image), std::ldexp(1.0, -11)) << encoding_name(kind);
+    EXPECT_LE(sortlast::testing::max_difference(from_bytes8, image), 0.5 / 255 + 1e-7) << encoding_name(kind);
+  }
+}
+
+TEST(WirePixels, HalfConversion) {
+  for (float v : {0.0f, 1.0f, -2.5f, 0.333251953125f, 65504.0f, 6.103515625e-05f, 5.9604644775390625e-08f})
+    EXPECT_EQ(float_from_half(half_from_float(v)), v) << v;
+  EXPECT_EQ(half_from_float(1.0f).bits, 0x3c00);
+  EXPECT_EQ(half_from_float(65520.0f).bits, 0x7c00);            // rounds past the largest half
+  EXPECT_EQ(half_from_float(1.0f + 1.0f / 2048).bits, 0x3c00);  // halfway: to even
+  EXPECT_EQ(half_from_float(1.0f + 3.0f / 2048).bits, 0x3c02);  // halfway: to even, upwards
+  EXPECT_TRUE(std::isnan(float_from_half(half_from_float(NAN))));
+  EXPECT_NEAR(float_from_half(half_from_float(0.1f)), 0.1f, 0.1f * std::ldexp(1.0f, -11));
 }
 
 TEST(CombineModes, FrontAndBackFollowOver) {

@@ -84,6 +84,16 @@ TEST(Malformed, RectRunLengthInsideTheRectangle) {
   expect_refused(EncodingKind::rect_run_length, u16s({0, 0, 0, 0, 0}), kLeftHalf, "promise 0 non-blank pixels");
 }
 
+TEST(Malformed, AdaptiveHeaders) {
+  // Corners swapped on one axis only are neither a brc nor a br header.
+  expect_refused(EncodingKind::adaptive, u16s({3, 1, 1, 3}), kLeftHalf, "is not a non-empty part");
+  // A br body (corners swapped) must carry every pixel of its rectangle.
+  expect_refused(EncodingKind::adaptive, with_pixels(u16s({3, 3, 1, 1}), 3), kLeftHalf, "holds 4 pixels");
+  expect_refused(EncodingKind::adaptive, with_pixels(u16s({9, 3, 1, 1}), 16), kLeftHalf, "is not a non-empty part");
+  // A brc body must have run lengths covering the rectangle.
+  expect_refused(EncodingKind::adaptive, u16s({1, 1, 3, 3, 0, 3}), kLeftHalf, "end after 3 of 4");
+}
+
 TEST(Malformed, InterleavedRegionCounts) {
   const Region odd{{0, 0, 16, 8}, 1, 2};  // 64 of the 128 pixels
   expect_refused(EncodingKind::full, with_pixels({}, 128), odd, "region of 64 pixels");
