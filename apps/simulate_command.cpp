@@ -1,6 +1,8 @@
 // `sortlast simulate`: the scaling simulator. Renders a volume split into P bricks in this one
 // process, then composites the P subimages with each method for P virtual ranks, delivering
 // messages in memory, and reports per-round message sizes, Mmax and network-model times.
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -78,8 +80,19 @@ nlohmann::json simulate_ranks(const SimulateArgs& args, const Volume& volume, co
   }
 
   nlohmann::json cases = nlohmann::json::array();
+  const double memory = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
   for (const std::string& name : args.methods) {
     const Method method = parse_method(name);
+    // The full encoding makes every virtual rank composite (and so hold) whole regions: half an
+    // image each after the first round. Cases that would not fit in memory are skipped, saying so.
+    const double touched = static_cast<double>(ranks) * static_cast<double>(args.size * args.size) *
+                           static_cast<double>(sizeof(P)) / 2;
+    if (!method.serial && method.encoding == EncodingKind::full && ranks > 1 && touched > 0.6 * memory) {
+      std::printf("sortlast simulate: P=%d %-12s skipped: would hold %.1f GB of %.1f GB memory\n", ranks,
+                  method_name(method).c_str(), touched / 1e9, memory / 1e9);
+      cases.push_back({{"ranks", ranks}, {"method", method_name(method)}, {"skipped", "memory"}});
+      continue;
+    }
     const CompositeOptions options{method, order, parse_remainder(args.remainder), {}, parse_wire_format(args.wire)};
     std::vector<Image<P>> copies;
     for (const Image<P>& s : subimages) copies.push_back(sparse_copy(s, bounding_rect(s)));
