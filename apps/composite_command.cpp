@@ -77,13 +77,13 @@ std::string composite_and_write(Communicator& comm, const NpyArray& input, const
         if (!method.serial) plans_for(options, comm.size(), width, height, format);
       })))
     return "failed";
-  // Each repetition composites a fresh copy of the same subimage; the barrier keeps one rank's
-  // late start from counting as another's communication time.
+  // Each repetition composites a fresh copy of the same subimage, made before the barrier so
+  // that all ranks start compositing together and no copy counts as another rank's waiting.
   CompositeResult<P> result;
   std::vector<Summary> runs;
   for (int i = 0; i < args.repeat; ++i) {
-    comm.barrier();
     Image<P> subimage = i + 1 < args.repeat ? Image<P>(local) : std::move(local);
+    comm.barrier();
     result = composite(comm, std::move(subimage), options);
     runs.push_back(result.summary);
   }

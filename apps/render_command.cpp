@@ -132,15 +132,15 @@ int composite_and_write(Communicator& comm, Image<RGBA32> rendered, const Compos
   const std::int64_t width = rendered.width(), height = rendered.height();
   Image<P> local = convert_image<P>(rendered);
   rendered = Image<RGBA32>();
-  // Each repetition composites a fresh copy of the same subimage; the barrier keeps one rank's
-  // late start from counting as another's communication time.
+  // Each repetition composites a fresh copy of the same subimage, made before the barrier so
+  // that all ranks start compositing together and no copy counts as another rank's waiting.
   CompositeResult<P> result;
   std::vector<Summary> runs;
   double t_composite = 0;
   for (int i = 0; i < args.repeat; ++i) {
+    Image<P> subimage = i + 1 < args.repeat ? Image<P>(local) : std::move(local);
     comm.barrier();
     const double start = now();
-    Image<P> subimage = i + 1 < args.repeat ? Image<P>(local) : std::move(local);
     result = composite(comm, std::move(subimage), options);
     t_composite = comm.max(now() - start);
     runs.push_back(result.summary);

@@ -8,6 +8,10 @@ SORTLAST_BUILD="${SORTLAST_BUILD:-$SORTLAST_ROOT/build}"
 SORTLAST_BUILD_PACKAGES=(cmake ninja-build g++ pkg-config libopenmpi-dev openmpi-bin libpng-dev zlib1g-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev python3-numpy)
 
+# What scripts/fuzz needs on top: clang with libFuzzer and the sanitizer runtimes, and
+# llvm-symbolizer for readable stack traces.
+SORTLAST_FUZZ_PACKAGES=(clang-14 libclang-rt-14-dev llvm-14)
+
 # Installs the named Debian packages that are not installed yet (as root, or through sudo).
 need_packages() {
   local missing=()

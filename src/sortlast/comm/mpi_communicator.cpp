@@ -2,26 +2,36 @@
 
 #include <mpi.h>
 
+#include <algorithm>
 #include <climits>
 #include <cstdio>
 #include <stdexcept>
 
 namespace sortlast {
+
+std::size_t checked_message_chunk(std::size_t chunk_bytes) {
+  if (chunk_bytes < 1 || chunk_bytes > static_cast<std::size_t>(INT_MAX))
+    throw std::invalid_argument("MPI message chunk of " + std::to_string(chunk_bytes) +
+                                " bytes is outside [1, " + std::to_string(INT_MAX) + "]");
+  return chunk_bytes;
+}
+
 namespace {
 
 void check(int rc, const char* what) {
   if (rc != MPI_SUCCESS) throw std::runtime_error(std::string("MPI call failed: ") + what);
 }
 
-int to_int_count(std::size_t n) {
-  if (n > static_cast<std::size_t>(INT_MAX))
-    throw std::length_error("message of " + std::to_string(n) + " bytes exceeds MPI's int count");
-  return static_cast<int>(n);
-}
+// A length that the caller has made at most the chunk size, hence at most INT_MAX.
+int as_int(std::size_t n) { return static_cast<int>(n); }
 
+// Every message travels as bytes / chunk + 1 MPI messages with the same peer and tag: full
+// pieces of `chunk_` bytes, then one shorter piece (possibly empty) that ends it. MPI keeps
+// messages between one pair of ranks with one tag in order, so the receiver appends pieces until
+// a short one arrives. A message shorter than the chunk is one MPI message, as before chunking.
 class MpiCommunicator final : public Communicator {
  public:
-  MpiCommunicator() {
+  explicit MpiCommunicator(std::size_t chunk_bytes) : chunk_(checked_message_chunk(chunk_bytes)) {
     check(MPI_Comm_dup(MPI_COMM_WORLD, &comm_), "MPI_Comm_dup");
     MPI_Comm_rank(comm_, &rank_);
     MPI_Comm_size(comm_, &size_);
@@ -38,52 +48,83 @@ class MpiCommunicator final : public Communicator {
   void exchange(std::span<const Outgoing> outgoing, std::span<const int> sources,
                 std::span<Bytes> received, int tag) override {
     if (received.size() != sources.size()) throw std::logic_error("exchange: one buffer per source");
-    requests_.assign(outgoing.size(), MPI_REQUEST_NULL);
-    for (std::size_t i = 0; i < outgoing.size(); ++i)
-      check(MPI_Isend(outgoing[i].data.data(), to_int_count(outgoing[i].data.size()), MPI_BYTE,
-                      outgoing[i].peer, tag, comm_, &requests_[i]),
-            "MPI_Isend");
+    requests_.clear();
+    for (const Outgoing& o : outgoing) {
+      for_each_piece(o.data, [&](const std::byte* p, std::size_t n) {
+        requests_.push_back(MPI_REQUEST_NULL);
+        check(MPI_Isend(p, as_int(n), MPI_BYTE, o.peer, tag, comm_, &requests_.back()), "MPI_Isend");
+      });
+    }
     for (std::size_t i = 0; i < sources.size(); ++i) receive(sources[i], received[i], tag);
     check(MPI_Waitall(static_cast<int>(requests_.size()), requests_.data(), MPI_STATUSES_IGNORE),
           "MPI_Waitall");
   }
 
   void send(int peer, std::span<const std::byte> data, int tag) override {
-    check(MPI_Send(data.data(), to_int_count(data.size()), MPI_BYTE, peer, tag, comm_), "MPI_Send");
+    for_each_piece(data, [&](const std::byte* p, std::size_t n) {
+      check(MPI_Send(p, as_int(n), MPI_BYTE, peer, tag, comm_), "MPI_Send");
+    });
   }
 
   void receive(int peer, Bytes& into, int tag) override {
-    MPI_Message message;
-    MPI_Status status;
-    check(MPI_Mprobe(peer, tag, comm_, &message, &status), "MPI_Mprobe");
-    int count = 0;
-    MPI_Get_count(&status, MPI_BYTE, &count);
-    into.resize(static_cast<std::size_t>(count));
-    check(MPI_Mrecv(into.data(), count, MPI_BYTE, &message, MPI_STATUS_IGNORE), "MPI_Mrecv");
+    into.clear();
+    for (;;) {
+      MPI_Message message;
+      MPI_Status status;
+      check(MPI_Mprobe(peer, tag, comm_, &message, &status), "MPI_Mprobe");
+      int count = 0;
+      check(MPI_Get_count(&status, MPI_BYTE, &count), "MPI_Get_count");
+      if (count < 0 || static_cast<std::size_t>(count) > chunk_)
+        throw std::runtime_error("message piece of " + std::to_string(count) + " bytes from rank " +
+                                 std::to_string(peer) + " exceeds the chunk of " + std::to_string(chunk_) +
+                                 " bytes: ranks disagree on the chunk size");
+      const std::size_t at = into.size();
+      into.resize(at + static_cast<std::size_t>(count));
+      check(MPI_Mrecv(into.data() + at, count, MPI_BYTE, &message, MPI_STATUS_IGNORE), "MPI_Mrecv");
+      if (static_cast<std::size_t>(count) < chunk_) return;
+    }
   }
 
   void gather(std::span<const std::byte> mine, std::vector<Bytes>& all, int root) override {
-    int n = to_int_count(mine.size());
-    std::vector<int> counts(rank_ == root ? size_ : 0), offsets;
-    check(MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, root, comm_), "MPI_Gather");
+    // Lengths travel as 64-bit; the pixels through one MPI_Gatherv when every length and their
+    // total fit its int counts and the chunk, else as chunked point-to-point messages to the root.
+    const auto n = static_cast<long long>(mine.size());
+    std::vector<long long> lengths(rank_ == root ? static_cast<std::size_t>(size_) : 0);
+    check(MPI_Gather(&n, 1, MPI_LONG_LONG, lengths.data(), 1, MPI_LONG_LONG, root, comm_), "MPI_Gather");
+    long long total = 0;
+    for (const long long len : lengths) total += len;
+    int small = rank_ != root || total <= static_cast<long long>(chunk_) ? 1 : 0;
+    check(MPI_Bcast(&small, 1, MPI_INT, root, comm_), "MPI_Bcast");
+    all.clear();
+    if (!small) {
+      constexpr int kGatherTag = 0x5047;  // private: gather() is collective, nothing else uses it
+      if (rank_ != root) return send(root, mine, kGatherTag);
+      all.resize(static_cast<std::size_t>(size_));
+      for (int r = 0; r < size_; ++r) {
+        if (r == root) all[static_cast<std::size_t>(r)].assign(mine.begin(), mine.end());
+        else receive(r, all[static_cast<std::size_t>(r)], kGatherTag);
+      }
+      return;
+    }
+    std::vector<int> counts, offsets;
     Bytes flat;
     if (rank_ == root) {
-      offsets.resize(size_);
-      long long total = 0;
-      for (int r = 0; r < size_; ++r) {
-        offsets[r] = static_cast<int>(total);
-        total += counts[r];
+      counts.resize(static_cast<std::size_t>(size_));
+      offsets.resize(static_cast<std::size_t>(size_));
+      int at = 0;
+      for (std::size_t r = 0; r < counts.size(); ++r) {
+        counts[r] = static_cast<int>(lengths[r]);
+        offsets[r] = at;
+        at += counts[r];
       }
-      if (total > INT_MAX) throw std::length_error("gather of more than 2 GiB");
       flat.resize(static_cast<std::size_t>(total));
     }
-    check(MPI_Gatherv(mine.data(), n, MPI_BYTE, flat.data(), counts.data(), offsets.data(), MPI_BYTE,
-                      root, comm_),
+    check(MPI_Gatherv(mine.data(), as_int(mine.size()), MPI_BYTE, flat.data(), counts.data(), offsets.data(),
+                      MPI_BYTE, root, comm_),
           "MPI_Gatherv");
-    all.clear();
     if (rank_ != root) return;
-    all.resize(size_);
-    for (int r = 0; r < size_; ++r)
+    all.resize(static_cast<std::size_t>(size_));
+    for (std::size_t r = 0; r < all.size(); ++r)
       all[r].assign(flat.begin() + offsets[r], flat.begin() + offsets[r] + counts[r]);
   }
 
@@ -91,7 +132,10 @@ class MpiCommunicator final : public Communicator {
     long long n = static_cast<long long>(data.size());
     check(MPI_Bcast(&n, 1, MPI_LONG_LONG, root, comm_), "MPI_Bcast");
     data.resize(static_cast<std::size_t>(n));
-    check(MPI_Bcast(data.data(), to_int_count(data.size()), MPI_BYTE, root, comm_), "MPI_Bcast");
+    for (std::size_t at = 0; at < data.size(); at += chunk_) {
+      const std::size_t piece = std::min(chunk_, data.size() - at);
+      check(MPI_Bcast(data.data() + at, as_int(piece), MPI_BYTE, root, comm_), "MPI_Bcast");
+    }
   }
 
   double max(double value) override {
@@ -119,6 +163,18 @@ class MpiCommunicator final : public Communicator {
   }
 
  private:
+  // Calls f(pointer, length) for each piece of `data` in order: full chunks, then the remainder.
+  template <class F>
+  void for_each_piece(std::span<const std::byte> data, F&& f) const {
+    std::size_t at = 0;
+    while (data.size() - at >= chunk_) {
+      f(data.data() + at, chunk_);
+      at += chunk_;
+    }
+    f(data.data() + at, data.size() - at);
+  }
+
+  std::size_t chunk_;
   MPI_Comm comm_ = MPI_COMM_NULL;
   int rank_ = 0, size_ = 1;
   std::vector<MPI_Request> requests_;
@@ -137,6 +193,8 @@ MpiSession::~MpiSession() {
   if (!finalized) MPI_Finalize();
 }
 
-std::unique_ptr<Communicator> make_world_communicator() { return std::make_unique<MpiCommunicator>(); }
+std::unique_ptr<Communicator> make_world_communicator(std::size_t chunk_bytes) {
+  return std::make_unique<MpiCommunicator>(chunk_bytes);
+}
 
 }  // namespace sortlast

@@ -1,6 +1,7 @@
 // Communicator over MPI_COMM_WORLD (or a duplicate of another communicator).
 #pragma once
 
+#include <cstddef>
 #include <memory>
 
 #include "sortlast/comm/communicator.hpp"
@@ -16,7 +17,15 @@ class MpiSession {
   MpiSession& operator=(const MpiSession&) = delete;
 };
 
-// A communicator over a private duplicate of MPI_COMM_WORLD.
-std::unique_ptr<Communicator> make_world_communicator();
+// MPI counts are int, so a message travels as pieces of at most this many bytes (1 GiB): full
+// pieces, then one shorter piece, possibly empty, that ends it. Every rank must use the same size.
+inline constexpr std::size_t kDefaultMessageChunk = std::size_t{1} << 30;
+
+// `chunk_bytes` itself when it is in [1, INT_MAX]; throws std::invalid_argument otherwise.
+std::size_t checked_message_chunk(std::size_t chunk_bytes);
+
+// A communicator over a private duplicate of MPI_COMM_WORLD. Messages of any length (up to
+// memory) are sent in pieces of `chunk_bytes`; tests pass a small chunk to exercise splitting.
+std::unique_ptr<Communicator> make_world_communicator(std::size_t chunk_bytes = kDefaultMessageChunk);
 
 }  // namespace sortlast

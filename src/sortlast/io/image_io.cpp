@@ -1,6 +1,7 @@
 #include "sortlast/io/image_io.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
@@ -93,6 +94,65 @@ Image<P> image_from_npy(const NpyArray& array, const std::string& name) {
     }
   }
   return image;
+}
+
+namespace {
+
+// True when value `v` of a channel (`alpha` when it is the opacity) may be composited.
+template <class T>
+bool valid_value(T v, bool alpha) {
+  return v >= T(0) && (alpha ? v <= T(1) : !std::isinf(v));  // NaN fails every comparison
+}
+
+// What is wrong with an invalid value, for messages: "NaN", "-0.25, negative", ...
+template <class T>
+std::string value_problem(T v) {
+  if (std::isnan(v)) return "NaN";
+  if (std::isinf(v)) return v > 0 ? "infinite" : "-infinite";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.9g", static_cast<double>(v));
+  return std::string(text) + (v < T(0) ? ", negative" : ", above 1");
+}
+
+template <class T>
+std::int64_t check_values_of(NpyArray& array, const std::string& name, bool clamp) {
+  const auto channels = static_cast<std::size_t>(array.shape[2]);
+  const auto width = static_cast<std::size_t>(array.shape[1]);
+  const std::size_t pixels = array.data.size() / sizeof(T) / channels;
+  std::int64_t changed = 0;
+  std::byte* at = array.data.data();
+  for (std::size_t pixel = 0; pixel < pixels; ++pixel) {
+    for (std::size_t c = 0; c < channels; ++c, at += sizeof(T)) {
+      T v;
+      std::memcpy(&v, at, sizeof v);
+      if (valid_value(v, c + 1 == channels)) continue;
+      if (!clamp)
+        fail(name, "channel " + std::to_string(c) + (c + 1 == channels ? " (opacity)" : "") + " of pixel (x " +
+                       std::to_string(pixel % width) + ", y " + std::to_string(pixel / width) + ") is " +
+                       value_problem(v) + " (--sanitize clamps such values)");
+      const T fixed = std::isnan(v) || v < T(0) ? T(0) : T(1);
+      std::memcpy(at, &fixed, sizeof fixed);
+      ++changed;
+    }
+  }
+  return changed;
+}
+
+}  // namespace
+
+std::int64_t check_pixel_values(NpyArray& array, const std::string& name, bool clamp) {
+  const std::int64_t count = npy_element_count(array.shape);
+  const auto element_size = static_cast<std::int64_t>(npy_type_size(array.type));
+  if (array.shape.size() != 3 || array.shape[2] < 1 || count < 0 || count > INT64_MAX / element_size ||
+      static_cast<std::uint64_t>(count * element_size) != array.data.size())
+    fail(name, "shape " + npy_shape_string(array.shape) + " of " + std::to_string(array.data.size()) +
+                   " bytes is not an image of shape (height, width, channels)");
+  switch (array.type) {
+    case NpyType::float32: return check_values_of<float>(array, name, clamp);
+    case NpyType::float64: return check_values_of<double>(array, name, clamp);
+    case NpyType::uint8: return 0;
+  }
+  return 0;
 }
 
 template <class P>

@@ -21,6 +21,13 @@ namespace sortlast {
 template <class P>
 Image<P> image_from_npy(const NpyArray& array, const std::string& name);
 
+// Checks the values of an image array of shape (H, W, C) before it is composited: every value
+// must be finite and not negative, and the opacity (channel C-1) at most 1. With `clamp` false,
+// throws std::runtime_error naming `name`, the pixel, the channel and the value of the first bad
+// one. With `clamp` true, sets NaN and negative values to 0 and +inf or an opacity above 1 to 1,
+// leaves every other value alone, and returns how many values it changed. uint8 arrays always pass.
+std::int64_t check_pixel_values(NpyArray& array, const std::string& name, bool clamp);
+
 // `image` as an array of shape (height, width, P::channels) of `type`: float32 or float64, or
 // uint8 for RGBA8 images only (RGBA8 channels become v / 255 as floats). Throws
 // std::invalid_argument for uint8 with another pixel type.

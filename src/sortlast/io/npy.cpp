@@ -28,7 +28,7 @@ constexpr std::size_t max_dimensions = 64;          // NPY_MAXDIMS of numpy 2 (3
 }
 
 // Reverses the bytes of every element; .npy data is little-endian and NpyArray data is native.
-void swap_byte_order(std::span<std::byte> data, std::size_t element_size) {
+[[maybe_unused]] void swap_byte_order(std::span<std::byte> data, std::size_t element_size) {
   if (element_size < 2) return;
   for (std::size_t i = 0; i + element_size <= data.size(); i += element_size)
     std::reverse(data.begin() + static_cast<std::ptrdiff_t>(i),

@@ -1,0 +1,78 @@
+// The layout of a wire fuzz input, shared by the fuzz target and the seed generator:
+//
+//   byte 0: bits 0-2 encoding (modulo 5), bits 3-4 pixel format, bits 5-6 wire format (modulo 3),
+//           bit 7 set for the round-trip mode (the rest is an image to encode, not a message)
+//   byte 1: bits 0-1 combine mode (modulo 3), bits 2-7 region case (modulo the number of cases)
+//   byte 2..: the message the decoder is promised to fit the region
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "sortlast/composite/method.hpp"
+#include "sortlast/encode/wire.hpp"
+#include "sortlast/image/pixel.hpp"
+#include "sortlast/image/region.hpp"
+
+namespace sortlast::fuzz {
+
+// An image size and the region of it that a message is promised to carry.
+struct RegionCase {
+  std::int64_t width, height;
+  Region region;
+};
+
+// Plain rectangles as the halves schedule makes them, interleaved regions (stride > 1) as the
+// interleaved schedule makes them, and odd ones: a single pixel, no pixels, a stride that does not
+// divide the width, a stride larger than the image, and one region of more than 65535 pixels so
+// that run lengths are split.
+inline constexpr std::array<RegionCase, 16> kRegionCases{{
+    {16, 8, {{0, 0, 16, 8}, 0, 1}},
+    {16, 8, {{0, 0, 8, 8}, 0, 1}},
+    {16, 8, {{8, 4, 16, 8}, 0, 1}},
+    {16, 8, {{3, 2, 4, 3}, 0, 1}},
+    {16, 8, {{5, 5, 5, 7}, 0, 1}},
+    {16, 8, {{0, 0, 16, 8}, 0, 2}},
+    {16, 8, {{0, 0, 16, 8}, 1, 2}},
+    {16, 8, {{0, 0, 16, 8}, 3, 4}},
+    {16, 8, {{0, 0, 16, 8}, 5, 8}},
+    {17, 9, {{0, 0, 17, 9}, 2, 3}},
+    {17, 9, {{2, 1, 13, 7}, 4, 5}},
+    {7, 5, {{0, 0, 7, 5}, 100, 256}},
+    {1, 1, {{0, 0, 1, 1}, 0, 1}},
+    {1, 40, {{0, 0, 1, 40}, 0, 1}},
+    {40, 1, {{0, 0, 40, 1}, 6, 7}},
+    {260, 256, {{0, 0, 260, 256}, 0, 1}},
+}};
+
+inline constexpr EncodingKind kEncodings[] = {EncodingKind::full, EncodingKind::rect, EncodingKind::run_length,
+                                              EncodingKind::rect_run_length, EncodingKind::adaptive};
+inline constexpr PixelFormat kFormats[] = {PixelFormat::ga64, PixelFormat::rgba32, PixelFormat::ga32,
+                                           PixelFormat::rgba8};
+inline constexpr WireFormat kWires[] = {WireFormat::native, WireFormat::half, WireFormat::rgba8};
+inline constexpr Combine kCombines[] = {Combine::incoming_in_front, Combine::incoming_behind, Combine::replace};
+inline constexpr std::uint8_t kRoundTripBit = 0x80;
+
+// What the first two bytes of an input choose.
+struct WireChoice {
+  EncodingKind encoding;
+  PixelFormat format;
+  WireFormat wire;
+  Combine combine;
+  const RegionCase* region;
+  bool round_trip;
+};
+
+inline WireChoice parse_choice(std::uint8_t b0, std::uint8_t b1) {
+  return {kEncodings[(b0 & 7) % 5], kFormats[(b0 >> 3) & 3], kWires[((b0 >> 5) & 3) % 3], kCombines[(b1 & 3) % 3],
+          &kRegionCases[static_cast<std::size_t>(b1 >> 2) % kRegionCases.size()], (b0 & kRoundTripBit) != 0};
+}
+
+// The first two bytes of an input for these choices (indices into the tables above).
+inline std::array<std::uint8_t, 2> choice_bytes(int encoding, int format, int wire, int combine, int region,
+                                                bool round_trip) {
+  return {static_cast<std::uint8_t>(encoding | (format << 3) | (wire << 5) | (round_trip ? kRoundTripBit : 0)),
+          static_cast<std::uint8_t>(combine | (region << 2))};
+}
+
+}  // namespace sortlast::fuzz
