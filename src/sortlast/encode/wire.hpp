@@ -60,7 +60,7 @@ inline To convert_channel(From v) {
   } else if constexpr (std::is_same_v<From, Half>) {
     return convert_channel<To>(float_from_half(v));
   } else if constexpr (std::is_same_v<To, std::uint8_t>) {
-    const double x = v < From(0) ? 0.0 : (v > From(1) ? 1.0 : static_cast<double>(v));
+    const double x = !(v > From(0)) ? 0.0 : (v > From(1) ? 1.0 : static_cast<double>(v));  // NaN becomes 0
     return static_cast<std::uint8_t>(x * 255.0 + 0.5);
   } else if constexpr (std::is_same_v<From, std::uint8_t>) {
     return static_cast<To>(static_cast<float>(v) * (1.0f / 255.0f));
