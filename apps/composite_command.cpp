@@ -30,25 +30,6 @@ struct CompositeArgs {
   bool sanitize = false;  // clamp NaN, infinite, negative and opacity > 1 values instead of refusing
 };
 
-// Runs `step` and turns an exception into an error message; returns "" on success.
-template <class F>
-std::string attempt(F&& step) {
-  try {
-    step();
-    return {};
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-}
-
-std::string check_output_folder(const std::string& path, const char* option) {
-  if (path.empty()) return {};
-  const std::filesystem::path parent = std::filesystem::absolute(path).parent_path();
-  if (!std::filesystem::is_directory(parent))
-    return std::string(option) + " " + path + ": folder " + parent.string() + " does not exist";
-  return {};
-}
-
 // Every rank's array must have the shape and dtype of rank 0's.
 std::string check_same_shape(Communicator& comm, const NpyArray& mine, const CompositeArgs& args) {
   const std::string my_shape = npy_shape_string(mine.shape) + " " + std::string(npy_type_name(mine.type));

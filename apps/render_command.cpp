@@ -50,25 +50,6 @@ double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-// Runs `step` and turns an exception into an error message; returns "" on success.
-template <class F>
-std::string attempt(F&& step) {
-  try {
-    step();
-    return {};
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-}
-
-std::string check_output_folder(const std::string& path, const char* option) {
-  if (path.empty()) return {};
-  const std::filesystem::path parent = std::filesystem::absolute(path).parent_path();
-  if (!std::filesystem::is_directory(parent))
-    return std::string(option) + " " + path + ": folder " + parent.string() + " does not exist";
-  return {};
-}
-
 class Progress {
  public:
   Progress(const Communicator& comm, bool quiet) : on_(comm.rank() == 0 && !quiet) {}
