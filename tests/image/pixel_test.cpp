@@ -1,5 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
 #include "sortlast/image/image.hpp"
 
 namespace sortlast {
@@ -39,6 +44,12 @@ TEST(Blank, OnlyAllZeroIsBlank) {
   EXPECT_FALSE(is_blank(GA64{{0.0, 1e-300}}));
   EXPECT_FALSE(is_blank(RGBA32{{1e-30f, 0, 0, 0}}));
   EXPECT_FALSE(is_blank(RGBA8{{0, 0, 1, 0}}));
+  EXPECT_TRUE(is_blank(RGBA32{{-0.0f, 0, -0.0f, 0}}));  // -0 equals 0
+  EXPECT_TRUE(is_blank(GA64{{-0.0, -0.0}}));
+  EXPECT_FALSE(is_blank(RGBA32{{0, 0, 0, std::numeric_limits<float>::denorm_min()}}));
+  EXPECT_FALSE(is_blank(GA32{{std::numeric_limits<float>::quiet_NaN(), 0}}));
+  EXPECT_FALSE(is_blank(GA64{{-std::numeric_limits<double>::infinity(), 0}}));
+  EXPECT_FALSE(is_blank(RGBA8{{0, 0, 0, 128}}));
 }
 
 TEST(Formats, NamesAndSizes) {
@@ -59,6 +70,63 @@ TEST(BoundingRect, CoversExactlyTheNonBlankPixels) {
   EXPECT_EQ(bounding_rect(image), (Rect{1, 2, 9, 7}));
   EXPECT_EQ(bounding_rect(image, Rect{0, 0, 5, 5}), (Rect{1, 2, 4, 5}));
   EXPECT_TRUE(bounding_rect(image, Rect{4, 0, 8, 6}).empty());
+}
+
+// The block searches against a pixel-by-pixel loop, on rows of blank pixels with a few
+// non-blank ones (including -0 channels, which are blank, and NaN, which is not), at lengths and
+// offsets around the block size and at the strides the interleaved schedule uses.
+template <class P>
+void check_searches_against_loops() {
+  using T = typename P::channel_type;
+  std::mt19937 rng(7);
+  const std::int64_t block = kBlankBlock<P>;
+  for (const std::int64_t n : {std::int64_t{0}, std::int64_t{1}, block - 1, block, block + 1, 5 * block + 3}) {
+    for (const std::int64_t step : {1, 2, 3, 8, 64}) {
+      for (int trial = 0; trial < 40; ++trial) {
+        std::vector<P> row(static_cast<std::size_t>(std::max<std::int64_t>(1, (n - 1) * step + 1)));
+        for (P& q : row) {
+          const auto roll = rng() % 100;
+          if constexpr (std::is_floating_point_v<T>) {
+            if (roll < 20) q.c[0] = T(-0.0);
+            if (roll == 20) q.c[P::channels - 1] = std::numeric_limits<T>::quiet_NaN();
+          }
+          if (roll > 100 - static_cast<unsigned>(trial)) q.c[rng() % P::channels] = T(1);
+        }
+        std::int64_t first = 0, blank = 0, end = 0;
+        while (first < n && is_blank(row[static_cast<std::size_t>(first * step)])) ++first;
+        while (blank < n && !is_blank(row[static_cast<std::size_t>(blank * step)])) ++blank;
+        for (std::int64_t i = 0; i < n; ++i)
+          if (step == 1 && !is_blank(row[static_cast<std::size_t>(i)])) end = i + 1;
+        EXPECT_EQ(first_nonblank(row.data(), n, step), first) << "n " << n << " step " << step;
+        EXPECT_EQ(first_blank(row.data(), n, step), blank) << "n " << n << " step " << step;
+        if (step == 1) {
+          EXPECT_EQ(end_of_nonblank(row.data(), n), end) << "n " << n;
+        }
+      }
+    }
+  }
+}
+
+TEST(Blank, BlockSearchesAgreeWithPixelLoops) {
+  check_searches_against_loops<GA64>();
+  check_searches_against_loops<RGBA32>();
+  check_searches_against_loops<GA32>();
+  check_searches_against_loops<RGBA8>();
+}
+
+TEST(BoundingRect, AgreesWithAPixelLoopOnWideRows) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 20; ++trial) {
+    Image<RGBA32> image(300, 40);
+    Rect expected{};
+    for (int k = 0; k < trial; ++k) {
+      const std::int64_t x = rng() % 300, y = rng() % 40;
+      image.at(x, y).c[rng() % 4] = 0.25f;
+      expected = unite(expected, Rect{x, y, x + 1, y + 1});
+    }
+    image.at(150, 20).c[0] = -0.0f;  // blank
+    EXPECT_EQ(bounding_rect(image), expected) << "trial " << trial;
+  }
 }
 
 TEST(ImageTest, RefusesSizesThatOverflow) {

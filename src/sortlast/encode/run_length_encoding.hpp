@@ -33,18 +33,23 @@ std::int64_t scan_runs(const Image<P>& image, const Region& region, const Rect& 
   std::int64_t run = 0;
   const P* pixels = image.data();
   for_each_span(region, clip, image.width(), [&](const Span& s) {
+    // Find where each run ends with the block searches, then append a non-blank run's pixels
+    // at once.
     const P* p = pixels + s.start;
-    for (std::int64_t i = 0; i < s.count; ++i, p += s.step) {
-      const bool blank = is_blank(*p);
-      if (blank != blank_run) {
-        put_run(codes, run);
-        blank_run = blank;
-        run = 0;
+    for (std::int64_t i = 0; i < s.count;) {
+      const P* at = p + i * s.step;
+      const std::int64_t left = s.count - i;
+      const std::int64_t n = blank_run ? first_nonblank(at, left, s.step) : first_blank(at, left, s.step);
+      if (!blank_run) {
+        put_span<W>(nonblank, at, Span{0, n, s.step});
+        count += n;
       }
-      ++run;
-      if (!blank) {
-        put_pixel<W>(nonblank, *p);
-        ++count;
+      run += n;
+      i += n;
+      if (i < s.count) {
+        put_run(codes, run);
+        blank_run = !blank_run;
+        run = 0;
       }
     }
   });

@@ -98,16 +98,14 @@ Rect bounding_rect(const Image<P>& image, const Rect& area) {
   const Rect a = intersect(area, image.bounds());
   std::int64_t x0 = a.x1, x1 = a.x0, y0 = a.y1, y1 = a.y0;
   for (std::int64_t y = a.y0; y < a.y1; ++y) {
-    const P* row = image.data() + y * image.width();
-    std::int64_t first = a.x0;
-    while (first < a.x1 && is_blank(row[first])) ++first;
-    if (first == a.x1) continue;
-    std::int64_t last = a.x1 - 1;
-    while (is_blank(row[last])) --last;
+    const P* row = image.data() + y * image.width() + a.x0;
+    const std::int64_t first = first_nonblank(row, a.width());
+    if (first == a.width()) continue;
+    const std::int64_t end = end_of_nonblank(row, a.width());
     y0 = std::min(y0, y);
     y1 = y + 1;
-    x0 = std::min(x0, first);
-    x1 = std::max(x1, last + 1);
+    x0 = std::min(x0, a.x0 + first);
+    x1 = std::max(x1, a.x0 + end);
   }
   const Rect r{x0, y0, x1, y1};
   return r.empty() ? Rect{} : r;

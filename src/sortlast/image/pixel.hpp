@@ -6,10 +6,12 @@
 // what lets the sparse encodings skip blank pixels without changing the result.
 #pragma once
 
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <type_traits>
 
 namespace sortlast {
 
@@ -58,12 +60,80 @@ decltype(auto) visit_format(PixelFormat format, F&& f) {
   return f(GA64{});
 }
 
-// True when every channel is exactly zero.
+namespace detail {
+
+// The bits of a channel without its sign bit: zero exactly when the channel equals zero (+0 or
+// -0); NaN and every other value leave some bit set.
+template <class T>
+inline auto magnitude_bits(T v) {
+  if constexpr (std::is_floating_point_v<T>) {
+    using Bits = std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>;
+    static_assert(sizeof(Bits) == sizeof(T));
+    constexpr Bits kNoSign = ~(Bits{1} << (8 * sizeof(Bits) - 1));
+    return static_cast<Bits>(std::bit_cast<Bits>(v) & kNoSign);
+  } else {
+    return v;
+  }
+}
+
+}  // namespace detail
+
+// True when every channel is exactly zero. Tested on the channels' bits rather than with
+// floating-point compares, which is the same test and several times faster.
 template <class T, int N>
 inline bool is_blank(const Pixel<T, N>& p) {
-  bool blank = true;
-  for (int i = 0; i < N; ++i) blank &= (p.c[i] == T(0));
-  return blank;
+  decltype(detail::magnitude_bits(T{})) any = 0;
+  for (int i = 0; i < N; ++i) any |= detail::magnitude_bits(p.c[i]);
+  return any == 0;
+}
+
+// True when all `n` pixels from `p` on are blank. Ors all their bits instead of stopping at the
+// first non-blank pixel, which the compiler turns into wide vector instructions.
+template <class T, int N>
+inline bool all_blank(const Pixel<T, N>* p, std::int64_t n) {
+  decltype(detail::magnitude_bits(T{})) any = 0;
+  for (std::int64_t i = 0; i < n; ++i)
+    for (int c = 0; c < N; ++c) any |= detail::magnitude_bits(p[i].c[c]);
+  return any == 0;
+}
+
+// Pixels tested at once by the searches below: 256 bytes.
+template <class P>
+inline constexpr std::int64_t kBlankBlock = 256 / static_cast<std::int64_t>(sizeof(P));
+
+// The index of the first non-blank pixel among the `n` pixels p[0], p[step], p[2 step], ..., or
+// n if all are blank. Tests whole blocks of memory first where a block holds at least four of the
+// pixels (the pixels in between must be readable; blankness of the block implies theirs), then
+// goes pixel by pixel.
+template <class P>
+inline std::int64_t first_nonblank(const P* p, std::int64_t n, std::int64_t step = 1) {
+  std::int64_t i = 0;
+  const std::int64_t per_block = kBlankBlock<P> / step;
+  if (per_block >= 4) {
+    const std::int64_t span = (per_block - 1) * step + 1;
+    while (i + per_block <= n && all_blank(p + i * step, span)) i += per_block;
+  }
+  while (i < n && is_blank(p[i * step])) ++i;
+  return i;
+}
+
+// One past the index of the last non-blank pixel among `n` contiguous pixels from `p` on, or 0
+// if all are blank.
+template <class P>
+inline std::int64_t end_of_nonblank(const P* p, std::int64_t n) {
+  constexpr std::int64_t block = kBlankBlock<P>;
+  std::int64_t end = n;
+  while (end - block >= 0 && all_blank(p + end - block, block)) end -= block;
+  while (end > 0 && is_blank(p[end - 1])) --end;
+  return end;
+}
+
+// The index of the first blank pixel among p[0], p[step], ..., p[(n - 1) step], or n if none is.
+template <class P>
+inline std::int64_t first_blank(const P* p, std::int64_t n, std::int64_t step = 1) {
+  std::int64_t i = 0;
+  while (i < n && !is_blank(p[i * step])) ++i;
+  return i;
 }
 
 // front over back = front + (1 - front.alpha) * back, channel by channel.
