@@ -15,6 +15,11 @@ oversubscribed; the JSON says how many cores there were.
 
     bench/paper_sweep.py [--samples cube,ct-skin] [--sizes 384,768] [--ranks 2,4,8]
                          [--methods paper|default|all|bs,bsbr,...] [--repeat 5] [--out DIR]
+                         [--wire-formats half,rgba8] [--wire-method bs-auto]
+
+Compact wire pixels: the method --wire-method runs once more per --wire-formats entry (rows named
+"bs-auto+half", ...); those rows carry the PSNR of their final image against the float image of
+the case's first method and the bytes they send against the same method's float run.
 """
 
 import argparse
@@ -47,13 +52,16 @@ SIZES = [384, 768]
 LARGE_SIZE = 2048  # the larger case, only when asked for (--sizes 384,768,2048)
 RANKS = [2, 4, 8, 16, 32, 64]
 
-# The methods, in one place. "paper" is the paper's four; "default" adds, for every schedule the
-# binary knows beyond the paper's two, its rectangle + run-length and adaptive encodings; "all" is
-# every name `sortlast composite --help` accepts. Only names the binary accepts are ever run.
+# The methods, in one place. "paper" is the paper's four; "default" adds the adaptive encoding on
+# binary swap (bs-auto, whose goal is to match the better of bsbr and bsbrc) and, for every schedule
+# the binary knows beyond the paper's two, its rectangle + run-length and adaptive encodings; "all"
+# is every name `sortlast composite --help` accepts. Only names the binary accepts are ever run.
 PAPER_METHODS = ["bs", "bsbr", "bslc", "bsbrc"]
 PAPER_ALIASES = {"bs-full": "bs", "bs-br": "bsbr", "bsi-rle": "bslc", "bs-brc": "bsbrc"}
 PAPER_SCHEDULES = ["bs", "bsi"]
 LATER_ENCODINGS = ["brc", "auto"]
+ADAPTIVE = "bs-auto"
+WIRE_FORMATS = ["half", "rgba8"]
 ICET_STRATEGIES = ["bswap", "radixkr"]
 IMAGE_TOLERANCE = 1e-5
 
@@ -71,6 +79,7 @@ COLUMNS = [
     "nonblank_fraction", "rect_fraction", "rect_density", "final_nonblank_fraction",
     "t_comm_model_sp2", "t_total_model_sp2", "t_comm_model_cluster", "t_total_model_cluster",
     "stages", "repeat", "max_abs_diff", "image_agrees", "over_icet_best", "min_over_icet_min", "wall_seconds",
+    "wire_format", "psnr_db", "bytes_vs_float",
 ]
 
 
@@ -132,7 +141,7 @@ def choose_methods(spec, sortlast):
         if part == "paper":
             chosen += PAPER_METHODS
         elif part == "default":
-            chosen += PAPER_METHODS + [f"{s}-{e}" for s in later for e in LATER_ENCODINGS]
+            chosen += PAPER_METHODS + [ADAPTIVE] + [f"{s}-{e}" for s in later for e in LATER_ENCODINGS]
         elif part == "all":
             chosen += [m for m in accepted if m != "serial"]
         else:
@@ -164,6 +173,13 @@ def subimage_density(paths):
         rect.append(area / mask.size)
         density.append(count / area)
     return float(np.mean(nonblank)), float(np.mean(rect)), float(np.mean(density))
+
+
+def psnr(image, reference):
+    """Peak signal-to-noise ratio in dB over every channel, the peak being 1 (float pixels in
+    [0, 1]); None for identical images."""
+    mse = float(np.mean((image.astype(np.float64) - reference.astype(np.float64)) ** 2))
+    return None if mse == 0 else float(10 * np.log10(1.0 / mse))
 
 
 def modelled_comm(stats, network):
@@ -221,6 +237,7 @@ class Sweep:
             "machine": machine_description(),
             "samples": args.samples, "sizes": args.sizes, "ranks": args.ranks, "methods": args.methods,
             "icet": args.icet_strategies if args.icet_peer else [], "repeat": args.repeat,
+            "wire_method": args.wire_method, "wire_formats": args.wire_list,
             "networks": NETWORKS, "image_tolerance": IMAGE_TOLERANCE,
         }
         cores = self.meta["machine"]["cores"] or 1
@@ -296,6 +313,8 @@ class Sweep:
         reference, case_rows = None, []
 
         jobs = [(m, [a.sortlast, "composite", "--method", m, "--format", "rgba32"]) for m in a.method_list]
+        jobs += [(f"{a.wire_method}+{w}", [a.sortlast, "composite", "--method", a.wire_method, "--format", "rgba32",
+                                           "--wire-format", w]) for w in a.wire_list]
         if a.icet_peer:
             jobs += [(f"icet-{s}", [a.icet_peer, "--strategy", s]) for s in a.icet_strategies]
         for method, program in jobs:
@@ -318,13 +337,20 @@ class Sweep:
                 base["final_nonblank_fraction"] = float(np.any(image != 0, axis=2).mean())
             diff = float(np.max(np.abs(image.astype(np.float64) - reference))) if image.shape == reference.shape else None
             r = self.row(base, method, stats, wall, diff, a.repeat)
-            if not r["image_agrees"]:
+            r["wire_format"] = method.split("+", 1)[1] if "+" in method else "float"
+            if r["wire_format"] != "float":
+                # Lossy by design: no tolerance, but the error and the bytes saved.
+                r["psnr_db"] = psnr(image, reference) if image.shape == reference.shape else None
+                native = next((x for x in case_rows if x["method"] == a.wire_method), None)
+                r["bytes_vs_float"] = r["bytes_sent"] / native["bytes_sent"] if native and native["bytes_sent"] else None
+                r["image_agrees"] = None
+            elif not r["image_agrees"]:
                 self.fail(name, method, f"image differs from {case_rows[0]['method'] if case_rows else 'reference'}"
                                         f" by {diff} (> {IMAGE_TOLERANCE})")
             case_rows.append(r)
         icet = [r for r in case_rows if r["method"].startswith("icet-") and r["image_agrees"]]
         for r in case_rows:
-            if icet and not r["method"].startswith("icet-"):
+            if icet and not r["method"].startswith("icet-") and r["wire_format"] == "float":
                 r["over_icet_best"] = r["t_total"] / min(x["t_total"] for x in icet)
                 r["min_over_icet_min"] = r["t_total_min"] / min(x["t_total_min"] for x in icet)
             r.setdefault("final_nonblank_fraction", base.get("final_nonblank_fraction"))
@@ -359,6 +385,9 @@ def main():
     p.add_argument("--ranks", type=int_list, default=RANKS, help="process counts (default 2,4,8,16,32,64)")
     p.add_argument("--methods", default="default", help="paper, default, all, or a comma-separated list of names")
     p.add_argument("--icet", default=",".join(ICET_STRATEGIES), help="IceT strategies (empty for none)")
+    p.add_argument("--wire-formats", default=",".join(WIRE_FORMATS),
+                   help="compact wire formats to run --wire-method with (empty for none)")
+    p.add_argument("--wire-method", default=ADAPTIVE, help="the method run with each --wire-formats entry")
     p.add_argument("--repeat", type=int, default=5, help="compositing runs per method; times are medians")
     p.add_argument("--out", default=str(ROOT / "bench" / "results"), help="folder for sweep.csv and sweep.json")
     p.add_argument("--work", default=None, help="folder for subimages (default: a temporary folder)")
@@ -380,6 +409,11 @@ def main():
             log(f"no IceT peer at {a.icet_peer} (scripts/get-peers builds it): IceT rows left out")
         a.icet_peer = None
     a.method_list = choose_methods(a.methods, a.sortlast)
+    a.wire_list = [w for w in a.wire_formats.split(",") if w]
+    if a.wire_list and a.wire_method not in a.method_list:
+        log(f"no compact wire formats: --wire-method {a.wire_method} is not among the methods run, and its float "
+            "run is what they are compared with")
+        a.wire_list = []
     a.methods = ",".join(a.method_list)
     temporary = None
     if a.work is None:

@@ -7,6 +7,9 @@ Reads DIR/sweep.json (or DIR/sweep.csv) and writes, under DIR/figures/, for ever
   <sample>-<size>-times.png   t_comp, t_comm and t_total against P for every method (Figures 7-10)
   <sample>-<size>-mmax.png    Mmax against P
   <sample>-<size>-model.png   the modelled communication time on the SP2 and on a current cluster
+Rows of compact wire formats ("bs-auto+half", ...) stay out of the figures and the IceT table;
+they have a table of their own (PSNR and bytes against the float run), as has the adaptive
+encoding's goal (bs-auto against bsbr and bsbrc).
 With --doc, the generated tables replace what stands between the lines
 "<!-- tables:begin -->" and "<!-- tables:end -->" of that Markdown file; the rest is left alone.
 """
@@ -29,7 +32,8 @@ BEGIN, END = "<!-- tables:begin -->", "<!-- tables:end -->"
 NUMERIC = {"size", "ranks", "t_comp", "t_comm", "t_total", "t_total_min", "t_gather", "m_max", "bytes_sent", "nonblank_fraction",
            "rect_fraction", "rect_density", "final_nonblank_fraction", "t_comm_model_sp2", "t_total_model_sp2",
            "t_comm_model_cluster", "t_total_model_cluster", "stages", "repeat", "max_abs_diff", "over_icet_best", "min_over_icet_min",
-           "wall_seconds"}
+           "wall_seconds", "psnr_db", "bytes_vs_float"}
+ADAPTIVE, RECT_METHODS = "bs-auto", ("bsbr", "bsbrc")
 
 
 def load(results):
@@ -47,8 +51,12 @@ def load(results):
     return rows, {}, []
 
 
+def is_wire_variant(method):
+    return "+" in method
+
+
 def method_order(rows):
-    names = {r["method"] for r in rows}
+    names = {r["method"] for r in rows if not is_wire_variant(r["method"])}
     ours = [m for m in PAPER_ORDER if m in names] + sorted(m for m in names if m not in PAPER_ORDER and not m.startswith("icet-"))
     return ours + sorted(m for m in names if m.startswith("icet-"))
 
@@ -175,6 +183,68 @@ def paper_claims(rows, samples, sizes, key):
                   "BSBR beats BSBRC"], lines)
 
 
+def cases(rows):
+    for s in dict.fromkeys(r["sample"] for r in rows):
+        for z in sorted({r["size"] for r in rows}):
+            for p in sorted({r["ranks"] for r in rows if r["sample"] == s and r["size"] == z}):
+                yield s, z, p
+
+
+def adaptive_goal(rows):
+    """bs-auto against the better of bsbr and bsbrc, case by case: t_total (median and fastest run)
+    at most the smaller, and Mmax at most either."""
+    at = lookup(rows)
+    lines, met_median, met_fastest, met_mmax = [], 0, 0, 0
+    for s, z, p in cases(rows):
+        auto = at.get((s, z, p, ADAPTIVE))
+        rect = [at.get((s, z, p, m)) for m in RECT_METHODS]
+        if auto is None or any(r is None for r in rect):
+            continue
+        best = min(r["t_total"] for r in rect)
+        best_min = min(r.get("t_total_min") or r["t_total"] for r in rect)
+        auto_min = auto.get("t_total_min") or auto["t_total"]
+        mmax_ok = all(auto["m_max"] <= r["m_max"] for r in rect)
+        met_median += auto["t_total"] <= best
+        met_fastest += auto_min <= best_min
+        met_mmax += mmax_ok
+        lines.append([s, int(z), int(p), fmt_ms(auto["t_total"]), fmt_ms(rect[0]["t_total"]), fmt_ms(rect[1]["t_total"]),
+                      f"{auto['t_total'] / best:.2f}", f"{auto_min / best_min:.2f}", fmt_kib(auto["m_max"]),
+                      fmt_kib(rect[0]["m_max"]), fmt_kib(rect[1]["m_max"]), "yes" if mmax_ok else "no"])
+    if not lines:
+        return ""
+    n = len(lines)
+    return (f"bs-auto's t_total is at most the smaller of bsbr's and bsbrc's in {met_median} of {n} cases by median "
+            f"and {met_fastest} of {n} by fastest run; its Mmax is at most both in {met_mmax} of {n}.\n\n" +
+            table(["sample", "size", "P", "bs-auto ms", "bsbr ms", "bsbrc ms", "auto / best (medians)",
+                   "auto / best (fastest runs)", "Mmax auto KiB", "bsbr KiB", "bsbrc KiB", "Mmax ≤ both"], lines))
+
+
+def wire_formats(rows):
+    """Compact wire pixels against the float run of the same method: PSNR, bytes, time."""
+    variants = sorted({r["method"] for r in rows if is_wire_variant(r["method"])})
+    if not variants:
+        return ""
+    base = variants[0].split("+", 1)[0]
+    at = lookup(rows)
+    lines = []
+    for s, z, p in cases(rows):
+        native = at.get((s, z, p, base))
+        got = [at.get((s, z, p, v)) for v in variants]
+        if native is None or any(g is None for g in got):
+            continue
+        line = [s, int(z), int(p), fmt_kib(native["bytes_sent"]), fmt_ms(native["t_total"])]
+        for g in got:
+            psnr = g.get("psnr_db")
+            line += [f"{g['bytes_vs_float']:.3f}" if g.get("bytes_vs_float") is not None else "",
+                     "exact" if psnr is None else f"{psnr:.1f}", fmt_ms(g["t_total"])]
+        lines.append(line)
+    header = ["sample", "size", "P", f"{base} bytes sent KiB", f"{base} t_total ms"]
+    for v in variants:
+        w = v.split("+", 1)[1]
+        header += [f"{w} bytes / float", f"{w} PSNR dB", f"{w} t_total ms"]
+    return table(header, lines)
+
+
 def tables(rows, meta, failures, results, figures_written):
     samples = list(dict.fromkeys(r["sample"] for r in rows))
     sizes = sorted({r["size"] for r in rows})
@@ -222,6 +292,13 @@ def tables(rows, meta, failures, results, figures_written):
         doc.append(table(["sample", "size", "P", "ours best", "t_total ms", "IceT best", "t_total ms",
                           "ours / IceT (medians)", "ours / IceT (fastest runs)", "max image diff"], lines))
 
+    goal = adaptive_goal(rows)
+    if goal:
+        doc.append("### The adaptive encoding's goal (bs-auto against bsbr and bsbrc)\n\n" + goal)
+    wire = wire_formats(rows)
+    if wire:
+        doc.append("### Compact wire pixels (PSNR of the final image against the float run; bytes sent in all)\n\n"
+                   + wire)
     doc.append("### The paper's claims, case by case (measured t_total)\n\n" +
                paper_claims(rows, samples, sizes, "t_total"))
     doc.append("### The same claims with the SP2 network model (t_comp measured + modelled SP2 t_comm)\n\n" +

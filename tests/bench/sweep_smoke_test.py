@@ -37,7 +37,10 @@ def main():
     import paper_sweep  # the column list lives there, in one place
 
     meta = json.loads((out / "sweep.json").read_text())["meta"]
-    methods = meta["methods"].split(",") + [f"icet-{s}" for s in meta["icet"]]
+    wire = [f"{meta['wire_method']}+{w}" for w in meta.get("wire_formats", [])]
+    methods = meta["methods"].split(",") + wire + [f"icet-{s}" for s in meta["icet"]]
+    if not wire:
+        errors.append("the sweep ran no compact wire format")
     if Path(a.icet_peer).is_file() and not meta["icet"]:
         errors.append("the IceT peer exists but the sweep did not run it")
     with (out / "sweep.csv").open() as f:
@@ -62,7 +65,14 @@ def main():
                 continue
             if not math.isfinite(v) or v < 0:
                 errors.append(f"row {key}: {c} = {v}")
-        if r["image_agrees"] != "True":
+        if r["method"] in wire:
+            # Lossy: the error stays small (a 60 dB PSNR is 1/1000 of full scale) and bytes shrink.
+            psnr, ratio = float(r["psnr_db"] or "nan"), float(r["bytes_vs_float"] or "nan")
+            if not psnr > 40:
+                errors.append(f"row {key}: PSNR {r['psnr_db']} dB against the float image")
+            if not 0 < ratio < 1:
+                errors.append(f"row {key}: sends {r['bytes_vs_float']} times the bytes of the float run")
+        elif r["image_agrees"] != "True":
             errors.append(f"row {key}: image differs by {r['max_abs_diff']}")
     for p_ in RANKS:
         for m in methods:
