@@ -66,6 +66,7 @@ nlohmann::json simulate_ranks(const SimulateArgs& args, const Volume& volume, co
 
   // Rendering: each brick into its own subimage, which occupies memory only where it is not blank.
   std::vector<Image<P>> subimages;
+  std::vector<Rect> rects;  // each subimage's bounding rectangle, found once
   double nonblank = 0, t_render = 0;
   for (int b = 0; b < ranks; ++b) {
     RenderStats stats;
@@ -75,19 +76,25 @@ nlohmann::json simulate_ranks(const SimulateArgs& args, const Volume& volume, co
     Image<P> sub(rendered.width(), rendered.height());
     for (std::int64_t y = rect.y0; y < rect.y1; ++y)
       for (std::int64_t x = rect.x0; x < rect.x1; ++x) sub.at(x, y) = convert_pixel<P>(rendered.at(x, y));
-    nonblank += static_cast<double>(count_nonblank(sub)) / static_cast<double>(sub.pixel_count());
+    std::int64_t count = 0;
+    for (std::int64_t y = rect.y0; y < rect.y1; ++y)
+      for (std::int64_t x = rect.x0; x < rect.x1; ++x) count += !is_blank(sub.at(x, y));
+    nonblank += static_cast<double>(count) / static_cast<double>(sub.pixel_count());
     subimages.push_back(std::move(sub));
+    rects.push_back(rect);
   }
 
   nlohmann::json cases = nlohmann::json::array();
   const double memory = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
   for (const std::string& name : args.methods) {
     const Method method = parse_method(name);
-    // The full encoding makes every virtual rank composite (and so hold) whole regions: half an
-    // image each after the first round. Cases that would not fit in memory are skipped, saying so.
+    // The simulator holds one group of exchanging ranks' messages at a time; with the full
+    // encoding, direct send's one group is every rank, each sending nearly a whole image. Cases
+    // that would not fit in memory are skipped, saying so.
     const double touched = static_cast<double>(ranks) * static_cast<double>(args.size * args.size) *
-                           static_cast<double>(sizeof(P)) / 2;
-    if (!method.serial && method.encoding == EncodingKind::full && ranks > 1 && touched > 0.6 * memory) {
+                           static_cast<double>(sizeof(P));
+    if (!method.serial && method.encoding == EncodingKind::full && method.schedule == ScheduleKind::direct &&
+        ranks > 1 && touched > 0.6 * memory) {
       std::printf("sortlast simulate: P=%d %-12s skipped: would hold %.1f GB of %.1f GB memory\n", ranks,
                   method_name(method).c_str(), touched / 1e9, memory / 1e9);
       cases.push_back({{"ranks", ranks}, {"method", method_name(method)}, {"skipped", "memory"}});
@@ -95,7 +102,7 @@ nlohmann::json simulate_ranks(const SimulateArgs& args, const Volume& volume, co
     }
     const CompositeOptions options{method, order, parse_remainder(args.remainder), {}, parse_wire_format(args.wire)};
     std::vector<Image<P>> copies;
-    for (const Image<P>& s : subimages) copies.push_back(sparse_copy(s, bounding_rect(s)));
+    for (std::size_t b = 0; b < subimages.size(); ++b) copies.push_back(sparse_copy(subimages[b], rects[b]));
     const SimulationResult<P> result = simulate(std::move(copies), options);
     const double sp2 = modelled_comm_time(result.all, sp2_network());
     const double cluster = modelled_comm_time(result.all, cluster_network());
