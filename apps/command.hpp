@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "sortlast/comm/communicator.hpp"
 
@@ -34,6 +35,28 @@ inline std::string check_output_folder(const std::string& path, const char* opti
   if (!std::filesystem::is_directory(parent))
     return std::string(option) + " " + path + ": folder " + parent.string() + " does not exist";
   return {};
+}
+
+// The options that choose how compositing runs, shared by the commands that composite.
+struct CompositingChoice {
+  std::string method = "bsbrc";
+  std::string remainder = "telescope";
+  std::vector<int> radix;
+  std::string wire = "native";
+};
+
+inline void add_compositing_options(CLI::App* sub, CompositingChoice& choice) {
+  sub->add_option("--method", choice.method,
+                  "serial, bs, bsbr, bslc, bsbrc, or <bs|bsi|radixk|direct>-<full|br|rle|brc|auto>")
+      ->capture_default_str();
+  sub->add_option("--remainder", choice.remainder,
+                  "how bs and bsi run on a process count that is not a power of two: telescope or fold")
+      ->capture_default_str();
+  sub->add_option("--radix", choice.radix, "radixk: the k of each round, multiplying to the number of ranks (default: from P)")
+      ->delimiter(',')
+      ->allow_extra_args(false);
+  sub->add_option("--wire-format", choice.wire, "pixels on the wire: native, half or rgba8 (compositing stays in --format)")
+      ->capture_default_str();
 }
 
 // Each registers a subcommand on `app` and writes its runner into `runner` when selected.

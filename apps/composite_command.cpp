@@ -16,17 +16,13 @@
 namespace sortlast::app {
 namespace {
 
-struct CompositeArgs {
-  std::string method = "bsbrc";
+struct CompositeArgs : CompositingChoice {
   std::string format;  // empty: from the input arrays
   std::string out;
   std::string png;
   std::string stats;
   std::vector<std::string> images;
   int repeat = 1;
-  std::string remainder = "telescope";
-  std::vector<int> radix;
-  std::string wire = "native";
   bool sanitize = false;  // clamp NaN, infinite, negative and opacity > 1 values instead of refusing
 };
 
@@ -128,21 +124,11 @@ int run(Communicator& comm, const CompositeArgs& args) {
 void add_composite_command(CLI::App& app, CommandRunner& runner) {
   auto args = std::make_shared<CompositeArgs>();
   CLI::App* sub = app.add_subcommand("composite", "composite one subimage per rank (.npy, front to back) into one image");
-  sub->add_option("--method", args->method,
-                  "serial, bs, bsbr, bslc, bsbrc, or <bs|bsi|radixk|direct>-<full|br|rle|brc|auto>")
-      ->capture_default_str();
+  add_compositing_options(sub, *args);
   sub->add_option("--format", args->format, "pixel format while compositing: ga64, rgba32, ga32, rgba8 (default: from the input)");
   sub->add_option("--out", args->out, "final image as .npy (the input's shape and dtype)")->required();
   sub->add_option("--png", args->png, "also write the final image as PNG (over black)");
   sub->add_option("--stats", args->stats, "write statistics as JSON");
-  sub->add_option("--remainder", args->remainder,
-                  "how bs and bsi run on a process count that is not a power of two: telescope or fold")
-      ->capture_default_str();
-  sub->add_option("--radix", args->radix, "radixk: the k of each round, multiplying to the number of ranks (default: from P)")
-      ->delimiter(',')
-      ->allow_extra_args(false);
-  sub->add_option("--wire-format", args->wire, "pixels on the wire: native, half or rgba8 (compositing stays in --format)")
-      ->capture_default_str();
   sub->add_option("--repeat", args->repeat, "composite the same subimages this many times; times are medians")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();

@@ -27,13 +27,10 @@
 namespace sortlast::app {
 namespace {
 
-struct RenderArgs {
+struct RenderArgs : CompositingChoice {
   std::string volume = "ct-head";
   std::string transfer = "ct-skin";
   std::int64_t size = 768;
-  std::string method = "bsbrc";
-  std::string remainder = "telescope", wire = "native";
-  std::vector<int> radix;
   std::string format = "rgba32";
   double azimuth = 0, elevation = 0, zoom = 1, step = 0.5;
   bool perspective = false;
@@ -299,17 +296,7 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
   sub->add_option("--transfer", args->transfer, "transfer function: ct-skin, ct-bone, mri, cube, or a JSON file")
       ->capture_default_str();
   sub->add_option("--size", args->size, "image width and height in pixels")->capture_default_str();
-  sub->add_option("--method", args->method,
-                  "serial, bs, bsbr, bslc, bsbrc, or <bs|bsi|radixk|direct>-<full|br|rle|brc|auto>")
-      ->capture_default_str();
-  sub->add_option("--remainder", args->remainder,
-                  "how bs and bsi run on a process count that is not a power of two: telescope or fold")
-      ->capture_default_str();
-  sub->add_option("--radix", args->radix, "radixk: the k of each round, multiplying to the number of ranks (default: from P)")
-      ->delimiter(',')
-      ->allow_extra_args(false);
-  sub->add_option("--wire-format", args->wire, "pixels on the wire: native, half or rgba8 (compositing stays in --format)")
-      ->capture_default_str();
+  add_compositing_options(sub, *args);
   sub->add_option("--format", args->format, "pixel format while compositing: ga64, rgba32, ga32, rgba8")
       ->capture_default_str();
   sub->add_option("--azimuth", args->azimuth, "degrees about the volume's z axis (0 looks along +y)")

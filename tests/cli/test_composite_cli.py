@@ -1,23 +1,17 @@
 """End-to-end checks of `sortlast composite`: results against NumPy, statistics keys and values,
 and one clear error with a non-zero exit and no output for every kind of bad input."""
-import argparse
 import json
 import os
 import re
 import shlex
 import subprocess
 import sys
-import tempfile
+from pathlib import Path
 
 import numpy as np
 
-FAILURES = []
-
-
-def check(condition, what):
-    if not condition:
-        FAILURES.append(what)
-        print("FAIL:", what)
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from cli_support import check, run_tests  # noqa: E402
 
 
 def make_images(folder, ranks, shape, dtype, seed):
@@ -134,17 +128,5 @@ def test_errors(args, folder):
     check(p.returncode != 0 and "does not exist" in p.stderr, "missing output folder refused")
 
 
-def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--sortlast", required=True)
-    parser.add_argument("--mpirun", required=True)
-    args = parser.parse_args()
-    with tempfile.TemporaryDirectory() as folder:
-        test_results(args, folder)
-        test_errors(args, folder)
-    print(f"{len(FAILURES)} failures")
-    sys.exit(1 if FAILURES else 0)
-
-
 if __name__ == "__main__":
-    main()
+    run_tests(test_results, test_errors)

@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "test_dir.hpp"
+#include "io_test_support.hpp"
 
 namespace sortlast {
 namespace {

@@ -9,35 +9,14 @@
 #include <string>
 #include <vector>
 
+#include "io_test_support.hpp"
+
 namespace sortlast {
 namespace {
 
-template <class T>
-NpyArray array_of(NpyType type, std::vector<std::int64_t> shape, const std::vector<T>& values) {
-  NpyArray a;
-  a.type = type;
-  a.shape = std::move(shape);
-  a.data.resize(values.size() * sizeof(T));
-  if (!values.empty()) std::memcpy(a.data.data(), values.data(), a.data.size());
-  return a;
-}
-
-template <class T>
-std::vector<T> values_of(const NpyArray& a) {
-  std::vector<T> v(a.data.size() / sizeof(T));
-  if (!v.empty()) std::memcpy(v.data(), a.data.data(), a.data.size());
-  return v;
-}
-
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const std::runtime_error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::array_of;
+using test::values_of;
+using test::error_of;
 
 TEST(ImageFromNpy, Float64IntensityOpacity) {
   // shape (2, 3, 2): row y, column x holds (10y + x, 0.5)

@@ -1,16 +1,21 @@
-// A fresh empty directory per test, removed afterwards, and helpers to look inside it.
+// What the io tests share: a fresh empty directory per test, removed afterwards, helpers to look
+// inside it, arrays built from values and back, and the message of an expected error.
 #pragma once
 
 #include <unistd.h>
 
 #include <atomic>
 #include <cstddef>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "sortlast/io/npy.hpp"
 
 namespace sortlast::test {
 
@@ -61,6 +66,35 @@ inline std::vector<std::byte> bytes_of(const std::string& s) {
   std::vector<std::byte> bytes(s.size());
   for (std::size_t i = 0; i < s.size(); ++i) bytes[i] = static_cast<std::byte>(s[i]);
   return bytes;
+}
+
+// An array of the given type and shape holding `values` as raw bytes, and the reverse.
+template <class T>
+NpyArray array_of(NpyType type, std::vector<std::int64_t> shape, const std::vector<T>& values) {
+  NpyArray a;
+  a.type = type;
+  a.shape = std::move(shape);
+  a.data.resize(values.size() * sizeof(T));
+  if (!values.empty()) std::memcpy(a.data.data(), values.data(), a.data.size());
+  return a;
+}
+
+template <class T>
+std::vector<T> values_of(const NpyArray& a) {
+  std::vector<T> v(a.data.size() / sizeof(T));
+  if (!v.empty()) std::memcpy(v.data(), a.data.data(), a.data.size());
+  return v;
+}
+
+// The message of the std::runtime_error `f` throws, or "" if it throws none.
+template <class F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace sortlast::test

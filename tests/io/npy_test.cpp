@@ -8,10 +8,13 @@
 #include <string>
 #include <vector>
 
-#include "test_dir.hpp"
+#include "io_test_support.hpp"
 
 namespace sortlast {
 namespace {
+
+using test::array_of;
+using test::values_of;
 
 using test::bytes_of;
 using test::read_bytes;
@@ -73,23 +76,6 @@ const std::string numpy_f4_03 =
     "934e554d5059010076007b276465736372273a20273c6634272c2027666f727472616e5f6f72646572273a2046616c73"
     "652c20277368617065273a2028302c2033292c207d202020202020202020202020202020202020202020202020202020"
     "202020202020202020202020202020202020202020202020202020202020200a";
-
-template <class T>
-std::vector<T> values_of(const NpyArray& a) {
-  std::vector<T> v(a.data.size() / sizeof(T));
-  if (!v.empty()) std::memcpy(v.data(), a.data.data(), a.data.size());
-  return v;
-}
-
-template <class T>
-NpyArray array_of(NpyType type, std::vector<std::int64_t> shape, const std::vector<T>& values) {
-  NpyArray a;
-  a.type = type;
-  a.shape = std::move(shape);
-  a.data.resize(values.size() * sizeof(T));
-  if (!values.empty()) std::memcpy(a.data.data(), values.data(), a.data.size());
-  return a;
-}
 
 // A .npy file with the given version and header text, taken verbatim (no padding added).
 std::vector<std::byte> npy_file(const std::string& header, std::size_t data_bytes, int major = 1) {

@@ -7,24 +7,16 @@
 #include <string>
 #include <vector>
 
-#include "test_dir.hpp"
+#include "io_test_support.hpp"
 
 namespace sortlast {
 namespace {
 
+using test::error_of;
+
 using test::bytes_of;
 using test::TestDir;
 using test::write_bytes;
-
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const std::runtime_error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 TEST(Png, WrittenThenReadBackEqualForEveryChannelCount) {
   TestDir dir;

@@ -9,25 +9,20 @@
 - an 8192 x 8192 image (2^26 pixels, 256 MiB per rank in rgba8) composites correctly.
 
 The 30-second bound is the harness's timeout; nothing here asserts how fast anything ran."""
-import argparse
 import os
 import re
 import shlex
 import signal
 import subprocess
 import sys
-import tempfile
+from pathlib import Path
 
 import numpy as np
 
-FAILURES = []
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from cli_support import check, run_tests  # noqa: E402
+
 JOB_TIMEOUT = 30  # seconds: a job still running then counts as hung
-
-
-def check(condition, what):
-    if not condition:
-        FAILURES.append(what)
-        print("FAIL:", what)
 
 
 def run(args, ranks, extra, env_extra=None, timeout=JOB_TIMEOUT):
@@ -195,20 +190,10 @@ def test_large_image(args, folder):
         os.remove(f)
 
 
-def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--sortlast", required=True)
-    parser.add_argument("--mpirun", required=True)
-    args = parser.parse_args()
-    with tempfile.TemporaryDirectory() as folder:
-        test_failing_ranks(args, folder)
-        test_bad_pixels(args, folder)
-        test_sizes_differ(args, folder)
-        if os.environ.get("SORTLAST_SKIP_LARGE_TESTS") != "1":
-            test_large_image(args, folder)
-    print(f"{len(FAILURES)} failures")
-    sys.exit(1 if FAILURES else 0)
+def test_large_image_unless_skipped(args, folder):
+    if os.environ.get("SORTLAST_SKIP_LARGE_TESTS") != "1":
+        test_large_image(args, folder)
 
 
 if __name__ == "__main__":
-    main()
+    run_tests(test_failing_ranks, test_bad_pixels, test_sizes_differ, test_large_image_unless_skipped)

@@ -53,16 +53,24 @@ bool png_guarded(png_structp png, Calls&& calls) noexcept {
   throw std::runtime_error(path.string() + ": " + problem);
 }
 
-// Owns a libpng write struct and its info struct.
-class PngWriter {
+enum class PngDirection { read, write };
+
+// Owns a libpng read or write struct and its info struct.
+template <PngDirection D>
+class PngHandle {
  public:
-  explicit PngWriter(PngErrorSink& sink)
-      : png_(png_create_write_struct(PNG_LIBPNG_VER_STRING, &sink, on_png_error, on_png_warning)) {
+  explicit PngHandle(PngErrorSink& sink)
+      : png_(D == PngDirection::read
+                 ? png_create_read_struct(PNG_LIBPNG_VER_STRING, &sink, on_png_error, on_png_warning)
+                 : png_create_write_struct(PNG_LIBPNG_VER_STRING, &sink, on_png_error, on_png_warning)) {
     if (png_ != nullptr) info_ = png_create_info_struct(png_);
   }
-  ~PngWriter() { png_destroy_write_struct(&png_, &info_); }
-  PngWriter(const PngWriter&) = delete;
-  PngWriter& operator=(const PngWriter&) = delete;
+  ~PngHandle() {
+    if constexpr (D == PngDirection::read) png_destroy_read_struct(&png_, &info_, nullptr);
+    else png_destroy_write_struct(&png_, &info_);
+  }
+  PngHandle(const PngHandle&) = delete;
+  PngHandle& operator=(const PngHandle&) = delete;
   bool ok() const { return png_ != nullptr && info_ != nullptr; }
   png_structp png() const { return png_; }
   png_infop info() const { return info_; }
@@ -72,24 +80,8 @@ class PngWriter {
   png_infop info_ = nullptr;
 };
 
-// Owns a libpng read struct and its info struct.
-class PngReader {
- public:
-  explicit PngReader(PngErrorSink& sink)
-      : png_(png_create_read_struct(PNG_LIBPNG_VER_STRING, &sink, on_png_error, on_png_warning)) {
-    if (png_ != nullptr) info_ = png_create_info_struct(png_);
-  }
-  ~PngReader() { png_destroy_read_struct(&png_, &info_, nullptr); }
-  PngReader(const PngReader&) = delete;
-  PngReader& operator=(const PngReader&) = delete;
-  bool ok() const { return png_ != nullptr && info_ != nullptr; }
-  png_structp png() const { return png_; }
-  png_infop info() const { return info_; }
-
- private:
-  png_structp png_ = nullptr;
-  png_infop info_ = nullptr;
-};
+using PngWriter = PngHandle<PngDirection::write>;
+using PngReader = PngHandle<PngDirection::read>;
 
 struct FileCloser {
   void operator()(std::FILE* f) const { std::fclose(f); }
