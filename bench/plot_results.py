@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Figures and tables from a sweep (bench/paper_sweep.py): the paper's Figures 7-10 on our data.
 
-    bench/plot_results.py [--results DIR] [--doc docs/results.md]
+    bench/plot_results.py [--results DIR[,DIR2...]] [--doc docs/results.md]
 
 Reads DIR/sweep.json (or DIR/sweep.csv) and writes, under DIR/figures/, for every sample and size:
   <sample>-<size>-times.png   t_comp, t_comm and t_total against P for every method (Figures 7-10)
@@ -10,6 +10,8 @@ Reads DIR/sweep.json (or DIR/sweep.csv) and writes, under DIR/figures/, for ever
 Rows of compact wire formats ("bs-auto+half", ...) stay out of the figures and the IceT table;
 they have a table of their own (PSNR and bytes against the float run), as has the adaptive
 encoding's goal (bs-auto against bsbr and bsbrc).
+Several folders (for example a separate run of the larger image size) are read together; the
+figures and tables.md go to the first.
 With --doc, the generated tables replace what stands between the lines
 "<!-- tables:begin -->" and "<!-- tables:end -->" of that Markdown file; the rest is left alone.
 """
@@ -63,7 +65,10 @@ def method_order(rows):
 
 def style(method):
     if method.startswith("icet-"):
-        return {"linestyle": ":", "marker": "s"}
+        # Black, outside the colour cycle our methods use, so that no colour means two things.
+        if method == "icet-bswap":
+            return {"linestyle": ":", "marker": "s", "color": "black"}
+        return {"linestyle": "-.", "marker": "D", "color": "black", "markerfacecolor": "white"}
     if method in PAPER_ORDER:
         return {"linestyle": "-", "marker": "o"}
     return {"linestyle": "--", "marker": "^"}
@@ -82,65 +87,45 @@ def ranks_axis(ax, ranks):
     ax.grid(True, which="major", alpha=0.3)
 
 
+def figure(case, methods, panels, title, path, width, scale="linear"):
+    """One figure of len(panels) plots side by side, each (key, panel title, y label, factor):
+    the key against P for every method, multiplied by factor; saved to path."""
+    ranks = sorted({r["ranks"] for r in case})
+    fig, axes = plt.subplots(1, len(panels), figsize=(width, 4.8), sharex=True, squeeze=False)
+    for ax, (key, label, ylabel, factor) in zip(axes[0], panels):
+        for m in methods:
+            x, y = series(case, m, key)
+            if x:
+                ax.plot(x, [v * factor for v in y], label=m, **style(m))
+        ax.set_title(label)
+        ax.set_ylabel(ylabel)
+        ax.set_yscale(scale)
+        ranks_axis(ax, ranks)
+    axes[0][0].legend(fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def plot_case(rows, sample, size, methods, figures):
     case = [r for r in rows if r["sample"] == sample and r["size"] == size]
     if not case:
         return []
-    ranks = sorted({r["ranks"] for r in case})
-    written = []
-
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.8), sharex=True)
-    for ax, key, label in zip(axes, ("t_comp", "t_comm", "t_total"), ("Tcomp", "Tcomm", "Ttotal")):
-        for m in methods:
-            x, y = series(case, m, key)
-            if x:
-                ax.plot(x, [v * 1e3 for v in y], label=m, **style(m))
-        ax.set_title(f"{label}")
-        ax.set_ylabel("time (ms)")
-        ranks_axis(ax, ranks)
-    axes[0].legend(fontsize=8)
-    fig.suptitle(f"The compositing time of every method for {sample}, {int(size)}x{int(size)} (measured, medians)")
-    fig.tight_layout()
-    path = figures / f"{sample}-{int(size)}-times.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    written.append(path)
-
-    fig, ax = plt.subplots(figsize=(6.5, 4.8))
-    for m in methods:
-        x, y = series(case, m, "m_max")
-        if x:
-            ax.plot(x, [v / 1024 for v in y], label=m, **style(m))
-    ax.set_yscale("log")
-    ax.set_ylabel("Mmax (KiB received by the busiest rank)")
-    ranks_axis(ax, ranks)
-    ax.legend(fontsize=8)
-    ax.set_title(f"Mmax for {sample}, {int(size)}x{int(size)}")
-    fig.tight_layout()
-    path = figures / f"{sample}-{int(size)}-mmax.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    written.append(path)
-
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.8), sharex=True)
-    for ax, key, label in zip(axes, ("t_comm_model_sp2", "t_comm_model_cluster"),
-                              ("modelled Tcomm, IBM SP2 (40 us, 40 MB/s)", "modelled Tcomm, cluster (1 us, 12.5 GB/s)")):
-        for m in methods:
-            x, y = series(case, m, key)
-            if x:
-                ax.plot(x, [v * 1e3 for v in y], label=m, **style(m))
-        ax.set_title(label)
-        ax.set_ylabel("time (ms)")
-        ax.set_yscale("log")
-        ranks_axis(ax, ranks)
-    axes[0].legend(fontsize=8)
-    fig.suptitle(f"Modelled communication time for {sample}, {int(size)}x{int(size)} (from measured message sizes)")
-    fig.tight_layout()
-    path = figures / f"{sample}-{int(size)}-model.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    written.append(path)
-    return written
+    name = f"{sample}, {int(size)}x{int(size)}"
+    stem = f"{sample}-{int(size)}"
+    ms = "time (ms)"
+    return [
+        figure(case, methods, [(k, label, ms, 1e3) for k, label in
+                               (("t_comp", "Tcomp"), ("t_comm", "Tcomm"), ("t_total", "Ttotal"))],
+               f"The compositing time of every method for {name} (measured, medians)", figures / f"{stem}-times.png", 15),
+        figure(case, methods, [("m_max", f"Mmax for {name}", "Mmax (KiB received by the busiest rank)", 1 / 1024)],
+               "", figures / f"{stem}-mmax.png", 6.5, "log"),
+        figure(case, methods, [("t_comm_model_sp2", "modelled Tcomm, IBM SP2 (40 us, 40 MB/s)", ms, 1e3),
+                               ("t_comm_model_cluster", "modelled Tcomm, cluster (1 us, 12.5 GB/s)", ms, 1e3)],
+               f"Modelled communication time for {name} (from measured message sizes)", figures / f"{stem}-model.png", 11, "log"),
+    ]
 
 
 def fmt_ms(v):
@@ -190,11 +175,100 @@ def cases(rows):
                 yield s, z, p
 
 
+def counted(condition_by_case):
+    """'n of m' over the cases for which the condition is not None."""
+    got = [c for c in condition_by_case if c is not None]
+    return f"{sum(got)} of {len(got)}"
+
+
+def claims_summary(rows):
+    """The counts docs/results.md quotes, computed here so that the text and the data agree."""
+    at = lookup(rows)
+    paper = []
+    for s, z, p in cases(rows):
+        got = [at.get((s, z, p, m)) for m in PAPER_ORDER]
+        if all(g is not None for g in got):
+            paper.append((s, z, p, dict(zip(PAPER_ORDER, got))))
+    if not paper:
+        return ""
+    out = []
+    for key, what in (("t_total", "measured t_total (medians)"), ("t_total_min", "measured t_total (fastest runs)"),
+                      ("t_total_model_sp2", "t_comp + SP2-modelled t_comm"),
+                      ("t_total_model_cluster", "t_comp + cluster-modelled t_comm")):
+        order = [g["bsbrc"][key] < g["bsbr"][key] < g["bslc"][key] < g["bs"][key] for *_, g in paper]
+        fastest = {}
+        for *_, g in paper:
+            m = min(PAPER_ORDER, key=lambda x: g[x][key])
+            fastest[m] = fastest.get(m, 0) + 1
+        out.append(f"- {what}: BSBRC < BSBR < BSLC < BS in {counted(order)} cases; fastest of the four: " +
+                   ", ".join(f"{m} {fastest.get(m, 0)}" for m in PAPER_ORDER) + ".")
+    for key, what in (("m_max", "Mmax"), ("t_comm_model_sp2", "SP2-modelled t_comm"), ("t_comm", "measured t_comm")):
+        least = [g["bslc"][key] == min(g[m][key] for m in PAPER_ORDER) for *_, g in paper]
+        out.append(f"- BSLC has the least {what} of the four in {counted(least)} cases.")
+    mmax_order = [g["bslc"]["m_max"] < g["bsbrc"]["m_max"] < g["bsbr"]["m_max"] < g["bs"]["m_max"] for *_, g in paper]
+    out.append(f"- Mmax(BSLC) < Mmax(BSBRC) < Mmax(BSBR) < Mmax(BS) in {counted(mmax_order)} cases.")
+    samples = list(dict.fromkeys(s for s, *_ in paper))
+    for key, what in (("t_total", "measured medians"), ("t_total_model_sp2", "SP2 model")):
+        out.append(f"- BSBR's t_total below BSBRC's ({what}): " + "; ".join(
+            f"{s} {counted([g['bsbr'][key] < g['bsbrc'][key] for x, *_, g in paper if x == s])}" for s in samples) + ".")
+    ratios = [(s, z, p, g["bsbrc"]["m_max"] / g["bsbr"]["m_max"]) for s, z, p, g in paper if g["bsbr"]["m_max"]]
+    for smp in samples:
+        r = [x for s, _, _, x in ratios if s == smp]
+        if r:
+            out.append(f"- Mmax(BSBRC) / Mmax(BSBR) on {smp}: {min(r):.2f}–{max(r):.2f}.")
+    methods = method_order(rows)
+    ours = [m for m in methods if not m.startswith("icet-")]
+    icet = [m for m in methods if m.startswith("icet-")]
+    if icet:
+        by_median, by_fastest, by_p = [], [], {}
+        for s, z, p in cases(rows):
+            mine = [at[(s, z, p, x)] for x in ours if (s, z, p, x) in at]
+            theirs = [at[(s, z, p, x)] for x in icet if (s, z, p, x) in at and at[(s, z, p, x)]["image_agrees"]]
+            if not mine or not theirs:
+                continue
+            win = min(r["t_total"] for r in mine) < min(r["t_total"] for r in theirs)
+            by_median.append(win)
+            by_fastest.append(min(r.get("t_total_min") or r["t_total"] for r in mine) <
+                              min(r.get("t_total_min") or r["t_total"] for r in theirs))
+            by_p.setdefault(int(p), []).append(win)
+            for key in ("m_max", "t_comm_model_sp2", "t_comm_model_cluster"):
+                bslc = at.get((s, z, p, "bslc"))
+                if bslc:
+                    by_p.setdefault(key, []).append(bslc[key] < min(r[key] for r in theirs))
+        out.append(f"- Our fastest method below IceT's fastest strategy: {counted(by_median)} cases by median, "
+                   f"{counted(by_fastest)} by fastest run; by P (medians): " +
+                   ", ".join(f"P = {p} {counted(v)}" for p, v in sorted((k, v) for k, v in by_p.items() if isinstance(k, int))) + ".")
+        # The best of many noisy methods against the best of two flatters ours: each method alone too.
+        alone = []
+        for m in ours:
+            wins = []
+            for s, z, p in cases(rows):
+                theirs = [at[(s, z, p, x)] for x in icet if (s, z, p, x) in at and at[(s, z, p, x)]["image_agrees"]]
+                if (s, z, p, m) in at and theirs:
+                    wins.append(at[(s, z, p, m)]["t_total"] < min(r["t_total"] for r in theirs))
+            alone.append(f"{m} {counted(wins)}")
+        out.append("- Each of our methods alone below IceT's fastest strategy (medians): " + ", ".join(alone) + ".")
+        pairs = []
+        for mine, theirs in (("bsbrc", "icet-bswap"), ("bslc", "icet-bswap"), ("bs-auto", "icet-bswap"),
+                             ("radixk-auto", "icet-radixkr"), ("radixk-brc", "icet-radixkr")):
+            wins = [at[(s, z, p, mine)]["t_total"] < at[(s, z, p, theirs)]["t_total"] for s, z, p in cases(rows)
+                    if (s, z, p, mine) in at and (s, z, p, theirs) in at]
+            if wins:
+                pairs.append(f"{mine} < {theirs} {counted(wins)}")
+        if pairs:
+            out.append("- Like against like (medians): " + ", ".join(pairs) + ".")
+        for key, what in (("m_max", "Mmax"), ("t_comm_model_sp2", "SP2-modelled t_comm"),
+                          ("t_comm_model_cluster", "cluster-modelled t_comm")):
+            if key in by_p:
+                out.append(f"- BSLC's {what} below IceT's best: {counted(by_p[key])} cases.")
+    return "\n".join(out)
+
+
 def adaptive_goal(rows):
     """bs-auto against the better of bsbr and bsbrc, case by case: t_total (median and fastest run)
     at most the smaller, and Mmax at most either."""
     at = lookup(rows)
-    lines, met_median, met_fastest, met_mmax = [], 0, 0, 0
+    lines, met_median, met_fastest, met_mmax, near, ratios = [], 0, 0, 0, 0, []
     for s, z, p in cases(rows):
         auto = at.get((s, z, p, ADAPTIVE))
         rect = [at.get((s, z, p, m)) for m in RECT_METHODS]
@@ -207,6 +281,8 @@ def adaptive_goal(rows):
         met_median += auto["t_total"] <= best
         met_fastest += auto_min <= best_min
         met_mmax += mmax_ok
+        near += auto["t_total"] <= 1.1 * best
+        ratios.append(auto["t_total"] / best)
         lines.append([s, int(z), int(p), fmt_ms(auto["t_total"]), fmt_ms(rect[0]["t_total"]), fmt_ms(rect[1]["t_total"]),
                       f"{auto['t_total'] / best:.2f}", f"{auto_min / best_min:.2f}", fmt_kib(auto["m_max"]),
                       fmt_kib(rect[0]["m_max"]), fmt_kib(rect[1]["m_max"]), "yes" if mmax_ok else "no"])
@@ -214,7 +290,8 @@ def adaptive_goal(rows):
         return ""
     n = len(lines)
     return (f"bs-auto's t_total is at most the smaller of bsbr's and bsbrc's in {met_median} of {n} cases by median "
-            f"and {met_fastest} of {n} by fastest run; its Mmax is at most both in {met_mmax} of {n}.\n\n" +
+            f"and {met_fastest} of {n} by fastest run, and within 10 % of it in {near} of {n} (median ratio "
+            f"{sorted(ratios)[n // 2]:.2f}); its Mmax is at most both in {met_mmax} of {n}.\n\n" +
             table(["sample", "size", "P", "bs-auto ms", "bsbr ms", "bsbrc ms", "auto / best (medians)",
                    "auto / best (fastest runs)", "Mmax auto KiB", "bsbr KiB", "bsbrc KiB", "Mmax ≤ both"], lines))
 
@@ -245,7 +322,7 @@ def wire_formats(rows):
     return table(header, lines)
 
 
-def tables(rows, meta, failures, results, figures_written):
+def tables(rows, metas, failures, folders, figures_written):
     samples = list(dict.fromkeys(r["sample"] for r in rows))
     sizes = sorted({r["size"] for r in rows})
     methods = method_order(rows)
@@ -253,10 +330,10 @@ def tables(rows, meta, failures, results, figures_written):
     icet = [m for m in methods if m.startswith("icet-")]
     at = lookup(rows)
     doc = []
-    m = meta.get("machine", {})
-    if meta:
+    for meta in metas:
+        m = meta.get("machine", {})
         doc.append(f"Run: `{meta.get('command', '')}`, {meta.get('started', '')} to {meta.get('finished', '')} "
-                   f"({meta.get('sweep_seconds', '?')} s).  \n"
+                   f"({meta.get('sweep_seconds', '?')} s), sizes {', '.join(str(z) for z in meta.get('sizes', []))}.  \n"
                    f"Machine: {m.get('cpu', '?')}, {m.get('cores', '?')} cores, {m.get('memory', '?')}, "
                    f"{m.get('os', '')}, {m.get('mpi', '')}; sortlast at {m.get('git_commit', '?')}. "
                    f"Repetitions per method: {meta.get('repeat', '?')} (times are medians). "
@@ -292,6 +369,9 @@ def tables(rows, meta, failures, results, figures_written):
         doc.append(table(["sample", "size", "P", "ours best", "t_total ms", "IceT best", "t_total ms",
                           "ours / IceT (medians)", "ours / IceT (fastest runs)", "max image diff"], lines))
 
+    summary = claims_summary(rows)
+    if summary:
+        doc.append("### Counts quoted in the text\n\n" + summary)
     goal = adaptive_goal(rows)
     if goal:
         doc.append("### The adaptive encoding's goal (bs-auto against bsbr and bsbrc)\n\n" + goal)
@@ -316,8 +396,9 @@ def tables(rows, meta, failures, results, figures_written):
                        f"rectangle {100 * r0['rect_fraction']:.1f}% of the image, {100 * r0['rect_density']:.1f}% "
                        f"dense (at P = {int(r0['ranks'])}); final image {100 * (r0.get('final_nonblank_fraction') or 0):.1f}% "
                        "non-blank.")
-            picture = results / "images" / f"{s}-{int(z)}.png"
-            if picture.is_file():
+            picture = next((f / "images" / f"{s}-{int(z)}.png" for f in folders
+                            if (f / "images" / f"{s}-{int(z)}.png").is_file()), None)
+            if picture:
                 doc.append(f"![{s} at {int(z)}x{int(z)}, as rendered]({rel(picture)})")
             for p in figures_written:
                 if p.name.startswith(f"{s}-{int(z)}-"):
@@ -340,10 +421,17 @@ def main():
     p.add_argument("--results", default=str(ROOT / "bench" / "results"), help="folder holding sweep.json/sweep.csv")
     p.add_argument("--doc", default=None, help="Markdown file whose tables section is regenerated")
     a = p.parse_args()
-    results = Path(a.results)
-    rows, meta, failures = load(results)
+    folders = [Path(x) for x in a.results.split(",") if x]
+    rows, metas, failures = [], [], []
+    for folder in folders:
+        got, meta, failed = load(folder)
+        rows += got
+        failures += failed
+        if meta:
+            metas.append(meta)
+    results = folders[0]
     if not rows:
-        sys.exit(f"plot_results: no rows in {results}")
+        sys.exit(f"plot_results: no rows in {a.results}")
     figures = results / "figures"
     figures.mkdir(exist_ok=True)
     methods = method_order(rows)
@@ -352,7 +440,7 @@ def main():
         for z in sorted({r["size"] for r in rows}):
             written += plot_case(rows, s, z, methods, figures)
     print(f"plot_results: {len(written)} figures in {figures}")
-    text = tables(rows, meta, failures, results, written)
+    text = tables(rows, metas, failures, folders, written)
     (results / "tables.md").write_text(text)
     print(f"plot_results: tables in {results / 'tables.md'}")
     if a.doc:
