@@ -369,12 +369,19 @@ def tables(rows, metas, failures, folders, figures_written):
         doc.append(table(["sample", "size", "P", "ours best", "t_total ms", "IceT best", "t_total ms",
                           "ours / IceT (medians)", "ours / IceT (fastest runs)", "max image diff"], lines))
 
-    summary = claims_summary(rows)
-    if summary:
-        doc.append("### Counts quoted in the text\n\n" + summary)
-    goal = adaptive_goal(rows)
-    if goal:
-        doc.append("### The adaptive encoding's goal (bs-auto against bsbr and bsbrc)\n\n" + goal)
+    # Counts per run (each run is one set of image sizes), so that a run added later does not
+    # change the counts quoted for an earlier one.
+    runs = [(f"run {i + 1}, sizes {', '.join(str(z) for z in meta.get('sizes', []))}",
+             [r for r in rows if r["size"] in meta.get("sizes", [])]) for i, meta in enumerate(metas)] or [("", rows)]
+    summaries = [(name, claims_summary(part)) for name, part in runs]
+    if any(text for _, text in summaries):
+        doc.append("### Counts quoted in the text\n\n" +
+                   "\n\n".join(f"{name}:\n\n{text}" if name else text for name, text in summaries if text))
+    for name, part in runs:
+        goal = adaptive_goal(part)
+        if goal:
+            doc.append(f"### The adaptive encoding's goal (bs-auto against bsbr and bsbrc){', ' + name if name else ''}"
+                       "\n\n" + goal)
     wire = wire_formats(rows)
     if wire:
         doc.append("### Compact wire pixels (PSNR of the final image against the float run; bytes sent in all)\n\n"
