@@ -1,7 +1,10 @@
 """Figures of a `sortlast simulate` CSV: m_max and the modelled communication time (SP2 and a
 current cluster) against the number of virtual ranks, one line per method.
 
-    /usr/bin/python3 bench/plot_simulation.py sim.csv --out-dir docs/images --prefix sim-ct-skin-768
+    /usr/bin/python3 bench/plot_simulation.py sim.csv --out-dir docs/images --prefix sim-ct-skin-768 [--tables]
+
+--tables also prints Markdown tables of Mmax (kB), the SP2- and cluster-modelled communication
+(ms) and the computation of the slowest rank (ms), one row per P and one column per method.
 """
 import argparse
 import csv
@@ -41,11 +44,28 @@ def plot(series, column, ylabel, title, path, scale=1.0):
     plt.close(fig)
 
 
+def tables(series):
+    methods = list(series)
+    ranks = sorted({int(r["ranks"]) for rows in series.values() for r in rows})
+    at = {(m, int(r["ranks"])): r for m, rows in series.items() for r in rows}
+    for column, title, scale, digits in (("m_max", "Mmax in kB", 1e-3, 0), ("t_model_sp2", "SP2-modelled communication, ms", 1e3, 1),
+                                         ("t_model_cluster", "cluster-modelled communication, ms", 1e3, 3),
+                                         ("t_comp", "computation of the slowest rank, ms", 1e3, 1)):
+        print(f"{title}:\n")
+        print("| P | " + " | ".join(methods) + " |")
+        print("|---|" + "---|" * len(methods))
+        for p in ranks:
+            cells = [f"{float(at[(m, p)][column]) * scale:.{digits}f}" if (m, p) in at else "" for m in methods]
+            print(f"| {p} | " + " | ".join(cells) + " |")
+        print()
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("csv")
     parser.add_argument("--out-dir", default=".")
     parser.add_argument("--prefix", default="sim")
+    parser.add_argument("--tables", action="store_true", help="also print Markdown tables")
     args = parser.parse_args()
     series = read(args.csv)
     first = next(iter(series.values()))[0]
@@ -58,6 +78,9 @@ def main():
     plot(series, "t_comp", "computation, slowest rank (ms)", f"measured computation ({what})", out("comp"), 1e3)
     for name in ("mmax", "sp2", "cluster", "comp"):
         print(out(name))
+    if args.tables:
+        print()
+        tables(series)
 
 
 if __name__ == "__main__":
