@@ -127,11 +127,19 @@ Image<P> sparse_copy(const Image<P>& image, const Rect& area) {
   return out;
 }
 
+// The non-blank pixels of `image` inside `area`.
+template <class P>
+std::int64_t count_nonblank(const Image<P>& image, const Rect& area) {
+  const Rect a = intersect(area, image.bounds());
+  std::int64_t n = 0;
+  for (std::int64_t y = a.y0; y < a.y1; ++y)
+    for (std::int64_t x = a.x0; x < a.x1; ++x) n += !is_blank(image.at(x, y));
+  return n;
+}
+
 template <class P>
 std::int64_t count_nonblank(const Image<P>& image) {
-  std::int64_t n = 0;
-  for (const P& p : image.pixels()) n += !is_blank(p);
-  return n;
+  return count_nonblank(image, image.bounds());
 }
 
 }  // namespace sortlast

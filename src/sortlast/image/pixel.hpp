@@ -78,23 +78,22 @@ inline auto magnitude_bits(T v) {
 
 }  // namespace detail
 
-// True when every channel is exactly zero. Tested on the channels' bits rather than with
-// floating-point compares, which is the same test and several times faster.
-template <class T, int N>
-inline bool is_blank(const Pixel<T, N>& p) {
-  decltype(detail::magnitude_bits(T{})) any = 0;
-  for (int i = 0; i < N; ++i) any |= detail::magnitude_bits(p.c[i]);
-  return any == 0;
-}
-
-// True when all `n` pixels from `p` on are blank. Ors all their bits instead of stopping at the
-// first non-blank pixel, which the compiler turns into wide vector instructions.
+// True when all `n` pixels from `p` on are blank: every channel exactly zero. Tested on the
+// channels' bits rather than with floating-point compares, which is the same test and several
+// times faster, and by or-ing all of them instead of stopping at the first non-blank pixel, which
+// the compiler turns into wide vector instructions.
 template <class T, int N>
 inline bool all_blank(const Pixel<T, N>* p, std::int64_t n) {
   decltype(detail::magnitude_bits(T{})) any = 0;
   for (std::int64_t i = 0; i < n; ++i)
     for (int c = 0; c < N; ++c) any |= detail::magnitude_bits(p[i].c[c]);
   return any == 0;
+}
+
+// True when every channel of `p` is exactly zero.
+template <class T, int N>
+inline bool is_blank(const Pixel<T, N>& p) {
+  return all_blank(&p, 1);
 }
 
 // Pixels tested at once by the searches below: 256 bytes.
