@@ -156,32 +156,30 @@ void c_sendrecv(IceTCommunicator self, const void* sendbuf, int sendcount, IceTE
                         recvtag);
   state(self).log->completed();
 }
-void c_gather(IceTCommunicator self, const void* sendbuf, int sendcount, IceTEnum type, void* recvbuf, int root) {
+// Notes that a collective sends `count` elements of `type` from this rank to the root (root >= 0)
+// or to every other rank (root < 0).
+void note_collective(IceTCommunicator self, int count, IceTEnum type, int root, Traffic kind) {
   IceTCommunicator in = inner(self);
-  if (in->Comm_rank(in) != root)
-    state(self).log->other_send(world_rank(self, root), sendcount * type_width(type), Traffic::collect);
-  in->Gather(in, sendbuf, sendcount, type, recvbuf, root);
+  const int me = in->Comm_rank(in), n = in->Comm_size(in);
+  for (int r = 0; r < n; ++r)
+    if (r != me && (root < 0 || r == root)) state(self).log->other_send(world_rank(self, r), count * type_width(type), kind);
+}
+void c_gather(IceTCommunicator self, const void* sendbuf, int sendcount, IceTEnum type, void* recvbuf, int root) {
+  note_collective(self, sendcount, type, root, Traffic::collect);
+  inner(self)->Gather(inner(self), sendbuf, sendcount, type, recvbuf, root);
 }
 void c_gatherv(IceTCommunicator self, const void* sendbuf, int sendcount, IceTEnum type, void* recvbuf,
                const int* recvcounts, const int* recvoffsets, int root) {
-  IceTCommunicator in = inner(self);
-  if (in->Comm_rank(in) != root)
-    state(self).log->other_send(world_rank(self, root), sendcount * type_width(type), Traffic::collect);
-  in->Gatherv(in, sendbuf, sendcount, type, recvbuf, recvcounts, recvoffsets, root);
+  note_collective(self, sendcount, type, root, Traffic::collect);
+  inner(self)->Gatherv(inner(self), sendbuf, sendcount, type, recvbuf, recvcounts, recvoffsets, root);
 }
 void c_allgather(IceTCommunicator self, const void* sendbuf, int sendcount, IceTEnum type, void* recvbuf) {
-  IceTCommunicator in = inner(self);
-  const int me = in->Comm_rank(in), n = in->Comm_size(in);
-  for (int r = 0; r < n; ++r)
-    if (r != me) state(self).log->other_send(world_rank(self, r), sendcount * type_width(type), Traffic::other);
-  in->Allgather(in, sendbuf, sendcount, type, recvbuf);
+  note_collective(self, sendcount, type, -1, Traffic::other);
+  inner(self)->Allgather(inner(self), sendbuf, sendcount, type, recvbuf);
 }
 void c_alltoall(IceTCommunicator self, const void* sendbuf, int sendcount, IceTEnum type, void* recvbuf) {
-  IceTCommunicator in = inner(self);
-  const int me = in->Comm_rank(in), n = in->Comm_size(in);
-  for (int r = 0; r < n; ++r)
-    if (r != me) state(self).log->other_send(world_rank(self, r), sendcount * type_width(type), Traffic::other);
-  in->Alltoall(in, sendbuf, sendcount, type, recvbuf);
+  note_collective(self, sendcount, type, -1, Traffic::other);
+  inner(self)->Alltoall(inner(self), sendbuf, sendcount, type, recvbuf);
 }
 IceTCommRequest c_isend(IceTCommunicator self, const void* buf, int count, IceTEnum type, int dest, int tag) {
   state(self).log->compose_send(world_rank(self, dest), count * type_width(type));
