@@ -3,6 +3,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <exception>
 #include <filesystem>
 #include <functional>
@@ -57,6 +58,30 @@ inline void add_compositing_options(CLI::App* sub, CompositingChoice& choice) {
       ->allow_extra_args(false);
   sub->add_option("--wire-format", choice.wire, "pixels on the wire: native, half or rgba8 (compositing stays in --format)")
       ->capture_default_str();
+}
+
+// The options that choose what is rendered and from where, shared by render and simulate.
+struct ViewChoice {
+  std::string volume = "ct-head";
+  std::string transfer = "ct-skin";
+  std::int64_t size = 768;
+  double azimuth = 0, elevation = 0, zoom = 1;
+  bool perspective = false;
+};
+
+inline void add_view_options(CLI::App* sub, ViewChoice& view) {
+  sub->add_option("--volume", view.volume,
+                  "ct-head, mri-head, brainsmall, cube[:N|:XxYxZ], sphere[:...], marschner-lobb[:...], or a "
+                  ".nrrd/.nhdr/.nii/.nii.gz/.den file")
+      ->capture_default_str();
+  sub->add_option("--transfer", view.transfer, "transfer function: ct-skin, ct-bone, mri, cube, or a JSON file")
+      ->capture_default_str();
+  sub->add_option("--size", view.size, "image width and height in pixels")->capture_default_str();
+  sub->add_option("--azimuth", view.azimuth, "degrees about the volume's z axis (0 looks along +y)")
+      ->capture_default_str();
+  sub->add_option("--elevation", view.elevation, "degrees above the xy plane")->capture_default_str();
+  sub->add_option("--zoom", view.zoom, "magnification (1 fits the whole volume)")->capture_default_str();
+  sub->add_flag("--perspective", view.perspective, "perspective instead of orthographic projection");
 }
 
 // Each registers a subcommand on `app` and writes its runner into `runner` when selected.

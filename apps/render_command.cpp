@@ -27,13 +27,9 @@
 namespace sortlast::app {
 namespace {
 
-struct RenderArgs : CompositingChoice {
-  std::string volume = "ct-head";
-  std::string transfer = "ct-skin";
-  std::int64_t size = 768;
+struct RenderArgs : CompositingChoice, ViewChoice {
   std::string format = "rgba32";
-  double azimuth = 0, elevation = 0, zoom = 1, step = 0.5;
-  bool perspective = false;
+  double step = 0.5;
   std::string out = "sortlast.png";
   std::string npy, stats, data_dir;
   std::string raw_dims, raw_type, raw_endian = "little";
@@ -289,21 +285,10 @@ int run(Communicator& comm, const RenderArgs& args) {
 void add_render_command(CLI::App& app, CommandRunner& runner) {
   auto args = std::make_shared<RenderArgs>();
   CLI::App* sub = app.add_subcommand("render", "sort-last parallel volume rendering: partition, ray-cast, composite");
-  sub->add_option("--volume", args->volume,
-                  "ct-head, mri-head, brainsmall, cube[:N|:XxYxZ], sphere[:...], marschner-lobb[:...], or a "
-                  ".nrrd/.nhdr/.nii/.nii.gz/.den file (a raw file with --raw-dims and --raw-type)")
-      ->capture_default_str();
-  sub->add_option("--transfer", args->transfer, "transfer function: ct-skin, ct-bone, mri, cube, or a JSON file")
-      ->capture_default_str();
-  sub->add_option("--size", args->size, "image width and height in pixels")->capture_default_str();
+  add_view_options(sub, *args);
   add_compositing_options(sub, *args);
   sub->add_option("--format", args->format, "pixel format while compositing: ga64, rgba32, ga32, rgba8")
       ->capture_default_str();
-  sub->add_option("--azimuth", args->azimuth, "degrees about the volume's z axis (0 looks along +y)")
-      ->capture_default_str();
-  sub->add_option("--elevation", args->elevation, "degrees above the xy plane")->capture_default_str();
-  sub->add_option("--zoom", args->zoom, "magnification (1 fits the whole volume)")->capture_default_str();
-  sub->add_flag("--perspective", args->perspective, "perspective instead of orthographic projection");
   sub->add_option("--step", args->step, "sample distance as a fraction of the smallest voxel spacing")
       ->capture_default_str();
   sub->add_option("--out", args->out, "final image as PNG (over black); empty for none")->capture_default_str();

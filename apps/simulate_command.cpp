@@ -1,8 +1,6 @@
 // `sortlast simulate`: the scaling simulator. Renders a volume split into P bricks in this one
 // process, then composites the P subimages with each method for P virtual ranks, delivering
 // messages in memory, and reports per-round message sizes, Mmax and network-model times.
-#include <unistd.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -26,16 +24,11 @@
 namespace sortlast::app {
 namespace {
 
-struct SimulateArgs {
+struct SimulateArgs : ViewChoice {
   std::vector<int> ranks{2, 4, 8, 16, 32, 64};
   std::vector<std::string> methods{"bs", "bsbr", "bslc", "bsbrc"};
-  std::string volume = "ct-head";
-  std::string transfer = "ct-skin";
-  std::int64_t size = 768;
   std::string format = "rgba32";
   std::string remainder = "telescope", wire = "native";
-  double azimuth = 0, elevation = 0, zoom = 1;
-  bool perspective = false;
   std::string data_dir, stats, csv, npy;
   bool quiet = false;
 };
@@ -76,16 +69,13 @@ nlohmann::json simulate_ranks(const SimulateArgs& args, const Volume& volume, co
     Image<P> sub(rendered.width(), rendered.height());
     for (std::int64_t y = rect.y0; y < rect.y1; ++y)
       for (std::int64_t x = rect.x0; x < rect.x1; ++x) sub.at(x, y) = convert_pixel<P>(rendered.at(x, y));
-    std::int64_t count = 0;
-    for (std::int64_t y = rect.y0; y < rect.y1; ++y)
-      for (std::int64_t x = rect.x0; x < rect.x1; ++x) count += !is_blank(sub.at(x, y));
-    nonblank += static_cast<double>(count) / static_cast<double>(sub.pixel_count());
+    nonblank += static_cast<double>(count_nonblank(sub, rect)) / static_cast<double>(sub.pixel_count());
     subimages.push_back(std::move(sub));
     rects.push_back(rect);
   }
 
   nlohmann::json cases = nlohmann::json::array();
-  const double memory = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
+  const double memory = physical_memory_bytes();
   for (const std::string& name : args.methods) {
     const Method method = parse_method(name);
     // The simulator holds one group of exchanging ranks' messages at a time; with the full
@@ -189,16 +179,10 @@ void add_simulate_command(CLI::App& app, CommandRunner& runner) {
   sub->add_option("--methods", args->methods, "methods to simulate, e.g. bs,bsbrc,radixk-auto")
       ->delimiter(',')
       ->allow_extra_args(false);
-  sub->add_option("--volume", args->volume, "as for render")->capture_default_str();
-  sub->add_option("--transfer", args->transfer, "as for render")->capture_default_str();
-  sub->add_option("--size", args->size, "image width and height in pixels")->capture_default_str();
+  add_view_options(sub, *args);
   sub->add_option("--format", args->format, "pixel format while compositing")->capture_default_str();
   sub->add_option("--remainder", args->remainder, "telescope or fold")->capture_default_str();
   sub->add_option("--wire-format", args->wire, "native, half or rgba8")->capture_default_str();
-  sub->add_option("--azimuth", args->azimuth, "as for render")->capture_default_str();
-  sub->add_option("--elevation", args->elevation, "as for render")->capture_default_str();
-  sub->add_option("--zoom", args->zoom, "as for render")->capture_default_str();
-  sub->add_flag("--perspective", args->perspective, "as for render");
   sub->add_option("--data-dir", args->data_dir, "as for render");
   sub->add_option("--stats", args->stats, "write everything measured as JSON");
   sub->add_option("--csv", args->csv, "write one row per process count and method as CSV");

@@ -13,10 +13,6 @@
 #include "sortlast/composite/wire_pixel.hpp"
 
 namespace sortlast {
-
-template <class P>
-void release_blank_pages(Image<P>& image, const Rect& area);
-
 namespace {
 
 // The reference `serial` for virtual ranks: everything composited front to back by rank 0.
@@ -94,9 +90,8 @@ SimulationResult<P> run_virtual_ranks(std::vector<Image<P>>& subimages, const st
   const bool writes_blank = encoding == EncodingKind::full || encoding == EncodingKind::rect ||
                             encoding == EncodingKind::adaptive;
   const double image_bytes = static_cast<double>(width) * static_cast<double>(height) * sizeof(P);
-  const double memory = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
   const bool release = pages == PagePolicy::release ||
-                       (pages == PagePolicy::automatic && writes_blank && ranks * image_bytes > memory / 8);
+                       (pages == PagePolicy::automatic && writes_blank && ranks * image_bytes > physical_memory_bytes() / 8);
 
   const std::size_t rounds = plans.empty() ? 0 : plans[0].rounds.size();
   std::vector<std::vector<Bytes>> sent(static_cast<std::size_t>(ranks));
@@ -141,6 +136,10 @@ SimulationResult<P> run_virtual_ranks(std::vector<Image<P>>& subimages, const st
 }
 
 }  // namespace
+
+double physical_memory_bytes() {
+  return static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
+}
 
 template <class P>
 void release_blank_pages(Image<P>& image, const Rect& area) {

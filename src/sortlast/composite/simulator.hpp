@@ -22,6 +22,9 @@ struct SimulationResult {
 // all ranks' images together would take more than an eighth of memory.
 enum class PagePolicy { automatic, keep, release };
 
+// The machine's physical memory in bytes.
+double physical_memory_bytes();
+
 // Gives back to the system the memory pages of `image` that the pixels of `area` lie on and that
 // hold only zero bytes, so that thousands of virtual ranks occupy memory only where they hold
 // non-blank pixels (such a page reads as zeros again later). Does nothing to images too small
