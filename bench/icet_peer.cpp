@@ -27,6 +27,9 @@
 //   ICET_COMPOSITE_TIME is IceT's ICET_TOTAL_DRAW_TIME less ICET_RENDER_TIME and
 //   ICET_BUFFER_READ_TIME (both close to zero for a pre-rendered image); all of them are also
 //   written per rank under "icet_timers".
+//   t_frame  = the wall time of icetCompositeImage on each rank, from a barrier that starts all
+//              ranks together, the largest over ranks: the whole wait for the final image on
+//              rank 0 (collection included), measured like sortlast's t_frame.
 // As in sortlast's statistics, the top-level t_comp, t_comm and t_total are the largest over ranks
 // (t_total of t_comp + t_comm), and the medians of those over the R runs.
 //
@@ -319,6 +322,7 @@ std::vector<std::vector<StageTraffic>> stage_traffic(const Frame& frame) {
 
 struct FrameSummary {
   double t_comp = 0, t_comm = 0, t_total = 0, t_gather = 0;
+  double t_frame = 0;  // wall time of icetCompositeImage from a common barrier, largest over ranks
   std::int64_t m_max = 0, bytes_sent = 0;
 };
 
@@ -393,7 +397,7 @@ nlohmann::json frame_json(const Frame& frame, const std::vector<FrameSummary>& r
   nlohmann::json list = nlohmann::json::array();
   for (const FrameSummary& s : runs)
     list.push_back({{"t_comp", s.t_comp}, {"t_comm", s.t_comm}, {"t_total", s.t_total}, {"t_gather", s.t_gather},
-                    {"m_max", s.m_max}});
+                    {"t_frame", s.t_frame}, {"m_max", s.m_max}});
   return {{"method", method},
           {"ranks", frame.ranks.size()},
           {"width", width},
@@ -404,6 +408,7 @@ nlohmann::json frame_json(const Frame& frame, const std::vector<FrameSummary>& r
           {"t_comm", median_of(&FrameSummary::t_comm)},
           {"t_total", median_of(&FrameSummary::t_total)},
           {"t_gather", median_of(&FrameSummary::t_gather)},
+          {"t_frame", median_of(&FrameSummary::t_frame)},
           {"m_max", runs.back().m_max},
           {"bytes_sent", runs.back().bytes_sent},
           {"repeat", runs.size()},
@@ -546,7 +551,11 @@ int run(const Args& args, int rank, int size) {
   for (int i = 0; i < args.repeat; ++i) {
     MPI_Barrier(MPI_COMM_WORLD);
     log.reset();
+    const double start = MPI_Wtime();
     IceTImage image = icetCompositeImage(pixels.data(), nullptr, nullptr, nullptr, nullptr, background);
+    const double call = MPI_Wtime() - start;
+    double t_frame = 0;
+    MPI_Reduce(&call, &t_frame, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
     error = icet_error_name(icetGetError());
     if (any_failed(error.empty() ? error : "icetCompositeImage: " + error, rank)) return 1;
     const RankFrame timers = read_icet_timers();
@@ -562,6 +571,7 @@ int run(const Args& args, int rank, int size) {
     Frame frame = gather_frame(timers, log, rank, size);
     if (rank == 0) {
       runs.push_back(summarize_frame(frame));
+      runs.back().t_frame = t_frame;
       last = std::move(frame);
     }
   }

@@ -74,7 +74,7 @@ NETWORKS = {
 }
 
 COLUMNS = [
-    "sample", "size", "ranks", "method", "t_comp", "t_comm", "t_total", "t_total_min", "t_gather", "m_max",
+    "sample", "size", "ranks", "method", "t_frame", "t_frame_min", "frame_over_icet_best", "t_comp", "t_comm", "t_total", "t_total_min", "t_gather", "m_max",
     "bytes_sent",
     "nonblank_fraction", "rect_fraction", "rect_density", "final_nonblank_fraction",
     "t_comm_model_sp2", "t_total_model_sp2", "t_comm_model_cluster", "t_total_model_cluster",
@@ -262,13 +262,19 @@ class Sweep:
 
     def row(self, base, method, stats, wall, diff, repeat):
         r = dict(base)
-        r.update({k: stats.get(k) for k in ("t_comp", "t_comm", "t_total", "t_gather", "m_max", "bytes_sent")})
+        r.update({k: stats.get(k) for k in ("t_frame", "t_comp", "t_comm", "t_total", "t_gather", "m_max",
+                                            "bytes_sent")})
         r["method"] = method
         r["repeat"] = stats.get("repeat", repeat)
         # The fastest run too: on a machine shared with other work a median of few runs is noisy.
         runs = [x["t_total"] for x in stats.get("runs", []) if x.get("t_total") is not None]
         r["t_total_min"] = min(runs) if runs else stats["t_total"]
         r["t_total_runs"] = runs
+        # t_frame: the whole wait for the final image on rank 0 (gather included), which the
+        # paper's t_total leaves out; the sweep leads with it.
+        frames = [x["t_frame"] for x in stats.get("runs", []) if x.get("t_frame") is not None]
+        r["t_frame_min"] = min(frames) if frames else stats.get("t_frame")
+        r["t_frame_runs"] = frames
         for name, net in NETWORKS.items():
             comm, stages = modelled_comm(stats, net)
             r[f"t_comm_model_{name}"] = comm
@@ -279,6 +285,7 @@ class Sweep:
         r["wall_seconds"] = round(wall, 3)
         r["over_icet_best"] = None
         r["min_over_icet_min"] = None
+        r["frame_over_icet_best"] = None
         return r
 
     def case(self, sample, size, ranks):
@@ -353,6 +360,9 @@ class Sweep:
             if icet and not r["method"].startswith("icet-") and r["wire_format"] == "float":
                 r["over_icet_best"] = r["t_total"] / min(x["t_total"] for x in icet)
                 r["min_over_icet_min"] = r["t_total_min"] / min(x["t_total_min"] for x in icet)
+                frames = [x["t_frame"] for x in icet if x.get("t_frame")]
+                if frames and r.get("t_frame") is not None:
+                    r["frame_over_icet_best"] = r["t_frame"] / min(frames)
             r.setdefault("final_nonblank_fraction", base.get("final_nonblank_fraction"))
         self.rows += case_rows
         self.save()

@@ -4,6 +4,8 @@
     bench/plot_results.py [--results DIR[,DIR2...]] [--doc docs/results.md]
 
 Reads DIR/sweep.json (or DIR/sweep.csv) and writes, under DIR/figures/, for every sample and size:
+  <sample>-<size>-frame.png   t_frame against P for every method and IceT: the whole wait for the
+                              final image on rank 0 (gather included), which the tables lead with
   <sample>-<size>-times.png   t_comp, t_comm and t_total against P for every method (Figures 7-10)
   <sample>-<size>-mmax.png    Mmax against P
   <sample>-<size>-model.png   the modelled communication time on the SP2 and on a current cluster
@@ -31,7 +33,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 ROOT = Path(__file__).resolve().parent.parent
 PAPER_ORDER = ["bs", "bsbr", "bslc", "bsbrc"]
 BEGIN, END = "<!-- tables:begin -->", "<!-- tables:end -->"
-NUMERIC = {"size", "ranks", "t_comp", "t_comm", "t_total", "t_total_min", "t_gather", "m_max", "bytes_sent", "nonblank_fraction",
+NUMERIC = {"size", "ranks", "t_frame", "t_frame_min", "frame_over_icet_best", "t_comp", "t_comm", "t_total", "t_total_min", "t_gather", "m_max", "bytes_sent", "nonblank_fraction",
            "rect_fraction", "rect_density", "final_nonblank_fraction", "t_comm_model_sp2", "t_total_model_sp2",
            "t_comm_model_cluster", "t_total_model_cluster", "stages", "repeat", "max_abs_diff", "over_icet_best", "min_over_icet_min",
            "wall_seconds", "psnr_db", "bytes_vs_float"}
@@ -117,6 +119,9 @@ def plot_case(rows, sample, size, methods, figures):
     stem = f"{sample}-{int(size)}"
     ms = "time (ms)"
     return [
+        figure(case, methods, [("t_frame", "t_frame: until rank 0 holds the final image", ms, 1e3)],
+               f"The whole compositing call of every method and of IceT for {name} (measured, medians)",
+               figures / f"{stem}-frame.png", 7.5),
         figure(case, methods, [(k, label, ms, 1e3) for k, label in
                                (("t_comp", "Tcomp"), ("t_comm", "Tcomm"), ("t_total", "Ttotal"))],
                f"The compositing time of every method for {name} (measured, medians)", figures / f"{stem}-times.png", 15),
@@ -264,6 +269,70 @@ def claims_summary(rows):
     return "\n".join(out)
 
 
+# Like against like: which IceT strategy each family of our methods is held to.
+LIKE_FOR_LIKE = (("bs", "icet-bswap"), ("radixk", "icet-radixkr"))
+FRAME_GOAL_RATIO = 0.7
+
+
+def family(method):
+    """'bs' for bs, bsbr, bsbrc and bs-*; 'radixk' for radixk-*; None for the rest."""
+    if method in ("bs", "bsbr", "bsbrc") or method.startswith("bs-"):
+        return "bs"
+    if method.startswith("radixk"):
+        return "radixk"
+    return None
+
+
+def frame_goals(rows):
+    """t_frame against IceT's whole icetCompositeImage time, case by case: goal 1 (our best at most
+    0.7 x IceT's best) and goal 2 (each bs-family method at most IceT bswap, each radixk method at
+    most IceT radixkr, at P = 2 and in at least 90 % of all cases), with a table per case."""
+    at = lookup(rows)
+    methods = method_order(rows)
+    ours = [m for m in methods if not m.startswith("icet-")]
+    icet = [m for m in methods if m.startswith("icet-")]
+    if not icet:
+        return ""
+    lines, goal1, like, like_p2 = [], [], {}, {}
+    for s, z, p in cases(rows):
+        mine = [at[(s, z, p, x)] for x in ours if (s, z, p, x) in at and at[(s, z, p, x)].get("t_frame")]
+        theirs = [at[(s, z, p, x)] for x in icet if (s, z, p, x) in at and at[(s, z, p, x)]["image_agrees"]
+                  and at[(s, z, p, x)].get("t_frame")]
+        if not mine or not theirs:
+            continue
+        a = min(mine, key=lambda r: r["t_frame"])
+        b = min(theirs, key=lambda r: r["t_frame"])
+        ratio = a["t_frame"] / b["t_frame"]
+        goal1.append(ratio <= FRAME_GOAL_RATIO)
+        for r in mine:
+            fam = family(r["method"])
+            peer = dict(LIKE_FOR_LIKE).get(fam)
+            if peer and (s, z, p, peer) in at and at[(s, z, p, peer)].get("t_frame"):
+                win = r["t_frame"] <= at[(s, z, p, peer)]["t_frame"]
+                like.setdefault(r["method"], []).append(win)
+                if int(p) == 2:
+                    like_p2.setdefault(r["method"], []).append(win)
+        lines.append([s, int(z), int(p), a["method"], fmt_ms(a["t_frame"]), fmt_ms(a.get("t_total")),
+                      fmt_ms(a.get("t_gather")), b["method"], fmt_ms(b["t_frame"]), f"{ratio:.2f}",
+                      "yes" if ratio <= FRAME_GOAL_RATIO else "no"])
+    if not lines:
+        return ""
+    out = [f"- Goal 1, our fastest method's t_frame at most {FRAME_GOAL_RATIO} x IceT's fastest strategy's: "
+           f"{counted(goal1)} cases."]
+    for fam, peer in LIKE_FOR_LIKE:
+        names = [m for m in like if family(m) == fam]
+        if names:
+            out.append(f"- Goal 2, {fam} family at most {peer} (t_frame medians), all cases / at P = 2: " +
+                       ", ".join(f"{m} {counted(like[m])} / {counted(like_p2.get(m, []))}" for m in names) + ".")
+    everything = [w for m in like for w in like[m]]
+    at_p2 = [w for m in like_p2 for w in like_p2[m]]
+    out.append(f"- Goal 2 over every like-for-like pair: {counted(everything)} of all cases "
+               f"(goal: at least 90 %), {counted(at_p2)} at P = 2 (goal: all).")
+    return "\n".join(out) + "\n\n" + table(
+        ["sample", "size", "P", "ours best", "t_frame ms", "its t_total ms", "its t_gather ms", "IceT best",
+         "t_frame ms", "ours / IceT", f"≤ {FRAME_GOAL_RATIO}"], lines)
+
+
 def adaptive_goal(rows):
     """bs-auto against the better of bsbr and bsbrc, case by case: t_total (median and fastest run)
     at most the smaller, and Mmax at most either."""
@@ -344,8 +413,18 @@ def tables(rows, metas, failures, folders, figures_written):
                                                         for f in failures))
     rel = lambda p: os.path.relpath(p, ROOT / "docs")  # noqa: E731
 
+    frame_runs = [(f"run {i + 1}, sizes {', '.join(str(z) for z in meta.get('sizes', []))}",
+                   [r for r in rows if r["size"] in meta.get("sizes", [])]) for i, meta in enumerate(metas)] or [("", rows)]
+    for name, part in frame_runs:
+        text = frame_goals(part)
+        if text:
+            doc.append(f"### The whole frame against IceT (t_frame){', ' + name if name else ''}\n\n"
+                       "`t_frame` is one compositing call from a common barrier until rank 0 holds the final image, "
+                       "the largest over ranks, median of the R runs; IceT's is `icetCompositeImage` with "
+                       "collection on, timed the same way. This is what the user waits for; the paper's "
+                       "`t_total` (below) leaves out the gather.\n\n" + text)
     if icet:
-        doc.append("### Ours against IceT\n\nFor every case the fastest of our methods against IceT's fastest "
+        doc.append("### Ours against IceT, the paper's t_total (gather left out)\n\nFor every case the fastest of our methods against IceT's fastest "
                    "strategy on the same subimages, by the median `t_total` and by the fastest of the R runs "
                    "(`t_total_min`, less exposed to other work on the machine); a ratio below 1 means ours is faster.")
         lines = []
@@ -410,14 +489,15 @@ def tables(rows, metas, failures, folders, figures_written):
             for p in figures_written:
                 if p.name.startswith(f"{s}-{int(z)}-"):
                     doc.append(f"![{p.stem}]({rel(p)})")
-            for key, title, fmt in (("t_total", "t_total (ms), measured, median", fmt_ms),
+            for key, title, fmt in (("t_frame", "t_frame (ms), the whole call until rank 0 holds the image, median", fmt_ms),
+                                    ("t_total", "t_total (ms), measured, median", fmt_ms),
                                     ("t_total_min", "t_total (ms), measured, fastest run", fmt_ms),
                                     ("t_comp", "t_comp (ms), measured", fmt_ms),
                                     ("t_comm", "t_comm (ms), measured", fmt_ms),
                                     ("m_max", "Mmax (KiB)", fmt_kib),
                                     ("t_comm_model_sp2", "t_comm (ms), SP2 model", fmt_ms),
                                     ("t_comm_model_cluster", "t_comm (ms), cluster model", fmt_ms)):
-                lines = [[int(p)] + [fmt(at[(s, z, p, x)][key]) if (s, z, p, x) in at else "" for x in methods]
+                lines = [[int(p)] + [fmt(at[(s, z, p, x)].get(key)) if (s, z, p, x) in at else "" for x in methods]
                          for p in ranks]
                 doc.append(f"{title}:\n\n" + table(["P"] + methods, lines))
     return "\n\n".join(doc) + "\n"
