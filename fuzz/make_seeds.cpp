@@ -56,7 +56,7 @@ sortlast::Image<P> sparse_image(std::int64_t width, std::int64_t height, unsigne
 void wire_seeds(const fs::path& dir) {
   using namespace sortlast::fuzz;
   int written = 0;
-  for (int e = 0; e < 5; ++e)
+  for (int e = 0; e < static_cast<int>(kEncodings.size()); ++e)
     for (int f = 0; f < 4; ++f)
       for (int w = 0; w < 3; ++w)
         for (int c = 0; c < static_cast<int>(kRegionCases.size()); ++c) {

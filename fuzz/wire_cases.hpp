@@ -1,6 +1,6 @@
 // The layout of a wire fuzz input, shared by the fuzz target and the seed generator:
 //
-//   byte 0: bits 0-2 encoding (modulo 5), bits 3-4 pixel format, bits 5-6 wire format (modulo 3),
+//   byte 0: bits 0-2 encoding (modulo the number of encodings), bits 3-4 pixel format, bits 5-6 wire format (modulo 3),
 //           bit 7 set for the round-trip mode (the rest is an image to encode, not a message)
 //   byte 1: bits 0-1 combine mode (modulo 3), bits 2-7 region case (modulo the number of cases)
 //   byte 2..: the message the decoder is promised to fit the region
@@ -45,8 +45,11 @@ inline constexpr std::array<RegionCase, 16> kRegionCases{{
     {260, 256, {{0, 0, 260, 256}, 0, 1}},
 }};
 
-inline constexpr EncodingKind kEncodings[] = {EncodingKind::full, EncodingKind::rect, EncodingKind::run_length,
-                                              EncodingKind::rect_run_length, EncodingKind::adaptive};
+inline constexpr std::array<EncodingKind, kEncodingKindCount> kEncodings = [] {
+  std::array<EncodingKind, kEncodingKindCount> kinds{};
+  for (std::size_t i = 0; i < kinds.size(); ++i) kinds[i] = kEncodingTraits[i].kind;
+  return kinds;
+}();
 inline constexpr PixelFormat kFormats[] = {PixelFormat::ga64, PixelFormat::rgba32, PixelFormat::ga32,
                                            PixelFormat::rgba8};
 inline constexpr WireFormat kWires[] = {WireFormat::native, WireFormat::half, WireFormat::rgba8};
@@ -64,7 +67,7 @@ struct WireChoice {
 };
 
 inline WireChoice parse_choice(std::uint8_t b0, std::uint8_t b1) {
-  return {kEncodings[(b0 & 7) % 5], kFormats[(b0 >> 3) & 3], kWires[((b0 >> 5) & 3) % 3], kCombines[(b1 & 3) % 3],
+  return {kEncodings[(b0 & 7) % kEncodings.size()], kFormats[(b0 >> 3) & 3], kWires[((b0 >> 5) & 3) % 3], kCombines[(b1 & 3) % 3],
           &kRegionCases[static_cast<std::size_t>(b1 >> 2) % kRegionCases.size()], (b0 & kRoundTripBit) != 0};
 }
 

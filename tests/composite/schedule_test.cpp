@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <numeric>
 #include <random>
@@ -23,14 +24,15 @@ std::vector<int> shuffled(int n) {
   return v;
 }
 
-const ScheduleOptions kAllSchedules[] = {
-    {ScheduleKind::halves, Remainder::telescope, {}},
-    {ScheduleKind::halves, Remainder::fold, {}},
-    {ScheduleKind::interleaved, Remainder::telescope, {}},
-    {ScheduleKind::interleaved, Remainder::fold, {}},
-    {ScheduleKind::radix_k, Remainder::telescope, {}},
-    {ScheduleKind::direct, Remainder::telescope, {}},
-};
+// Every schedule from the table that defines them, the binary ones with both remainders.
+const std::vector<ScheduleOptions> kAllSchedules = [] {
+  std::vector<ScheduleOptions> all;
+  for (const ScheduleTraits& s : kScheduleTraits) {
+    all.push_back({s.kind, Remainder::telescope, {}});
+    if (s.binary) all.push_back({s.kind, Remainder::fold, {}});
+  }
+  return all;
+}();
 
 std::string describe(const ScheduleOptions& o, int p) {
   return std::string(schedule_name(o.kind)) + "/" + std::string(remainder_name(o.remainder)) + " P=" + std::to_string(p);
@@ -202,6 +204,32 @@ TEST(Methods, NamesAndAliases) {
   EXPECT_THROW(parse_method("radixk-zip"), std::invalid_argument);
   EXPECT_EQ(parse_wire_format("half"), WireFormat::half);
   EXPECT_THROW(parse_wire_format("png"), std::invalid_argument);
+}
+
+// all_method_names and the parser come from the kind tables: every schedule x encoding pair is
+// listed once, and the parser's error names every kind.
+TEST(Methods, EveryScheduleAndEncodingFromTheTables) {
+  const std::vector<std::string> names = all_method_names();
+  EXPECT_EQ(names.size(), 1u + kScheduleKindCount * kEncodingKindCount);
+  for (const ScheduleTraits& s : kScheduleTraits)
+    for (const EncodingTraits& e : kEncodingTraits) {
+      const Method m{false, s.kind, e.kind};
+      EXPECT_EQ(std::count(names.begin(), names.end(), method_name(m)), 1) << method_name(m);
+      EXPECT_EQ(parse_method(std::string(s.name) + "-" + std::string(e.name)), m);
+    }
+  try {
+    parse_method("nope");
+    ADD_FAILURE() << "parse_method accepted 'nope'";
+  } catch (const std::invalid_argument& error) {
+    const std::string what = error.what();
+    for (const ScheduleTraits& s : kScheduleTraits) EXPECT_NE(what.find(std::string(s.name)), std::string::npos);
+    for (const EncodingTraits& e : kEncodingTraits) EXPECT_NE(what.find(std::string(e.name)), std::string::npos);
+  }
+  for (const WireFormatTraits& w : kWireFormatTraits) EXPECT_EQ(parse_wire_format(w.name), w.format);
+  EXPECT_TRUE(uses_rect(EncodingKind::adaptive));
+  EXPECT_FALSE(uses_rect(EncodingKind::run_length));
+  EXPECT_TRUE(writes_blank(EncodingKind::rect));
+  EXPECT_FALSE(writes_blank(EncodingKind::rect_run_length));
 }
 
 }  // namespace

@@ -12,8 +12,12 @@ namespace {
 
 using sortlast::testing::make_pixel;
 
-constexpr EncodingKind kAll[] = {EncodingKind::full, EncodingKind::rect, EncodingKind::run_length,
-                                 EncodingKind::rect_run_length, EncodingKind::adaptive};
+// Every encoding, from the table that defines them.
+constexpr std::array<EncodingKind, kEncodingKindCount> kAll = [] {
+  std::array<EncodingKind, kEncodingKindCount> kinds{};
+  for (std::size_t i = 0; i < kinds.size(); ++i) kinds[i] = kEncodingTraits[i].kind;
+  return kinds;
+}();
 
 template <class P>
 using Pattern = std::function<bool(std::int64_t x, std::int64_t y, std::int64_t width)>;

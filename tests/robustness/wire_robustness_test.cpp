@@ -20,8 +20,11 @@ const Region kRegions[] = {
     {{0, 0, 24, 10}, 0, 1}, {{0, 0, 12, 10}, 0, 1}, {{12, 5, 24, 10}, 0, 1}, {{0, 0, 24, 10}, 1, 2},
     {{0, 0, 24, 10}, 3, 4}, {{0, 0, 24, 10}, 6, 8}, {{3, 2, 17, 9}, 2, 5},
 };
-const EncodingKind kKinds[] = {EncodingKind::full, EncodingKind::rect, EncodingKind::run_length,
-                               EncodingKind::rect_run_length, EncodingKind::adaptive};
+constexpr std::array<EncodingKind, kEncodingKindCount> kKinds = [] {
+  std::array<EncodingKind, kEncodingKindCount> kinds{};
+  for (std::size_t i = 0; i < kinds.size(); ++i) kinds[i] = kEncodingTraits[i].kind;
+  return kinds;
+}();
 
 std::string describe(EncodingKind kind, const Region& r) {
   return std::string(encoding_name(kind)) + " region [" + std::to_string(r.rect.x0) + "," + std::to_string(r.rect.x1) +
@@ -78,6 +81,7 @@ void promises_more_than_the_region(EncodingKind kind, const Region& region) {
       for (const std::byte b : pixels(count)) m.push_back(b);
       expect_refused<P, W>(kind, m, region, what + ": rectangle one row past the region");
       break;
+    case EncodingKind::count: break;
   }
 }
 

@@ -87,11 +87,9 @@ SimulationResult<P> run_virtual_ranks(std::vector<Image<P>>& subimages, const st
 
   // The encodings that write blank pixels into the receiver's image (all of a region, or all of
   // a rectangle) would make every virtual rank hold whole regions.
-  const bool writes_blank = encoding == EncodingKind::full || encoding == EncodingKind::rect ||
-                            encoding == EncodingKind::adaptive;
   const double image_bytes = static_cast<double>(width) * static_cast<double>(height) * sizeof(P);
-  const bool release = pages == PagePolicy::release ||
-                       (pages == PagePolicy::automatic && writes_blank && ranks * image_bytes > physical_memory_bytes() / 8);
+  const bool release = pages == PagePolicy::release || (pages == PagePolicy::automatic && writes_blank(encoding) &&
+                                                        ranks * image_bytes > physical_memory_bytes() / 8);
 
   const std::size_t rounds = plans.empty() ? 0 : plans[0].rounds.size();
   std::vector<std::vector<Bytes>> sent(static_cast<std::size_t>(ranks));

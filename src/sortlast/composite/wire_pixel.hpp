@@ -26,6 +26,7 @@ decltype(auto) visit_wire(WireFormat wire, F&& f) {
       } else {
         return f(Pixel<Half, n>{});
       }
+    case WireFormat::count: throw std::invalid_argument("not a wire format");
   }
   return f(P{});
 }

@@ -2,19 +2,14 @@
 // travelling as wire pixels W (W = P unless a compact wire format was asked for).
 #pragma once
 
-#include "sortlast/composite/method.hpp"
 #include "sortlast/encode/auto_encoding.hpp"
+#include "sortlast/encode/encoding_kind.hpp"
 #include "sortlast/encode/full_encoding.hpp"
 #include "sortlast/encode/rect_encoding.hpp"
 #include "sortlast/encode/rect_run_length_encoding.hpp"
 #include "sortlast/encode/run_length_encoding.hpp"
 
 namespace sortlast {
-
-// True for the encodings that send a bounding rectangle (and so need the sender to track one).
-inline bool uses_rect(EncodingKind kind) {
-  return kind == EncodingKind::rect || kind == EncodingKind::rect_run_length || kind == EncodingKind::adaptive;
-}
 
 // W = void stands for the image's own pixel type on the wire.
 template <class W, class P>
@@ -31,7 +26,9 @@ void encode(EncodingKind kind, const Image<P>& image, const Region& region, cons
     case EncodingKind::run_length: return RunLengthEncoding::encode<V>(image, region, out);
     case EncodingKind::rect_run_length: return RectRunLengthEncoding::encode<V>(image, region, bounds, out);
     case EncodingKind::adaptive: return AutoEncoding::encode<V>(image, region, bounds, out);
+    case EncodingKind::count: break;
   }
+  throw std::invalid_argument("encode: not an encoding kind");
 }
 
 struct Decoded {
@@ -60,6 +57,7 @@ Decoded decode(EncodingKind kind, std::span<const std::byte> message, Image<P>& 
       d.bounds = RectRunLengthEncoding::decode<V>(message, image, region, mode, d.pixels);
       break;
     case EncodingKind::adaptive: d.bounds = AutoEncoding::decode<V>(message, image, region, mode, d.pixels); break;
+    case EncodingKind::count: throw std::invalid_argument("decode: not an encoding kind");
   }
   return d;
 }

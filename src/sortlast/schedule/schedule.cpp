@@ -80,6 +80,7 @@ std::vector<Plan> make_plans(const ScheduleOptions& options, std::int64_t width,
   }
 
   std::size_t rounds = 0;
+    case ScheduleKind::count: throw std::invalid_argument("not a schedule kind");
   for (const Plan& p : plans) rounds = std::max(rounds, p.rounds.size());
   for (Plan& p : plans) {
     if (rounds > 0) round_at(p, static_cast<int>(rounds) - 1, whole);

@@ -12,8 +12,8 @@
 #include <string_view>
 #include <vector>
 
-#include "sortlast/composite/method.hpp"
 #include "sortlast/image/region.hpp"
+#include "sortlast/schedule/schedule_kind.hpp"
 
 namespace sortlast {
 
