@@ -24,9 +24,10 @@ struct RegionCase {
 
 // Plain rectangles as the halves schedule makes them, interleaved regions (stride > 1) as the
 // interleaved schedule makes them, and odd ones: a single pixel, no pixels, a stride that does not
-// divide the width, a stride larger than the image, and one region of more than 65535 pixels so
-// that run lengths are split.
-inline constexpr std::array<RegionCase, 16> kRegionCases{{
+// divide the width, a stride larger than the image, one region of more than 65535 pixels so
+// that run lengths are split, and (last, so that older inputs keep their case) images with a
+// side above 65535, whose rectangle headers have 32-bit fields.
+inline constexpr std::array<RegionCase, 18> kRegionCases{{
     {16, 8, {{0, 0, 16, 8}, 0, 1}},
     {16, 8, {{0, 0, 8, 8}, 0, 1}},
     {16, 8, {{8, 4, 16, 8}, 0, 1}},
@@ -43,6 +44,8 @@ inline constexpr std::array<RegionCase, 16> kRegionCases{{
     {1, 40, {{0, 0, 1, 40}, 0, 1}},
     {40, 1, {{0, 0, 40, 1}, 6, 7}},
     {260, 256, {{0, 0, 260, 256}, 0, 1}},
+    {70000, 1, {{65530, 0, 70000, 1}, 0, 1}},
+    {1, 70000, {{0, 0, 1, 70000}, 1, 3}},
 }};
 
 inline constexpr std::array<EncodingKind, kEncodingKindCount> kEncodings = [] {

@@ -109,6 +109,16 @@ TYPED_TEST(CompositeAgainstSerial, DefaultOrder) {
   this->check(40, 40, false, identity);
 }
 
+// Sides above 65535 (1 x 70000 and 70000 x 1) through every method: the rectangle encodings
+// widen their header fields instead of refusing the image. Run at P <= 4 to stay fast.
+class LargeSides : public CompositeAgainstSerial<RGBA8> {};
+
+TEST_F(LargeSides, EveryMethodMatchesSerial) {
+  if (world_size() > 4) GTEST_SKIP() << "run at P <= 4 only";
+  check(70000, 1, true, shuffled_order(world_size()));
+  check(1, 70000, false, shuffled_order(world_size()));
+}
+
 // The simulator does the same pixel work as the MPI run: the same image to the bit and the same
 // bytes received by every rank.
 TEST(Simulator, MatchesTheMpiRunExactly) {

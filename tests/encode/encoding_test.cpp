@@ -105,6 +105,40 @@ TYPED_TEST(EncodingRoundTrip, RunsLongerThan65535) {
   round_trip_all(make_image<TypeParam>(300, 300, [](auto, auto, auto) { return true; }));
 }
 
+// Sides above 65535: the rectangle header widens, runs longer than 65535 in one row are split,
+// and every encoding round-trips (runs and rectangles starting past 65535 included).
+TYPED_TEST(EncodingRoundTrip, SidesAbove65535) {
+  round_trip_all(make_image<TypeParam>(70000, 1, [](auto x, auto, auto) { return x % 997 < 3 || (x > 66000 && x < 69000); }));
+  round_trip_all(make_image<TypeParam>(1, 70000, [](auto, auto y, auto) { return y > 68000 || y == 5; }));
+  round_trip_all(make_image<TypeParam>(70001, 2, [](auto x, auto y, auto) { return y == 1 && x > 65600; }));
+}
+
+TEST(RectHeader, FieldsWidenOnlyWhenASideExceeds65535) {
+  EXPECT_EQ(rect_field_bytes(65535, 65535), 2u);
+  EXPECT_EQ(rect_field_bytes(65536, 1), 4u);
+  EXPECT_EQ(rect_field_bytes(1, 70000), 4u);
+  EXPECT_EQ(rect_field_bytes(0xffffffffLL, 1), 4u);
+  EXPECT_EQ(rect_field_bytes(1, 0x100000000LL), 8u);
+
+  Image<GA32> wide(70000, 1);
+  wide.at(69990, 0) = GA32{{0.5f, 0.5f}};
+  Bytes message;
+  RectEncoding::encode<GA32>(wide, whole_image(70000, 1), Rect{69990, 0, 69991, 1}, message);
+  ASSERT_EQ(message.size(), 16 + sizeof(GA32));
+  const auto u32 = [&](std::size_t at) { return std::uint32_t{get_u16(&message[at])} | std::uint32_t{get_u16(&message[at + 2])} << 16; };
+  EXPECT_EQ(u32(0), 69990u);
+  EXPECT_EQ(u32(4), 0u);
+  EXPECT_EQ(u32(8), 69991u);
+  EXPECT_EQ(u32(12), 1u);
+
+  Image<GA32> narrow(65535, 1);
+  message.clear();
+  RectEncoding::encode<GA32>(narrow, whole_image(65535, 1), Rect{65534, 0, 65535, 1}, message);
+  ASSERT_EQ(message.size(), 8 + sizeof(GA32));
+  EXPECT_EQ(get_u16(&message[0]), 65534);
+  EXPECT_EQ(get_u16(&message[4]), 65535);
+}
+
 TEST(RunLength, LongRunsAreSplitWithZeroLengthRuns) {
   // 70000 blank pixels then 2 non-blank: codes 65535, 0, 4465, 2.
   Image<GA32> image(70002, 1);

@@ -18,8 +18,9 @@ Bytes with_pixels(Bytes head, std::size_t pixels) {
   return head;
 }
 
-void expect_refused(EncodingKind kind, const Bytes& message, const Region& region, const std::string& words) {
-  Image<GA64> image(16, 8);
+void expect_refused(EncodingKind kind, const Bytes& message, const Region& region, const std::string& words,
+                    std::int64_t width = 16, std::int64_t height = 8) {
+  Image<GA64> image(width, height);
   const Image<GA64> before = image;
   try {
     decode(kind, message, image, region, Combine::incoming_in_front);
@@ -40,6 +41,19 @@ TEST(Malformed, FullWithWrongLength) {
 TEST(Malformed, RectHeaderTooShort) {
   expect_refused(EncodingKind::rect, u16s({0, 0, 1}), kLeftHalf, "shorter than the 8-byte rectangle header");
   expect_refused(EncodingKind::rect_run_length, Bytes{}, kLeftHalf, "shorter than the 8-byte");
+}
+
+// An image wider than 65535 has 32-bit rectangle fields: a 16-bit header is too short, and a
+// field past the image is refused.
+TEST(Malformed, WideRectHeader) {
+  const Region row{{0, 0, 70000, 1}, 0, 1};
+  for (EncodingKind kind : {EncodingKind::rect, EncodingKind::rect_run_length, EncodingKind::adaptive}) {
+    expect_refused(kind, u16s({0, 0, 1, 1}), row, "shorter than the 16-byte rectangle header", 70000, 1);
+    expect_refused(kind, with_pixels(u16s({0, 0, 0, 0, 70001 - 65536, 1, 1, 0}), 70001), row, "is not a non-empty part",
+                   70000, 1);
+  }
+  expect_refused(EncodingKind::rect, with_pixels(u16s({69990 - 65536, 1, 0, 0, 69992 - 65536, 1, 1, 0}), 3), row,
+                 "holds 2 pixels", 70000, 1);
 }
 
 TEST(Malformed, RectOutsideTheRegion) {

@@ -78,10 +78,6 @@ ScheduleOptions schedule_options(const CompositeOptions& options) {
 
 std::vector<Plan> plans_for(const CompositeOptions& options, int ranks, std::int64_t width, std::int64_t height,
                             PixelFormat format) {
-  const Method& method = options.method;
-  if (uses_rect(method.encoding) && (width > kMaxRectCoordinate || height > kMaxRectCoordinate))
-    throw std::invalid_argument("method '" + method_name(method) + "' sends 16-bit rectangle coordinates; the image of " +
-                                std::to_string(width) + "x" + std::to_string(height) + " exceeds 65535 on a side");
   visit_format(format, [&](auto pixel) { visit_wire<decltype(pixel)>(options.wire, [](auto) {}); });
   return make_plans(schedule_options(options), width, height, resolve_order(options, ranks));
 }

@@ -1,6 +1,6 @@
 // Encoding `auto`: for each message the smaller of `rect` and `rect_run_length`, chosen from the
 // counts of one pass over the rectangle (its run lengths and non-blank pixels). `full` never
-// needs choosing: it is `rect` over the whole region minus the 8-byte header, and `rect` is
+// needs choosing: it is `rect` over the whole region minus the rectangle header, and `rect` is
 // sent instead. The choice costs no byte: a `rect` body is flagged by writing the rectangle's
 // corners swapped (x1, y1, x0, y0), which no `rect_run_length` header can be. So an `auto`
 // message is never longer than either of the two it picks from.
@@ -17,18 +17,18 @@ struct AutoEncoding {
   template <class W, class P>
   static void encode(const Image<P>& image, const Region& region, const Rect& bounds, Bytes& out) {
     const Rect r = intersect(bounds, region.rect);
-    if (r.empty()) return put_rect(out, r);
+    if (r.empty()) return put_rect(out, r, image);
     thread_local Bytes codes, nonblank;
     codes.clear();
     nonblank.clear();
     detail::scan_runs<W>(image, region, r, codes, nonblank);
     const std::size_t as_rect = static_cast<std::size_t>(pixel_count(region, r, image.width())) * sizeof(W);
     if (codes.size() + nonblank.size() <= as_rect) {
-      put_rect(out, r);
+      put_rect(out, r, image);
       put_bytes(out, codes.data(), codes.size());
       put_bytes(out, nonblank.data(), nonblank.size());
     } else {
-      for (std::int64_t v : {r.x1, r.y1, r.x0, r.y0}) put_u16(out, static_cast<std::uint16_t>(v));
+      put_rect_fields(out, r.x1, r.y1, r.x0, r.y0, rect_field_bytes(image.width(), image.height()));
       put_region<W>(out, image, region, r);
     }
   }
@@ -38,8 +38,8 @@ struct AutoEncoding {
   template <class W, class P>
   static Rect decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode,
                      std::int64_t& pixels) {
-    const Rect fields = read_rect_fields(message);
-    const auto body = message.subspan(kRectHeaderBytes);
+    const Rect fields = read_rect_fields(message, image);
+    const auto body = message.subspan(rect_header_bytes(image));
     if (fields.x0 > fields.x1 && fields.y0 > fields.y1) {
       const Rect r = check_rect(Rect{fields.x1, fields.y1, fields.x0, fields.y0}, region);
       pixels = RectEncoding::decode_body<W>(body, r, image, region, mode);

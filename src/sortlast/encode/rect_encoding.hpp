@@ -12,7 +12,7 @@ struct RectEncoding {
   template <class W, class P>
   static void encode(const Image<P>& image, const Region& region, const Rect& bounds, Bytes& out) {
     const Rect r = intersect(bounds, region.rect);
-    put_rect(out, r);
+    put_rect(out, r, image);
     put_region<W>(out, image, region, r);
   }
 
@@ -35,8 +35,8 @@ struct RectEncoding {
   template <class W, class P>
   static Rect decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode,
                      std::int64_t& pixels) {
-    const Rect r = get_rect(message, region);
-    pixels = decode_body<W>(message.subspan(kRectHeaderBytes), r, image, region, mode);
+    const Rect r = get_rect(message, region, image);
+    pixels = decode_body<W>(message.subspan(rect_header_bytes(image)), r, image, region, mode);
     return r;
   }
 };

@@ -14,7 +14,7 @@ struct RectRunLengthEncoding {
   template <class W, class P>
   static void encode(const Image<P>& image, const Region& region, const Rect& bounds, Bytes& out) {
     const Rect r = intersect(bounds, region.rect);
-    put_rect(out, r);
+    put_rect(out, r, image);
     if (!r.empty()) detail::encode_runs<W>(image, region, r, out);
   }
 
@@ -36,8 +36,8 @@ struct RectRunLengthEncoding {
   template <class W, class P>
   static Rect decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode,
                      std::int64_t& pixels) {
-    const Rect r = get_rect(message, region);
-    pixels = decode_body<W>(message.subspan(kRectHeaderBytes), r, image, region, mode);
+    const Rect r = get_rect(message, region, image);
+    pixels = decode_body<W>(message.subspan(rect_header_bytes(image)), r, image, region, mode);
     return r;
   }
 };

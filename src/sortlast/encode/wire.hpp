@@ -1,4 +1,4 @@
-// Shared pieces of the wire format (docs/wire-format.md): little-endian 16-bit fields, pixels as
+// Shared pieces of the wire format (docs/wire-format.md): little-endian 16-bit run codes, pixels as
 // raw bytes, the error a decoder raises, and a cursor that walks a region's pixels in wire order.
 #pragma once
 
@@ -23,8 +23,6 @@ class WireError : public std::runtime_error {
 };
 
 inline constexpr std::int64_t kMaxRunLength = 65535;
-inline constexpr std::int64_t kMaxRectCoordinate = 65535;
-inline constexpr std::size_t kRectHeaderBytes = 8;
 
 inline void put_u16(Bytes& out, std::uint16_t v) {
   out.push_back(static_cast<std::byte>(v & 0xff));
