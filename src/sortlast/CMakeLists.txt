@@ -22,6 +22,7 @@ add_library(sortlast_composite
   schedule/interleaved_schedule.cpp
   schedule/radix_k_schedule.cpp
   schedule/remainder.cpp
+  schedule/rank_plan.cpp
 )
 target_link_libraries(sortlast_composite PUBLIC sortlast_image sortlast_comm PRIVATE sortlast_warnings)
 

@@ -192,6 +192,38 @@ TEST(RegionIntersect, ChineseRemainder) {
   EXPECT_EQ(intersect(Region{{0, 0, 5, 5}, 0, 1}, Region{{3, 3, 8, 8}, 0, 1}), (Region{{3, 3, 5, 5}, 0, 1}));
 }
 
+// Each rank's own plan, computed alone, is its entry in the full set; final_regions is every
+// entry's result. Every schedule x remainder, P = 1..64, three orders, even and odd sizes.
+TEST(Schedules, EachRanksOwnPlanEqualsItsEntryInTheFullSet) {
+  const std::pair<std::int64_t, std::int64_t> sizes[] = {{40, 30}, {77, 31}, {5, 3}};
+  for (const ScheduleOptions& o : kAllSchedules)
+    for (int p = 1; p <= 64; ++p) {
+      std::vector<int> reversed = identity(p);
+      std::reverse(reversed.begin(), reversed.end());
+      for (const std::vector<int>& order : {identity(p), reversed, shuffled(p)})
+        for (const auto& [w, h] : sizes) {
+          const std::vector<Plan> all = make_plans(o, w, h, order);
+          const std::vector<Region> results = final_regions(o, w, h, order);
+          ASSERT_EQ(results.size(), all.size());
+          for (int r = 0; r < p; ++r) {
+            ASSERT_EQ(make_plan(o, w, h, order, r), all[static_cast<std::size_t>(r)])
+                << describe(o, p) << " rank " << r << " " << w << "x" << h;
+            ASSERT_EQ(results[static_cast<std::size_t>(r)], all[static_cast<std::size_t>(r)].result) << describe(o, p);
+          }
+        }
+    }
+  // Radix-k with an explicit radix, ones included.
+  for (const std::vector<int>& radix : {std::vector<int>{3, 4}, std::vector<int>{2, 1, 6}, std::vector<int>{12}}) {
+    const ScheduleOptions o{ScheduleKind::radix_k, Remainder::telescope, radix};
+    const std::vector<int> order = shuffled(12);
+    const std::vector<Plan> all = make_plans(o, 50, 21, order);
+    for (int r = 0; r < 12; ++r) EXPECT_EQ(make_plan(o, 50, 21, order, r), all[static_cast<std::size_t>(r)]);
+  }
+  EXPECT_THROW(make_plan(kAllSchedules[0], 8, 8, identity(4), 4), std::invalid_argument);
+  EXPECT_THROW(make_plan({ScheduleKind::radix_k, Remainder::telescope, {3}}, 8, 8, identity(4), 0),
+               std::invalid_argument);
+}
+
 TEST(Methods, NamesAndAliases) {
   EXPECT_EQ(parse_method("bs"), parse_method("bs-full"));
   EXPECT_EQ(parse_method("bsbr"), parse_method("bs-br"));

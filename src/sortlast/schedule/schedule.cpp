@@ -42,6 +42,21 @@ const Region& owned_now(const Plan& plan, const Region& initial) {
   return plan.rounds.empty() ? initial : plan.rounds.back().keep;
 }
 
+std::vector<int> radix_factors(const ScheduleOptions& options, int ranks) {
+  const std::vector<int> factors = options.radix.empty() ? default_radix(ranks) : options.radix;
+  long long product = 1;
+  std::string listed;
+  for (int k : factors) {
+    if (k < 1) throw std::invalid_argument("radix " + std::to_string(k) + " is not a positive number");
+    product *= k;
+    listed += (listed.empty() ? "" : ",") + std::to_string(k);
+  }
+  if (product != ranks)
+    throw std::invalid_argument("radix " + listed + " multiplies to " + std::to_string(product) + ", not to the " +
+                                std::to_string(ranks) + " ranks");
+  return factors;
+}
+
 std::vector<Plan> make_plans(const ScheduleOptions& options, std::int64_t width, std::int64_t height,
                              std::span<const int> order) {
   const int ranks = static_cast<int>(order.size());
@@ -57,30 +72,18 @@ std::vector<Plan> make_plans(const ScheduleOptions& options, std::int64_t width,
     case ScheduleKind::interleaved:
       add_binary_rounds(plans, order, split_interleaved, whole, options.remainder, 0);
       break;
-    case ScheduleKind::radix_k: {
-      const std::vector<int> factors = options.radix.empty() ? default_radix(ranks) : options.radix;
-      long long product = 1;
-      std::string listed;
-      for (int k : factors) {
-        if (k < 1) throw std::invalid_argument("radix " + std::to_string(k) + " is not a positive number");
-        product *= k;
-        listed += (listed.empty() ? "" : ",") + std::to_string(k);
-      }
-      if (product != ranks)
-        throw std::invalid_argument("radix " + listed + " multiplies to " + std::to_string(product) + ", not to the " +
-                                    std::to_string(ranks) + " ranks");
-      add_radix_rounds(plans, order, factors, split_tiles, whole, 0);
+    case ScheduleKind::radix_k:
+      add_radix_rounds(plans, order, radix_factors(options, ranks), split_tiles, whole, 0);
       break;
-    }
     case ScheduleKind::direct: {
       const int k = ranks;
       add_radix_rounds(plans, order, std::span<const int>(&k, 1), split_tiles, whole, 0);
       break;
     }
+    case ScheduleKind::count: throw std::invalid_argument("not a schedule kind");
   }
 
   std::size_t rounds = 0;
-    case ScheduleKind::count: throw std::invalid_argument("not a schedule kind");
   for (const Plan& p : plans) rounds = std::max(rounds, p.rounds.size());
   for (Plan& p : plans) {
     if (rounds > 0) round_at(p, static_cast<int>(rounds) - 1, whole);

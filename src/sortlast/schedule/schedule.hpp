@@ -21,6 +21,7 @@ struct Transfer {
   int peer = 0;
   Region region;               // the pixels that travel
   bool peer_in_front = false;  // the peer's pixels lie in front of this rank's
+  friend bool operator==(const Transfer&, const Transfer&) = default;
 };
 
 // One round. Receives are listed in an order in which compositing them one after the other
@@ -30,11 +31,13 @@ struct Round {
   std::vector<Transfer> sends;
   std::vector<Transfer> receives;
   Region keep;  // the region this rank owns after the round
+  friend bool operator==(const Round&, const Round&) = default;
 };
 
 struct Plan {
   std::vector<Round> rounds;
   Region result;  // the piece of the final image this rank owns after the last round
+  friend bool operator==(const Plan&, const Plan&) = default;
 };
 
 // How the binary schedules (bs, bsi) run on a process count that is not a power of two.
@@ -68,12 +71,32 @@ std::vector<int> default_radix(int ranks);
 std::vector<Plan> make_plans(const ScheduleOptions& options, std::int64_t width, std::int64_t height,
                              std::span<const int> order);
 
+// The plan of `rank` alone, equal to make_plans(...)[rank], computed from the rank's own position
+// without building the other plans: O(P + the rank's own transfers) work, not O(P^2) for
+// direct-send. Throws as make_plans does, and for a rank outside 0..P-1 (rank_plan.cpp).
+Plan make_plan(const ScheduleOptions& options, std::int64_t width, std::int64_t height, std::span<const int> order,
+               int rank);
+
+// Every rank's final piece (make_plans(...)[r].result, indexed by rank) without any plan: what a
+// gather on one rank needs to place the pieces. O(P log P) region splits (rank_plan.cpp).
+std::vector<Region> final_regions(const ScheduleOptions& options, std::int64_t width, std::int64_t height,
+                                  std::span<const int> order);
+
 // --- Building blocks, one file each ---------------------------------------------------------
 
 // Splits a region into k parts for the k members of a round, part j for member j.
 using SplitFn = std::vector<Region> (*)(const Region& owned, int k);
 std::vector<Region> split_tiles(const Region& owned, int k);        // halves_schedule.cpp
 std::vector<Region> split_interleaved(const Region& owned, int k);  // interleaved_schedule.cpp
+
+// The radix of each round for `ranks` under `options` (its radix, or default_radix). Throws
+// std::invalid_argument for a non-positive radix or one whose product is not `ranks`.
+std::vector<int> radix_factors(const ScheduleOptions& options, int ranks);  // schedule.cpp
+
+// The final region of each member (by index) of a group of `members` all owning `owned` after
+// radix-k rounds of `factors`, or after binary-swap with `remainder` (rank_plan.cpp).
+std::vector<Region> radix_pieces(int members, std::span<const int> factors, SplitFn split, const Region& owned);
+std::vector<Region> binary_pieces(int members, SplitFn split, const Region& owned, Remainder remainder);
 
 // Appends radix-k rounds, from round `first_round` on, to the plans of `group` (ranks front to
 // back, all owning `owned` at the start). The product of `factors` must be group.size().
