@@ -91,6 +91,23 @@ void BM_DecodeComposite(benchmark::State& state) {
   state.SetLabel(std::string(encoding_name(kind)));
 }
 
+// The rgba8 "over" kernels one by one (0 scalar, 1 SSE2, 2 AVX2), as BM_OverDense<RGBA8> runs
+// the best of them.
+void BM_OverRgba8Kernel(benchmark::State& state) {
+  const OverKernel kernels[] = {OverKernel::scalar, OverKernel::sse2, OverKernel::avx2};
+  const OverKernel kernel = kernels[state.range(0)];
+  const Image<RGBA8> src = full_image<RGBA8>(1);
+  Image<RGBA8> dst = full_image<RGBA8>(2);
+  const auto* bytes = reinterpret_cast<const std::byte*>(src.data());
+  for (auto _ : state) {
+    over_rgba8(dst.data(), bytes, static_cast<std::size_t>(dst.pixel_count()), true, kernel);
+    benchmark::DoNotOptimize(dst.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel(kernel == OverKernel::scalar ? "scalar" : kernel == OverKernel::sse2 ? "sse2" : "avx2");
+  bytes_processed<RGBA8>(state, src.pixel_count());
+}
+
 void encodings(benchmark::internal::Benchmark* b) {
   for (int k = 0; k < 4; ++k) b->Arg(k);
 }
@@ -103,6 +120,7 @@ BENCHMARK(BM_Memcpy<GA32>);
 BENCHMARK(BM_OverDense<GA32>);
 BENCHMARK(BM_Memcpy<RGBA8>);
 BENCHMARK(BM_OverDense<RGBA8>);
+BENCHMARK(BM_OverRgba8Kernel)->DenseRange(0, 2);
 BENCHMARK(BM_Encode<GA64>)->Apply(encodings);
 BENCHMARK(BM_DecodeComposite<GA64>)->Apply(encodings);
 BENCHMARK(BM_Encode<RGBA32>)->Apply(encodings);

@@ -1,14 +1,64 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <vector>
 
 #include "sortlast/image/image.hpp"
+#include "sortlast/image/over_rgba8.hpp"
 
 namespace sortlast {
 namespace {
+
+// Runs `kernel` of over_rgba8 on `front` x `back` both ways and compares every pixel with the
+// scalar over<RGBA8>, from a source at byte offset 1 (unaligned).
+void expect_kernel_matches_scalar(OverKernel kernel, const std::vector<RGBA8>& front, const std::vector<RGBA8>& back,
+                                  const char* what) {
+  std::vector<std::byte> src(4 * front.size() + 1);
+  std::memcpy(src.data() + 1, front.data(), 4 * front.size());
+  std::vector<RGBA8> in_front = back, behind = back;
+  over_rgba8(in_front.data(), src.data() + 1, front.size(), true, kernel);
+  over_rgba8(behind.data(), src.data() + 1, front.size(), false, kernel);
+  for (std::size_t i = 0; i < front.size(); ++i) {
+    ASSERT_EQ(in_front[i], over(front[i], back[i])) << what << " pixel " << i;
+    ASSERT_EQ(behind[i], over(back[i], front[i])) << what << " pixel " << i;
+  }
+}
+
+// The vector kernels equal the scalar one bit for bit: every (front alpha, front channel, back
+// channel) triple once (2^24 pixels, premultiplied or not), random pixels with 0 and 255 made
+// common, and every run length up to 40 (the scalar tails).
+TEST(Over, Rgba8VectorKernelsEqualTheScalarKernelExactly) {
+  for (OverKernel kernel : {OverKernel::best, OverKernel::sse2, OverKernel::avx2}) {
+    std::vector<RGBA8> front(256 * 256), back(256 * 256);
+    for (int a = 0; a < 256; ++a) {
+      for (int c = 0; c < 256; ++c)
+        for (int b = 0; b < 256; ++b) {
+          const auto i = static_cast<std::size_t>(c * 256 + b);
+          const auto u8 = [](int v) { return static_cast<std::uint8_t>(v & 0xff); };
+          front[i] = RGBA8{{u8(c), u8(255 - c), u8(c ^ 0x5a), u8(a)}};
+          back[i] = RGBA8{{u8(b), u8(b ^ 0xa5), u8(255 - b), u8(b)}};
+        }
+      expect_kernel_matches_scalar(kernel, front, back, "exhaustive");
+      if (::testing::Test::HasFatalFailure()) return;
+    }
+    std::mt19937 rng(7);
+    const auto channel = [&] {
+      const auto r = rng() % 10;
+      return static_cast<std::uint8_t>(r == 0 ? 0 : r == 1 ? 255 : rng() % 256);
+    };
+    for (std::size_t n = 0; n <= 40; ++n) {
+      std::vector<RGBA8> f(n), b(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        f[i] = RGBA8{{channel(), channel(), channel(), channel()}};
+        b[i] = RGBA8{{channel(), channel(), channel(), channel()}};
+      }
+      expect_kernel_matches_scalar(kernel, f, b, "random");
+    }
+  }
+}
 
 TEST(Over, FloatFollowsTheFormula) {
   const RGBA32 front{{0.2f, 0.1f, 0.0f, 0.4f}}, back{{0.5f, 0.5f, 0.5f, 1.0f}};

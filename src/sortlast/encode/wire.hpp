@@ -12,6 +12,7 @@
 #include "sortlast/comm/communicator.hpp"
 #include "sortlast/image/half.hpp"
 #include "sortlast/image/image.hpp"
+#include "sortlast/image/over_rgba8.hpp"
 #include "sortlast/image/region.hpp"
 
 namespace sortlast {
@@ -109,6 +110,9 @@ template <class P, class W, Combine mode>
 inline void combine_span(P* image, const Span& span, const std::byte* src) {
   P* dst = image + span.start;
   const auto n = static_cast<std::size_t>(span.count);
+  if constexpr (std::is_same_v<P, RGBA8> && std::is_same_v<W, RGBA8> && mode != Combine::replace) {
+    if (span.step == 1) return over_rgba8(dst, src, n, mode == Combine::incoming_in_front);
+  }
   if (span.step == 1) {
     for (std::size_t i = 0; i < n; ++i) combine_pixel<P, W, mode>(dst[i], src + i * sizeof(W));
   } else {
