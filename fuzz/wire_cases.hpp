@@ -1,6 +1,6 @@
 // The layout of a wire fuzz input, shared by the fuzz target and the seed generator:
 //
-//   byte 0: bits 0-2 encoding (modulo 5), bits 3-4 pixel format, bits 5-6 wire format (modulo 3),
+//   byte 0: bits 0-2 encoding (modulo the number of encodings), bits 3-4 pixel format, bits 5-6 wire format (modulo 3),
 //           bit 7 set for the round-trip mode (the rest is an image to encode, not a message)
 //   byte 1: bits 0-1 combine mode (modulo 3), bits 2-7 region case (modulo the number of cases)
 //   byte 2..: the message the decoder is promised to fit the region
@@ -24,9 +24,10 @@ struct RegionCase {
 
 // Plain rectangles as the halves schedule makes them, interleaved regions (stride > 1) as the
 // interleaved schedule makes them, and odd ones: a single pixel, no pixels, a stride that does not
-// divide the width, a stride larger than the image, and one region of more than 65535 pixels so
-// that run lengths are split.
-inline constexpr std::array<RegionCase, 16> kRegionCases{{
+// divide the width, a stride larger than the image, one region of more than 65535 pixels so
+// that run lengths are split, and (last, so that older inputs keep their case) images with a
+// side above 65535, whose rectangle headers have 32-bit fields.
+inline constexpr std::array<RegionCase, 18> kRegionCases{{
     {16, 8, {{0, 0, 16, 8}, 0, 1}},
     {16, 8, {{0, 0, 8, 8}, 0, 1}},
     {16, 8, {{8, 4, 16, 8}, 0, 1}},
@@ -43,10 +44,15 @@ inline constexpr std::array<RegionCase, 16> kRegionCases{{
     {1, 40, {{0, 0, 1, 40}, 0, 1}},
     {40, 1, {{0, 0, 40, 1}, 6, 7}},
     {260, 256, {{0, 0, 260, 256}, 0, 1}},
+    {70000, 1, {{65530, 0, 70000, 1}, 0, 1}},
+    {1, 70000, {{0, 0, 1, 70000}, 1, 3}},
 }};
 
-inline constexpr EncodingKind kEncodings[] = {EncodingKind::full, EncodingKind::rect, EncodingKind::run_length,
-                                              EncodingKind::rect_run_length, EncodingKind::adaptive};
+inline constexpr std::array<EncodingKind, kEncodingKindCount> kEncodings = [] {
+  std::array<EncodingKind, kEncodingKindCount> kinds{};
+  for (std::size_t i = 0; i < kinds.size(); ++i) kinds[i] = kEncodingTraits[i].kind;
+  return kinds;
+}();
 inline constexpr PixelFormat kFormats[] = {PixelFormat::ga64, PixelFormat::rgba32, PixelFormat::ga32,
                                            PixelFormat::rgba8};
 inline constexpr WireFormat kWires[] = {WireFormat::native, WireFormat::half, WireFormat::rgba8};
@@ -64,7 +70,7 @@ struct WireChoice {
 };
 
 inline WireChoice parse_choice(std::uint8_t b0, std::uint8_t b1) {
-  return {kEncodings[(b0 & 7) % 5], kFormats[(b0 >> 3) & 3], kWires[((b0 >> 5) & 3) % 3], kCombines[(b1 & 3) % 3],
+  return {kEncodings[(b0 & 7) % kEncodings.size()], kFormats[(b0 >> 3) & 3], kWires[((b0 >> 5) & 3) % 3], kCombines[(b1 & 3) % 3],
           &kRegionCases[static_cast<std::size_t>(b1 >> 2) % kRegionCases.size()], (b0 & kRoundTripBit) != 0};
 }
 

@@ -22,8 +22,7 @@ std::vector<CompositeOptions> all_methods(const std::vector<int>& order) {
     const Method m = parse_method(name);
     if (m.serial) continue;
     out.push_back({m, order, Remainder::telescope});
-    if (m.schedule == ScheduleKind::halves || m.schedule == ScheduleKind::interleaved)
-      out.push_back({m, order, Remainder::fold});
+    if (traits(m.schedule).binary) out.push_back({m, order, Remainder::fold});
   }
   return out;
 }
@@ -108,6 +107,16 @@ TYPED_TEST(CompositeAgainstSerial, DefaultOrder) {
   std::vector<int> identity(static_cast<std::size_t>(world_size()));
   std::iota(identity.begin(), identity.end(), 0);
   this->check(40, 40, false, identity);
+}
+
+// Sides above 65535 (1 x 70000 and 70000 x 1) through every method: the rectangle encodings
+// widen their header fields instead of refusing the image. Run at P <= 4 to stay fast.
+class LargeSides : public CompositeAgainstSerial<RGBA8> {};
+
+TEST_F(LargeSides, EveryMethodMatchesSerial) {
+  if (world_size() > 4) GTEST_SKIP() << "run at P <= 4 only";
+  check(70000, 1, true, shuffled_order(world_size()));
+  check(1, 70000, false, shuffled_order(world_size()));
 }
 
 // The simulator does the same pixel work as the MPI run: the same image to the bit and the same

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <numeric>
 #include <random>
@@ -23,14 +24,15 @@ std::vector<int> shuffled(int n) {
   return v;
 }
 
-const ScheduleOptions kAllSchedules[] = {
-    {ScheduleKind::halves, Remainder::telescope, {}},
-    {ScheduleKind::halves, Remainder::fold, {}},
-    {ScheduleKind::interleaved, Remainder::telescope, {}},
-    {ScheduleKind::interleaved, Remainder::fold, {}},
-    {ScheduleKind::radix_k, Remainder::telescope, {}},
-    {ScheduleKind::direct, Remainder::telescope, {}},
-};
+// Every schedule from the table that defines them, the binary ones with both remainders.
+const std::vector<ScheduleOptions> kAllSchedules = [] {
+  std::vector<ScheduleOptions> all;
+  for (const ScheduleTraits& s : kScheduleTraits) {
+    all.push_back({s.kind, Remainder::telescope, {}});
+    if (s.binary) all.push_back({s.kind, Remainder::fold, {}});
+  }
+  return all;
+}();
 
 std::string describe(const ScheduleOptions& o, int p) {
   return std::string(schedule_name(o.kind)) + "/" + std::string(remainder_name(o.remainder)) + " P=" + std::to_string(p);
@@ -190,6 +192,38 @@ TEST(RegionIntersect, ChineseRemainder) {
   EXPECT_EQ(intersect(Region{{0, 0, 5, 5}, 0, 1}, Region{{3, 3, 8, 8}, 0, 1}), (Region{{3, 3, 5, 5}, 0, 1}));
 }
 
+// Each rank's own plan, computed alone, is its entry in the full set; final_regions is every
+// entry's result. Every schedule x remainder, P = 1..64, three orders, even and odd sizes.
+TEST(Schedules, EachRanksOwnPlanEqualsItsEntryInTheFullSet) {
+  const std::pair<std::int64_t, std::int64_t> sizes[] = {{40, 30}, {77, 31}, {5, 3}};
+  for (const ScheduleOptions& o : kAllSchedules)
+    for (int p = 1; p <= 64; ++p) {
+      std::vector<int> reversed = identity(p);
+      std::reverse(reversed.begin(), reversed.end());
+      for (const std::vector<int>& order : {identity(p), reversed, shuffled(p)})
+        for (const auto& [w, h] : sizes) {
+          const std::vector<Plan> all = make_plans(o, w, h, order);
+          const std::vector<Region> results = final_regions(o, w, h, order);
+          ASSERT_EQ(results.size(), all.size());
+          for (int r = 0; r < p; ++r) {
+            ASSERT_EQ(make_plan(o, w, h, order, r), all[static_cast<std::size_t>(r)])
+                << describe(o, p) << " rank " << r << " " << w << "x" << h;
+            ASSERT_EQ(results[static_cast<std::size_t>(r)], all[static_cast<std::size_t>(r)].result) << describe(o, p);
+          }
+        }
+    }
+  // Radix-k with an explicit radix, ones included.
+  for (const std::vector<int>& radix : {std::vector<int>{3, 4}, std::vector<int>{2, 1, 6}, std::vector<int>{12}}) {
+    const ScheduleOptions o{ScheduleKind::radix_k, Remainder::telescope, radix};
+    const std::vector<int> order = shuffled(12);
+    const std::vector<Plan> all = make_plans(o, 50, 21, order);
+    for (int r = 0; r < 12; ++r) EXPECT_EQ(make_plan(o, 50, 21, order, r), all[static_cast<std::size_t>(r)]);
+  }
+  EXPECT_THROW(make_plan(kAllSchedules[0], 8, 8, identity(4), 4), std::invalid_argument);
+  EXPECT_THROW(make_plan({ScheduleKind::radix_k, Remainder::telescope, {3}}, 8, 8, identity(4), 0),
+               std::invalid_argument);
+}
+
 TEST(Methods, NamesAndAliases) {
   EXPECT_EQ(parse_method("bs"), parse_method("bs-full"));
   EXPECT_EQ(parse_method("bsbr"), parse_method("bs-br"));
@@ -202,6 +236,32 @@ TEST(Methods, NamesAndAliases) {
   EXPECT_THROW(parse_method("radixk-zip"), std::invalid_argument);
   EXPECT_EQ(parse_wire_format("half"), WireFormat::half);
   EXPECT_THROW(parse_wire_format("png"), std::invalid_argument);
+}
+
+// all_method_names and the parser come from the kind tables: every schedule x encoding pair is
+// listed once, and the parser's error names every kind.
+TEST(Methods, EveryScheduleAndEncodingFromTheTables) {
+  const std::vector<std::string> names = all_method_names();
+  EXPECT_EQ(names.size(), 1u + kScheduleKindCount * kEncodingKindCount);
+  for (const ScheduleTraits& s : kScheduleTraits)
+    for (const EncodingTraits& e : kEncodingTraits) {
+      const Method m{false, s.kind, e.kind};
+      EXPECT_EQ(std::count(names.begin(), names.end(), method_name(m)), 1) << method_name(m);
+      EXPECT_EQ(parse_method(std::string(s.name) + "-" + std::string(e.name)), m);
+    }
+  try {
+    parse_method("nope");
+    ADD_FAILURE() << "parse_method accepted 'nope'";
+  } catch (const std::invalid_argument& error) {
+    const std::string what = error.what();
+    for (const ScheduleTraits& s : kScheduleTraits) EXPECT_NE(what.find(std::string(s.name)), std::string::npos);
+    for (const EncodingTraits& e : kEncodingTraits) EXPECT_NE(what.find(std::string(e.name)), std::string::npos);
+  }
+  for (const WireFormatTraits& w : kWireFormatTraits) EXPECT_EQ(parse_wire_format(w.name), w.format);
+  EXPECT_TRUE(uses_rect(EncodingKind::adaptive));
+  EXPECT_FALSE(uses_rect(EncodingKind::run_length));
+  EXPECT_TRUE(writes_blank(EncodingKind::rect));
+  EXPECT_FALSE(writes_blank(EncodingKind::rect_run_length));
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// Shared pieces of the wire format (docs/wire-format.md): little-endian 16-bit fields, pixels as
+// Shared pieces of the wire format (docs/wire-format.md): little-endian 16-bit run codes, pixels as
 // raw bytes, the error a decoder raises, and a cursor that walks a region's pixels in wire order.
 #pragma once
 
@@ -12,6 +12,7 @@
 #include "sortlast/comm/communicator.hpp"
 #include "sortlast/image/half.hpp"
 #include "sortlast/image/image.hpp"
+#include "sortlast/image/over_rgba8.hpp"
 #include "sortlast/image/region.hpp"
 
 namespace sortlast {
@@ -23,8 +24,6 @@ class WireError : public std::runtime_error {
 };
 
 inline constexpr std::int64_t kMaxRunLength = 65535;
-inline constexpr std::int64_t kMaxRectCoordinate = 65535;
-inline constexpr std::size_t kRectHeaderBytes = 8;
 
 inline void put_u16(Bytes& out, std::uint16_t v) {
   out.push_back(static_cast<std::byte>(v & 0xff));
@@ -111,6 +110,9 @@ template <class P, class W, Combine mode>
 inline void combine_span(P* image, const Span& span, const std::byte* src) {
   P* dst = image + span.start;
   const auto n = static_cast<std::size_t>(span.count);
+  if constexpr (std::is_same_v<P, RGBA8> && std::is_same_v<W, RGBA8> && mode != Combine::replace) {
+    if (span.step == 1) return over_rgba8(dst, src, n, mode == Combine::incoming_in_front);
+  }
   if (span.step == 1) {
     for (std::size_t i = 0; i < n; ++i) combine_pixel<P, W, mode>(dst[i], src + i * sizeof(W));
   } else {
