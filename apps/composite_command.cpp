@@ -4,6 +4,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 
 #include "command.hpp"
 #include "sortlast/composite/compositor.hpp"
@@ -23,6 +24,7 @@ struct CompositeArgs : CompositingChoice {
   std::string stats;
   std::vector<std::string> images;
   int repeat = 1;
+  std::string keep_distributed;  // a folder: every rank writes its piece there, no gather
   bool sanitize = false;  // clamp NaN, infinite, negative and opacity > 1 values instead of refusing
 };
 
@@ -36,6 +38,31 @@ std::string check_same_shape(Communicator& comm, const NpyArray& mine, const Com
   if (reference == my_shape) return {};
   return args.images[static_cast<std::size_t>(comm.rank())] + " has shape " + my_shape + " but " + args.images[0] +
          " has " + reference;
+}
+
+// Writes this rank's part of a distributed final image: DIR/piece_RRR.npy, the rectangle of its
+// region as (height, width, channels) with the pixels of other ranks blank (only interleaved
+// schedules have any), and DIR/piece_RRR.json, the region and the image size.
+template <class P>
+void write_piece(const std::string& folder, int rank, const CompositeFrame<P>& frame, NpyType type) {
+  const Region& piece = frame.piece;
+  const Rect& r = piece.rect;
+  Image<P> pixels(r.width(), r.height());
+  for_each_span(piece, r, frame.width, [&](const Span& s) {
+    for (std::int64_t i = 0; i < s.count; ++i) {
+      const std::int64_t at = s.start + i * s.step;
+      pixels.at(at % frame.width - r.x0, at / frame.width - r.y0) = frame.pixels[static_cast<std::size_t>(at)];
+    }
+  });
+  char name[32];
+  std::snprintf(name, sizeof name, "piece_%03d", rank);
+  const std::filesystem::path base = std::filesystem::path(folder) / name;
+  write_npy(base.string() + ".npy", npy_from_image(pixels, type));
+  const nlohmann::json region = {{"rank", rank},     {"width", frame.width}, {"height", frame.height},
+                                 {"x0", r.x0},       {"y0", r.y0},           {"x1", r.x1},
+                                 {"y1", r.y1},       {"phase", piece.phase}, {"stride", piece.stride}};
+  const std::string text = region.dump(2) + "\n";
+  write_file_atomically(base.string() + ".json", std::as_bytes(std::span(text)));
 }
 
 CompositeOptions options_from(const CompositeArgs& args, const Method& method) {
@@ -54,21 +81,29 @@ std::string composite_and_write(Communicator& comm, const NpyArray& input, const
         if (!method.serial) plans_for(options, comm.size(), width, height, format);
       })))
     return "failed";
-  // Each repetition composites a fresh copy of the same subimage, made before the barrier so
-  // that all ranks start compositing together and no copy counts as another rank's waiting.
-  CompositeResult<P> result;
+  // One compositor for every repetition: the later ones reuse its plan and buffers. Each call
+  // starts with a barrier, so t_frame counts from a common start.
+  std::optional<Compositor<P>> compositor;
+  if (any_rank_failed(comm, attempt([&] { compositor.emplace(comm, width, height, options); })))
+    return "failed";
+  const FrameTarget target{0, !args.keep_distributed.empty()};
+  const CompositeFrame<P>* frame = nullptr;
   std::vector<Summary> runs;
   for (int i = 0; i < args.repeat; ++i) {
-    Image<P> subimage = i + 1 < args.repeat ? Image<P>(local) : std::move(local);
-    comm.barrier();
-    result = composite(comm, std::move(subimage), options);
-    runs.push_back(result.summary);
+    frame = &compositor->composite(std::span<const P>(local.data(), local.pixels().size()), {}, target);
+    runs.push_back(frame->summary);
   }
-  const std::string error = comm.rank() != 0 ? std::string() : attempt([&] {
-    write_npy(args.out, npy_from_image(result.image, input.type));
-    if (!args.png.empty()) write_png(args.png, result.image);
+  std::string error;
+  if (target.keep_distributed) error = attempt([&] { write_piece(args.keep_distributed, comm.rank(), *frame, input.type); });
+  if (any_rank_failed(comm, error)) return "failed";
+  error = comm.rank() != 0 ? std::string() : attempt([&] {
+    if (!target.keep_distributed) {
+      const Image<P> final_image = compositor->release_image();
+      write_npy(args.out, npy_from_image(final_image, input.type));
+      if (!args.png.empty()) write_png(args.png, final_image);
+    }
     if (!args.stats.empty()) {
-      const auto json = stats_to_json(method, format, width, height, result.all, runs);
+      const auto json = stats_to_json(method, format, width, height, frame->all, runs);
       const std::string text = json.dump(2) + "\n";
       write_file_atomically(args.stats, std::as_bytes(std::span(text)));
     }
@@ -87,6 +122,13 @@ int run(Communicator& comm, const CompositeArgs& args) {
     parse_remainder(args.remainder);
     parse_wire_format(args.wire);
     if (!args.format.empty()) parse_format(args.format);
+    if (args.out.empty() == args.keep_distributed.empty())
+      throw std::invalid_argument("composite needs exactly one of --out (gather the final image on rank 0) and "
+                                  "--keep-distributed DIR (one piece per rank)");
+    if (!args.keep_distributed.empty() && !std::filesystem::is_directory(args.keep_distributed))
+      throw std::invalid_argument("--keep-distributed " + args.keep_distributed + ": not a folder");
+    if (!args.keep_distributed.empty() && !args.png.empty())
+      throw std::invalid_argument("--png needs the gathered image: it cannot go with --keep-distributed");
   });
   for (const auto& [path, option] : {std::pair{args.out, "--out"}, {args.png, "--png"}, {args.stats, "--stats"}})
     if (error.empty()) error = check_output_folder(path, option);
@@ -126,7 +168,11 @@ void add_composite_command(CLI::App& app, CommandRunner& runner) {
   CLI::App* sub = app.add_subcommand("composite", "composite one subimage per rank (.npy, front to back) into one image");
   add_compositing_options(sub, *args);
   sub->add_option("--format", args->format, "pixel format while compositing: ga64, rgba32, ga32, rgba8 (default: from the input)");
-  sub->add_option("--out", args->out, "final image as .npy (the input's shape and dtype)")->required();
+  sub->add_option("--out", args->out, "final image as .npy (the input's shape and dtype)");
+  sub->add_option("--keep-distributed", args->keep_distributed,
+                  "instead of --out, leave the final image distributed: every rank writes DIR/piece_RRR.npy (the "
+                  "rectangle of its region, (h, w, channels), other ranks' pixels blank) and DIR/piece_RRR.json (x0 "
+                  "y0 x1 y1 phase stride of the region, image width and height)");
   sub->add_option("--png", args->png, "also write the final image as PNG (over black)");
   sub->add_option("--stats", args->stats, "write statistics as JSON");
   sub->add_option("--repeat", args->repeat, "composite the same subimages this many times; times are medians")

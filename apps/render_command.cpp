@@ -106,18 +106,21 @@ int composite_and_write(Communicator& comm, Image<RGBA32> rendered, const Compos
   const std::int64_t width = rendered.width(), height = rendered.height();
   Image<P> local = convert_image<P>(rendered);
   rendered = Image<RGBA32>();
-  // Each repetition composites a fresh copy of the same subimage, made before the barrier so
-  // that all ranks start compositing together and no copy counts as another rank's waiting.
+  // One compositor for every repetition (it starts each call with a barrier); the last frame's
+  // image and statistics are written.
+  Compositor<P> compositor(comm, width, height, options);
   CompositeResult<P> result;
   std::vector<Summary> runs;
   double t_composite = 0;
   for (int i = 0; i < args.repeat; ++i) {
-    Image<P> subimage = i + 1 < args.repeat ? Image<P>(local) : std::move(local);
-    comm.barrier();
     const double start = now();
-    result = composite(comm, std::move(subimage), options);
+    const CompositeFrame<P>& frame = compositor.composite(std::span<const P>(local.data(), local.pixels().size()));
     t_composite = comm.max(now() - start);
-    runs.push_back(result.summary);
+    runs.push_back(frame.summary);
+    if (i + 1 == args.repeat) {
+      result.all = frame.all;
+      if (comm.rank() == 0) result.image = compositor.release_image();
+    }
   }
   const std::vector<SubimageStats> subimages = gather_subimage_stats(comm, mine);
   progress.line("composite: %s over %d ranks in %.3f s", method_name(method).c_str(), comm.size(), t_composite);

@@ -52,6 +52,31 @@ class Communicator {
 
   // Ends the whole job at once with `code`, from any rank, after printing `message` to stderr.
   [[noreturn]] virtual void abort(const std::string& message, int code) = 0;
+
+  // --- Non-blocking point-to-point, for overlapping communication with compositing ---------
+  // A posted operation is named by a handle until a wait reports it complete; the wait then
+  // sets the caller's handle to kNoRequest. Messages of any length travel in the same pieces as
+  // send() and receive(). Waiting on any handle also moves every other posted operation on.
+  // Handles are reused, so that a steady stream of operations allocates nothing.
+  using RequestHandle = int;
+  static constexpr RequestHandle kNoRequest = -1;
+  static constexpr std::size_t kNoneCompleted = static_cast<std::size_t>(-1);
+
+  struct Completion {
+    std::size_t index = kNoneCompleted;  // position in the waited-on handles
+    std::size_t bytes = 0;               // the length received (0 for a send)
+  };
+
+  // Starts sending `data`, which must stay unchanged until the send completes, to `peer`.
+  virtual RequestHandle post_send(int peer, std::span<const std::byte> data, int tag) = 0;
+  // Starts receiving one message of at most buffer.size() bytes from `peer` into `buffer`. A
+  // longer message is an error of the sender (MPI ends the job rather than truncate).
+  virtual RequestHandle post_receive(int peer, std::span<std::byte> buffer, int tag) = 0;
+  // Blocks until one of `requests` (entries kNoRequest are skipped) completes; returns which, and
+  // sets that entry to kNoRequest. Returns index kNoneCompleted when no entry is pending.
+  virtual Completion wait_any(std::span<RequestHandle> requests) = 0;
+  // Blocks until every entry of `requests` has completed; sets them all to kNoRequest.
+  virtual void wait_all(std::span<RequestHandle> requests) = 0;
 };
 
 // Used by every rank after a step that may fail on some ranks only: if any rank passes a

@@ -155,6 +155,47 @@ class MpiCommunicator final : public Communicator {
   }
   void barrier() override { check(MPI_Barrier(comm_), "MPI_Barrier"); }
 
+  RequestHandle post_send(int peer, std::span<const std::byte> data, int tag) override {
+    const RequestHandle h = new_operation(false, peer, tag, data.size());
+    ops_[static_cast<std::size_t>(h)].send_data = data.data();
+    post_piece(h);
+    return h;
+  }
+
+  RequestHandle post_receive(int peer, std::span<std::byte> buffer, int tag) override {
+    const RequestHandle h = new_operation(true, peer, tag, buffer.size());
+    ops_[static_cast<std::size_t>(h)].receive_data = buffer.data();
+    post_piece(h);
+    return h;
+  }
+
+  Completion wait_any(std::span<RequestHandle> requests) override {
+    for (;;) {
+      bool pending = false;
+      for (std::size_t i = 0; i < requests.size(); ++i) {
+        const RequestHandle h = requests[i];
+        if (h == kNoRequest) continue;
+        if (h < 0 || static_cast<std::size_t>(h) >= ops_.size() || !ops_[static_cast<std::size_t>(h)].in_use)
+          throw std::logic_error("wait on a request handle that is not posted");
+        pending = true;
+        Operation& op = ops_[static_cast<std::size_t>(h)];
+        if (!op.complete) continue;
+        const Completion done{i, op.receive ? op.done : 0};
+        op.in_use = false;
+        free_ops_.push_back(h);
+        requests[i] = kNoRequest;
+        return done;
+      }
+      if (!pending) return {};
+      progress();
+    }
+  }
+
+  void wait_all(std::span<RequestHandle> requests) override {
+    while (wait_any(requests).index != kNoneCompleted) {
+    }
+  }
+
   [[noreturn]] void abort(const std::string& message, int code) override {
     std::fprintf(stderr, "sortlast: error: %s\n", message.c_str());
     std::fflush(stderr);
@@ -174,10 +215,78 @@ class MpiCommunicator final : public Communicator {
     f(data.data() + at, data.size() - at);
   }
 
+  // One posted operation. Its message moves piece by piece as in send() and receive(), each
+  // next piece posted when the previous one completes (in progress(), whoever waits).
+  struct Operation {
+    bool in_use = false;
+    bool receive = false;
+    bool complete = false;
+    int peer = 0, tag = 0;
+    const std::byte* send_data = nullptr;
+    std::byte* receive_data = nullptr;
+    std::size_t size = 0;   // a send's length; a receive's capacity
+    std::size_t done = 0;   // bytes moved by completed pieces
+    std::size_t piece = 0;  // the length of the piece in flight (sends)
+  };
+
+  RequestHandle new_operation(bool receive, int peer, int tag, std::size_t size) {
+    RequestHandle h;
+    if (!free_ops_.empty()) {
+      h = free_ops_.back();
+      free_ops_.pop_back();
+    } else {
+      h = static_cast<RequestHandle>(ops_.size());
+      ops_.emplace_back();
+      active_.push_back(MPI_REQUEST_NULL);
+    }
+    Operation& op = ops_[static_cast<std::size_t>(h)];
+    op = Operation{};
+    op.in_use = true;
+    op.receive = receive;
+    op.peer = peer;
+    op.tag = tag;
+    op.size = size;
+    return h;
+  }
+
+  void post_piece(RequestHandle h) {
+    Operation& op = ops_[static_cast<std::size_t>(h)];
+    op.piece = std::min(chunk_, op.size - op.done);
+    MPI_Request* request = &active_[static_cast<std::size_t>(h)];
+    if (op.receive)
+      check(MPI_Irecv(op.receive_data + op.done, as_int(op.piece), MPI_BYTE, op.peer, op.tag, comm_, request),
+            "MPI_Irecv");
+    else
+      check(MPI_Isend(op.send_data + op.done, as_int(op.piece), MPI_BYTE, op.peer, op.tag, comm_, request),
+            "MPI_Isend");
+  }
+
+  // Waits for any piece in flight and moves its operation on: done, or its next piece posted.
+  void progress() {
+    int index = MPI_UNDEFINED;
+    MPI_Status status;
+    check(MPI_Waitany(static_cast<int>(active_.size()), active_.data(), &index, &status), "MPI_Waitany");
+    if (index == MPI_UNDEFINED) throw std::logic_error("wait on requests of which none is in flight");
+    const RequestHandle h = index;
+    Operation& op = ops_[static_cast<std::size_t>(h)];
+    std::size_t moved = op.piece;
+    if (op.receive) {
+      int count = 0;
+      check(MPI_Get_count(&status, MPI_BYTE, &count), "MPI_Get_count");
+      moved = static_cast<std::size_t>(count);
+    }
+    op.done += moved;
+    if (moved < chunk_) op.complete = true;
+    else post_piece(h);
+  }
+
   std::size_t chunk_;
   MPI_Comm comm_ = MPI_COMM_NULL;
   int rank_ = 0, size_ = 1;
   std::vector<MPI_Request> requests_;
+  std::vector<Operation> ops_;       // indexed by handle
+  std::vector<MPI_Request> active_;  // active_[h]: the piece in flight of ops_[h], or null
+  std::vector<RequestHandle> free_ops_;
 };
 
 }  // namespace

@@ -1,8 +1,13 @@
-// The MPI driver: carries out this rank's plan with a RankCompositor, moving each round's
-// messages over the communicator, then assembles the final image on rank 0.
+// The MPI driver: a compositor that lives across frames. Each frame carries out this rank's plan
+// with a RankCompositor, overlapping each round's messages with the pixel work (receives posted
+// at once, sends encoded and posted one by one, each received message combined as soon as it
+// and those before it in plan order have arrived), then gathers the pieces, sparse, on the root.
 #include "sortlast/composite/compositor.hpp"
 
+#include <algorithm>
+#include <cstring>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 
 #include "sortlast/composite/fault_injection.hpp"
@@ -12,63 +17,446 @@
 #include "sortlast/composite/wire_pixel.hpp"
 
 namespace sortlast {
+
+// The per-frame work of a Compositor, behind one virtual call so that the wire pixel type is
+// chosen once, at construction.
+template <class P>
+class FrameEngine {
+ public:
+  virtual ~FrameEngine() = default;
+  // `adopted` (when not null) becomes the working image; otherwise `pixels` are copied in.
+  virtual const CompositeFrame<P>& run(Image<P>* adopted, std::span<const P> pixels, std::span<const int> order,
+                                       FrameTarget target) = 0;
+  virtual Image<P> release_image() = 0;
+};
+
 namespace {
 
 constexpr int kRoundTagBase = 1000;
+constexpr int kGatherTag = 900;
+constexpr int kStatsTag = 901;
+using RequestHandle = Communicator::RequestHandle;
 
-std::vector<int> resolve_order(const CompositeOptions& options, int ranks) {
-  std::vector<int> order = options.order;
-  if (order.empty()) {
-    order.resize(static_cast<std::size_t>(ranks));
-    std::iota(order.begin(), order.end(), 0);
-  }
-  positions_of(order, ranks);  // throws unless a permutation
-  return order;
+// Receive storage that is not written when it grows: the pages are touched first by MPI.
+using ReceiveBuffer = std::vector<std::byte, ZeroedAllocator<std::byte>>;
+
+void check_order(std::span<const int> order, int ranks) { positions_of(order, ranks); }
+
+// Writes `order` (or the identity when empty) into `into` without allocating when the size is
+// unchanged.
+void resolve_order_into(std::span<const int> order, int ranks, std::vector<int>& into) {
+  into.resize(static_cast<std::size_t>(ranks));
+  if (order.empty()) std::iota(into.begin(), into.end(), 0);
+  else if (order.size() == into.size()) std::copy(order.begin(), order.end(), into.begin());
+  else check_order(order, ranks);  // throws: not a permutation of the ranks
 }
 
-// Rank 0 places every rank's final piece (sent as full compositing pixels) into `image`.
+// This rank's plan and every rank's final piece (which the root needs to gather). The one place
+// that plans, so that a planner of one rank's plan can replace the full set here.
+struct RankPlan {
+  Plan plan;
+  std::vector<Region> pieces;  // indexed by rank
+};
+
+RankPlan plan_for_rank(const CompositeOptions& options, int ranks, int rank, std::int64_t width, std::int64_t height,
+                       PixelFormat format, std::span<const int> order) {
+  CompositeOptions o = options;
+  o.order.assign(order.begin(), order.end());
+  std::vector<Plan> plans = plans_for(o, ranks, width, height, format);
+  RankPlan out;
+  for (const Plan& p : plans) out.pieces.push_back(p.result);
+  out.plan = std::move(plans[static_cast<std::size_t>(rank)]);
+  return out;
+}
+
+// The smallest rectangle holding every non-blank pixel of a width x height row-major image.
 template <class P>
-double gather_image(Communicator& comm, Image<P>& image, const std::vector<Plan>& plans, const Region& mine) {
-  Stopwatch clock;
-  Bytes piece;
-  FullEncoding::encode<P>(image, mine, piece);
-  std::vector<Bytes> pieces;
-  comm.gather(piece, pieces, 0);
-  if (comm.rank() == 0)
-    for (int r = 1; r < comm.size(); ++r) FullEncoding::decode<P>(pieces[r], image, plans[r].result, Combine::replace);
-  return clock.lap();
+Rect bounds_of(const P* pixels, std::int64_t width, std::int64_t height) {
+  std::int64_t x0 = width, x1 = 0, y0 = height, y1 = 0;
+  for (std::int64_t y = 0; y < height; ++y) {
+    const P* row = pixels + y * width;
+    const std::int64_t first = first_nonblank(row, width);
+    if (first == width) continue;
+    y0 = std::min(y0, y);
+    y1 = y + 1;
+    x0 = std::min(x0, first);
+    x1 = std::max(x1, end_of_nonblank(row, width));
+  }
+  const Rect r{x0, y0, x1, y1};
+  return r.empty() ? Rect{} : r;
+}
+
+template <class P>
+void clear_span(P* pixels, const Span& s) {
+  if (s.step == 1) std::fill(pixels + s.start, pixels + s.start + s.count, P{});
+  else
+    for (std::int64_t i = 0; i < s.count; ++i) pixels[s.start + i * s.step] = P{};
+}
+
+// Makes `image` equal to `pixels` (whose non-blank pixels lie in `bounds`) writing only the
+// rows of `bounds` and the pixels of `dirty` (the only ones that may be non-blank now).
+template <class P>
+void load_sparse(Image<P>& image, const P* pixels, const Rect& bounds, const Rect& dirty) {
+  const std::int64_t w = image.width();
+  P* out = image.data();
+  const Rect rows = unite(bounds, dirty);
+  for (std::int64_t y = rows.y0; y < rows.y1; ++y) {
+    P* row = out + y * w;
+    const bool in_bounds = y >= bounds.y0 && y < bounds.y1;
+    const bool in_dirty = y >= dirty.y0 && y < dirty.y1;
+    if (in_bounds) std::copy(pixels + y * w + bounds.x0, pixels + y * w + bounds.x1, row + bounds.x0);
+    if (!in_dirty) continue;
+    if (!in_bounds) {
+      std::fill(row + dirty.x0, row + dirty.x1, P{});
+      continue;
+    }
+    if (dirty.x0 < bounds.x0) std::fill(row + dirty.x0, row + std::min(dirty.x1, bounds.x0), P{});
+    if (dirty.x1 > bounds.x1) std::fill(row + std::max(dirty.x0, bounds.x1), row + dirty.x1, P{});
+  }
 }
 
 template <class P, class W>
-CompositeResult<P> run_plan(Communicator& comm, Image<P> local, const std::vector<Plan>& plans, EncodingKind encoding) {
-  RankCompositor<P, W> rank(std::move(local), plans[static_cast<std::size_t>(comm.rank())], encoding, comm.rank());
-  std::vector<Bytes> outgoing_bytes;
-  std::vector<Outgoing> outgoing;
-  std::vector<int> sources;
-  std::vector<Bytes> incoming;
-  for (std::size_t k = 0; k < rank.rounds(); ++k) {
-    inject_fault_if_asked(comm.rank(), static_cast<int>(k) + 1);
-    const Round& round = rank.round(k);
-    rank.encode_round(k, outgoing_bytes);
-    outgoing.clear();
-    for (std::size_t i = 0; i < round.sends.size(); ++i) outgoing.push_back({round.sends[i].peer, outgoing_bytes[i]});
-    sources.clear();
-    for (const Transfer& t : round.receives) sources.push_back(t.peer);
-    incoming.resize(sources.size());
-    Stopwatch clock;
-    if (!outgoing.empty() || !sources.empty())
-      comm.exchange(outgoing, sources, incoming, kRoundTagBase + static_cast<int>(k));
-    rank.add_comm_time(k, clock.lap());
-    rank.composite_round(k, incoming);
+class WireEngine final : public FrameEngine<P> {
+ public:
+  WireEngine(Communicator& comm, std::int64_t width, std::int64_t height, CompositeOptions options)
+      : comm_(comm), width_(width), height_(height), options_(std::move(options)) {
+    resolve_order_into(options_.order, comm_.size(), scratch_order_);
+    check_order(scratch_order_, comm_.size());
+    build(scratch_order_);
   }
 
-  CompositeResult<P> result;
-  result.stats = rank.stats();
-  result.stats.t_gather = gather_image(comm, rank.image(), plans, rank.result());
-  if (comm.rank() == 0) result.image = std::move(rank.image());
-  gather_statistics(comm, result);
-  return result;
-}
+  const CompositeFrame<P>& run(Image<P>* adopted, std::span<const P> pixels, std::span<const int> order,
+                               FrameTarget target) override {
+    const int ranks = comm_.size(), me = comm_.rank();
+    if (target.root < 0 || target.root >= ranks)
+      throw std::invalid_argument("root " + std::to_string(target.root) + " is not a rank of " + std::to_string(ranks));
+    const std::size_t expected = static_cast<std::size_t>(width_ * height_);
+    if (adopted ? (adopted->width() != width_ || adopted->height() != height_) : pixels.size() != expected)
+      throw std::invalid_argument("composite got " +
+                                  std::to_string(adopted ? adopted->pixel_count() : static_cast<std::int64_t>(pixels.size())) +
+                                  " pixels for a compositor of " + std::to_string(width_) + "x" + std::to_string(height_));
+    resolve_order_into(order.empty() ? std::span<const int>(options_.order) : order, ranks, scratch_order_);
+    if (scratch_order_ != order_) {
+      check_order(scratch_order_, ranks);
+      build(scratch_order_);
+    }
+
+    comm_.barrier();
+    Stopwatch frame_clock;
+    load(adopted, pixels);
+    run_rounds();
+    RankStats& stats = rank_->stats();
+    Stopwatch gather_clock;
+    Rect final_dirty = rank_->dirty();
+    if (!target.keep_distributed && ranks > 1) gather(target.root, final_dirty);
+    stats.t_gather = gather_clock.lap();
+    stats.t_frame = frame_clock.lap();
+    dirty_ = final_dirty;
+    gather_stats(target.root);
+
+    frame_.width = width_;
+    frame_.height = height_;
+    frame_.pixels = std::span<const P>(image_.data(), expected);
+    frame_.image = !target.keep_distributed && me == target.root ? frame_.pixels : std::span<const P>();
+    frame_.piece = target.keep_distributed || me != target.root ? plan_.plan.result : whole_image(width_, height_);
+    frame_.stats = stats;
+    if (me == target.root) {
+      frame_.all = all_;
+      frame_.summary = summarize(all_);
+      frame_.t_frame = frame_.summary.t_frame;
+    } else {
+      frame_.all.clear();
+      frame_.summary = Summary{};
+      frame_.t_frame = 0;
+    }
+    return frame_;
+  }
+
+  Image<P> release_image() override {
+    Image<P> out = std::move(image_);
+    image_ = Image<P>();
+    dirty_ = Rect{};
+    return out;
+  }
+
+ private:
+  // Plans for `order` and sizes every buffer for that plan (buffers only grow).
+  void build(const std::vector<int>& order) {
+    const int ranks = comm_.size(), me = comm_.rank();
+    plan_ = plan_for_rank(options_, ranks, me, width_, height_, FormatOf<P>::value, order);
+    order_ = order;
+    const EncodingKind kind = options_.method.encoding;
+    std::size_t most_receives = 0, most_sends = 0;
+    for (const Round& r : plan_.plan.rounds) {
+      most_receives = std::max(most_receives, r.receives.size());
+      most_sends = std::max(most_sends, r.sends.size());
+    }
+    if (receive_slots_.size() < most_receives) receive_slots_.resize(most_receives);
+    if (send_messages_.size() < most_sends) send_messages_.resize(most_sends);
+    for (const Round& r : plan_.plan.rounds) {
+      for (std::size_t i = 0; i < r.receives.size(); ++i) {
+        const std::size_t need = max_message_bytes(kind, r.receives[i].region, width_, sizeof(W));
+        if (receive_slots_[i].size() < need) receive_slots_[i].resize(need);
+      }
+      for (std::size_t i = 0; i < r.sends.size(); ++i)
+        send_messages_[i].reserve(max_message_bytes(kind, r.sends[i].region, width_, sizeof(W)));
+    }
+    receive_handles_.assign(std::max(receive_handles_.size(), most_receives), Communicator::kNoRequest);
+    send_handles_.assign(std::max(send_handles_.size(), most_sends), Communicator::kNoRequest);
+    arrived_.assign(std::max(arrived_.size(), most_receives), 0);
+    lengths_.assign(std::max(lengths_.size(), most_receives), 0);
+
+    // The gather: every other rank's piece into one buffer on any root (the root may change
+    // between frames), this rank's piece into one message.
+    gather_offsets_.assign(static_cast<std::size_t>(ranks) + 1, 0);
+    for (int r = 0; r < ranks; ++r)
+      gather_offsets_[static_cast<std::size_t>(r) + 1] =
+          gather_offsets_[static_cast<std::size_t>(r)] + max_message_bytes(kind, plan_.pieces[static_cast<std::size_t>(r)], width_, sizeof(P));
+    if (ranks > 1 && gather_buffer_.size() < gather_offsets_.back()) gather_buffer_.resize(gather_offsets_.back());
+    piece_message_.reserve(max_message_bytes(kind, plan_.plan.result, width_, sizeof(P)));
+    gather_handles_.assign(static_cast<std::size_t>(ranks), Communicator::kNoRequest);
+
+    const std::size_t record = serialized_length(plan_.plan.rounds.size());
+    my_record_.assign(record, 0.0);
+    all_records_.assign(record * static_cast<std::size_t>(ranks), 0.0);
+    all_.resize(static_cast<std::size_t>(ranks));
+    stats_handles_.assign(static_cast<std::size_t>(ranks), Communicator::kNoRequest);
+
+    rank_.emplace(image_, plan_.plan, kind, me);
+  }
+
+  // Puts this frame's subimage into the working image and starts the rank's frame.
+  void load(Image<P>* adopted, std::span<const P> pixels) {
+    const bool rect = uses_rect(options_.method.encoding);
+    Stopwatch clock;
+    Rect bounds;
+    if (adopted) {
+      image_ = std::move(*adopted);
+      bounds = rect ? bounding_rect(image_) : image_.bounds();
+    } else {
+      if (image_.width() != width_ || image_.height() != height_) {
+        image_ = Image<P>(width_, height_);
+        dirty_ = Rect{};
+      }
+      bounds = bounds_of(pixels.data(), width_, height_);
+      const double bounds_seconds = clock.lap();
+      load_sparse(image_, pixels.data(), bounds, dirty_);
+      rank_->start_frame(bounds, bounds_seconds);
+      return;
+    }
+    rank_->start_frame(bounds, clock.lap());
+  }
+
+  void run_rounds() {
+    const EncodingKind kind = options_.method.encoding;
+    RankCompositor<P, W>& rank = *rank_;
+    for (std::size_t k = 0; k < rank.rounds(); ++k) {
+      inject_fault_if_asked(comm_.rank(), static_cast<int>(k) + 1);
+      const Round& round = rank.round(k);
+      const int tag = kRoundTagBase + static_cast<int>(k);
+      const std::size_t receives = round.receives.size(), sends = round.sends.size();
+      rank.begin_round(k);
+      double t_comm = 0;
+      Stopwatch clock;
+      for (std::size_t i = 0; i < receives; ++i) {
+        ReceiveBuffer& slot = receive_slots_[i];
+        receive_handles_[i] = comm_.post_receive(round.receives[i].peer, std::span(slot.data(), slot.size()), tag);
+        arrived_[i] = 0;
+      }
+      t_comm += clock.lap();
+      for (std::size_t i = 0; i < sends; ++i) {
+        rank.encode_send(k, i, send_messages_[i]);
+        check_length(send_messages_[i].size(), max_message_bytes(kind, round.sends[i].region, width_, sizeof(W)));
+        clock.lap();
+        send_handles_[i] = comm_.post_send(round.sends[i].peer, send_messages_[i], tag);
+        t_comm += clock.lap();
+      }
+      // Combine in plan order ("over" is not commutative), each message as soon as it and all
+      // before it have arrived; later ones wait in their buffers.
+      std::size_t next = 0;
+      while (next < receives) {
+        clock.lap();
+        const Communicator::Completion c = comm_.wait_any(std::span(receive_handles_.data(), receives));
+        t_comm += clock.lap();
+        if (c.index == Communicator::kNoneCompleted) throw std::logic_error("round lost a receive");
+        arrived_[c.index] = 1;
+        lengths_[c.index] = c.bytes;
+        for (; next < receives && arrived_[next]; ++next)
+          rank.composite_receive(k, next, std::span<const std::byte>(receive_slots_[next].data(), lengths_[next]));
+      }
+      clock.lap();
+      comm_.wait_all(std::span(send_handles_.data(), sends));
+      t_comm += clock.lap();
+      rank.add_comm_time(k, t_comm);
+    }
+  }
+
+  static void check_length(std::size_t length, std::size_t bound) {
+    if (length > bound)
+      throw std::logic_error("an encoded message of " + std::to_string(length) + " bytes exceeds the bound of " +
+                             std::to_string(bound) + " bytes that receive buffers are sized for");
+  }
+
+  // Every other rank sends its piece, in the method's encoding with the compositing pixels
+  // themselves (a narrow wire format would round the final image once more), to `root`, which decodes each
+  // straight from its receive buffer into the working image (its own piece is already there).
+  // `dirty` grows by what the root writes.
+  void gather(int root, Rect& dirty) {
+    const EncodingKind kind = options_.method.encoding;
+    const int ranks = comm_.size(), me = comm_.rank();
+    RankCompositor<P, W>& rank = *rank_;
+    if (me != root) {
+      const Region& piece = plan_.plan.result;
+      std::span<const std::byte> message;
+      if (kind == EncodingKind::full && piece.stride == 1 &&
+          ((piece.rect.x0 == 0 && piece.rect.x1 == width_) || piece.rect.height() <= 1)) {
+        // The piece is one run of memory: it travels from the image itself.
+        const P* first = image_.data() + piece.rect.y0 * width_ + piece.rect.x0;
+        message = std::as_bytes(std::span(first, static_cast<std::size_t>(piece.rect.area())));
+      } else {
+        piece_message_.clear();
+        encode<P>(kind, image_, piece, rank.bounds(), piece_message_);
+        message = piece_message_;
+      }
+      RequestHandle h = comm_.post_send(root, message, kGatherTag);
+      comm_.wait_all(std::span(&h, 1));
+      return;
+    }
+    for (int r = 0; r < ranks; ++r) {
+      if (r == root) continue;
+      const auto at = gather_offsets_[static_cast<std::size_t>(r)];
+      const auto n = gather_offsets_[static_cast<std::size_t>(r) + 1] - at;
+      gather_handles_[static_cast<std::size_t>(r)] = comm_.post_receive(r, std::span(gather_buffer_.data() + at, n), kGatherTag);
+    }
+    // The sparse encodings leave blank pixels unwritten: clear, while the pieces travel, what the
+    // root's own work may have left non-blank in the other pieces.
+    if (kind != EncodingKind::full && !dirty.empty())
+      for (int r = 0; r < ranks; ++r)
+        if (r != root)
+          for_each_span(plan_.pieces[static_cast<std::size_t>(r)], dirty, width_,
+                        [&](const Span& s) { clear_span(image_.data(), s); });
+    for (;;) {
+      const Communicator::Completion c = comm_.wait_any(gather_handles_);
+      if (c.index == Communicator::kNoneCompleted) break;
+      const auto r = static_cast<int>(c.index);
+      const std::span<const std::byte> message(gather_buffer_.data() + gather_offsets_[c.index], c.bytes);
+      Decoded d;
+      try {
+        d = decode<P>(kind, message, image_, plan_.pieces[c.index], Combine::replace);
+      } catch (const WireError& e) {
+        throw WireError("gather: piece from rank " + std::to_string(r) + ": " + e.what());
+      }
+      dirty = unite(dirty, d.bounds);
+    }
+  }
+
+  // Every rank's statistics to the root, into reused records.
+  void gather_stats(int root) {
+    const int ranks = comm_.size(), me = comm_.rank();
+    serialize_into(rank_->stats(), my_record_);
+    const std::size_t n = my_record_.size();
+    if (me != root) {
+      RequestHandle h = comm_.post_send(root, std::as_bytes(std::span(my_record_)), kStatsTag);
+      comm_.wait_all(std::span(&h, 1));
+      return;
+    }
+    for (int r = 0; r < ranks; ++r) {
+      double* record = all_records_.data() + static_cast<std::size_t>(r) * n;
+      if (r == me) std::copy(my_record_.begin(), my_record_.end(), record);
+      else
+        stats_handles_[static_cast<std::size_t>(r)] =
+            comm_.post_receive(r, std::as_writable_bytes(std::span(record, n)), kStatsTag);
+    }
+    comm_.wait_all(stats_handles_);
+    for (int r = 0; r < ranks; ++r)
+      deserialize_into(std::span<const double>(all_records_.data() + static_cast<std::size_t>(r) * n, n),
+                       all_[static_cast<std::size_t>(r)]);
+  }
+
+  Communicator& comm_;
+  std::int64_t width_, height_;
+  CompositeOptions options_;
+  std::vector<int> order_, scratch_order_;
+  RankPlan plan_;
+  Image<P> image_;
+  Rect dirty_;  // holds every pixel of image_ that may be non-blank
+  std::optional<RankCompositor<P, W>> rank_;
+
+  std::vector<ReceiveBuffer> receive_slots_;  // receive i of a round lands in slot i
+  std::vector<Bytes> send_messages_;          // send i of a round is encoded into message i
+  std::vector<RequestHandle> receive_handles_, send_handles_;
+  std::vector<char> arrived_;
+  std::vector<std::size_t> lengths_;
+
+  ReceiveBuffer gather_buffer_;             // root: every other rank's piece
+  std::vector<std::size_t> gather_offsets_;  // rank r's piece at [offsets[r], offsets[r + 1])
+  std::vector<RequestHandle> gather_handles_;
+  Bytes piece_message_;
+
+  std::vector<double> my_record_, all_records_;
+  std::vector<RequestHandle> stats_handles_;
+  std::vector<RankStats> all_;
+  CompositeFrame<P> frame_;
+};
+
+// The reference method, behind the same interface: composites on rank 0 with serial_composite
+// (not allocation-free; it is the reference).
+template <class P>
+class SerialEngine final : public FrameEngine<P> {
+ public:
+  SerialEngine(Communicator& comm, std::int64_t width, std::int64_t height, CompositeOptions options)
+      : comm_(comm), width_(width), height_(height), options_(std::move(options)) {
+    resolve_order_into(options_.order, comm_.size(), order_);
+    check_order(order_, comm_.size());
+  }
+
+  const CompositeFrame<P>& run(Image<P>* adopted, std::span<const P> pixels, std::span<const int> order,
+                               FrameTarget target) override {
+    if (target.root != 0) throw std::invalid_argument("method 'serial' composites on rank 0 only");
+    resolve_order_into(order.empty() ? std::span<const int>(options_.order) : order, comm_.size(), order_);
+    check_order(order_, comm_.size());
+    Image<P> local;
+    if (adopted) {
+      local = std::move(*adopted);
+    } else {
+      if (pixels.size() != static_cast<std::size_t>(width_ * height_))
+        throw std::invalid_argument("composite got " + std::to_string(pixels.size()) + " pixels for a compositor of " +
+                                    std::to_string(width_) + "x" + std::to_string(height_));
+      local = Image<P>(width_, height_);
+      std::copy(pixels.begin(), pixels.end(), local.data());
+    }
+    if (local.width() != width_ || local.height() != height_)
+      throw std::invalid_argument("composite got an image of another size than the compositor's");
+    comm_.barrier();
+    Stopwatch clock;
+    CompositeResult<P> result = serial_composite(comm_, std::move(local), order_);
+    const double t_frame = comm_.max(clock.lap());
+    image_ = comm_.rank() == 0 ? std::move(result.image) : Image<P>(width_, height_);
+    frame_.width = width_;
+    frame_.height = height_;
+    frame_.pixels = std::span<const P>(image_.data(), image_.pixels().size());
+    frame_.image = comm_.rank() == 0 && !target.keep_distributed ? frame_.pixels : std::span<const P>();
+    frame_.piece = comm_.rank() == 0 ? whole_image(width_, height_) : Region{};
+    frame_.stats = result.stats;
+    frame_.stats.t_frame = t_frame;
+    frame_.all = result.all;
+    for (RankStats& r : frame_.all) r.t_frame = t_frame;
+    frame_.summary = result.summary;
+    frame_.summary.t_frame = comm_.rank() == 0 ? t_frame : 0;
+    frame_.t_frame = frame_.summary.t_frame;
+    return frame_;
+  }
+
+  Image<P> release_image() override { return std::move(image_); }
+
+ private:
+  Communicator& comm_;
+  std::int64_t width_, height_;
+  CompositeOptions options_;
+  std::vector<int> order_;
+  Image<P> image_;
+  CompositeFrame<P> frame_;
+};
 
 }  // namespace
 
@@ -83,17 +471,90 @@ std::vector<Plan> plans_for(const CompositeOptions& options, int ranks, std::int
     throw std::invalid_argument("method '" + method_name(method) + "' sends 16-bit rectangle coordinates; the image of " +
                                 std::to_string(width) + "x" + std::to_string(height) + " exceeds 65535 on a side");
   visit_format(format, [&](auto pixel) { visit_wire<decltype(pixel)>(options.wire, [](auto) {}); });
-  return make_plans(schedule_options(options), width, height, resolve_order(options, ranks));
+  std::vector<int> order = options.order;
+  if (order.empty()) {
+    order.resize(static_cast<std::size_t>(ranks));
+    std::iota(order.begin(), order.end(), 0);
+  }
+  positions_of(order, ranks);  // throws unless a permutation
+  return make_plans(schedule_options(options), width, height, order);
+}
+
+std::size_t max_message_bytes(EncodingKind encoding, const Region& region, std::int64_t image_width,
+                              std::size_t wire_pixel_bytes) {
+  constexpr std::size_t kHeaderRoom = 64;
+  const auto n = static_cast<std::size_t>(pixel_count(region, image_width));
+  const std::size_t pixels = n * wire_pixel_bytes;
+  switch (encoding) {
+    case EncodingKind::full: return pixels;
+    case EncodingKind::rect: return kHeaderRoom + pixels;
+    case EncodingKind::run_length:
+    case EncodingKind::rect_run_length:
+    case EncodingKind::adaptive:
+      // At most n + 1 runs of 2 bytes, and 4 bytes more for each run split at 65535.
+      return kHeaderRoom + pixels + 2 * (n + 1) + 4 * (n / 65535 + 1);
+  }
+  return kHeaderRoom + pixels;
+}
+
+template <class P>
+Compositor<P>::Compositor(Communicator& comm, std::int64_t width, std::int64_t height, CompositeOptions options) {
+  if (width < 0 || height < 0) throw std::invalid_argument("image size must not be negative");
+  if (options.method.serial) {
+    engine_ = std::make_unique<SerialEngine<P>>(comm, width, height, std::move(options));
+    return;
+  }
+  plans_for(options, comm.size(), width, height, FormatOf<P>::value);  // the checks, before any buffer
+  engine_ = visit_wire<P>(options.wire, [&](auto wire) -> std::unique_ptr<FrameEngine<P>> {
+    return std::make_unique<WireEngine<P, decltype(wire)>>(comm, width, height, options);
+  });
+}
+
+template <class P>
+Compositor<P>::~Compositor() = default;
+template <class P>
+Compositor<P>::Compositor(Compositor&&) noexcept = default;
+template <class P>
+Compositor<P>& Compositor<P>::operator=(Compositor&&) noexcept = default;
+
+template <class P>
+const CompositeFrame<P>& Compositor<P>::composite(std::span<const P> pixels, std::span<const int> order,
+                                                  FrameTarget target) {
+  return engine_->run(nullptr, pixels, order, target);
+}
+
+template <class P>
+const CompositeFrame<P>& Compositor<P>::composite(Image<P>&& image, std::span<const int> order, FrameTarget target) {
+  return engine_->run(&image, {}, order, target);
+}
+
+template <class P>
+Image<P> Compositor<P>::release_image() {
+  return engine_->release_image();
 }
 
 template <class P>
 CompositeResult<P> composite(Communicator& comm, Image<P> local, const CompositeOptions& options) {
-  if (options.method.serial) return serial_composite(comm, std::move(local), resolve_order(options, comm.size()));
-  const std::vector<Plan> plans = plans_for(options, comm.size(), local.width(), local.height(), FormatOf<P>::value);
-  return visit_wire<P>(options.wire, [&](auto wire) {
-    return run_plan<P, decltype(wire)>(comm, std::move(local), plans, options.method.encoding);
-  });
+  if (options.method.serial) {
+    std::vector<int> order;
+    resolve_order_into(options.order, comm.size(), order);
+    check_order(order, comm.size());
+    return serial_composite(comm, std::move(local), order);
+  }
+  Compositor<P> compositor(comm, local.width(), local.height(), options);
+  const CompositeFrame<P>& frame = compositor.composite(std::move(local));
+  CompositeResult<P> result;
+  result.stats = frame.stats;
+  result.all = frame.all;
+  result.summary = frame.summary;
+  if (!frame.image.empty()) result.image = compositor.release_image();
+  return result;
 }
+
+template class Compositor<GA64>;
+template class Compositor<RGBA32>;
+template class Compositor<GA32>;
+template class Compositor<RGBA8>;
 
 template CompositeResult<GA64> composite(Communicator&, Image<GA64>, const CompositeOptions&);
 template CompositeResult<RGBA32> composite(Communicator&, Image<RGBA32>, const CompositeOptions&);

@@ -1,6 +1,8 @@
 // The compositing driver: every rank passes its full-size subimage; rank 0 gets the final image.
 #pragma once
 
+#include <memory>
+#include <span>
 #include <vector>
 
 #include "sortlast/comm/communicator.hpp"
@@ -42,8 +44,74 @@ struct CompositeResult {
 // Composites the subimages of all ranks of `comm` with "over" in `options.order`. Every rank must
 // pass an image of the same size. Throws std::invalid_argument (on every rank alike) for options
 // the process count or image does not allow, or an order that is not a permutation.
-// `local` is consumed: it becomes the working buffer.
+// `local` is consumed: it becomes the working buffer. A one-frame shell over Compositor.
 template <class P>
 CompositeResult<P> composite(Communicator& comm, Image<P> local, const CompositeOptions& options);
+
+// Where a frame's result goes: gathered on `root`, or left where compositing ends (each rank
+// keeps its piece and its region; IceT's collection off).
+struct FrameTarget {
+  int root = 0;
+  bool keep_distributed = false;
+};
+
+// What one frame left on this rank. The spans point into the compositor and stay valid until
+// its next call.
+template <class P>
+struct CompositeFrame {
+  std::int64_t width = 0, height = 0;
+  // On the root after a gather: the final image, width x height pixels, row-major, premultiplied.
+  // Empty on other ranks and when the image is kept distributed.
+  std::span<const P> image;
+  // This rank's working image (width x height); its pixels in `piece` are this rank's part of
+  // the final image, the others are scratch. Set on every rank.
+  std::span<const P> pixels;
+  Region piece;                // this rank's part of the final image
+  RankStats stats;             // this rank's measurements (stats.t_frame: its own)
+  std::vector<RankStats> all;  // every rank's, on the root only
+  Summary summary;             // totals over ranks, on the root only
+  double t_frame = 0;          // on the root: summary.t_frame, the call's wall time as the user sees it
+};
+
+template <class P>
+class FrameEngine;
+
+// A compositor that lives across frames: made once per communicator, image size, pixel format
+// and options, it owns this rank's plan (rebuilt only when the visibility order changes) and
+// every send, receive and encode buffer and the working image, so that its second and later
+// calls with the same order allocate nothing. Every rank of `comm` makes one and calls it alike.
+template <class P>
+class Compositor {
+ public:
+  // Throws std::invalid_argument (on every rank alike) for options the process count or image
+  // size does not allow; `options.order` is the order used when a call passes none.
+  Compositor(Communicator& comm, std::int64_t width, std::int64_t height, CompositeOptions options);
+  ~Compositor();
+  Compositor(Compositor&&) noexcept;
+  Compositor& operator=(Compositor&&) noexcept;
+
+  // One frame. `pixels`: this rank's width*height premultiplied pixels, row-major; read, not
+  // kept (only the rows of their bounding rectangle are copied). `order`: ranks front to back
+  // (empty: the options' order, whose empty is rank order). Starts with a barrier, so t_frame
+  // counts from a common start. Throws std::invalid_argument for a wrong pixel count, root or
+  // order; WireError for a malformed message (the compositor is then unusable).
+  const CompositeFrame<P>& composite(std::span<const P> pixels, std::span<const int> order = {},
+                                     FrameTarget target = {});
+  // The same, taking `image` (width x height) as the working image instead of copying it.
+  const CompositeFrame<P>& composite(Image<P>&& image, std::span<const int> order = {}, FrameTarget target = {});
+
+  // Hands over the working image (the final image on the root after a gather); the next call
+  // makes a new one.
+  Image<P> release_image();
+
+ private:
+  std::unique_ptr<FrameEngine<P>> engine_;
+};
+
+// The longest message `encoding` can make for the pixels of `region` in an image `image_width`
+// wide with wire pixels of `wire_pixel_bytes`: what a receive buffer must hold. Includes room
+// for a rectangle header of up to 64 bytes and run codes for alternating runs.
+std::size_t max_message_bytes(EncodingKind encoding, const Region& region, std::int64_t image_width,
+                              std::size_t wire_pixel_bytes);
 
 }  // namespace sortlast

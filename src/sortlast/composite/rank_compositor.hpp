@@ -4,6 +4,7 @@
 // Both therefore do exactly the same pixel work in the same order.
 #pragma once
 
+#include <algorithm>
 #include <vector>
 
 #include "sortlast/composite/statistics.hpp"
@@ -13,78 +14,114 @@
 
 namespace sortlast {
 
-// P is the compositing pixel, W the pixel on the wire.
+// P is the compositing pixel, W the pixel on the wire. The object works on an image and a plan
+// that its owner keeps (the driver's working image across frames, or a virtual rank's
+// subimage), and may be reused for any number of frames: start_frame() begins each.
 template <class P, class W>
 class RankCompositor {
  public:
-  // Takes this rank's subimage and plan. The rectangle encodings find the bounding rectangle of
-  // the subimage here, once (timed as encoding of the first round).
-  RankCompositor(Image<P> local, const Plan& plan, EncodingKind encoding, int rank)
-      : image_(std::move(local)), plan_(plan), encoding_(encoding), bounds_(image_.bounds()) {
+  // Works on `image` with `plan`; both must outlive this object (the image may be reassigned
+  // between frames, to one of the same size).
+  RankCompositor(Image<P>& image, const Plan& plan, EncodingKind encoding, int rank)
+      : image_(&image), plan_(&plan), encoding_(encoding), bounds_(image.bounds()) {
     stats_.rank = rank;
-    stats_.stages.resize(plan_.rounds.size());
-    if (uses_rect(encoding_)) {
-      Stopwatch clock;
-      bounds_ = bounding_rect(image_);
-      initial_bounds_time_ = clock.lap();
-    }
+    stats_.stages.resize(plan.rounds.size());
   }
 
-  std::size_t rounds() const { return plan_.rounds.size(); }
-  const Round& round(std::size_t k) const { return plan_.rounds[k]; }
+  // Starts a frame: the image holds this rank's subimage, with every non-blank pixel inside
+  // `bounds`; finding them took `bounds_seconds` (counted as encoding of the first round, and
+  // only for the encodings that send rectangles). Resets the statistics.
+  void start_frame(const Rect& bounds, double bounds_seconds) {
+    for (StageStats& s : stats_.stages) s = StageStats{};
+    stats_.t_gather = 0;
+    stats_.t_frame = 0;
+    bounds_ = uses_rect(encoding_) ? intersect(bounds, image_->bounds()) : image_->bounds();
+    dirty_ = intersect(bounds, image_->bounds());
+    if (uses_rect(encoding_) && !stats_.stages.empty()) stats_.stages[0].t_encode += bounds_seconds;
+  }
 
-  // Encodes the sends of round k, one message per send in plan order, into `messages`.
-  void encode_round(std::size_t k, std::vector<Bytes>& messages) {
-    const Round& r = plan_.rounds[k];
-    StageStats& stage = stats_.stages[k];
+  // As start_frame(bounds, seconds), finding the bounding rectangle itself when the encoding
+  // needs one (and otherwise taking the whole image).
+  void start_frame() {
+    if (!uses_rect(encoding_)) return start_frame(image_->bounds(), 0);
     Stopwatch clock;
-    messages.resize(r.sends.size());
-    for (std::size_t i = 0; i < r.sends.size(); ++i) {
-      messages[i].clear();
-      encode<W>(encoding_, image_, r.sends[i].region, bounds_, messages[i]);
-      stage.bytes_sent += static_cast<std::int64_t>(messages[i].size());
-    }
-    stage.messages_sent = static_cast<std::int64_t>(r.sends.size());
+    const Rect bounds = bounding_rect(*image_);
+    start_frame(bounds, clock.lap());
+  }
+
+  std::size_t rounds() const { return plan_->rounds.size(); }
+  const Round& round(std::size_t k) const { return plan_->rounds[k]; }
+
+  // Begins round k: its sends are encoded from the pixels this rank owns now, whatever it
+  // receives in the round meanwhile. Call before encode_send() and composite_receive() of k.
+  void begin_round(std::size_t k) {
+    const Round& r = plan_->rounds[k];
+    send_bounds_ = bounds_;
     bounds_ = intersect(bounds_, r.keep.rect);
-    stage.t_encode += clock.lap() + (k == 0 ? initial_bounds_time_ : 0);
+    stats_.stages[k].messages_sent = static_cast<std::int64_t>(r.sends.size());
+    stats_.stages[k].messages_received = static_cast<std::int64_t>(r.receives.size());
   }
 
-  // Combines the messages of round k's receives, one per receive in plan order. Throws
-  // WireError naming the round and the sender for a malformed message.
-  void composite_round(std::size_t k, std::span<const Bytes> messages) {
-    const Round& r = plan_.rounds[k];
+  // Replaces `message` by the message of send i of round k.
+  void encode_send(std::size_t k, std::size_t i, Bytes& message) {
     StageStats& stage = stats_.stages[k];
     Stopwatch clock;
-    for (std::size_t i = 0; i < r.receives.size(); ++i) {
-      const Transfer& t = r.receives[i];
-      const Combine mode = t.peer_in_front ? Combine::incoming_in_front : Combine::incoming_behind;
-      Decoded d;
-      try {
-        d = decode<W>(encoding_, messages[i], image_, t.region, mode);
-      } catch (const WireError& e) {
-        throw WireError("round " + std::to_string(k + 1) + ": message from rank " + std::to_string(t.peer) + ": " +
-                        e.what());
-      }
-      bounds_ = unite(bounds_, d.bounds);
-      stage.pixels_composited += d.pixels;
-      stage.bytes_received += static_cast<std::int64_t>(messages[i].size());
+    message.clear();
+    encode<W>(encoding_, *image_, plan_->rounds[k].sends[i].region, send_bounds_, message);
+    stage.bytes_sent += static_cast<std::int64_t>(message.size());
+    stage.t_encode += clock.lap();
+  }
+
+  // Combines `message`, receive i of round k, into the image. The receives of a round must be
+  // combined in plan order. Throws WireError naming the round and the sender for a malformed
+  // message.
+  void composite_receive(std::size_t k, std::size_t i, std::span<const std::byte> message) {
+    const Transfer& t = plan_->rounds[k].receives[i];
+    StageStats& stage = stats_.stages[k];
+    Stopwatch clock;
+    const Combine mode = t.peer_in_front ? Combine::incoming_in_front : Combine::incoming_behind;
+    Decoded d;
+    try {
+      d = decode<W>(encoding_, message, *image_, t.region, mode);
+    } catch (const WireError& e) {
+      throw WireError("round " + std::to_string(k + 1) + ": message from rank " + std::to_string(t.peer) + ": " +
+                      e.what());
     }
-    stage.messages_received = static_cast<std::int64_t>(r.receives.size());
+    bounds_ = unite(bounds_, d.bounds);
+    dirty_ = unite(dirty_, d.bounds);
+    stage.pixels_composited += d.pixels;
+    stage.bytes_received += static_cast<std::int64_t>(message.size());
     stage.t_composite += clock.lap();
+  }
+
+  // Round k at once, for callers that hold all its messages: the sends' messages into
+  // `messages` (one per send, in plan order), or the receives' messages combined.
+  void encode_round(std::size_t k, std::vector<Bytes>& messages) {
+    begin_round(k);
+    messages.resize(plan_->rounds[k].sends.size());
+    for (std::size_t i = 0; i < messages.size(); ++i) encode_send(k, i, messages[i]);
+  }
+  void composite_round(std::size_t k, std::span<const Bytes> messages) {
+    for (std::size_t i = 0; i < plan_->rounds[k].receives.size(); ++i) composite_receive(k, i, messages[i]);
   }
 
   void add_comm_time(std::size_t k, double seconds) { stats_.stages[k].t_comm += seconds; }
 
-  Image<P>& image() { return image_; }
-  const Region& result() const { return plan_.result; }
+  Image<P>& image() { return *image_; }
+  const Region& result() const { return plan_->result; }
   RankStats& stats() { return stats_; }
+  // A rectangle holding every non-blank pixel this rank owns now (not always the tightest).
+  const Rect& bounds() const { return bounds_; }
+  // A rectangle holding every pixel of the image that may be non-blank since start_frame().
+  const Rect& dirty() const { return dirty_; }
 
  private:
-  Image<P> image_;
-  Plan plan_;
+  Image<P>* image_;
+  const Plan* plan_;
   EncodingKind encoding_;
-  Rect bounds_;  // holds every non-blank pixel this rank owns (not always the tightest such)
-  double initial_bounds_time_ = 0;
+  Rect bounds_;       // holds every non-blank pixel this rank owns (not always the tightest such)
+  Rect send_bounds_;  // bounds_ as the current round began: what its sends are encoded within
+  Rect dirty_;
   RankStats stats_;
 };
 

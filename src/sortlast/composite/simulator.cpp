@@ -83,7 +83,10 @@ SimulationResult<P> run_virtual_ranks(std::vector<Image<P>>& subimages, const st
   const std::int64_t width = subimages[0].width(), height = subimages[0].height();
   std::vector<RankCompositor<P, W>> compositors;
   compositors.reserve(static_cast<std::size_t>(ranks));
-  for (int r = 0; r < ranks; ++r) compositors.emplace_back(std::move(subimages[r]), plans[r], encoding, r);
+  for (int r = 0; r < ranks; ++r) {
+    compositors.emplace_back(subimages[r], plans[r], encoding, r);
+    compositors.back().start_frame();
+  }
 
   // The encodings that write blank pixels into the receiver's image (all of a region, or all of
   // a rectangle) would make every virtual rank hold whole regions.

@@ -42,6 +42,7 @@ Summary summarize(const std::vector<RankStats>& ranks) {
     out.t_comm = std::max(out.t_comm, r.t_comm());
     out.t_total = std::max(out.t_total, r.t_comp() + r.t_comm());
     out.t_gather = std::max(out.t_gather, r.t_gather);
+    out.t_frame = std::max(out.t_frame, r.t_frame);
     out.m_max = std::max(out.m_max, r.bytes_received());
     out.bytes_sent += r.bytes_sent();
   }
@@ -49,34 +50,55 @@ Summary summarize(const std::vector<RankStats>& ranks) {
 }
 
 namespace {
-constexpr std::size_t kHeader = 3;  // rank, stage count, t_gather
+constexpr std::size_t kHeader = 4;  // rank, stage count, t_gather, t_frame
 constexpr std::size_t kPerStage = 8;
 }  // namespace
 
-std::vector<double> serialize(const RankStats& stats) {
-  std::vector<double> flat{static_cast<double>(stats.rank), static_cast<double>(stats.stages.size()), stats.t_gather};
+std::size_t serialized_length(std::size_t stages) { return kHeader + stages * kPerStage; }
+
+void serialize_into(const RankStats& stats, std::span<double> flat) {
+  if (flat.size() != serialized_length(stats.stages.size()))
+    throw std::logic_error("statistics record buffer of the wrong length");
+  flat[0] = static_cast<double>(stats.rank);
+  flat[1] = static_cast<double>(stats.stages.size());
+  flat[2] = stats.t_gather;
+  flat[3] = stats.t_frame;
+  double* v = flat.data() + kHeader;
   for (const StageStats& s : stats.stages) {
-    flat.insert(flat.end(), {static_cast<double>(s.bytes_sent), static_cast<double>(s.bytes_received),
-                             static_cast<double>(s.messages_sent), static_cast<double>(s.messages_received),
-                             static_cast<double>(s.pixels_composited), s.t_encode,
-                             s.t_composite, s.t_comm});
+    const double fields[kPerStage] = {static_cast<double>(s.bytes_sent),        static_cast<double>(s.bytes_received),
+                                      static_cast<double>(s.messages_sent),     static_cast<double>(s.messages_received),
+                                      static_cast<double>(s.pixels_composited), s.t_encode,
+                                      s.t_composite,                            s.t_comm};
+    std::copy(fields, fields + kPerStage, v);
+    v += kPerStage;
   }
+}
+
+void deserialize_into(std::span<const double> flat, RankStats& into) {
+  if (flat.size() < kHeader) throw std::runtime_error("statistics record too short");
+  const auto n = static_cast<std::size_t>(flat[1]);
+  if (flat.size() != serialized_length(n)) throw std::runtime_error("statistics record of the wrong length");
+  into.rank = static_cast<int>(flat[0]);
+  into.t_gather = flat[2];
+  into.t_frame = flat[3];
+  into.stages.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* v = flat.data() + kHeader + i * kPerStage;
+    into.stages[i] = {static_cast<std::int64_t>(v[0]), static_cast<std::int64_t>(v[1]),
+                      static_cast<std::int64_t>(v[2]), static_cast<std::int64_t>(v[3]),
+                      static_cast<std::int64_t>(v[4]), v[5], v[6], v[7]};
+  }
+}
+
+std::vector<double> serialize(const RankStats& stats) {
+  std::vector<double> flat(serialized_length(stats.stages.size()));
+  serialize_into(stats, flat);
   return flat;
 }
 
 RankStats deserialize_rank_stats(const std::vector<double>& flat) {
-  if (flat.size() < kHeader) throw std::runtime_error("statistics record too short");
   RankStats r;
-  r.rank = static_cast<int>(flat[0]);
-  const auto n = static_cast<std::size_t>(flat[1]);
-  r.t_gather = flat[2];
-  if (flat.size() != kHeader + n * kPerStage) throw std::runtime_error("statistics record of the wrong length");
-  for (std::size_t i = 0; i < n; ++i) {
-    const double* v = flat.data() + kHeader + i * kPerStage;
-    r.stages.push_back({static_cast<std::int64_t>(v[0]), static_cast<std::int64_t>(v[1]),
-                        static_cast<std::int64_t>(v[2]), static_cast<std::int64_t>(v[3]),
-                        static_cast<std::int64_t>(v[4]), v[5], v[6], v[7]});
-  }
+  deserialize_into(flat, r);
   return r;
 }
 

@@ -24,6 +24,7 @@ nlohmann::json stats_to_json(const Method& method, PixelFormat format, std::int6
                         {"t_comp", r.t_comp()},
                         {"t_comm", r.t_comm()},
                         {"t_gather", r.t_gather},
+                        {"t_frame", r.t_frame},
                         {"stages", stages}});
   }
   return {{"method", method_name(method)},
@@ -36,6 +37,7 @@ nlohmann::json stats_to_json(const Method& method, PixelFormat format, std::int6
           {"t_comm", summary.t_comm},
           {"t_total", summary.t_total},
           {"t_gather", summary.t_gather},
+          {"t_frame", summary.t_frame},
           {"m_max", summary.m_max},
           {"bytes_sent", summary.bytes_sent},
           {"per_rank", per_rank}};
@@ -60,11 +62,12 @@ nlohmann::json stats_to_json(const Method& method, PixelFormat format, std::int6
   out["t_comm"] = median_of(&Summary::t_comm);
   out["t_total"] = median_of(&Summary::t_total);
   out["t_gather"] = median_of(&Summary::t_gather);
+  out["t_frame"] = median_of(&Summary::t_frame);
   out["repeat"] = runs.size();
   nlohmann::json list = nlohmann::json::array();
   for (const Summary& s : runs)
     list.push_back({{"t_comp", s.t_comp}, {"t_comm", s.t_comm}, {"t_total", s.t_total}, {"t_gather", s.t_gather},
-                    {"m_max", s.m_max}});
+                    {"t_frame", s.t_frame}, {"m_max", s.m_max}});
   out["runs"] = list;
   return out;
 }

@@ -1,5 +1,5 @@
 // Compositing statistics as JSON, in the keys the README documents (method, ranks, width,
-// height, pixel_bytes, t_comp, t_comm, t_total, t_gather, m_max, bytes_sent, per_rank).
+// height, pixel_bytes, t_comp, t_comm, t_total, t_gather, t_frame, m_max, bytes_sent, per_rank).
 #pragma once
 
 #include <nlohmann/json.hpp>
