@@ -1,0 +1,214 @@
+// The compositor that lives across frames: reused calls with different images and orders equal
+// `serial`, the image kept distributed reassembles to it, the root may be any rank, and a call
+// after the first ones allocates nothing (counted by replacing the global operator new).
+#include <gtest/gtest.h>
+#include <mpi.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <numeric>
+
+#include "sortlast/comm/mpi_communicator.hpp"
+#include "sortlast/composite/compositor.hpp"
+#include "test_images.hpp"
+
+// The replacements pair malloc with free throughout; GCC cannot see that through inlining.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+namespace {
+std::atomic<bool> counting{false};
+std::atomic<long> allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace sortlast {
+namespace {
+
+using sortlast::testing::max_difference;
+using sortlast::testing::random_sparse_image;
+
+constexpr std::int64_t kWidth = 57, kHeight = 43;
+
+std::vector<int> shuffled(int p, unsigned seed) {
+  std::vector<int> order(static_cast<std::size_t>(p));
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937 rng(seed);
+  std::shuffle(order.begin(), order.end(), rng);
+  return order;
+}
+
+// Frame `f` of rank `rank`: a different blob every frame; frame 2 is blank on every other rank.
+Image<RGBA32> frame_image(int rank, int f) {
+  if (f == 2 && rank % 2 == 1) return Image<RGBA32>(kWidth, kHeight);
+  return random_sparse_image<RGBA32>(kWidth, kHeight, 1000u * static_cast<std::uint32_t>(f + 1) +
+                                                          static_cast<std::uint32_t>(rank));
+}
+
+std::vector<CompositeOptions> methods() {
+  std::vector<CompositeOptions> out;
+  for (const std::string& name : all_method_names()) {
+    const Method m = parse_method(name);
+    if (m.serial) continue;
+    out.push_back({m, {}, Remainder::telescope});
+    if (m.schedule == ScheduleKind::halves) out.push_back({m, {}, Remainder::fold});
+  }
+  return out;
+}
+
+std::string describe(const CompositeOptions& o) {
+  return method_name(o.method) + "/" + std::string(remainder_name(o.remainder));
+}
+
+Image<RGBA32> serial_of(Communicator& comm, int f, const std::vector<int>& order) {
+  return composite(comm, frame_image(comm.rank(), f), {parse_method("serial"), order}).image;
+}
+
+Image<RGBA32> as_image(std::span<const RGBA32> pixels) {
+  Image<RGBA32> out(kWidth, kHeight);
+  std::copy(pixels.begin(), pixels.end(), out.data());
+  return out;
+}
+
+TEST(Compositor, ReusedWithDifferentImagesAndOrdersEqualsSerial) {
+  auto comm = make_world_communicator();
+  const int p = comm->size();
+  const std::vector<int> first = shuffled(p, 7), second = shuffled(p, 8);
+  std::vector<Image<RGBA32>> reference;
+  for (int f = 0; f < 3; ++f) reference.push_back(serial_of(*comm, f, first));
+  const Image<RGBA32> reordered = serial_of(*comm, 1, second);
+  for (const CompositeOptions& base : methods()) {
+    CompositeOptions options = base;
+    options.order = first;
+    Compositor<RGBA32> compositor(*comm, kWidth, kHeight, options);
+    // Frames 0, 1, 2, then frame 1 again in another order, then frame 0 in the first order.
+    const std::pair<int, const std::vector<int>*> calls[] = {{0, &first}, {1, &first}, {2, &first}, {1, &second},
+                                                             {0, &first}};
+    for (const auto& [f, order] : calls) {
+      const Image<RGBA32> mine = frame_image(comm->rank(), f);
+      const auto& frame = compositor.composite(std::span<const RGBA32>(mine.data(), mine.pixels().size()), *order);
+      if (comm->rank() != 0) {
+        EXPECT_TRUE(frame.image.empty());
+        continue;
+      }
+      const Image<RGBA32>& expected = order == &second ? reordered : reference[static_cast<std::size_t>(f)];
+      ASSERT_EQ(frame.image.size(), static_cast<std::size_t>(kWidth * kHeight));
+      EXPECT_LE(max_difference(as_image(frame.image), expected), 1e-5) << describe(options) << " frame " << f;
+      EXPECT_EQ(static_cast<int>(frame.all.size()), p);
+      EXPECT_GE(frame.t_frame, frame.summary.t_gather);
+    }
+  }
+}
+
+// Every rank's piece placed into a blank image, summed over ranks (pieces are disjoint, so the
+// sum is exact), equals serial; the pieces cover the image exactly once.
+TEST(Compositor, KeptDistributedPiecesReassembleToSerial) {
+  auto comm = make_world_communicator();
+  const std::vector<int> order = shuffled(comm->size(), 9);
+  const Image<RGBA32> expected = serial_of(*comm, 0, order);
+  for (const CompositeOptions& base : methods()) {
+    CompositeOptions options = base;
+    options.order = order;
+    Compositor<RGBA32> compositor(*comm, kWidth, kHeight, options);
+    for (int f = 0; f < 2; ++f) {
+      const Image<RGBA32> mine = frame_image(comm->rank(), 0);
+      const auto& frame =
+          compositor.composite(std::span<const RGBA32>(mine.data(), mine.pixels().size()), {}, FrameTarget{0, true});
+      EXPECT_TRUE(frame.image.empty());
+      Image<RGBA32> placed(kWidth, kHeight);
+      for_each_span(frame.piece, frame.piece.rect, kWidth, [&](const Span& s) {
+        for (std::int64_t i = 0; i < s.count; ++i)
+          placed.data()[s.start + i * s.step] = frame.pixels[static_cast<std::size_t>(s.start + i * s.step)];
+      });
+      std::int64_t count = pixel_count(frame.piece, kWidth), total = 0;
+      MPI_Allreduce(&count, &total, 1, MPI_INT64_T, MPI_SUM, MPI_COMM_WORLD);
+      EXPECT_EQ(total, kWidth * kHeight) << describe(options);
+      Image<RGBA32> sum(kWidth, kHeight);
+      MPI_Reduce(placed.data(), sum.data(), static_cast<int>(kWidth * kHeight * 4), MPI_FLOAT, MPI_SUM, 0,
+                 MPI_COMM_WORLD);
+      if (comm->rank() == 0) {
+        EXPECT_LE(max_difference(sum, expected), 1e-5) << describe(options);
+      }
+    }
+  }
+}
+
+TEST(Compositor, GathersOnAnyRoot) {
+  auto comm = make_world_communicator();
+  const int p = comm->size();
+  const std::vector<int> order = shuffled(p, 10);
+  Image<RGBA32> expected = serial_of(*comm, 1, order);
+  if (comm->rank() != 0) expected = Image<RGBA32>(kWidth, kHeight);
+  MPI_Bcast(expected.data(), static_cast<int>(kWidth * kHeight * 4), MPI_FLOAT, 0, MPI_COMM_WORLD);
+  for (const char* name : {"bsbrc", "bslc", "radixk-auto", "direct-brc", "bs"}) {
+    Compositor<RGBA32> compositor(*comm, kWidth, kHeight, {parse_method(name), order});
+    for (int root : {p - 1, p / 2, 0}) {
+      const Image<RGBA32> mine = frame_image(comm->rank(), 1);
+      const auto& frame =
+          compositor.composite(std::span<const RGBA32>(mine.data(), mine.pixels().size()), {}, FrameTarget{root});
+      if (comm->rank() != root) {
+        EXPECT_TRUE(frame.image.empty());
+        continue;
+      }
+      EXPECT_LE(max_difference(as_image(frame.image), expected), 1e-5) << name << " root " << root;
+      EXPECT_EQ(static_cast<int>(frame.all.size()), p);
+    }
+  }
+}
+
+TEST(Compositor, LaterCallsAllocateNothing) {
+  auto comm = make_world_communicator();
+  const std::vector<int> order = shuffled(comm->size(), 11);
+  const Image<RGBA32> a = frame_image(comm->rank(), 0), b = frame_image(comm->rank(), 1);
+  for (const char* name : {"bsbrc", "bslc", "radixk-auto", "direct-brc", "bs", "bsbr", "bsi-brc", "radixk-rle"}) {
+    for (const FrameTarget target : {FrameTarget{0, false}, FrameTarget{0, true}}) {
+      allocations = 0;
+      counting = true;
+      Compositor<RGBA32> compositor(*comm, kWidth, kHeight, {parse_method(name), order});
+      counting = false;
+      EXPECT_GT(allocations.load(), 0) << "the count sees the compositor's own buffers";
+      const auto call = [&](const Image<RGBA32>& image) {
+        compositor.composite(std::span<const RGBA32>(image.data(), image.pixels().size()), order, target);
+      };
+      call(a);
+      call(b);
+      allocations = 0;
+      counting = true;
+      call(a);
+      call(b);
+      call(a);
+      counting = false;
+      EXPECT_EQ(allocations.load(), 0) << name << (target.keep_distributed ? " distributed" : " gathered");
+    }
+  }
+}
+
+TEST(Compositor, RefusesWrongPixelCountRootAndOrderOnEveryRank) {
+  auto comm = make_world_communicator();
+  Compositor<GA32> compositor(*comm, 4, 4, {parse_method("bsbrc"), {}});
+  std::vector<GA32> pixels(15);
+  EXPECT_THROW(compositor.composite(pixels), std::invalid_argument);
+  pixels.resize(16);
+  EXPECT_THROW(compositor.composite(pixels, {}, FrameTarget{comm->size()}), std::invalid_argument);
+  std::vector<int> order(static_cast<std::size_t>(comm->size()), 0);
+  if (comm->size() == 1) order = {1};
+  EXPECT_THROW(compositor.composite(pixels, order), std::invalid_argument);
+  // Still usable after refusing.
+  const auto& frame = compositor.composite(pixels);
+  if (comm->rank() == 0) {
+    EXPECT_EQ(frame.image.size(), 16u);
+  }
+}
+
+}  // namespace
+}  // namespace sortlast
