@@ -54,6 +54,44 @@ TEST(LargeMessages, ExchangeWithEveryRankInPieces) {
   }
 }
 
+// The non-blocking calls: every rank posts a receive from and a send to every other rank at
+// once, with buffers larger than the messages, and collects them in whatever order they end.
+TEST(LargeMessages, PostedSendsAndReceivesInPiecesCompleteInAnyOrder) {
+  auto comm = make_world_communicator(kPiece);
+  const int p = comm->size(), me = comm->rank();
+  for (const std::size_t n : kLengths) {
+    std::vector<Bytes> out(static_cast<std::size_t>(p)), in(static_cast<std::size_t>(p));
+    std::vector<Communicator::RequestHandle> receives(static_cast<std::size_t>(p), Communicator::kNoRequest);
+    std::vector<Communicator::RequestHandle> sends(static_cast<std::size_t>(p), Communicator::kNoRequest);
+    for (int r = 0; r < p; ++r) {
+      if (r == me) continue;
+      const auto at = static_cast<std::size_t>(r);
+      in[at].assign(n + static_cast<std::size_t>(me) + kPiece + 3, std::byte{9});  // room to spare
+      receives[at] = comm->post_receive(r, in[at], 79);
+    }
+    for (int r = 0; r < p; ++r) {
+      if (r == me) continue;
+      const auto at = static_cast<std::size_t>(r);
+      out[at] = payload(me, r, n + static_cast<std::size_t>(r));
+      sends[at] = comm->post_send(r, out[at], 79);
+    }
+    int completed = 0;
+    for (;;) {
+      const Communicator::Completion c = comm->wait_any(receives);
+      if (c.index == Communicator::kNoneCompleted) break;
+      ++completed;
+      const int from = static_cast<int>(c.index);
+      ASSERT_EQ(c.bytes, n + static_cast<std::size_t>(me)) << "from " << from;
+      in[c.index].resize(c.bytes);
+      EXPECT_EQ(in[c.index], payload(from, me, n + static_cast<std::size_t>(me))) << "n " << n << " from " << from;
+      EXPECT_EQ(receives[c.index], Communicator::kNoRequest);
+    }
+    EXPECT_EQ(completed, p - 1);
+    comm->wait_all(sends);
+    for (const auto h : sends) EXPECT_EQ(h, Communicator::kNoRequest);
+  }
+}
+
 TEST(LargeMessages, SendAndReceiveInPieces) {
   auto comm = make_world_communicator(kPiece);
   if (comm->size() < 2) GTEST_SKIP() << "needs two ranks";
