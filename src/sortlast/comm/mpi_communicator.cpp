@@ -2,6 +2,8 @@
 
 #include <mpi.h>
 
+#include "sortlast/comm/mpi_comm.hpp"
+
 #include <algorithm>
 #include <climits>
 #include <cstdio>
@@ -33,6 +35,13 @@ class MpiCommunicator final : public Communicator {
  public:
   explicit MpiCommunicator(std::size_t chunk_bytes) : chunk_(checked_message_chunk(chunk_bytes)) {
     check(MPI_Comm_dup(MPI_COMM_WORLD, &comm_), "MPI_Comm_dup");
+    MPI_Comm_rank(comm_, &rank_);
+    MPI_Comm_size(comm_, &size_);
+  }
+  // Over a duplicate of the caller's communicator `base`.
+  MpiCommunicator(MPI_Comm base, std::size_t chunk_bytes) : chunk_(checked_message_chunk(chunk_bytes)) {
+    if (base == MPI_COMM_NULL) throw std::invalid_argument("the MPI communicator is MPI_COMM_NULL");
+    check(MPI_Comm_dup(base, &comm_), "MPI_Comm_dup");
     MPI_Comm_rank(comm_, &rank_);
     MPI_Comm_size(comm_, &size_);
   }
@@ -195,6 +204,14 @@ MpiSession::~MpiSession() {
 
 std::unique_ptr<Communicator> make_world_communicator(std::size_t chunk_bytes) {
   return std::make_unique<MpiCommunicator>(chunk_bytes);
+}
+
+// The caller's communicator (sortlast/comm/mpi_comm.hpp).
+std::unique_ptr<Communicator> make_communicator(MPI_Comm base, std::size_t chunk_bytes) {
+  int initialized = 0;
+  MPI_Initialized(&initialized);
+  if (!initialized) throw std::runtime_error("MPI is not initialised: call MPI_Init before making a compositor");
+  return std::make_unique<MpiCommunicator>(base, chunk_bytes);
 }
 
 }  // namespace sortlast

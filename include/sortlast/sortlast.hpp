@@ -1,0 +1,141 @@
+// sortlast's public C++ API: sort-last image compositing on the caller's MPI communicator.
+//
+// Every rank of a communicator holds a full-size image of premultiplied pixels (colour channels
+// already multiplied by the opacity, opacity last), rendered from its share of the data. A
+// Compositor composites them with "over" in visibility order into one image on a chosen root
+// rank, or leaves each rank its own piece of the result. It is made once (collectively) and used
+// for every frame. Errors are sortlast::api::Error exceptions whose message names the problem.
+//
+// This header and sortlast.h (the C API) are all a caller may rely on; nothing under them is
+// installed. MPI must be initialised before a Compositor is made and finalised after it is gone.
+#pragma once
+
+#include <mpi.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace sortlast::api {
+
+// The pixel formats, named as on the command line. Channels are interleaved per pixel.
+enum class PixelFormat {
+  rgba32,  // red, green, blue, opacity as float
+  ga64,    // grey, opacity as double
+  ga32,    // grey, opacity as float
+  rgba8,   // red, green, blue, opacity as uint8_t (0..255)
+};
+
+// The number of channels and the bytes of one pixel of `format`.
+int channels(PixelFormat format);
+std::size_t pixel_bytes(PixelFormat format);
+// "rgba32", "ga64", "ga32", "rgba8", and back; parse throws Error on any other name.
+std::string_view format_name(PixelFormat format);
+PixelFormat parse_pixel_format(std::string_view name);
+
+// What every failure of this API throws: a one-line message naming the input at fault.
+class Error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// The pixels a rank holds after compositing: those of the rectangle [x0, x1) x [y0, y1) whose
+// row-major index y * width + x is congruent to `phase` modulo `stride` (stride 1 for every
+// method but the interleaved ones, bslc and bsi-*).
+struct Region {
+  std::int64_t x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  std::int64_t phase = 0, stride = 1;
+};
+
+// Where a frame's result goes: the whole image to rank `root` of the communicator, or, with
+// keep_distributed, each rank keeps its own piece (no gather; `root` is then ignored).
+struct Target {
+  int root = 0;
+  bool keep_distributed = false;
+};
+
+// How a compositor composites.
+struct Options {
+  // A method name of `sortlast composite --method`: bs, bsbr, bslc, bsbrc, radixk, direct,
+  // <bs|bsi|radixk|direct>-<full|br|rle|brc|auto>, or serial (the gather-everything reference).
+  std::string method = "bsbrc";
+  // Empty: none (the result stays transparent where nothing was drawn). Otherwise one
+  // premultiplied value per channel (0..1, also for rgba8), composited behind the result.
+  std::vector<double> background = {};
+};
+
+// The result of one frame: views into the compositor's own buffer, valid until its next call.
+struct Frame {
+  // width x height pixels of the compositor's format, of which those of `region` are the result:
+  // the whole image on the root, this rank's piece when kept distributed, and empty (region
+  // empty) on a rank that gets nothing.
+  std::span<const std::byte> pixels;
+  Region region;
+  std::int64_t width = 0, height = 0;
+
+  // `pixels` as channel values of type T, which must be the format's channel type: float for
+  // rgba32 and ga32, double for ga64, std::uint8_t for rgba8.
+  template <class T>
+  std::span<const T> pixels_as() const {
+    return {reinterpret_cast<const T*>(pixels.data()), pixels.size() / sizeof(T)};
+  }
+};
+
+// What the last frame measured. The totals are the largest over ranks (times, m_max) and the sum
+// (bytes_sent), known on rank 0 of the communicator and zero elsewhere; the rank_ fields are this
+// rank's own.
+struct Stats {
+  double t_comp = 0;    // seconds of encoding and compositing, largest over ranks
+  double t_comm = 0;    // seconds inside communication, largest over ranks
+  double t_total = 0;   // largest over ranks of their sum
+  double t_gather = 0;  // seconds to gather the image on the root, largest over ranks
+  std::int64_t m_max = 0;       // the most bytes any rank received (the paper's Mmax)
+  std::int64_t bytes_sent = 0;  // by all ranks in all stages
+  int stages = 0;               // compositing stages this rank ran
+  std::int64_t rank_bytes_sent = 0, rank_bytes_received = 0;
+  double rank_t_comp = 0, rank_t_comm = 0;
+};
+
+// A compositor for width x height images of one pixel format on a communicator: collective over
+// `comm` (every rank makes it with the same arguments). It duplicates `comm`, so its messages
+// never meet the caller's, and it owns every buffer a frame needs. Throws Error for a method the
+// process count or image does not allow, a bad size or a background of the wrong length.
+class Compositor {
+ public:
+  Compositor(MPI_Comm comm, std::int64_t width, std::int64_t height, PixelFormat format = PixelFormat::rgba32,
+             Options options = {});
+  ~Compositor();
+  Compositor(Compositor&&) noexcept;
+  Compositor& operator=(Compositor&&) noexcept;
+
+  // Composites one frame, collectively. `pixels` points at width x height premultiplied pixels of
+  // the compositor's format, row-major, which are only read. `order` lists the ranks front to
+  // back (order[0] nearest the viewer); empty means rank order. Throws Error for an order that is
+  // not a permutation of the ranks or a root that is not a rank.
+  Frame composite(const void* pixels, std::span<const int> order = {}, Target target = {});
+  // The same, with the pixels as channel values (width x height x channels of them, checked),
+  // whose type must be the format's: float (rgba32, ga32), double (ga64), std::uint8_t (rgba8).
+  Frame composite(std::span<const float> pixels, std::span<const int> order = {}, Target target = {});
+  Frame composite(std::span<const double> pixels, std::span<const int> order = {}, Target target = {});
+  Frame composite(std::span<const std::uint8_t> pixels, std::span<const int> order = {}, Target target = {});
+
+  const Stats& stats() const;  // of the last frame
+  int rank() const;            // this rank in the communicator
+  int size() const;            // the communicator's number of ranks
+  std::int64_t width() const;
+  std::int64_t height() const;
+  PixelFormat format() const;
+  std::string method() const;  // the method's canonical name
+
+  class Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sortlast::api

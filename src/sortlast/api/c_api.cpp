@@ -1,0 +1,72 @@
+// The public C API (include/sortlast/sortlast.h) over the C++ one: every call catches whatever
+// the C++ side throws and turns it into a return code and a message.
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <new>
+#include <string>
+
+#include "sortlast/sortlast.h"
+#include "sortlast/sortlast.hpp"
+
+struct sl_compositor {
+  sortlast::api::Compositor compositor;
+  std::string error;
+};
+
+namespace {
+
+sortlast::api::PixelFormat from_c(sl_format format) {
+  switch (format) {
+    case SL_RGBA32: return sortlast::api::PixelFormat::rgba32;
+    case SL_GA64: return sortlast::api::PixelFormat::ga64;
+    case SL_GA32: return sortlast::api::PixelFormat::ga32;
+    case SL_RGBA8: return sortlast::api::PixelFormat::rgba8;
+  }
+  throw sortlast::api::Error("unknown sl_format " + std::to_string(static_cast<int>(format)));
+}
+
+}  // namespace
+
+extern "C" {
+
+sl_compositor* sl_compositor_create(MPI_Comm comm, int width, int height, sl_format format, const char* method) {
+  try {
+    sortlast::api::Options options;
+    if (method != nullptr) options.method = method;
+    return new sl_compositor{sortlast::api::Compositor(comm, width, height, from_c(format), options), {}};
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sortlast: error: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "sortlast: error: unknown failure making a compositor\n");
+  }
+  return nullptr;
+}
+
+int sl_composite(sl_compositor* c, const void* pixels, const int* order, int root, void* out) {
+  if (c == nullptr) return 1;
+  try {
+    c->error.clear();
+    std::span<const int> ranks;
+    if (order != nullptr) ranks = {order, static_cast<std::size_t>(c->compositor.size())};
+    const sortlast::api::Frame frame = c->compositor.composite(pixels, ranks, {root, false});
+    if (!frame.pixels.empty()) {
+      if (out == nullptr) throw sortlast::api::Error("the output of the root rank is a null pointer");
+      std::memcpy(out, frame.pixels.data(), frame.pixels.size());
+    }
+    return 0;
+  } catch (const std::bad_alloc&) {
+    c->error = "out of memory";
+  } catch (const std::exception& e) {
+    c->error = e.what();
+  } catch (...) {
+    c->error = "unknown failure while compositing";
+  }
+  return 1;
+}
+
+const char* sl_error(const sl_compositor* c) { return c == nullptr ? "no compositor (it is NULL)" : c->error.c_str(); }
+
+void sl_compositor_destroy(sl_compositor* c) { delete c; }
+
+}  // extern "C"

@@ -1,0 +1,271 @@
+// The public C++ API (include/sortlast/sortlast.hpp): a thin shell over the internal compositing
+// driver. It maps the public names onto the internal ones, turns every internal exception into
+// api::Error, and applies the optional background to the result.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+#include <optional>
+#include <type_traits>
+
+#include "sortlast/comm/mpi_comm.hpp"
+#include "sortlast/composite/compositor.hpp"
+#include "sortlast/sortlast.hpp"
+
+namespace sortlast::api {
+namespace {
+
+// The internal format of each public one (the two enums order their members differently).
+sortlast::PixelFormat internal_format(PixelFormat format) {
+  switch (format) {
+    case PixelFormat::rgba32: return sortlast::PixelFormat::rgba32;
+    case PixelFormat::ga64: return sortlast::PixelFormat::ga64;
+    case PixelFormat::ga32: return sortlast::PixelFormat::ga32;
+    case PixelFormat::rgba8: return sortlast::PixelFormat::rgba8;
+  }
+  throw Error("unknown pixel format " + std::to_string(static_cast<int>(format)));
+}
+
+constexpr PixelFormat kFormats[] = {PixelFormat::rgba32, PixelFormat::ga64, PixelFormat::ga32, PixelFormat::rgba8};
+
+// Runs `f`, turning any exception other than Error into an Error with the same message.
+template <class F>
+decltype(auto) translating(F&& f) {
+  try {
+    return f();
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error(e.what());
+  }
+}
+
+Region public_region(const sortlast::Region& r) {
+  return {r.rect.x0, r.rect.y0, r.rect.x1, r.rect.y1, r.phase, r.stride};
+}
+
+// One background value in the pixel's channel type: 0..1 as is for floats, scaled to 0..255 and
+// rounded for 8-bit channels.
+template <class T>
+T background_channel(double value) {
+  if constexpr (std::is_floating_point_v<T>) return static_cast<T>(value);
+  else return static_cast<T>(std::lround(std::clamp(value, 0.0, 1.0) * 255.0));
+}
+
+}  // namespace
+
+int channels(PixelFormat format) { return format_channels(internal_format(format)); }
+std::size_t pixel_bytes(PixelFormat format) { return format_bytes(internal_format(format)); }
+std::string_view format_name(PixelFormat format) { return sortlast::format_name(internal_format(format)); }
+
+PixelFormat parse_pixel_format(std::string_view name) {
+  for (PixelFormat f : kFormats)
+    if (format_name(f) == name) return f;
+  throw Error("unknown pixel format '" + std::string(name) + "' (expected rgba32, ga64, ga32 or rgba8)");
+}
+
+// The format-independent face of a compositor; Typed<P> is the one for pixels P.
+class Compositor::Impl {
+ public:
+  Impl(std::unique_ptr<Communicator> comm, std::int64_t width, std::int64_t height, PixelFormat format)
+      : comm_(std::move(comm)), width_(width), height_(height), format_(format) {}
+  virtual ~Impl() = default;
+  virtual Frame composite(const void* pixels, std::span<const int> order, Target target) = 0;
+  virtual std::string method() const = 0;
+
+  Communicator& comm() { return *comm_; }
+  std::int64_t width() const { return width_; }
+  std::int64_t height() const { return height_; }
+  PixelFormat format() const { return format_; }
+  const Stats& stats() const { return stats_; }
+
+ protected:
+  std::unique_ptr<Communicator> comm_;
+  std::int64_t width_, height_;
+  PixelFormat format_;
+  Stats stats_;
+};
+
+namespace {
+
+template <class P>
+class Typed final : public Compositor::Impl {
+ public:
+  Typed(std::unique_ptr<Communicator> comm, std::int64_t width, std::int64_t height, PixelFormat format,
+        const Options& options)
+      : Impl(std::move(comm), width, height, format), options_{parse_method(options.method)} {
+    if (!options.background.empty()) {
+      if (options.background.size() != static_cast<std::size_t>(P::channels))
+        throw Error("background has " + std::to_string(options.background.size()) + " values but " +
+                    std::string(api::format_name(format)) + " pixels have " + std::to_string(P::channels) +
+                    " channels");
+      P b;
+      for (int c = 0; c < P::channels; ++c)
+        b.c[c] = background_channel<typename P::channel_type>(options.background[static_cast<std::size_t>(c)]);
+      background_ = b;
+    }
+    // The checks composite() would make on every frame, made once here on every rank alike.
+    if (!options_.method.serial) plans_for(options_, comm_->size(), width, height, FormatOf<P>::value);
+  }
+
+  std::string method() const override { return method_name(options_.method); }
+
+  Frame composite(const void* pixels, std::span<const int> order, Target target) override {
+    if (pixels == nullptr && width_ * height_ > 0) throw Error("the pixels to composite are a null pointer");
+    if (!target.keep_distributed && (target.root < 0 || target.root >= comm_->size()))
+      throw Error("root " + std::to_string(target.root) + " is not a rank of the communicator of " +
+                  std::to_string(comm_->size()) + " ranks");
+    if (!order.empty() && order.size() != static_cast<std::size_t>(comm_->size()))
+      throw Error("the visibility order lists " + std::to_string(order.size()) + " ranks but the communicator has " +
+                  std::to_string(comm_->size()));
+    options_.order.assign(order.begin(), order.end());
+
+    // Until the compositor object of composite/ keeps its buffers across frames, each frame copies
+    // the caller's pixels into a working image that the driver consumes.
+    Image<P> local(width_, height_);
+    if (width_ * height_ > 0)
+      std::memcpy(local.data(), pixels, static_cast<std::size_t>(width_ * height_) * sizeof(P));
+    CompositeResult<P> result = sortlast::composite(*comm_, std::move(local), options_);
+    record_stats(result);
+
+    Region region;
+    if (target.keep_distributed) {
+      // The driver gathers on rank 0; each rank is handed its own final piece back from there.
+      const sortlast::Region mine = own_region();
+      Bytes whole;
+      if (comm_->rank() == 0) {
+        whole.resize(static_cast<std::size_t>(width_ * height_) * sizeof(P));
+        std::memcpy(whole.data(), result.image.data(), whole.size());
+      }
+      comm_->broadcast(whole, 0);
+      image_ = Image<P>(width_, height_);
+      std::memcpy(image_.data(), whole.data(), whole.size());
+      region = public_region(mine);
+      apply_background(mine);
+    } else {
+      constexpr int kToRootTag = 0x524f;
+      if (target.root == 0) {
+        if (comm_->rank() == 0) image_ = std::move(result.image);
+      } else if (comm_->rank() == 0) {
+        comm_->send(target.root, std::as_bytes(std::span(result.image.pixels())), kToRootTag);
+      } else if (comm_->rank() == target.root) {
+        Bytes bytes;
+        comm_->receive(0, bytes, kToRootTag);
+        image_ = Image<P>(width_, height_);
+        std::memcpy(image_.data(), bytes.data(), std::min(bytes.size(), static_cast<std::size_t>(width_ * height_) * sizeof(P)));
+      }
+      if (comm_->rank() != target.root) return Frame{{}, {}, width_, height_};
+      region = {0, 0, width_, height_, 0, 1};
+      apply_background(whole_image(width_, height_));
+    }
+    return Frame{std::as_bytes(std::span(image_.pixels())), region, width_, height_};
+  }
+
+ private:
+  // This rank's final region under the method's plan (the whole image on rank 0 for serial).
+  sortlast::Region own_region() const {
+    if (options_.method.serial) return comm_->rank() == 0 ? whole_image(width_, height_) : sortlast::Region{};
+    return plans_for(options_, comm_->size(), width_, height_, FormatOf<P>::value)
+        [static_cast<std::size_t>(comm_->rank())].result;
+  }
+
+  void apply_background(const sortlast::Region& region) {
+    if (!background_) return;
+    const P b = *background_;
+    P* data = image_.data();
+    for_each_span(region, region.rect, width_, [&](const Span& s) {
+      for (std::int64_t i = 0; i < s.count; ++i) {
+        P& p = data[s.start + i * s.step];
+        p = over(p, b);
+      }
+    });
+  }
+
+  void record_stats(const CompositeResult<P>& result) {
+    Stats s;
+    s.t_comp = result.summary.t_comp;
+    s.t_comm = result.summary.t_comm;
+    s.t_total = result.summary.t_total;
+    s.t_gather = result.summary.t_gather;
+    s.m_max = result.summary.m_max;
+    s.bytes_sent = result.summary.bytes_sent;
+    s.stages = static_cast<int>(result.stats.stages.size());
+    s.rank_bytes_sent = result.stats.bytes_sent();
+    s.rank_bytes_received = result.stats.bytes_received();
+    s.rank_t_comp = result.stats.t_comp();
+    s.rank_t_comm = result.stats.t_comm();
+    stats_ = s;
+  }
+
+  CompositeOptions options_;
+  std::optional<P> background_;
+  Image<P> image_;
+};
+
+}  // namespace
+
+Compositor::Compositor(MPI_Comm comm, std::int64_t width, std::int64_t height, PixelFormat format, Options options) {
+  translating([&] {
+    if (width < 0 || height < 0)
+      throw Error("image size " + std::to_string(width) + "x" + std::to_string(height) + " is negative");
+    std::unique_ptr<Communicator> c = make_communicator(comm);
+    visit_format(internal_format(format), [&](auto pixel) {
+      impl_ = std::make_unique<Typed<decltype(pixel)>>(std::move(c), width, height, format, options);
+    });
+  });
+}
+
+Compositor::~Compositor() = default;
+Compositor::Compositor(Compositor&&) noexcept = default;
+Compositor& Compositor::operator=(Compositor&&) noexcept = default;
+
+Frame Compositor::composite(const void* pixels, std::span<const int> order, Target target) {
+  return translating([&] { return impl_->composite(pixels, order, target); });
+}
+
+namespace {
+
+// The channel type of each format, for the typed overloads' checks.
+template <class T>
+bool holds(PixelFormat format) {
+  if constexpr (std::is_same_v<T, float>) return format == PixelFormat::rgba32 || format == PixelFormat::ga32;
+  else if constexpr (std::is_same_v<T, double>) return format == PixelFormat::ga64;
+  else return format == PixelFormat::rgba8;
+}
+
+template <class T>
+void check_channels(const Compositor& c, std::span<const T> pixels, const char* type) {
+  if (!holds<T>(c.format()))
+    throw Error(std::string("pixels of ") + type + " given to a compositor of " + std::string(format_name(c.format())) +
+                " pixels");
+  const auto expected = static_cast<std::size_t>(c.width() * c.height() * channels(c.format()));
+  if (pixels.size() != expected)
+    throw Error("the image has " + std::to_string(pixels.size()) + " values but a " + std::to_string(c.width()) + "x" +
+                std::to_string(c.height()) + " " + std::string(format_name(c.format())) + " image has " +
+                std::to_string(expected));
+}
+
+}  // namespace
+
+Frame Compositor::composite(std::span<const float> pixels, std::span<const int> order, Target target) {
+  check_channels(*this, pixels, "float");
+  return composite(static_cast<const void*>(pixels.data()), order, target);
+}
+Frame Compositor::composite(std::span<const double> pixels, std::span<const int> order, Target target) {
+  check_channels(*this, pixels, "double");
+  return composite(static_cast<const void*>(pixels.data()), order, target);
+}
+Frame Compositor::composite(std::span<const std::uint8_t> pixels, std::span<const int> order, Target target) {
+  check_channels(*this, pixels, "uint8_t");
+  return composite(static_cast<const void*>(pixels.data()), order, target);
+}
+
+const Stats& Compositor::stats() const { return impl_->stats(); }
+int Compositor::rank() const { return impl_->comm().rank(); }
+int Compositor::size() const { return impl_->comm().size(); }
+std::int64_t Compositor::width() const { return impl_->width(); }
+std::int64_t Compositor::height() const { return impl_->height(); }
+PixelFormat Compositor::format() const { return impl_->format(); }
+std::string Compositor::method() const { return impl_->method(); }
+
+}  // namespace sortlast::api
