@@ -1,0 +1,22 @@
+# A program that embeds sortlast, as a project of its own: by default against an installed
+# sortlast (cmake -DCMAKE_PREFIX_PATH=<prefix>), or built together with sortlast's sources
+# (cmake -DSORTLAST_SOURCE_DIR=<sortlast checkout>). Run with mpirun -n 4 embed_c (and embed_cpp).
+cmake_minimum_required(VERSION 3.25)
+project(sortlast_embed LANGUAGES C CXX)
+
+set(SORTLAST_SOURCE_DIR "" CACHE PATH "sortlast's source tree, built with this project; empty: the installed package")
+if(SORTLAST_SOURCE_DIR)
+  add_subdirectory(${SORTLAST_SOURCE_DIR} sortlast)
+else()
+  find_package(sortlast CONFIG REQUIRED)
+endif()
+
+add_executable(embed_c embed.c)
+set_target_properties(embed_c PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(embed_c PRIVATE -Wall -Wextra -pedantic -Werror)
+target_link_libraries(embed_c PRIVATE sortlast::sortlast m)
+
+add_executable(embed_cpp embed.cpp)
+set_target_properties(embed_cpp PROPERTIES CXX_STANDARD 20 CXX_STANDARD_REQUIRED ON)
+target_compile_options(embed_cpp PRIVATE -Wall -Wextra -pedantic -Werror)
+target_link_libraries(embed_cpp PRIVATE sortlast::sortlast)
