@@ -1,5 +1,5 @@
-// `sortlast render`: the whole sort-last pipeline of the paper's Figure 1. Rank 0 reads the
-// volume; the partitioning phase hands every rank a k-d brick; each rank ray-casts its brick into
+// `sortlast render`: the whole sort-last pipeline of the paper's Figure 1. In the partitioning
+// phase every rank reads (or generates) only its own k-d brick; each rank ray-casts its brick into
 // a full-size subimage; the subimages are composited in visibility order; rank 0 writes the PNG,
 // optionally the .npy and the statistics.
 #include <algorithm>
@@ -16,8 +16,10 @@
 #include "sortlast/io/image_io.hpp"
 #include "sortlast/io/npy.hpp"
 #include "sortlast/io/png.hpp"
+#include "sortlast/io/resident_memory.hpp"
 #include "sortlast/io/stats_json.hpp"
 #include "sortlast/partition/brick.hpp"
+#include "sortlast/partition/read_partition.hpp"
 #include "sortlast/render/camera.hpp"
 #include "sortlast/render/pixel_convert.hpp"
 #include "sortlast/render/raycast.hpp"
@@ -35,6 +37,7 @@ struct RenderArgs : CompositingChoice, ViewChoice {
   std::string raw_dims, raw_type, raw_endian = "little";
   std::vector<double> raw_spacing;
   bool quiet = false;
+  bool strict = false;
   std::string save_subimages;
   int repeat = 1;
 };
@@ -66,6 +69,7 @@ struct SubimageStats {
   double rect_density = 0;       // non-blank pixels / bounding rectangle (0 when empty)
   double t_partition = 0, t_render = 0;
   double rays = 0, samples = 0;
+  double peak_rss_bytes = 0, brick_voxels = 0;  // at the end; stored voxels, ghosts included
 };
 
 std::vector<SubimageStats> gather_subimage_stats(Communicator& comm, const SubimageStats& mine) {
@@ -119,8 +123,19 @@ int composite_and_write(Communicator& comm, Image<RGBA32> rendered, const Compos
     t_composite = comm.max(now() - start);
     runs.push_back(result.summary);
   }
-  const std::vector<SubimageStats> subimages = gather_subimage_stats(comm, mine);
+  SubimageStats at_end = mine;
+  at_end.peak_rss_bytes = static_cast<double>(peak_resident_bytes());
+  const std::vector<SubimageStats> subimages = gather_subimage_stats(comm, at_end);
   progress.line("composite: %s over %d ranks in %.3f s", method_name(method).c_str(), comm.size(), t_composite);
+  if (!subimages.empty()) {
+    const auto [lo, hi] = std::minmax_element(subimages.begin(), subimages.end(), [](const auto& a, const auto& b) {
+      return a.peak_rss_bytes < b.peak_rss_bytes;
+    });
+    progress.line("memory: peak RSS %.1f MiB on rank 0, max %.1f MiB (rank %d), min %.1f MiB (rank %d)",
+                  subimages[0].peak_rss_bytes / 1048576.0, hi->peak_rss_bytes / 1048576.0,
+                  static_cast<int>(hi - subimages.begin()), lo->peak_rss_bytes / 1048576.0,
+                  static_cast<int>(lo - subimages.begin()));
+  }
 
   const std::string error = comm.rank() != 0 ? std::string() : attempt([&] {
     if (!args.out.empty()) write_png(args.out, result.image);
@@ -142,12 +157,16 @@ int composite_and_write(Communicator& comm, Image<RGBA32> rendered, const Compos
                        {"t_partition", s.t_partition},
                        {"t_render", s.t_render},
                        {"rays", static_cast<std::int64_t>(s.rays)},
-                       {"samples", static_cast<std::int64_t>(s.samples)}});
+                       {"samples", static_cast<std::int64_t>(s.samples)},
+                       {"peak_rss_bytes", static_cast<std::int64_t>(s.peak_rss_bytes)},
+                       {"brick_voxels", static_cast<std::int64_t>(s.brick_voxels)}});
         if (json.contains("per_rank") && r < json["per_rank"].size()) {
           json["per_rank"][r]["nonblank_fraction"] = s.nonblank_fraction;
           json["per_rank"][r]["rect_fraction"] = s.rect_fraction;
           json["per_rank"][r]["t_render"] = s.t_render;
           json["per_rank"][r]["t_partition"] = s.t_partition;
+          json["per_rank"][r]["peak_rss_bytes"] = static_cast<std::int64_t>(s.peak_rss_bytes);
+          json["per_rank"][r]["brick_voxels"] = static_cast<std::int64_t>(s.brick_voxels);
         }
       }
       json["t_read"] = t_read;
@@ -159,7 +178,11 @@ int composite_and_write(Communicator& comm, Image<RGBA32> rendered, const Compos
                         {"dims", part.info.dims},
                         {"spacing", part.info.spacing},
                         {"min", part.info.min_value},
-                        {"max", part.info.max_value}};
+                        {"max", part.info.max_value},
+                        {"nan_voxels", part.info.nan_voxels},
+                        {"infinite_voxels", part.info.infinite_voxels},
+                        {"non_finite_treatment", "transparent"},
+                        {"read", part.read.how}};
       json["view"] = {{"transfer", args.transfer}, {"azimuth", args.azimuth}, {"elevation", args.elevation},
                       {"zoom", args.zoom}, {"perspective", args.perspective}, {"step", args.step}};
       json["order"] = options.order;
@@ -200,36 +223,40 @@ int run(Communicator& comm, const RenderArgs& args) {
   }
   Bytes tf_text;
   TransferFunction tf;
-  std::unique_ptr<Volume> volume;
-  double t_read = 0;
   if (error.empty() && comm.rank() == 0) {
     error = attempt([&] {
       const std::string text = transfer_function_text(args.transfer);
       tf = parse_transfer_function(text, "--transfer " + args.transfer);
       tf_text.resize(text.size());
       std::memcpy(tf_text.data(), text.data(), text.size());
-      const double start = now();
-      const auto data_dir = resolve_data_dir(args.data_dir, source_data_dir());
-      volume = std::make_unique<Volume>(load_volume(args.volume, data_dir, raw));
-      t_read = now() - start;
     });
   }
   if (any_rank_failed(comm, error)) return 1;
-  if (volume)
-    progress.line("read %s: %s voxels, spacing %g %g %g, values %g..%g, in %.3f s", volume->source.c_str(),
-                  dims_string(volume->dims).c_str(), volume->spacing[0], volume->spacing[1],
-                  volume->spacing[2], static_cast<double>(volume->min_value),
-                  static_cast<double>(volume->max_value), t_read);
   comm.broadcast(tf_text, 0);
   if (comm.rank() != 0)
     tf = parse_transfer_function(std::string_view(reinterpret_cast<const char*>(tf_text.data()), tf_text.size()),
                                  "--transfer " + args.transfer);
 
-  // Partitioning phase.
-  Partition part = distribute_volume(comm, volume.get());
-  volume.reset();
-  const double t_partition = comm.max(part.seconds);
-  progress.line("partition: %d k-d bricks distributed in %.3f s", comm.size(), t_partition);
+  // Partitioning phase: every rank reads its own brick; whole-volume facts are reduced.
+  Partition part;
+  error = attempt([&] {
+    part = read_partition(comm, {args.volume, resolve_data_dir(args.data_dir, source_data_dir()), raw});
+    const std::int64_t non_finite = part.info.nan_voxels + part.info.infinite_voxels;
+    if (args.strict && non_finite > 0)
+      throw std::runtime_error(part.info.source + ": " + std::to_string(part.info.nan_voxels) + " NaN and " +
+                               std::to_string(part.info.infinite_voxels) + " infinite voxels (refused by --strict)");
+  });
+  if (any_rank_failed(comm, error)) return 1;
+  const double t_read = comm.max(part.seconds);
+  const std::int64_t most_voxels = comm.max(part.brick.voxel_count()), fewest_voxels = comm.min(part.brick.voxel_count());
+  progress.line("read %s: %s voxels, spacing %g %g %g, values %g..%g, %lld NaN and %lld infinite voxels "
+                "(rendered transparent), in %.3f s",
+                part.info.source.c_str(), dims_string(part.info.dims).c_str(), part.info.spacing[0],
+                part.info.spacing[1], part.info.spacing[2], static_cast<double>(part.info.min_value),
+                static_cast<double>(part.info.max_value), static_cast<long long>(part.info.nan_voxels),
+                static_cast<long long>(part.info.infinite_voxels), t_read);
+  progress.line("partition: %d k-d bricks (%s), %lld..%lld voxels per brick with ghosts", comm.size(),
+                part.read.how.c_str(), static_cast<long long>(fewest_voxels), static_cast<long long>(most_voxels));
 
   // Rendering phase.
   const VolumeFrame frame{part.info.dims, part.info.spacing};
@@ -255,6 +282,7 @@ int run(Communicator& comm, const RenderArgs& args) {
     mine.t_render = rstats.seconds;
     mine.rays = static_cast<double>(rstats.rays);
     mine.samples = static_cast<double>(rstats.samples);
+    mine.brick_voxels = static_cast<double>(part.brick.voxel_count());
   }
   const double t_render = comm.max(rstats.seconds);
   progress.line("render: %lldx%lld %s in %.3f s (slowest rank)", static_cast<long long>(args.size),
@@ -305,6 +333,7 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   sub->add_flag("--quiet", args->quiet, "no progress lines");
+  sub->add_flag("--strict", args->strict, "refuse a volume with NaN or infinite voxels (else they are transparent)");
   sub->callback([args, &runner] { runner = [args](Communicator& comm) { return run(comm, *args); }; });
 }
 

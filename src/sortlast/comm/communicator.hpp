@@ -48,6 +48,10 @@ class Communicator {
   virtual double max(double value) = 0;
   virtual std::int64_t max(std::int64_t value) = 0;
   virtual std::int64_t min(std::int64_t value) = 0;
+  // Reductions for whole-volume facts (the value range, voxel counts): every rank gets the
+  // minimum or the sum of all ranks' `value`.
+  virtual double min(double value) = 0;
+  virtual std::int64_t sum(std::int64_t value) = 0;
   virtual void barrier() = 0;
 
   // Ends the whole job at once with `code`, from any rank, after printing `message` to stderr.

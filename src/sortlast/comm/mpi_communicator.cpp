@@ -153,6 +153,16 @@ class MpiCommunicator final : public Communicator {
     check(MPI_Allreduce(&value, &out, 1, MPI_INT64_T, MPI_MIN, comm_), "MPI_Allreduce");
     return out;
   }
+  double min(double value) override {
+    double out = 0;
+    check(MPI_Allreduce(&value, &out, 1, MPI_DOUBLE, MPI_MIN, comm_), "MPI_Allreduce");
+    return out;
+  }
+  std::int64_t sum(std::int64_t value) override {
+    std::int64_t out = 0;
+    check(MPI_Allreduce(&value, &out, 1, MPI_INT64_T, MPI_SUM, comm_), "MPI_Allreduce");
+    return out;
+  }
   void barrier() override { check(MPI_Barrier(comm_), "MPI_Barrier"); }
 
   [[noreturn]] void abort(const std::string& message, int code) override {

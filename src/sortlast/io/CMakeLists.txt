@@ -6,6 +6,7 @@ add_library(sortlast_io
   image_io.cpp
   png.cpp
   stats_json.cpp
+  resident_memory.cpp
 )
 target_link_libraries(sortlast_io
   PUBLIC sortlast_image sortlast_composite nlohmann_json::nlohmann_json

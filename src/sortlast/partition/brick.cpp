@@ -41,6 +41,14 @@ Box3 stored_voxels(const Box3& owned, const Dims3& volume_dims, int ghost) {
   return s;
 }
 
+Box3 counted_voxels(const Box3& owned, const Dims3& volume_dims) {
+  Box3 c = owned;
+  if (owned.empty()) return Box3{};
+  for (int a = 0; a < 3; ++a)
+    if (owned.hi[a] == volume_dims[a] - 1) c.hi[a] = volume_dims[a];
+  return c;
+}
+
 Brick extract_brick(const Volume& volume, const Box3& owned, int ghost) {
   Brick b;
   b.owned = owned;
@@ -61,7 +69,8 @@ Brick extract_brick(const Volume& volume, const Box3& owned, int ghost) {
 }
 
 VolumeInfo volume_info(const Volume& volume) {
-  return {volume.dims, volume.spacing, volume.min_value, volume.max_value, volume.source};
+  return {volume.dims, volume.spacing, volume.min_value, volume.max_value, volume.nan_voxels,
+          volume.infinite_voxels, volume.source};
 }
 
 Partition distribute_volume(Communicator& comm, const Volume* volume_on_root, int ghost) {
@@ -77,6 +86,8 @@ Partition distribute_volume(Communicator& comm, const Volume* volume_on_root, in
     put(desc, info.spacing.data(), sizeof info.spacing);
     put(desc, &info.min_value, sizeof info.min_value);
     put(desc, &info.max_value, sizeof info.max_value);
+    put(desc, &info.nan_voxels, sizeof info.nan_voxels);
+    put(desc, &info.infinite_voxels, sizeof info.infinite_voxels);
     put(desc, info.source.data(), info.source.size());
   }
   comm.broadcast(desc, 0);
@@ -85,6 +96,8 @@ Partition distribute_volume(Communicator& comm, const Volume* volume_on_root, in
   for (auto& s : part.info.spacing) s = take<double>(desc, pos);
   part.info.min_value = take<float>(desc, pos);
   part.info.max_value = take<float>(desc, pos);
+  part.info.nan_voxels = take<std::int64_t>(desc, pos);
+  part.info.infinite_voxels = take<std::int64_t>(desc, pos);
   part.info.source.assign(reinterpret_cast<const char*>(desc.data()) + pos, desc.size() - pos);
 
   part.tree = KdTree::build(part.info.dims, comm.size(), part.info.spacing);

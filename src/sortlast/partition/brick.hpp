@@ -16,7 +16,8 @@ namespace sortlast {
 struct VolumeInfo {
   Dims3 dims{0, 0, 0};
   Vec3d spacing{1, 1, 1};
-  float min_value = 0, max_value = 0;
+  float min_value = 0, max_value = 0;       // the range of the finite voxels
+  std::int64_t nan_voxels = 0, infinite_voxels = 0;  // non-finite voxels, rendered transparent
   std::string source;
 };
 
@@ -38,17 +39,30 @@ struct Brick {
 // a half-open voxel index box.
 Box3 stored_voxels(const Box3& owned, const Dims3& volume_dims, int ghost = kGhostVoxels);
 
+// The voxels a brick owning `owned` counts for whole-volume tallies: [lo, hi), and also the
+// volume's last voxel on an axis where hi reaches it (n - 1), so that the bricks of a k-d tree
+// count every voxel exactly once.
+Box3 counted_voxels(const Box3& owned, const Dims3& volume_dims);
+
 // Copies the brick of `volume` that owns `owned`, with its ghost voxels.
 Brick extract_brick(const Volume& volume, const Box3& owned, int ghost = kGhostVoxels);
 
 // The description of `volume` that every rank gets (everything but the voxels).
 VolumeInfo volume_info(const Volume& volume);
 
+// How this rank came by its brick (read_partition fills it; distribute_volume leaves it empty).
+struct BrickReadReport {
+  std::string how;                      // "positioned reads", "inflated on rank 0", "generated"
+  std::int64_t counted_voxels = 0;      // voxels this rank counted: each voxel is counted by one rank
+  std::int64_t staging_peak_bytes = 0;  // the largest buffers held at once besides the brick
+};
+
 struct Partition {
   VolumeInfo info;
   KdTree tree;       // the same on every rank; brick r belongs to rank r
   Brick brick;       // this rank's brick
   double seconds = 0;  // the partitioning phase's wall time on this rank
+  BrickReadReport read;
 };
 
 // Collective over `comm`. Rank 0 passes the loaded volume (other ranks pass nullptr): it

@@ -259,6 +259,7 @@ void cast(const Brick& brick, const VolumeInfo& info, const Table& table, const 
         const float c11 = c[nxy + nx] + fx * (c[nxy + nx + 1] - c[nxy + nx]);
         const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
         const float value = c0 + fz * (c1 - c0);
+        if (std::isnan(value)) continue;  // a non-finite voxel among the corners: transparent
         const auto e = static_cast<std::size_t>(table.index(value));
         float a = table.alpha[e];
         if (a <= 0.0f) continue;

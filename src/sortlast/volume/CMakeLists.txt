@@ -3,6 +3,7 @@ add_library(sortlast_volume
   volume.cpp
   voxel_type.cpp
   file_bytes.cpp
+  voxel_layout.cpp
   readers.cpp
   nrrd.cpp
   nifti.cpp

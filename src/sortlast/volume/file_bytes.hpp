@@ -18,9 +18,4 @@ std::int64_t file_size_checked(const std::filesystem::path& path);
 std::vector<std::byte> read_bytes(const std::filesystem::path& path, std::int64_t offset,
                                   std::int64_t count);
 
-// Inflates a gzip or zlib stream that must decompress to exactly `expected` bytes; throws
-// std::runtime_error naming `what` when it is corrupt, ends early or holds more.
-std::vector<std::byte> inflate_exact(std::span<const std::byte> compressed, std::int64_t expected,
-                                     const std::string& what);
-
 }  // namespace sortlast::detail

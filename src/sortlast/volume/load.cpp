@@ -5,6 +5,7 @@
 
 #include "sortlast/volume/readers.hpp"
 #include "sortlast/volume/synthetic.hpp"
+#include "sortlast/volume/voxel_layout.hpp"
 
 namespace sortlast {
 
@@ -31,36 +32,48 @@ std::filesystem::path resolve_data_dir(const std::string& explicit_dir,
   return fallback;
 }
 
-Volume load_volume(const std::string& spec, const std::filesystem::path& data_dir,
-                   const std::optional<RawSpec>& raw) {
+VolumeSource resolve_volume(const std::string& spec, const std::filesystem::path& data_dir,
+                            const std::optional<RawSpec>& raw) {
   if (spec.empty()) throw std::runtime_error("empty --volume");
+  VolumeSource out;
   // Synthetic volumes: name, or name:size.
   const std::size_t colon = spec.find(':');
   const std::string base = spec.substr(0, colon);
   if (base == "cube" || base == "sphere" || base == "marschner-lobb") {
-    std::optional<Dims3> dims;
+    SyntheticSpec synthetic;
+    synthetic.kind = base == "cube" ? SyntheticKind::cube : base == "sphere" ? SyntheticKind::sphere : SyntheticKind::marschner_lobb;
+    synthetic.dims = base == "cube" ? Dims3{256, 256, 110} : base == "sphere" ? Dims3{128, 128, 128} : Dims3{41, 41, 41};
     if (colon != std::string::npos) {
       try {
-        dims = parse_dims(spec.substr(colon + 1));
+        synthetic.dims = parse_dims(spec.substr(colon + 1));
       } catch (const std::exception& e) {
         throw std::runtime_error("--volume " + spec + ": " + e.what());
       }
     }
-    if (base == "cube") return dims ? make_cube_frame(*dims) : make_cube_frame();
-    if (base == "sphere") return dims ? make_sphere(*dims) : make_sphere();
-    return dims ? make_marschner_lobb(*dims) : make_marschner_lobb();
+    out.source = synthetic_source(synthetic);
+    validate_geometry(synthetic.dims, {1, 1, 1}, out.source);
+    out.synthetic = synthetic;
+    return out;
   }
   if (const auto named = named_volume_path(spec, data_dir)) {
     std::error_code ec;
     if (!std::filesystem::exists(*named, ec))
       throw std::runtime_error("volume " + spec + " not found at " + named->string() +
                                " (run scripts/get-data, or pass --data-dir / set SORTLAST_DATA)");
-    Volume v = read_volume_file(*named);
-    v.source = spec;
-    return v;
+    out.layout = file_layout(*named);
+    out.source = spec;
+    return out;
   }
-  if (raw) return read_raw(spec, raw->dims, raw->type, raw->endian, raw->spacing);
-  return read_volume_file(spec);
+  out.layout = raw ? raw_layout(spec, raw->dims, raw->type, raw->endian, raw->spacing) : file_layout(spec);
+  out.source = spec;
+  return out;
+}
+
+Volume load_volume(const std::string& spec, const std::filesystem::path& data_dir,
+                   const std::optional<RawSpec>& raw) {
+  const VolumeSource resolved = resolve_volume(spec, data_dir, raw);
+  if (resolved.synthetic) return make_synthetic(*resolved.synthetic);
+  return read_layout(resolved.layout, resolved.source);
 }
 
 }  // namespace sortlast

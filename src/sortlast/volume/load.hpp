@@ -5,7 +5,9 @@
 #include <optional>
 #include <string>
 
+#include "sortlast/volume/synthetic.hpp"
 #include "sortlast/volume/volume.hpp"
+#include "sortlast/volume/voxel_layout.hpp"
 #include "sortlast/volume/voxel_type.hpp"
 
 namespace sortlast {
@@ -30,6 +32,28 @@ struct RawSpec {
   Endian endian = Endian::little;
   Vec3d spacing{1, 1, 1};
 };
+
+// What a --volume names, found without reading its voxels: a synthetic recipe, or a file's
+// layout. `source` is the name messages and statistics use.
+struct VolumeSource {
+  std::optional<SyntheticSpec> synthetic;  // set for cube, sphere, marschner-lobb
+  VoxelLayout layout;                      // otherwise: where the file keeps its voxels
+  std::string source;
+
+  Dims3 dims() const { return synthetic ? synthetic->dims : layout.dims; }
+  Vec3d spacing() const { return synthetic ? Vec3d{1, 1, 1} : layout.spacing; }
+};
+
+// A --volume argument with what it needs to be found: the data folder and a raw file's layout.
+struct VolumeRequest {
+  std::string spec;
+  std::filesystem::path data_dir;
+  std::optional<RawSpec> raw;
+};
+
+// Resolves `spec` as load_volume does (same arguments, same errors), reading only headers.
+VolumeSource resolve_volume(const std::string& spec, const std::filesystem::path& data_dir,
+                            const std::optional<RawSpec>& raw = std::nullopt);
 
 // Loads `spec`: a named volume (looked up in `data_dir`), a synthetic one (cube, sphere,
 // marschner-lobb, optionally ":N" or ":XxYxZ" for its size), or a file path (raw when `raw` is

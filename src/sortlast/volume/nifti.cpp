@@ -13,6 +13,7 @@
 
 #include "sortlast/volume/file_bytes.hpp"
 #include "sortlast/volume/readers.hpp"
+#include "sortlast/volume/voxel_layout.hpp"
 
 namespace sortlast {
 namespace {
@@ -81,7 +82,7 @@ VoxelType nifti_type(std::int16_t datatype, const std::string& what) {
 
 }  // namespace
 
-Volume read_nifti(const std::filesystem::path& path) {
+VoxelLayout nifti_layout(const std::filesystem::path& path) {
   const std::string what = path.string();
   detail::file_size_checked(path);
   GzFile file(path, what);
@@ -140,53 +141,49 @@ Volume read_nifti(const std::filesystem::path& path) {
   const float slope = field<float>(h, 112, swap);
   const float inter = field<float>(h, 116, swap);
 
-  // Skip the extensions up to vox_offset, then read exactly the voxels, then expect the end.
+  // Skip the extensions up to vox_offset, where the voxels start.
   const auto offset = static_cast<std::int64_t>(vox_offset);
-  std::vector<std::byte> skip(static_cast<std::size_t>(offset - 348));
-  if (file.read(skip.data(), offset - 348) != offset - 348)
+  std::vector<std::byte> skip(std::size_t{1} << 16);
+  std::int64_t skipped = 0;
+  while (skipped < offset - 348) {
+    const std::int64_t want = std::min<std::int64_t>(offset - 348 - skipped, static_cast<std::int64_t>(skip.size()));
+    const std::int64_t got = file.read(skip.data(), want);
+    skipped += got;
+    if (got < want) break;
+  }
+  if (skipped != offset - 348)
     throw std::runtime_error(what + ": truncated before vox_offset " + std::to_string(offset));
   const std::int64_t count = dims[0] * dims[1] * dims[2];
   const std::int64_t need = count * static_cast<std::int64_t>(voxel_bytes(type));
+  VoxelLayout layout;
+  layout.dims = dims;
+  layout.spacing = spacing;
+  layout.type = type;
+  layout.endian = endian;
+  layout.data_path = path;
+  layout.what = what;
+  layout.scaled = std::isfinite(slope) && slope != 0.0f && std::isfinite(inter) && (slope != 1.0f || inter != 0.0f);
+  layout.slope = layout.scaled ? slope : 1.0;
+  layout.intercept = layout.scaled ? inter : 0.0;
   if (file.direct()) {
     const std::int64_t size = detail::file_size_checked(path);
     if (size - offset < need)
       throw std::runtime_error(what + ": truncated: " + std::to_string(size - offset) +
                                " bytes of data where " + dims_string(dims) + " " +
                                std::string(voxel_type_name(type)) + " needs " + std::to_string(need));
+    if (size - offset > need)
+      throw std::runtime_error(what + ": more data than dimensions " + dims_string(dims) + " " +
+                               std::string(voxel_type_name(type)) + " need (" + std::to_string(need) +
+                               " bytes)");
+    layout.data_offset = offset;
+  } else {
+    layout.gzip = true;
+    layout.data_offset = 0;
+    layout.skip_inflated = offset;
   }
-  // Grow the buffer as data arrives: a small corrupt .nii.gz claiming huge dimensions costs no
-  // more memory than it really holds.
-  std::vector<std::byte> data;
-  std::int64_t got = 0;
-  while (got < need) {
-    const std::int64_t step = std::min<std::int64_t>(need - got, std::max<std::int64_t>(64 << 20, got / 2));
-    data.resize(static_cast<std::size_t>(got + step));
-    const std::int64_t n = file.read(data.data() + got, step);
-    got += n;
-    if (n < step) break;
-  }
-  if (got < need)
-    throw std::runtime_error(what + ": truncated: " + std::to_string(got) +
-                             " bytes of data where " + dims_string(dims) + " " +
-                             std::string(voxel_type_name(type)) + " needs " + std::to_string(need));
-  std::byte extra[1];
-  if (file.read(extra, 1) != 0)
-    throw std::runtime_error(what + ": more data than dimensions " + dims_string(dims) + " " +
-                             std::string(voxel_type_name(type)) + " need (" + std::to_string(need) +
-                             " bytes)");
-  Volume v;
-  v.dims = dims;
-  v.spacing = spacing;
-  v.source = what;
-  v.voxels = decode_voxels(data, type, endian, count, what);
-  if (std::isfinite(slope) && slope != 0.0f && std::isfinite(inter) && (slope != 1.0f || inter != 0.0f)) {
-    for (float& x : v.voxels) {
-      const double y = static_cast<double>(x) * slope + inter;
-      x = std::fabs(y) <= std::numeric_limits<float>::max() ? static_cast<float>(y) : 0.0f;
-    }
-  }
-  update_value_range(v);
-  return v;
+  return layout;
 }
+
+Volume read_nifti(const std::filesystem::path& path) { return read_layout(nifti_layout(path), path.string()); }
 
 }  // namespace sortlast

@@ -12,6 +12,7 @@
 
 #include "sortlast/volume/file_bytes.hpp"
 #include "sortlast/volume/readers.hpp"
+#include "sortlast/volume/voxel_layout.hpp"
 
 namespace sortlast {
 namespace {
@@ -104,7 +105,7 @@ double vector_length(std::string_view v, const std::string& what) {
 
 }  // namespace
 
-Volume read_nrrd(const std::filesystem::path& path) {
+VoxelLayout nrrd_layout(const std::filesystem::path& path) {
   const std::string what = path.string();
   const std::int64_t file_size = detail::file_size_checked(path);
   const auto head = detail::read_bytes(path, 0, std::min(file_size, kMaxHeader));
@@ -252,10 +253,15 @@ Volume read_nrrd(const std::filesystem::path& path) {
     offset += byte_skip;
   }
   const std::int64_t available = data_size - offset;
-  Volume v;
-  v.dims = dims;
-  v.spacing = spacing;
-  v.source = what;
+  VoxelLayout layout;
+  layout.dims = dims;
+  layout.spacing = spacing;
+  layout.type = type;
+  layout.endian = endian;
+  layout.data_path = data_path;
+  layout.what = data_what;
+  layout.data_offset = offset;
+  layout.gzip = encoding == "gzip";
   if (encoding == "raw") {
     if (available < need)
       throw std::runtime_error(data_what + ": truncated: " + std::to_string(available) +
@@ -266,14 +272,10 @@ Volume read_nrrd(const std::filesystem::path& path) {
                                " bytes of data do not match sizes " + dims_string(dims) + " " +
                                std::string(voxel_type_name(type)) + " (" + std::to_string(need) +
                                " bytes)");
-    v.voxels = decode_voxels(detail::read_bytes(data_path, offset, need), type, endian, count, data_what);
-  } else {
-    const auto compressed = detail::read_bytes(data_path, offset, available);
-    v.voxels = decode_voxels(detail::inflate_exact(compressed, need, data_what), type, endian, count,
-                             data_what);
   }
-  update_value_range(v);
-  return v;
+  return layout;
 }
+
+Volume read_nrrd(const std::filesystem::path& path) { return read_layout(nrrd_layout(path), path.string()); }
 
 }  // namespace sortlast

@@ -7,11 +7,12 @@
 #include <stdexcept>
 
 #include "sortlast/volume/file_bytes.hpp"
+#include "sortlast/volume/voxel_layout.hpp"
 
 namespace sortlast {
 
-Volume read_raw(const std::filesystem::path& path, const Dims3& dims, VoxelType type, Endian endian,
-                const Vec3d& spacing, std::int64_t header_bytes) {
+VoxelLayout raw_layout(const std::filesystem::path& path, const Dims3& dims, VoxelType type, Endian endian,
+                       const Vec3d& spacing, std::int64_t header_bytes) {
   const std::string what = path.string();
   validate_geometry(dims, spacing, what);
   const std::int64_t count = dims[0] * dims[1] * dims[2];
@@ -29,17 +30,23 @@ Volume read_raw(const std::filesystem::path& path, const Dims3& dims, VoxelType 
                              " bytes of data do not match dimensions " + dims_string(dims) + " " +
                              std::string(voxel_type_name(type)) + " (" + std::to_string(need) +
                              " bytes)");
-  const auto bytes = detail::read_bytes(path, header_bytes, need);
-  Volume v;
-  v.dims = dims;
-  v.spacing = spacing;
-  v.voxels = decode_voxels(bytes, type, endian, count, what);
-  v.source = what;
-  update_value_range(v);
-  return v;
+  VoxelLayout layout;
+  layout.dims = dims;
+  layout.spacing = spacing;
+  layout.type = type;
+  layout.endian = endian;
+  layout.data_path = path;
+  layout.what = what;
+  layout.data_offset = header_bytes;
+  return layout;
 }
 
-Volume read_den(const std::filesystem::path& path) {
+Volume read_raw(const std::filesystem::path& path, const Dims3& dims, VoxelType type, Endian endian,
+                const Vec3d& spacing, std::int64_t header_bytes) {
+  return read_layout(raw_layout(path, dims, type, endian, spacing, header_bytes), path.string());
+}
+
+VoxelLayout den_layout(const std::filesystem::path& path) {
   const std::string what = path.string();
   constexpr std::int64_t header = 62;
   const std::int64_t size = detail::file_size_checked(path);
@@ -72,9 +79,10 @@ Volume read_den(const std::filesystem::path& path) {
   if (static_cast<std::int64_t>(length) != dims[0] * dims[1] * dims[2])
     throw std::runtime_error(what + ": inconsistent .den header: map length " +
                              std::to_string(length) + " but dimensions " + dims_string(dims));
-  Volume v = read_raw(path, dims, VoxelType::uint8, Endian::little, {1, 1, 1}, header);
-  return v;
+  return raw_layout(path, dims, VoxelType::uint8, Endian::little, {1, 1, 1}, header);
 }
+
+Volume read_den(const std::filesystem::path& path) { return read_layout(den_layout(path), path.string()); }
 
 namespace {
 
@@ -90,15 +98,17 @@ bool ends_with(const std::string& s, const std::string& suffix) {
 
 }  // namespace
 
-Volume read_volume_file(const std::filesystem::path& path) {
+VoxelLayout file_layout(const std::filesystem::path& path) {
   const std::string name = lower(path.filename().string());
-  if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) return read_nrrd(path);
-  if (ends_with(name, ".nii") || ends_with(name, ".nii.gz")) return read_nifti(path);
-  if (ends_with(name, ".den")) return read_den(path);
+  if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) return nrrd_layout(path);
+  if (ends_with(name, ".nii") || ends_with(name, ".nii.gz")) return nifti_layout(path);
+  if (ends_with(name, ".den")) return den_layout(path);
   detail::file_size_checked(path);  // "no such file" before "unknown format"
   throw std::runtime_error(path.string() +
                            ": unknown volume format (expected .nrrd, .nhdr, .nii, .nii.gz or "
                            ".den; a raw file needs --raw-dims and --raw-type)");
 }
+
+Volume read_volume_file(const std::filesystem::path& path) { return read_layout(file_layout(path), path.string()); }
 
 }  // namespace sortlast

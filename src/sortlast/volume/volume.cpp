@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace sortlast {
@@ -24,14 +25,37 @@ void validate_geometry(const Dims3& dims, const Vec3d& spacing, const std::strin
   }
 }
 
-void update_value_range(Volume& volume) {
-  if (volume.voxels.empty()) {
-    volume.min_value = volume.max_value = 0;
-    return;
+void VoxelCensus::add(std::span<const float> values) {
+  double lo = min_value, hi = max_value;
+  std::int64_t nan = 0, inf = 0;
+  for (const float v : values) {
+    if (std::isnan(v)) ++nan;
+    else if (std::isinf(v)) ++inf;
+    else {
+      lo = std::min(lo, static_cast<double>(v));
+      hi = std::max(hi, static_cast<double>(v));
+    }
   }
-  const auto [lo, hi] = std::minmax_element(volume.voxels.begin(), volume.voxels.end());
-  volume.min_value = *lo;
-  volume.max_value = *hi;
+  min_value = lo;
+  max_value = hi;
+  nan_voxels += nan;
+  infinite_voxels += inf;
+}
+
+void mask_infinite(std::span<float> values) {
+  for (float& v : values)
+    if (std::isinf(v)) v = std::numeric_limits<float>::quiet_NaN();
+}
+
+void update_value_range(Volume& volume) {
+  VoxelCensus census;
+  census.add(volume.voxels);
+  mask_infinite(volume.voxels);
+  const bool any = census.min_value <= census.max_value;
+  volume.min_value = any ? static_cast<float>(census.min_value) : 0.0f;
+  volume.max_value = any ? static_cast<float>(census.max_value) : 0.0f;
+  volume.nan_voxels = census.nan_voxels;
+  volume.infinite_voxels = census.infinite_voxels;
 }
 
 std::string dims_string(const Dims3& dims) {

@@ -7,6 +7,8 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -24,8 +26,9 @@ struct Volume {
   Dims3 dims{0, 0, 0};
   Vec3d spacing{1, 1, 1};
   std::vector<float> voxels;  // dims[0] * dims[1] * dims[2] values, x fastest
-  float min_value = 0;        // the range of `voxels` (0, 0 when empty)
+  float min_value = 0;        // the range of the finite `voxels` (0, 0 when there are none)
   float max_value = 0;
+  std::int64_t nan_voxels = 0, infinite_voxels = 0;  // non-finite voxels as read; all are NaN in `voxels`
   std::string source;         // file name or synthetic recipe, for messages
 
   // The number of voxels, the linear index of voxel (x, y, z), and its value (no bounds check).
@@ -42,8 +45,23 @@ struct Volume {
 // every spacing is finite and in [1e-6, 1e6]; throws std::runtime_error naming `what` otherwise.
 void validate_geometry(const Dims3& dims, const Vec3d& spacing, const std::string& what);
 
-// Recomputes volume.min_value and max_value from the voxels.
+// Recomputes volume.min_value and max_value from the finite voxels, counts the NaN and
+// infinite voxels into nan_voxels and infinite_voxels, and turns every infinite voxel into NaN
+// (what the renderer treats as transparent).
 void update_value_range(Volume& volume);
+
+// Running facts about voxel values: the range of the finite ones and the non-finite count.
+struct VoxelCensus {
+  double min_value = std::numeric_limits<double>::infinity();
+  double max_value = -std::numeric_limits<double>::infinity();
+  std::int64_t nan_voxels = 0, infinite_voxels = 0;
+
+  // Adds `values` to the census.
+  void add(std::span<const float> values);
+};
+
+// Turns every infinite value of `values` into NaN.
+void mask_infinite(std::span<float> values);
 
 // "256x256x108" (for messages).
 std::string dims_string(const Dims3& dims);

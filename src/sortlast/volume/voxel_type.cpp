@@ -66,9 +66,11 @@ void decode(const std::byte* src, std::int64_t count, bool swap, float* out) {
     const U u = load<U>(src + i * static_cast<std::int64_t>(sizeof(U)), swap);
     const T t = std::bit_cast<T>(u);
     if constexpr (std::is_floating_point_v<T>) {
-      // Non-finite values, and doubles beyond the float range, become 0.
-      const bool ok = std::isfinite(t) && std::fabs(t) <= T(std::numeric_limits<float>::max());
-      out[i] = ok ? static_cast<float>(t) : 0.0f;
+      // NaN stays NaN; infinities, and doubles beyond the float range, become infinities.
+      if (std::isnan(t)) out[i] = std::numeric_limits<float>::quiet_NaN();
+      else if (std::fabs(t) > T(std::numeric_limits<float>::max()))
+        out[i] = t > 0 ? std::numeric_limits<float>::infinity() : -std::numeric_limits<float>::infinity();
+      else out[i] = static_cast<float>(t);
     } else {
       out[i] = static_cast<float>(t);
     }
@@ -92,9 +94,15 @@ std::vector<float> decode_voxels(std::span<const std::byte> bytes, VoxelType typ
                              " bytes does not match the dimensions (" + std::to_string(need) +
                              " bytes)");
   std::vector<float> out(static_cast<std::size_t>(count));
+  decode_voxels_into(bytes, type, endian, out.data());
+  return out;
+}
+
+void decode_voxels_into(std::span<const std::byte> bytes, VoxelType type, Endian endian, float* out) {
+  const auto count = static_cast<std::int64_t>(bytes.size() / voxel_bytes(type));
   const bool swap = (endian == Endian::big) != (std::endian::native == std::endian::big);
   const std::byte* s = bytes.data();
-  float* o = out.data();
+  float* o = out;
   switch (type) {
     case VoxelType::uint8: decode<std::uint8_t, std::uint8_t>(s, count, false, o); break;
     case VoxelType::int8: decode<std::int8_t, std::uint8_t>(s, count, false, o); break;
@@ -105,7 +113,6 @@ std::vector<float> decode_voxels(std::span<const std::byte> bytes, VoxelType typ
     case VoxelType::float32: decode<float, std::uint32_t>(s, count, swap, o); break;
     case VoxelType::float64: decode<double, std::uint64_t>(s, count, swap, o); break;
   }
-  return out;
 }
 
 }  // namespace sortlast

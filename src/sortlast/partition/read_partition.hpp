@@ -1,0 +1,36 @@
+// The partitioning phase without a rank that holds the whole volume: every rank finds its own
+// k-d brick and reads (or generates) only that brick's voxels; whole-volume facts come from
+// reductions.
+#pragma once
+
+#include <cstdint>
+
+#include "sortlast/comm/communicator.hpp"
+#include "sortlast/partition/brick.hpp"
+#include "sortlast/volume/load.hpp"
+
+namespace sortlast {
+
+struct ReadOptions {
+  int ghost = kGhostVoxels;
+  // Compressed input: rank 0 inflates the stream and holds at most this many bytes of whole z
+  // planes at once (at least one plane), sending each rank its part of every slab as it passes.
+  std::int64_t window_bytes = std::int64_t{64} << 20;
+  std::int64_t chunk_bytes = std::int64_t{1} << 20;  // compressed input read at once
+};
+
+// Collective over `comm`. Every rank resolves `request` (reading only headers), builds the same
+// k-d tree of comm.size() bricks and obtains its brick with ghost voxels:
+// - synthetic volumes: generated for the brick alone;
+// - uncompressed files (raw, NRRD raw, .nii, .den): positioned reads of the brick's rows;
+// - compressed files (NRRD gzip, .nii.gz): inflated as a stream by rank 0, which sends each
+//   rank its slabs; rank 0 holds at most 2 * window + chunk bytes besides its own brick.
+// The value range (over finite voxels) and the NaN and infinite counts are reduced over ranks;
+// every non-finite voxel is stored as NaN. On any failure every rank throws std::runtime_error
+// with the same message (the first failing rank's), so that no rank hangs.
+Partition read_partition(Communicator& comm, const VolumeRequest& request, const ReadOptions& options = {});
+
+// The first failing rank's `error` on every rank, "" when every rank passed "". Collective.
+std::string agreed_error(Communicator& comm, const std::string& error);
+
+}  // namespace sortlast

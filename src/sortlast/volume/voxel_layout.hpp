@@ -1,0 +1,85 @@
+// Where a volume file keeps its voxels: the parsed header of every format, so that a reader can
+// fetch the whole volume or only a box of it. Parsing a header is cheap and checks everything
+// that can be checked without reading the voxels (for uncompressed data, the file's size too).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "sortlast/volume/volume.hpp"
+#include "sortlast/volume/voxel_type.hpp"
+
+namespace sortlast {
+
+struct VoxelLayout {
+  Dims3 dims{0, 0, 0};
+  Vec3d spacing{1, 1, 1};
+  VoxelType type = VoxelType::uint8;
+  Endian endian = Endian::little;
+  bool scaled = false;               // values are x * slope + intercept (NIfTI scl_*)
+  double slope = 1, intercept = 0;
+  std::filesystem::path data_path;   // the file holding the voxels
+  std::string what;                  // data_path as messages name it
+  bool gzip = false;                 // the data is a gzip/zlib stream starting at data_offset
+  std::int64_t data_offset = 0;      // uncompressed: the first voxel's byte; gzip: where the stream starts
+  std::int64_t skip_inflated = 0;    // gzip: inflated bytes before the first voxel (NIfTI's header)
+
+  // The number of voxels and of data bytes they take.
+  std::int64_t voxel_count() const { return dims[0] * dims[1] * dims[2]; }
+  std::int64_t data_bytes() const { return voxel_count() * static_cast<std::int64_t>(voxel_bytes(type)); }
+};
+
+// The layouts of each format (see readers.hpp for what each accepts). Each throws
+// std::runtime_error with the same one-line messages as the matching read_* function.
+VoxelLayout raw_layout(const std::filesystem::path& path, const Dims3& dims, VoxelType type,
+                       Endian endian = Endian::little, const Vec3d& spacing = {1, 1, 1},
+                       std::int64_t header_bytes = 0);
+VoxelLayout nrrd_layout(const std::filesystem::path& path);
+VoxelLayout nifti_layout(const std::filesystem::path& path);
+VoxelLayout den_layout(const std::filesystem::path& path);
+// The layout of `path` by extension (.nrrd/.nhdr, .nii/.nii.gz, .den), as read_volume_file picks.
+VoxelLayout file_layout(const std::filesystem::path& path);
+
+// Decodes bytes.size() / voxel_bytes voxels of `layout`'s type, byte order and scaling into
+// `out`. NaN stays NaN, infinities stay infinite (and so does a double or a scaled value beyond
+// the float range); nothing else is changed.
+void decode_layout_voxels(const VoxelLayout& layout, std::span<const std::byte> bytes, float* out);
+
+// All voxels of `layout` as a Volume (x fastest); `source` names it. Throws on any read error.
+Volume read_layout(const VoxelLayout& layout, const std::string& source);
+
+// The voxels of the box [lo, lo + size) of an uncompressed layout, x fastest, read with one
+// positioned read per (y, z) row of the box (one per z plane when the box spans whole rows).
+// Throws std::logic_error for a gzip layout or a box outside the volume, std::runtime_error
+// naming the file when a read fails.
+std::vector<float> read_layout_box(const VoxelLayout& layout, const Dims3& lo, const Dims3& size);
+
+// The inflated data bytes of a gzip layout, read in order through a buffer of `chunk_bytes` of
+// compressed input (the whole data is never held). `read` fills up to n bytes and returns how
+// many (fewer only at the end); `finish` throws when the stream holds more than the layout's
+// data. Corrupt or short data throws std::runtime_error naming the file ("truncated compressed
+// data", "corrupt compressed data", "more than the N bytes").
+class InflatedVoxelStream {
+ public:
+  InflatedVoxelStream(const VoxelLayout& layout, std::int64_t chunk_bytes = std::int64_t{1} << 20);
+  ~InflatedVoxelStream();
+  InflatedVoxelStream(const InflatedVoxelStream&) = delete;
+  InflatedVoxelStream& operator=(const InflatedVoxelStream&) = delete;
+
+  // Fills `out` with the next out.size() data bytes; throws "truncated" if the stream ends first.
+  void read_exact(std::span<std::byte> out);
+  // Checks that nothing follows the data.
+  void finish();
+  // The bytes of compressed input held at once.
+  std::int64_t chunk_bytes() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace sortlast
