@@ -26,6 +26,9 @@ head -c 1024 /dev/zero >> "$tmp/mismatch.nrrd"
 header complex > "$tmp/type.nrrd"
 head -c 512 /dev/zero >> "$tmp/type.nrrd"
 echo '{"opacity": [[0, 2]]}' > "$tmp/bad.json"
+# 8x8x8 float32: zeros and ones, one NaN and one +infinity (little-endian bit patterns).
+{ head -c 1000 /dev/zero; printf '\x00\x00\xc0\x7f'; head -c 500 /dev/zero; printf '\x00\x00\x80\x7f';
+  for _ in $(seq 135); do printf '\x00\x00\x80\x3f'; done; } > "$tmp/nonfinite.raw"
 
 # expect_error NAME TEXT ARGS...: a non-zero exit and one error line containing TEXT.
 expect_error() {
@@ -56,6 +59,7 @@ expect_error bad-transfer "outside [0, 1]" --volume cube:16 --transfer "$tmp/bad
 expect_error named-missing "scripts/get-data" --volume ct-head --data-dir "$tmp/empty"
 expect_error raw-type "unknown voxel type" --volume "$tmp/mismatch.nrrd" --raw-dims 8 --raw-type complex64
 expect_error bad-method "method" --volume cube:16 --method nonsense
+expect_error strict "1 NaN and 1 infinite voxels" --volume "$tmp/nonfinite.raw" --raw-dims 8 --raw-type float32 --strict
 expect_error out-folder "does not exist" --volume cube:16 --out "$tmp/no/such/folder.png"
 
 if timeout 120 "${mpirun[@]}" -n "$ranks" "$sortlast" render --quiet --volume cube:24 --transfer cube --size 32 \
@@ -64,6 +68,18 @@ if timeout 120 "${mpirun[@]}" -n "$ranks" "$sortlast" render --quiet --volume cu
   echo "ok   good-render"; passes=$((passes + 1))
 else
   echo "FAIL good-render:"; cat "$tmp/err"; failures=$((failures + 1))
+fi
+
+# Without --strict the non-finite voxels are counted, reported and rendered transparent.
+if timeout 120 "${mpirun[@]}" -n "$ranks" "$sortlast" render --volume "$tmp/nonfinite.raw" --raw-dims 8 \
+     --raw-type float32 --size 16 --transfer cube --out "$tmp/nf.png" --stats "$tmp/nf.json" > "$tmp/out" 2> "$tmp/err" &&
+   grep -qF "1 NaN and 1 infinite voxels (rendered transparent)" "$tmp/out" &&
+   grep -q '"nan_voxels": 1' "$tmp/nf.json" && grep -q '"infinite_voxels": 1' "$tmp/nf.json" &&
+   [[ $(grep -c '"peak_rss_bytes"' "$tmp/nf.json") -ge "$ranks" ]] && grep -q '"brick_voxels"' "$tmp/nf.json" &&
+   grep -q "memory: peak RSS" "$tmp/out"; then
+  echo "ok   non-finite-counted"; passes=$((passes + 1))
+else
+  echo "FAIL non-finite-counted:"; cat "$tmp/out" "$tmp/err"; failures=$((failures + 1))
 fi
 
 echo "$passes passed, $failures failed"

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "render_helpers.hpp"
 #include "sortlast/render/camera.hpp"
@@ -61,6 +62,35 @@ TEST(Integrator, DiagonalRayThroughBox) {
   options.termination = 1.0f;
   const Image<RGBA32> img = render_volume(v, tf, cam, options);
   EXPECT_NEAR(img.at(0, 0).c[3], 1 - std::exp(std::log(1 - alpha) * 20 * std::sqrt(3.0)), 1e-3);
+}
+
+// NaN voxels (how the readers store every non-finite voxel) are transparent: a volume of NaN
+// renders blank, and NaN beside finite voxels, shaded, leaves every pixel finite and lets
+// more light through than the finite volume.
+TEST(Integrator, NonFiniteVoxelsAreTransparent) {
+  const TransferFunction tf = parse_transfer_function(
+      R"({"opacity": [[0, 0.3], [1, 0.3]], "color": [[0, 1, 1, 1]], "shading": {"ambient": 0.3, "diffuse": 0.7}})", "test");
+  Volume v = make_sphere({15, 15, 15});
+  const Camera cam = make_camera({}, VolumeFrame{v.dims, v.spacing}, 24, 24);
+  const Image<RGBA32> finite = render_volume(v, tf, cam);
+  for (std::size_t i = 0; i < v.voxels.size(); i += 3) v.voxels[i] = std::numeric_limits<float>::quiet_NaN();
+  v.voxels[7] = std::numeric_limits<float>::infinity();
+  update_value_range(v);
+  EXPECT_EQ(v.infinite_voxels, 1);
+  EXPECT_GT(v.nan_voxels, 1000);
+  const Image<RGBA32> holes = render_volume(v, tf, cam);
+  double sum_finite = 0, sum_holes = 0;
+  for (std::int64_t y = 0; y < 24; ++y)
+    for (std::int64_t x = 0; x < 24; ++x) {
+      for (const float c : holes.at(x, y).c) ASSERT_TRUE(std::isfinite(c)) << x << " " << y;
+      sum_finite += finite.at(x, y).c[3];
+      sum_holes += holes.at(x, y).c[3];
+    }
+  EXPECT_GT(sum_finite, 0);
+  EXPECT_LT(sum_holes, 0.5 * sum_finite);
+  std::fill(v.voxels.begin(), v.voxels.end(), std::numeric_limits<float>::quiet_NaN());
+  update_value_range(v);
+  EXPECT_EQ(count_nonblank(render_volume(v, tf, cam)), 0);
 }
 
 TEST(Integrator, EmptyTransferGivesBlankImage) {
