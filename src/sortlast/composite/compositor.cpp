@@ -489,6 +489,7 @@ std::size_t max_message_bytes(EncodingKind encoding, const Region& region, std::
     case EncodingKind::adaptive:
       // At most n + 1 runs of 2 bytes, and 4 bytes more for each run split at 65535.
       return kHeaderRoom + pixels + 2 * (n + 1) + 4 * (n / 65535 + 1);
+    case EncodingKind::count: break;
   }
   return kHeaderRoom + pixels;
 }
