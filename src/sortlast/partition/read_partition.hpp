@@ -15,7 +15,7 @@ struct ReadOptions {
   int ghost = kGhostVoxels;
   // Compressed input: rank 0 inflates the stream and holds at most this many bytes of whole z
   // planes at once (at least one plane), sending each rank its part of every slab as it passes.
-  std::int64_t window_bytes = std::int64_t{64} << 20;
+  std::int64_t window_bytes = std::int64_t{16} << 20;
   std::int64_t chunk_bytes = std::int64_t{1} << 20;  // compressed input read at once
 };
 
@@ -24,7 +24,8 @@ struct ReadOptions {
 // - synthetic volumes: generated for the brick alone;
 // - uncompressed files (raw, NRRD raw, .nii, .den): positioned reads of the brick's rows;
 // - compressed files (NRRD gzip, .nii.gz): inflated as a stream by rank 0, which sends each
-//   rank its slabs; rank 0 holds at most 2 * window + chunk bytes besides its own brick.
+//   rank its slabs; rank 0 holds at most 2 * window + chunk + 1 bytes besides its own brick
+//   (a slab, one rank's part of it with a status byte, the compressed input).
 // The value range (over finite voxels) and the NaN and infinite counts are reduced over ranks;
 // every non-finite voxel is stored as NaN. On any failure every rank throws std::runtime_error
 // with the same message (the first failing rank's), so that no rank hangs.
