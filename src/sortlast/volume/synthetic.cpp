@@ -45,19 +45,26 @@ struct Sphere {
   }
 };
 
-// The Marschner-Lobb signal (f_M = 6, alpha = 0.25) on [-1, 1]^3, in [0, 1].
-struct MarschnerLobb {
-  Dims3 dims;
-  static double coord(std::int64_t i, std::int64_t n) {
-    return n > 1 ? -1.0 + 2.0 * static_cast<double>(i) / static_cast<double>(n - 1) : 0.0;
+// The Marschner-Lobb signal (f_M = 6, alpha = 0.25) on [-1, 1]^3, in [0, 1]. Its radial term
+// depends on (x, y) only and its axial term on z only, so a box computes each once.
+double ml_coord(std::int64_t i, std::int64_t n) {
+  return n > 1 ? -1.0 + 2.0 * static_cast<double>(i) / static_cast<double>(n - 1) : 0.0;
+}
+
+void fill_marschner_lobb(const Dims3& dims, const Dims3& lo, const Dims3& size, float* out) {
+  constexpr double fm = 6.0, alpha = 0.25, pi = std::numbers::pi;
+  std::vector<double> rho(static_cast<std::size_t>(size[0] * size[1]));
+  for (std::int64_t j = 0; j < size[1]; ++j)
+    for (std::int64_t i = 0; i < size[0]; ++i) {
+      const double x = ml_coord(lo[0] + i, dims[0]), y = ml_coord(lo[1] + j, dims[1]);
+      rho[static_cast<std::size_t>(j * size[0] + i)] = std::cos(2 * pi * fm * std::cos(pi * std::sqrt(x * x + y * y) / 2));
+    }
+  for (std::int64_t k = 0; k < size[2]; ++k) {
+    const double z = ml_coord(lo[2] + k, dims[2]);
+    const double axial = 1 - std::sin(pi * z / 2);
+    for (const double r : rho) *out++ = static_cast<float>((axial + alpha * (1 + r)) / (2 * (1 + alpha)));
   }
-  float operator()(std::int64_t i, std::int64_t j, std::int64_t k) const {
-    constexpr double fm = 6.0, alpha = 0.25, pi = std::numbers::pi;
-    const double x = coord(i, dims[0]), y = coord(j, dims[1]), z = coord(k, dims[2]);
-    const double rho = std::cos(2 * pi * fm * std::cos(pi * std::sqrt(x * x + y * y) / 2));
-    return static_cast<float>((1 - std::sin(pi * z / 2) + alpha * (1 + rho)) / (2 * (1 + alpha)));
-  }
-};
+}
 
 template <class F>
 void fill_box(const F& value, const Dims3& lo, const Dims3& size, float* out) {
@@ -79,7 +86,7 @@ std::vector<float> synthetic_box(const SyntheticSpec& spec, const Dims3& lo, con
   switch (spec.kind) {
     case SyntheticKind::cube: fill_box(CubeFrame(spec.dims, spec.thickness), lo, size, out.data()); break;
     case SyntheticKind::sphere: fill_box(Sphere(spec.dims), lo, size, out.data()); break;
-    case SyntheticKind::marschner_lobb: fill_box(MarschnerLobb{spec.dims}, lo, size, out.data()); break;
+    case SyntheticKind::marschner_lobb: fill_marschner_lobb(spec.dims, lo, size, out.data()); break;
   }
   return out;
 }
