@@ -26,6 +26,9 @@ head -c 1024 /dev/zero >> "$tmp/mismatch.nrrd"
 header complex > "$tmp/type.nrrd"
 head -c 512 /dev/zero >> "$tmp/type.nrrd"
 echo '{"opacity": [[0, 2]]}' > "$tmp/bad.json"
+# gzip data cut short: rank 0 finds it while the other ranks wait for their slabs.
+{ printf 'NRRD0004\ntype: short\ndimension: 3\nsizes: 8 8 8\nencoding: gzip\nendian: little\n\n';
+  head -c 1024 /dev/urandom | gzip -c | head -c 500; } > "$tmp/cut-gzip.nrrd"
 # 8x8x8 float32: zeros and ones, one NaN and one +infinity (little-endian bit patterns).
 { head -c 1000 /dev/zero; printf '\x00\x00\xc0\x7f'; head -c 500 /dev/zero; printf '\x00\x00\x80\x7f';
   for _ in $(seq 135); do printf '\x00\x00\x80\x3f'; done; } > "$tmp/nonfinite.raw"
@@ -52,6 +55,7 @@ expect_error() {
 
 expect_error missing-file "no such file" --volume "$tmp/none.nrrd"
 expect_error truncated "truncated" --volume "$tmp/truncated.nrrd"
+expect_error cut-gzip "truncated compressed data" --volume "$tmp/cut-gzip.nrrd"
 expect_error dims-mismatch "do not match" --volume "$tmp/mismatch.nrrd"
 expect_error unknown-type "complex" --volume "$tmp/type.nrrd"
 expect_error unknown-preset "unknown preset" --volume cube:16 --transfer no-such-preset
