@@ -110,7 +110,8 @@ template <class P, class W, Combine mode>
 inline void combine_span(P* image, const Span& span, const std::byte* src) {
   P* dst = image + span.start;
   const auto n = static_cast<std::size_t>(span.count);
-  if constexpr (std::is_same_v<P, RGBA8> && std::is_same_v<W, RGBA8> && mode != Combine::replace) {
+  if constexpr (std::is_same_v<P, RGBA8> && std::is_same_v<W, RGBA8> &&
+                (mode == Combine::incoming_in_front || mode == Combine::incoming_behind)) {
     if (span.step == 1) return over_rgba8(dst, src, n, mode == Combine::incoming_in_front);
   }
   if (span.step == 1) {
