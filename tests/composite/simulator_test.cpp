@@ -7,6 +7,7 @@
 #include <numeric>
 #include <vector>
 
+#include "sortlast/composite/rank_compositor.hpp"
 #include "sortlast/composite/simulator.hpp"
 #include "test_images.hpp"
 
@@ -64,6 +65,32 @@ TEST(Simulator, ReleasingBlankPagesChangesNothing) {
     EXPECT_EQ(testing::max_difference(kept.image, released.image), 0.0) << name;
     EXPECT_EQ(kept.summary.m_max, released.summary.m_max) << name;
     EXPECT_EQ(kept.summary.bytes_sent, released.summary.bytes_sent) << name;
+  }
+}
+
+// The interleaved schedule with full or rle runs on the pixels reordered once: every region a
+// rank compositor works on is one contiguous range of a single row; the rectangle encodings keep
+// the image's own layout.
+TEST(RankCompositor, InterleavedPlansWorkOnContiguousRanges) {
+  const std::vector<int> order{2, 0, 4, 1, 3};
+  for (Remainder remainder : {Remainder::telescope, Remainder::fold}) {
+    const std::vector<Plan> plans = make_plans({ScheduleKind::interleaved, remainder}, 37, 11, order);
+    for (int r = 0; r < 5; ++r) {
+      ASSERT_EQ(plans[static_cast<std::size_t>(r)].interleave_classes, 4);
+      const Image<GA32> subimage = testing::random_sparse_image<GA32>(37, 11, 9u + static_cast<unsigned>(r));
+      RankCompositor<GA32, GA32> rank(subimage, plans[static_cast<std::size_t>(r)], EncodingKind::run_length, r);
+      EXPECT_EQ(rank.image().width(), 37 * 11);
+      EXPECT_EQ(rank.image().height(), 1);
+      for (std::size_t k = 0; k < rank.rounds(); ++k)
+        for (const Transfer& t : rank.round(k).sends) {
+          EXPECT_EQ(t.region.stride, 1);
+          EXPECT_TRUE(is_empty(t.region) || t.region.rect.height() == 1);
+        }
+      EXPECT_EQ(rank.result(), plans[static_cast<std::size_t>(r)].result);
+      RankCompositor<GA32, GA32> with_rect(subimage, plans[static_cast<std::size_t>(r)], EncodingKind::rect, r);
+      EXPECT_EQ(with_rect.image().width(), 37);
+      EXPECT_EQ(with_rect.round(0), plans[static_cast<std::size_t>(r)].rounds[0]);
+    }
   }
 }
 

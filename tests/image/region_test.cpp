@@ -2,6 +2,7 @@
 
 #include <set>
 
+#include "sortlast/image/interleaved_layout.hpp"
 #include "sortlast/image/region.hpp"
 
 namespace sortlast {
@@ -53,6 +54,52 @@ TEST(RectTest, IntersectAndUnite) {
   EXPECT_EQ(unite(Rect{0, 0, 1, 1}, Rect{3, 2, 4, 5}), (Rect{0, 0, 4, 5}));
   EXPECT_TRUE((Rect{1, 1, 5, 5}.contains(Rect{2, 2, 3, 3})));
   EXPECT_FALSE((Rect{1, 1, 5, 5}.contains(Rect{0, 2, 3, 3})));
+}
+
+}  // namespace
+}  // namespace sortlast
+
+namespace sortlast {
+namespace {
+
+// Every class modulo 2^k (2^k dividing S) is one range of the reordered buffer holding exactly
+// that class's pixels, in increasing index for the finest classes (k = log2 S); halving the
+// stride splits a range into two consecutive ones; reorder then restore gives back the image;
+// odd sizes and N < S included.
+TEST(InterleavedLayout, ClassesAreContiguousRangesAndReorderingIsUndone) {
+  for (const std::int64_t n : {std::int64_t{1}, std::int64_t{5}, std::int64_t{77 * 31}, std::int64_t{64}}) {
+    for (const std::int64_t s : {1, 2, 8, 64}) {
+      const InterleavedLayout layout(n, s);
+      Image<GA32> image(n, 1), reordered(n, 1), back(n, 1);
+      for (std::int64_t i = 0; i < n; ++i)
+        image.at(i, 0) = GA32{{static_cast<float>(i + 1), i % 3 == 0 ? 0.0f : 1.0f}};
+      layout.reorder(image, reordered);
+      for (std::int64_t stride = 1; stride <= s; stride *= 2)
+        for (std::int64_t phase = 0; phase < stride; ++phase) {
+          const auto [first, last] = layout.range(phase, stride);
+          std::set<std::int64_t> held;
+          for (std::int64_t j = first; j < last; ++j) {
+            const auto index = static_cast<std::int64_t>(reordered.at(j, 0).c[0]) - 1;
+            ASSERT_EQ(index % stride, phase) << n << " " << s << " " << phase << "/" << stride;
+            if (stride == s) {
+              ASSERT_EQ(index, phase + (j - first) * stride);
+            }
+            held.insert(index);
+          }
+          EXPECT_EQ(static_cast<std::int64_t>(held.size()), n > phase ? (n - 1 - phase) / stride + 1 : 0);
+          if (stride < s) {
+            EXPECT_EQ(layout.range(phase, 2 * stride).first, first);
+            EXPECT_EQ(layout.range(phase, 2 * stride).second, layout.range(phase + stride, 2 * stride).first);
+            EXPECT_EQ(layout.range(phase + stride, 2 * stride).second, last);
+          }
+        }
+      layout.restore(reordered, 0, n, back);
+      for (std::int64_t i = 0; i < n; ++i) ASSERT_EQ(back.at(i, 0), image.at(i, 0));
+    }
+  }
+  EXPECT_THROW(InterleavedLayout(10, 3), std::invalid_argument);
+  EXPECT_THROW(InterleavedLayout(10, 4).range(0, 8), std::invalid_argument);
+  EXPECT_THROW(InterleavedLayout(10, 4).range(2, 2), std::invalid_argument);
 }
 
 }  // namespace

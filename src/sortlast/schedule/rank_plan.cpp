@@ -163,6 +163,7 @@ Plan make_plan(const ScheduleOptions& options, std::int64_t width, std::int64_t 
   }
   if (rounds > 0) round_at(plan, rounds - 1, whole);
   plan.result = owned_now(plan, whole);
+  if (options.kind == ScheduleKind::interleaved) plan.interleave_classes = std::bit_floor(static_cast<unsigned>(ranks));
   return plan;
 }
 

@@ -1,5 +1,6 @@
 #include "sortlast/schedule/schedule.hpp"
 
+#include <bit>
 #include <stdexcept>
 #include <string>
 
@@ -88,6 +89,7 @@ std::vector<Plan> make_plans(const ScheduleOptions& options, std::int64_t width,
   for (Plan& p : plans) {
     if (rounds > 0) round_at(p, static_cast<int>(rounds) - 1, whole);
     p.result = owned_now(p, whole);
+    if (options.kind == ScheduleKind::interleaved) p.interleave_classes = std::bit_floor(static_cast<unsigned>(ranks));
   }
   return plans;
 }
