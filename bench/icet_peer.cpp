@@ -24,6 +24,8 @@
 //   t_comm   = ICET_COMPOSITE_TIME - t_comp - ICET_COLLECT_TIME: what is left of IceT's compositing
 //              time: sending, receiving and waiting, plus IceT's small bookkeeping.
 //   t_gather = ICET_COLLECT_TIME: gathering the final pieces on rank 0 (ours: t_gather).
+//   t_frame  = the wall time of icetCompositeImage from the barrier before it, the largest over
+//              ranks (ours: t_frame, the whole call until rank 0 holds the final image).
 //   ICET_COMPOSITE_TIME is IceT's ICET_TOTAL_DRAW_TIME less ICET_RENDER_TIME and
 //   ICET_BUFFER_READ_TIME (both close to zero for a pre-rendered image); all of them are also
 //   written per rank under "icet_timers".
@@ -229,10 +231,11 @@ IceTCommunicator make_counting(IceTCommunicator inner_comm, std::vector<int> wor
 struct RankFrame {
   double compress = 0, blend = 0, interlace = 0, collect = 0, composite = 0, total_draw = 0, render = 0,
          buffer_read = 0, icet_bytes_sent = 0;
+  double wall = 0;  // seconds in icetCompositeImage on this rank, from the barrier before it
   double t_comp() const { return compress + blend + interlace; }
   double t_comm() const { return composite - t_comp() - collect; }
 };
-constexpr int kFrameDoubles = 9;
+constexpr int kFrameDoubles = 10;
 
 RankFrame read_icet_timers() {
   RankFrame f;
@@ -259,7 +262,7 @@ struct Frame {
 Frame gather_frame(const RankFrame& mine, const TrafficLog& log, int rank, int size) {
   Frame frame;
   double mine_flat[kFrameDoubles] = {mine.compress, mine.blend,  mine.interlace,   mine.collect,        mine.composite,
-                                     mine.total_draw, mine.render, mine.buffer_read, mine.icet_bytes_sent};
+                                     mine.total_draw, mine.render, mine.buffer_read, mine.icet_bytes_sent, mine.wall};
   std::vector<double> all(rank == 0 ? static_cast<std::size_t>(size) * kFrameDoubles : 0);
   MPI_Gather(mine_flat, kFrameDoubles, MPI_DOUBLE, all.data(), kFrameDoubles, MPI_DOUBLE, 0, MPI_COMM_WORLD);
 
@@ -281,7 +284,7 @@ Frame gather_frame(const RankFrame& mine, const TrafficLog& log, int rank, int s
 
   for (int r = 0; r < size; ++r) {
     const double* d = &all[static_cast<std::size_t>(r) * kFrameDoubles];
-    frame.ranks.push_back({d[0], d[1], d[2], d[3], d[4], d[5], d[6], d[7], d[8]});
+    frame.ranks.push_back({d[0], d[1], d[2], d[3], d[4], d[5], d[6], d[7], d[8], d[9]});
     std::vector<SendRecord> mine_sends;
     const std::size_t begin = static_cast<std::size_t>(offsets[static_cast<std::size_t>(r)]);
     for (std::size_t i = begin; i < begin + static_cast<std::size_t>(counts[static_cast<std::size_t>(r)]); i += 4)
@@ -319,6 +322,7 @@ std::vector<std::vector<StageTraffic>> stage_traffic(const Frame& frame) {
 
 struct FrameSummary {
   double t_comp = 0, t_comm = 0, t_total = 0, t_gather = 0;
+  double t_frame = 0;  // the largest over ranks of the wall time of icetCompositeImage (collection on)
   std::int64_t m_max = 0, bytes_sent = 0;
 };
 
@@ -329,6 +333,7 @@ FrameSummary summarize_frame(const Frame& frame) {
     s.t_comm = std::max(s.t_comm, r.t_comm());
     s.t_total = std::max(s.t_total, r.t_comp() + r.t_comm());
     s.t_gather = std::max(s.t_gather, r.collect);
+    s.t_frame = std::max(s.t_frame, r.wall);
   }
   for (const auto& stages : stage_traffic(frame)) {
     std::int64_t received = 0;
@@ -378,6 +383,7 @@ nlohmann::json frame_json(const Frame& frame, const std::vector<FrameSummary>& r
                         {"t_comp", f.t_comp()},
                         {"t_comm", f.t_comm()},
                         {"t_gather", f.collect},
+                        {"t_frame", f.wall},
                         {"icet_timers",
                          {{"ICET_COMPRESS_TIME", f.compress},
                           {"ICET_BLEND_TIME", f.blend},
@@ -393,7 +399,7 @@ nlohmann::json frame_json(const Frame& frame, const std::vector<FrameSummary>& r
   nlohmann::json list = nlohmann::json::array();
   for (const FrameSummary& s : runs)
     list.push_back({{"t_comp", s.t_comp}, {"t_comm", s.t_comm}, {"t_total", s.t_total}, {"t_gather", s.t_gather},
-                    {"m_max", s.m_max}});
+                    {"t_frame", s.t_frame}, {"m_max", s.m_max}});
   return {{"method", method},
           {"ranks", frame.ranks.size()},
           {"width", width},
@@ -404,6 +410,7 @@ nlohmann::json frame_json(const Frame& frame, const std::vector<FrameSummary>& r
           {"t_comm", median_of(&FrameSummary::t_comm)},
           {"t_total", median_of(&FrameSummary::t_total)},
           {"t_gather", median_of(&FrameSummary::t_gather)},
+          {"t_frame", median_of(&FrameSummary::t_frame)},
           {"m_max", runs.back().m_max},
           {"bytes_sent", runs.back().bytes_sent},
           {"repeat", runs.size()},
@@ -546,10 +553,13 @@ int run(const Args& args, int rank, int size) {
   for (int i = 0; i < args.repeat; ++i) {
     MPI_Barrier(MPI_COMM_WORLD);
     log.reset();
+    const double start = MPI_Wtime();
     IceTImage image = icetCompositeImage(pixels.data(), nullptr, nullptr, nullptr, nullptr, background);
+    const double wall = MPI_Wtime() - start;
     error = icet_error_name(icetGetError());
     if (any_failed(error.empty() ? error : "icetCompositeImage: " + error, rank)) return 1;
-    const RankFrame timers = read_icet_timers();
+    RankFrame timers = read_icet_timers();
+    timers.wall = wall;
     if (rank == 0 && i + 1 == args.repeat) {
       if (icetImageGetWidth(image) != width || icetImageGetHeight(image) != height) {
         error = "IceT returned a " + std::to_string(icetImageGetWidth(image)) + "x" +

@@ -69,16 +69,53 @@ def test_results(args, folder):
                 check(open(png, "rb").read(8) == b"\x89PNG\r\n\x1a\n", f"{what}: PNG signature")
                 s = json.load(open(stats))
                 for key in ("method", "ranks", "width", "height", "pixel_bytes", "t_comp", "t_comm", "t_total",
-                            "t_gather", "m_max", "per_rank"):
+                            "t_gather", "t_frame", "m_max", "per_rank"):
                     check(key in s, f"{what}: stats lack {key}")
                 check(s["method"] == method and s["ranks"] == ranks, f"{what}: stats method/ranks")
                 check(s["width"] == shape[1] and s["height"] == shape[0], f"{what}: stats size")
                 check(len(s["per_rank"]) == ranks, f"{what}: per_rank length")
                 check(s["m_max"] == max(r["bytes_received"] for r in s["per_rank"]), f"{what}: m_max")
                 check(s["t_total"] >= max(r["t_comp"] for r in s["per_rank"]), f"{what}: t_total")
+                check(s["t_frame"] == max(r["t_frame"] for r in s["per_rank"]), f"{what}: t_frame")
+                check(s["t_frame"] >= s["t_gather"], f"{what}: t_frame below t_gather")
                 if method == "bs" and ranks in (1, 2, 4) and shape[0] % 4 == 0 and shape[1] % 4 == 0:
                     expected = s["pixel_bytes"] * shape[0] * shape[1] * (1 - 1 / ranks)
                     check(s["m_max"] == expected, f"{what}: m_max {s['m_max']} != {expected}")
+
+
+def test_keep_distributed(args, folder):
+    """The pieces written with --keep-distributed, added at their rectangles, give the image of
+    --out; --repeat medians include t_frame."""
+    pieces = os.path.join(folder, "pieces")
+    os.makedirs(pieces, exist_ok=True)
+    for ranks in (1, 3, 4):
+        paths, arrays = make_images(folder, ranks, (37, 29, 4), np.float32, seed=20 + ranks)
+        want = over_front_to_back(arrays)
+        for method in ("bsbrc", "bslc", "radixk-auto", "direct-rle", "bs"):
+            for name in os.listdir(pieces):
+                os.remove(os.path.join(pieces, name))
+            what = f"--keep-distributed {method} P={ranks}"
+            stats = os.path.join(folder, "stats.json")
+            p = run(args, ranks, ["--method", method, "--keep-distributed", pieces, "--repeat", "3", "--stats", stats]
+                    + paths)
+            check(p.returncode == 0, f"{what}: exit {p.returncode}: {p.stderr.strip()}")
+            if p.returncode != 0:
+                continue
+            total = np.zeros((37, 29, 4), np.float64)
+            for r in range(ranks):
+                region = json.load(open(os.path.join(pieces, f"piece_{r:03d}.json")))
+                piece = np.load(os.path.join(pieces, f"piece_{r:03d}.npy")).astype(np.float64)
+                check(region["rank"] == r and region["width"] == 29 and region["height"] == 37, f"{what}: region {r}")
+                check(piece.shape == (region["y1"] - region["y0"], region["x1"] - region["x0"], 4), f"{what}: shape")
+                total[region["y0"]:region["y1"], region["x0"]:region["x1"]] += piece
+            check(np.abs(total - want).max() <= 1e-5, f"{what}: reassembled pieces differ from NumPy")
+            s = json.load(open(stats))
+            check(s["repeat"] == 3 and len(s["runs"]) == 3 and "t_frame" in s["runs"][0], f"{what}: runs")
+    paths, _ = make_images(folder, 2, (16, 16, 4), np.float32, seed=9)
+    p = run(args, 2, paths)
+    check(p.returncode != 0 and "exactly one of --out" in p.stderr, "neither --out nor --keep-distributed refused")
+    p = run(args, 2, ["--keep-distributed", os.path.join(folder, "nowhere")] + paths)
+    check(p.returncode != 0 and "not a folder" in p.stderr, "missing --keep-distributed folder refused")
 
 
 def test_errors(args, folder):
@@ -129,4 +166,4 @@ def test_errors(args, folder):
 
 
 if __name__ == "__main__":
-    run_tests(test_results, test_errors)
+    run_tests(test_results, test_keep_distributed, test_errors)

@@ -143,7 +143,10 @@ class WireEngine final : public FrameEngine<P> {
 
     comm_.barrier();
     Stopwatch frame_clock;
-    load(adopted, pixels);
+    // Alone, the subimage is the final image: the caller's own pixels are the result.
+    const bool alone = ranks == 1 && adopted == nullptr;
+    if (alone) rank_->start_frame(image_.bounds(), 0);
+    else load(adopted, pixels);
     run_rounds();
     RankStats& stats = rank_->stats();
     Stopwatch gather_clock;
@@ -156,7 +159,7 @@ class WireEngine final : public FrameEngine<P> {
 
     frame_.width = width_;
     frame_.height = height_;
-    frame_.pixels = std::span<const P>(image_.data(), expected);
+    frame_.pixels = alone ? pixels : std::span<const P>(image_.data(), expected);
     frame_.image = !target.keep_distributed && me == target.root ? frame_.pixels : std::span<const P>();
     frame_.piece = target.keep_distributed || me != target.root ? plan_.plan.result : whole_image(width_, height_);
     frame_.stats = stats;
@@ -173,6 +176,11 @@ class WireEngine final : public FrameEngine<P> {
   }
 
   Image<P> release_image() override {
+    if (frame_.pixels.data() != image_.data()) {  // P = 1: the result is the caller's pixels
+      Image<P> copy(width_, height_);
+      std::copy(frame_.pixels.begin(), frame_.pixels.end(), copy.data());
+      return copy;
+    }
     Image<P> out = std::move(image_);
     image_ = Image<P>();
     dirty_ = Rect{};

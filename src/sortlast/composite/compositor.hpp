@@ -93,15 +93,15 @@ class Compositor {
   // One frame. `pixels`: this rank's width*height premultiplied pixels, row-major; read, not
   // kept (only the rows of their bounding rectangle are copied). `order`: ranks front to back
   // (empty: the options' order, whose empty is rank order). Starts with a barrier, so t_frame
-  // counts from a common start. Throws std::invalid_argument for a wrong pixel count, root or
+  // counts from a common start. At P = 1 the result spans are `pixels` themselves. Throws std::invalid_argument for a wrong pixel count, root or
   // order; WireError for a malformed message (the compositor is then unusable).
   const CompositeFrame<P>& composite(std::span<const P> pixels, std::span<const int> order = {},
                                      FrameTarget target = {});
   // The same, taking `image` (width x height) as the working image instead of copying it.
   const CompositeFrame<P>& composite(Image<P>&& image, std::span<const int> order = {}, FrameTarget target = {});
 
-  // Hands over the working image (the final image on the root after a gather); the next call
-  // makes a new one.
+  // Hands over the working image (the final image on the root after a gather; at P = 1 after a
+  // call with a span, a copy of that span); the next call makes a new one.
   Image<P> release_image();
 
  private:
