@@ -75,6 +75,8 @@ class Communicator {
   // Blocks until one of `requests` (entries kNoRequest are skipped) completes; returns which, and
   // sets that entry to kNoRequest. Returns index kNoneCompleted when no entry is pending.
   virtual Completion wait_any(std::span<RequestHandle> requests) = 0;
+  // As wait_any, without blocking: index kNoneCompleted when none of `requests` has completed yet.
+  virtual Completion test_any(std::span<RequestHandle> requests) = 0;
   // Blocks until every entry of `requests` has completed; sets them all to kNoRequest.
   virtual void wait_all(std::span<RequestHandle> requests) = 0;
 };

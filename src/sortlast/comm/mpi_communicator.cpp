@@ -169,8 +169,13 @@ class MpiCommunicator final : public Communicator {
     return h;
   }
 
-  Completion wait_any(std::span<RequestHandle> requests) override {
-    for (;;) {
+  Completion wait_any(std::span<RequestHandle> requests) override { return complete_any(requests, true); }
+  Completion test_any(std::span<RequestHandle> requests) override { return complete_any(requests, false); }
+
+  // The first completed entry of `requests`, moving the pieces in flight on meanwhile: until one
+  // completes when `block`, else with one look at what has finished.
+  Completion complete_any(std::span<RequestHandle> requests, bool block) {
+    for (bool looked = false;; looked = true) {
       bool pending = false;
       for (std::size_t i = 0; i < requests.size(); ++i) {
         const RequestHandle h = requests[i];
@@ -186,8 +191,13 @@ class MpiCommunicator final : public Communicator {
         requests[i] = kNoRequest;
         return done;
       }
-      if (!pending) return {};
-      progress();
+      if (!pending || (!block && looked)) return {};
+      if (block) {
+        progress();
+      } else {
+        while (progress_if_done()) {
+        }
+      }
     }
   }
 
@@ -267,7 +277,20 @@ class MpiCommunicator final : public Communicator {
     MPI_Status status;
     check(MPI_Waitany(static_cast<int>(active_.size()), active_.data(), &index, &status), "MPI_Waitany");
     if (index == MPI_UNDEFINED) throw std::logic_error("wait on requests of which none is in flight");
-    const RequestHandle h = index;
+    advance(index, status);
+  }
+
+  // As progress() for a piece that has already finished; false when none has.
+  bool progress_if_done() {
+    int index = MPI_UNDEFINED, done = 0;
+    MPI_Status status;
+    check(MPI_Testany(static_cast<int>(active_.size()), active_.data(), &index, &done, &status), "MPI_Testany");
+    if (!done || index == MPI_UNDEFINED) return false;
+    advance(index, status);
+    return true;
+  }
+
+  void advance(RequestHandle h, const MPI_Status& status) {
     Operation& op = ops_[static_cast<std::size_t>(h)];
     std::size_t moved = op.piece;
     if (op.receive) {

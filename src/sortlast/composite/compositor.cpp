@@ -272,26 +272,38 @@ class WireEngine final : public FrameEngine<P> {
         arrived_[i] = 0;
       }
       t_comm += clock.lap();
+      // Combines in plan order ("over" is not commutative) each message as soon as it and all
+      // before it have arrived; later ones wait in their buffers. Returns false when a look
+      // without blocking found nothing.
+      std::size_t next = 0;
+      const auto combine_arrived = [&](bool block) {
+        clock.lap();
+        const std::span<RequestHandle> pending(receive_handles_.data(), receives);
+        const Communicator::Completion c = block ? comm_.wait_any(pending) : comm_.test_any(pending);
+        t_comm += clock.lap();
+        if (c.index == Communicator::kNoneCompleted) {
+          if (block) throw std::logic_error("round lost a receive");
+          return false;
+        }
+        arrived_[c.index] = 1;
+        lengths_[c.index] = c.bytes;
+        for (; next < receives && arrived_[next]; ++next)
+          rank.composite_receive(k, next, std::span<const std::byte>(receive_slots_[next].data(), lengths_[next]));
+        return true;
+      };
+      // Each send is posted as soon as it is encoded; between encodings, what has arrived is
+      // combined (several sends: radix-k and direct-send).
       for (std::size_t i = 0; i < sends; ++i) {
         rank.encode_send(k, i, send_messages_[i]);
         check_length(send_messages_[i].size(), max_message_bytes(kind, round.sends[i].region, width_, sizeof(W)));
         clock.lap();
         send_handles_[i] = comm_.post_send(round.sends[i].peer, send_messages_[i], tag);
         t_comm += clock.lap();
+        if (i + 1 < sends)
+          while (next < receives && combine_arrived(false)) {
+          }
       }
-      // Combine in plan order ("over" is not commutative), each message as soon as it and all
-      // before it have arrived; later ones wait in their buffers.
-      std::size_t next = 0;
-      while (next < receives) {
-        clock.lap();
-        const Communicator::Completion c = comm_.wait_any(std::span(receive_handles_.data(), receives));
-        t_comm += clock.lap();
-        if (c.index == Communicator::kNoneCompleted) throw std::logic_error("round lost a receive");
-        arrived_[c.index] = 1;
-        lengths_[c.index] = c.bytes;
-        for (; next < receives && arrived_[next]; ++next)
-          rank.composite_receive(k, next, std::span<const std::byte>(receive_slots_[next].data(), lengths_[next]));
-      }
+      while (next < receives) combine_arrived(true);
       clock.lap();
       comm_.wait_all(std::span(send_handles_.data(), sends));
       t_comm += clock.lap();
