@@ -67,6 +67,9 @@ class Communicator {
     std::size_t bytes = 0;               // the length received (0 for a send)
   };
 
+  // Makes room for `count` operations in flight at once, so that posting up to that many (the
+  // waits release them) allocates nothing.
+  virtual void reserve_requests(std::size_t count) = 0;
   // Starts sending `data`, which must stay unchanged until the send completes, to `peer`.
   virtual RequestHandle post_send(int peer, std::span<const std::byte> data, int tag) = 0;
   // Starts receiving one message of at most buffer.size() bytes from `peer` into `buffer`. A

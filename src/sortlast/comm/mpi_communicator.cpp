@@ -155,6 +155,12 @@ class MpiCommunicator final : public Communicator {
   }
   void barrier() override { check(MPI_Barrier(comm_), "MPI_Barrier"); }
 
+  void reserve_requests(std::size_t count) override {
+    ops_.reserve(count);
+    active_.reserve(count);
+    free_ops_.reserve(count);
+  }
+
   RequestHandle post_send(int peer, std::span<const std::byte> data, int tag) override {
     const RequestHandle h = new_operation(false, peer, tag, data.size());
     ops_[static_cast<std::size_t>(h)].send_data = data.data();

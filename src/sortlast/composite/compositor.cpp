@@ -209,6 +209,9 @@ class WireEngine final : public FrameEngine<P> {
       for (std::size_t i = 0; i < r.sends.size(); ++i)
         send_messages_[i].reserve(max_message_bytes(kind, r.sends[i].region, width_, sizeof(W)));
     }
+    std::size_t most_in_flight = static_cast<std::size_t>(ranks);  // the gathers' receives on the root
+    for (const Round& r : plan_.plan.rounds) most_in_flight = std::max(most_in_flight, r.receives.size() + r.sends.size());
+    comm_.reserve_requests(most_in_flight);
     receive_handles_.assign(std::max(receive_handles_.size(), most_receives), Communicator::kNoRequest);
     send_handles_.assign(std::max(send_handles_.size(), most_sends), Communicator::kNoRequest);
     arrived_.assign(std::max(arrived_.size(), most_receives), 0);
