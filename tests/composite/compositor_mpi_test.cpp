@@ -193,6 +193,27 @@ TEST(Compositor, LaterCallsAllocateNothing) {
   }
 }
 
+// Alone, a rank's subimage is the final image: no copy, no gather, no bytes.
+TEST(Compositor, OneRankReturnsTheCallersPixels) {
+  auto comm = make_world_communicator();
+  if (comm->size() != 1) GTEST_SKIP() << "for P = 1";
+  const Image<RGBA32> mine = frame_image(0, 0);
+  for (const char* name : {"bsbrc", "bslc", "radixk-auto", "direct-brc", "bs"}) {
+    Compositor<RGBA32> compositor(*comm, kWidth, kHeight, {parse_method(name), {}});
+    for (const FrameTarget target : {FrameTarget{0, false}, FrameTarget{0, true}}) {
+      const auto& frame = compositor.composite(std::span<const RGBA32>(mine.data(), mine.pixels().size()), {}, target);
+      EXPECT_EQ(frame.pixels.data(), mine.data()) << name;
+      if (!target.keep_distributed) {
+        EXPECT_EQ(frame.image.data(), mine.data()) << name;
+      }
+      EXPECT_EQ(frame.piece, whole_image(kWidth, kHeight));
+      EXPECT_EQ(frame.stats.t_gather, 0.0);
+      EXPECT_EQ(frame.summary.bytes_sent, 0);
+    }
+    EXPECT_EQ(max_difference(compositor.release_image(), mine), 0.0) << name;
+  }
+}
+
 TEST(Compositor, RefusesWrongPixelCountRootAndOrderOnEveryRank) {
   auto comm = make_world_communicator();
   Compositor<GA32> compositor(*comm, 4, 4, {parse_method("bsbrc"), {}});

@@ -151,8 +151,9 @@ class WireEngine final : public FrameEngine<P> {
     RankStats& stats = rank_->stats();
     Stopwatch gather_clock;
     Rect final_dirty = rank_->dirty();
-    if (!target.keep_distributed && ranks > 1) gather(target.root, final_dirty);
-    stats.t_gather = gather_clock.lap();
+    const bool gathering = !target.keep_distributed && ranks > 1;
+    if (gathering) gather(target.root, final_dirty);
+    stats.t_gather = gathering ? gather_clock.lap() : 0.0;
     stats.t_frame = frame_clock.lap();
     dirty_ = final_dirty;
     gather_stats(target.root);
