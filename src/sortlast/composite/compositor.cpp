@@ -143,20 +143,24 @@ class WireEngine final : public FrameEngine<P> {
 
     comm_.barrier();
     Stopwatch frame_clock;
-    load(adopted, pixels);
+    // Alone, the subimage is the final image: the caller's own pixels are the result.
+    const bool alone = ranks == 1 && adopted == nullptr;
+    if (alone) rank_->start_frame(image_.bounds(), 0);
+    else load(adopted, pixels);
     run_rounds();
     RankStats& stats = rank_->stats();
     Stopwatch gather_clock;
     Rect final_dirty = rank_->dirty();
-    if (!target.keep_distributed && ranks > 1) gather(target.root, final_dirty);
-    stats.t_gather = gather_clock.lap();
+    const bool gathering = !target.keep_distributed && ranks > 1;
+    if (gathering) gather(target.root, final_dirty);
+    stats.t_gather = gathering ? gather_clock.lap() : 0.0;
     stats.t_frame = frame_clock.lap();
     dirty_ = final_dirty;
     gather_stats(target.root);
 
     frame_.width = width_;
     frame_.height = height_;
-    frame_.pixels = std::span<const P>(image_.data(), expected);
+    frame_.pixels = alone ? pixels : std::span<const P>(image_.data(), expected);
     frame_.image = !target.keep_distributed && me == target.root ? frame_.pixels : std::span<const P>();
     frame_.piece = target.keep_distributed || me != target.root ? plan_.plan.result : whole_image(width_, height_);
     frame_.stats = stats;
@@ -173,6 +177,11 @@ class WireEngine final : public FrameEngine<P> {
   }
 
   Image<P> release_image() override {
+    if (frame_.pixels.data() != image_.data()) {  // P = 1: the result is the caller's pixels
+      Image<P> copy(width_, height_);
+      std::copy(frame_.pixels.begin(), frame_.pixels.end(), copy.data());
+      return copy;
+    }
     Image<P> out = std::move(image_);
     image_ = Image<P>();
     dirty_ = Rect{};
@@ -201,6 +210,9 @@ class WireEngine final : public FrameEngine<P> {
       for (std::size_t i = 0; i < r.sends.size(); ++i)
         send_messages_[i].reserve(max_message_bytes(kind, r.sends[i].region, width_, sizeof(W)));
     }
+    std::size_t most_in_flight = static_cast<std::size_t>(ranks);  // the gathers' receives on the root
+    for (const Round& r : plan_.plan.rounds) most_in_flight = std::max(most_in_flight, r.receives.size() + r.sends.size());
+    comm_.reserve_requests(most_in_flight);
     receive_handles_.assign(std::max(receive_handles_.size(), most_receives), Communicator::kNoRequest);
     send_handles_.assign(std::max(send_handles_.size(), most_sends), Communicator::kNoRequest);
     arrived_.assign(std::max(arrived_.size(), most_receives), 0);
@@ -264,26 +276,38 @@ class WireEngine final : public FrameEngine<P> {
         arrived_[i] = 0;
       }
       t_comm += clock.lap();
+      // Combines in plan order ("over" is not commutative) each message as soon as it and all
+      // before it have arrived; later ones wait in their buffers. Returns false when a look
+      // without blocking found nothing.
+      std::size_t next = 0;
+      const auto combine_arrived = [&](bool block) {
+        clock.lap();
+        const std::span<RequestHandle> pending(receive_handles_.data(), receives);
+        const Communicator::Completion c = block ? comm_.wait_any(pending) : comm_.test_any(pending);
+        t_comm += clock.lap();
+        if (c.index == Communicator::kNoneCompleted) {
+          if (block) throw std::logic_error("round lost a receive");
+          return false;
+        }
+        arrived_[c.index] = 1;
+        lengths_[c.index] = c.bytes;
+        for (; next < receives && arrived_[next]; ++next)
+          rank.composite_receive(k, next, std::span<const std::byte>(receive_slots_[next].data(), lengths_[next]));
+        return true;
+      };
+      // Each send is posted as soon as it is encoded; between encodings, what has arrived is
+      // combined (several sends: radix-k and direct-send).
       for (std::size_t i = 0; i < sends; ++i) {
         rank.encode_send(k, i, send_messages_[i]);
         check_length(send_messages_[i].size(), max_message_bytes(kind, round.sends[i].region, width_, sizeof(W)));
         clock.lap();
         send_handles_[i] = comm_.post_send(round.sends[i].peer, send_messages_[i], tag);
         t_comm += clock.lap();
+        if (i + 1 < sends)
+          while (next < receives && combine_arrived(false)) {
+          }
       }
-      // Combine in plan order ("over" is not commutative), each message as soon as it and all
-      // before it have arrived; later ones wait in their buffers.
-      std::size_t next = 0;
-      while (next < receives) {
-        clock.lap();
-        const Communicator::Completion c = comm_.wait_any(std::span(receive_handles_.data(), receives));
-        t_comm += clock.lap();
-        if (c.index == Communicator::kNoneCompleted) throw std::logic_error("round lost a receive");
-        arrived_[c.index] = 1;
-        lengths_[c.index] = c.bytes;
-        for (; next < receives && arrived_[next]; ++next)
-          rank.composite_receive(k, next, std::span<const std::byte>(receive_slots_[next].data(), lengths_[next]));
-      }
+      while (next < receives) combine_arrived(true);
       clock.lap();
       comm_.wait_all(std::span(send_handles_.data(), sends));
       t_comm += clock.lap();
