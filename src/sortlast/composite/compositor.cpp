@@ -62,10 +62,9 @@ RankPlan plan_for_rank(const CompositeOptions& options, int ranks, int rank, std
                        PixelFormat format, std::span<const int> order) {
   CompositeOptions o = options;
   o.order.assign(order.begin(), order.end());
-  std::vector<Plan> plans = plans_for(o, ranks, width, height, format);
   RankPlan out;
-  for (const Plan& p : plans) out.pieces.push_back(p.result);
-  out.plan = std::move(plans[static_cast<std::size_t>(rank)]);
+  out.plan = plan_for(o, ranks, rank, width, height, format);
+  out.pieces = final_regions(schedule_options(o), width, height, o.order);
   return out;
 }
 
@@ -488,8 +487,10 @@ ScheduleOptions schedule_options(const CompositeOptions& options) {
   return ScheduleOptions{options.method.schedule, options.remainder, options.radix};
 }
 
-std::vector<Plan> plans_for(const CompositeOptions& options, int ranks, std::int64_t width, std::int64_t height,
-                            PixelFormat format) {
+namespace {
+
+// The order of `options` (the identity when empty), after the checks every plan needs.
+std::vector<int> checked_order(const CompositeOptions& options, int ranks, PixelFormat format) {
   visit_format(format, [&](auto pixel) { visit_wire<decltype(pixel)>(options.wire, [](auto) {}); });
   std::vector<int> order = options.order;
   if (order.empty()) {
@@ -497,7 +498,19 @@ std::vector<Plan> plans_for(const CompositeOptions& options, int ranks, std::int
     std::iota(order.begin(), order.end(), 0);
   }
   positions_of(order, ranks);  // throws unless a permutation
-  return make_plans(schedule_options(options), width, height, order);
+  return order;
+}
+
+}  // namespace
+
+Plan plan_for(const CompositeOptions& options, int ranks, int rank, std::int64_t width, std::int64_t height,
+              PixelFormat format) {
+  return make_plan(schedule_options(options), width, height, checked_order(options, ranks, format), rank);
+}
+
+std::vector<Plan> plans_for(const CompositeOptions& options, int ranks, std::int64_t width, std::int64_t height,
+                            PixelFormat format) {
+  return make_plans(schedule_options(options), width, height, checked_order(options, ranks, format));
 }
 
 std::size_t max_message_bytes(EncodingKind encoding, const Region& region, std::int64_t image_width,
@@ -525,7 +538,7 @@ Compositor<P>::Compositor(Communicator& comm, std::int64_t width, std::int64_t h
     engine_ = std::make_unique<SerialEngine<P>>(comm, width, height, std::move(options));
     return;
   }
-  plans_for(options, comm.size(), width, height, FormatOf<P>::value);  // the checks, before any buffer
+  plan_for(options, comm.size(), comm.rank(), width, height, FormatOf<P>::value);  // the checks, before any buffer
   engine_ = visit_wire<P>(options.wire, [&](auto wire) -> std::unique_ptr<FrameEngine<P>> {
     return std::make_unique<WireEngine<P, decltype(wire)>>(comm, width, height, options);
   });

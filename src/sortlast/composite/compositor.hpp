@@ -28,8 +28,13 @@ struct CompositeOptions {
 // The schedule options of `options` (the method's schedule with its tuning).
 ScheduleOptions schedule_options(const CompositeOptions& options);
 
-// The plans of every rank for `options` on `ranks` ranks and a width x height image, after the
-// checks composite() makes; throws std::invalid_argument as composite() does.
+// The plan of `rank` alone for `options` on `ranks` ranks and a width x height image (no other
+// rank's plan is built), after the checks composite() makes; throws std::invalid_argument as
+// composite() does. Used to refuse options before any work.
+Plan plan_for(const CompositeOptions& options, int ranks, int rank, std::int64_t width, std::int64_t height,
+              PixelFormat format);
+
+// The plans of every rank (for the simulator, which runs them all), after the same checks.
 std::vector<Plan> plans_for(const CompositeOptions& options, int ranks, std::int64_t width, std::int64_t height,
                             PixelFormat format);
 
