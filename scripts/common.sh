@@ -6,7 +6,8 @@ SORTLAST_BUILD="${SORTLAST_BUILD:-$SORTLAST_ROOT/build}"
 
 # What building and testing need, all from Debian.
 SORTLAST_BUILD_PACKAGES=(cmake ninja-build g++ pkg-config libopenmpi-dev openmpi-bin libpng-dev zlib1g-dev
-  libcli11-dev nlohmann-json3-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev python3-numpy)
+  libcli11-dev nlohmann-json3-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev python3-numpy
+  python3-dev python3-venv python3-pip python3-mpi4py python3-pytest)
 
 # What scripts/fuzz needs on top: clang with libFuzzer and the sanitizer runtimes, and
 # llvm-symbolizer for readable stack traces.

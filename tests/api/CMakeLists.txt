@@ -27,3 +27,21 @@ foreach(mode install subdirectory)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_embed.cmake)
   set_tests_properties(api.embed_${mode} PROPERTIES TIMEOUT 900 LABELS mpi)
 endforeach()
+
+# The Python package (pip install . into a venv here, then pytest under mpirun), when the Python
+# of SORTLAST_PYTHON has venv, NumPy, mpi4py and pytest (Debian's python3-venv, python3-numpy,
+# python3-mpi4py, python3-pytest).
+set(SORTLAST_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with NumPy for the command-line tests")
+execute_process(COMMAND ${SORTLAST_PYTHON} -c "import venv, ensurepip, numpy, mpi4py, pytest"
+                RESULT_VARIABLE _python_ready OUTPUT_QUIET ERROR_QUIET)
+if(_python_ready EQUAL 0)
+  foreach(p 4)
+    add_test(NAME api.python.np${p}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python_test.sh ${SORTLAST_PYTHON} ${PROJECT_SOURCE_DIR}
+                     ${CMAKE_CURRENT_BINARY_DIR}/python ${p} ${SORTLAST_MPIRUN})
+    set_tests_properties(api.python.np${p} PROPERTIES TIMEOUT 900 LABELS mpi SKIP_RETURN_CODE 77
+                         RESOURCE_LOCK sortlast_python_venv)
+  endforeach()
+else()
+  message(STATUS "Python tests not registered: ${SORTLAST_PYTHON} lacks one of venv, ensurepip, numpy, mpi4py, pytest")
+endif()

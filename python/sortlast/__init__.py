@@ -1,0 +1,92 @@
+"""sortlast: sort-last image compositing on an MPI communicator (mpi4py).
+
+Every rank holds a full-size image of premultiplied pixels (colour already multiplied by the
+opacity, opacity last) as a NumPy array; composite() blends them with "over" in visibility
+order and returns the result on the root rank.
+
+    from mpi4py import MPI
+    import numpy as np, sortlast
+    image = np.zeros((480, 640, 4), np.float32)   # each rank draws its part, premultiplied
+    final = sortlast.composite(image, order=None, method="bsbrc")
+    if final is not None: ...                      # rank 0
+"""
+
+from ._core import Error
+from ._core import Compositor as _CoreCompositor
+
+__all__ = ["Compositor", "composite", "Error", "FORMATS", "format_of"]
+
+# Pixel formats: name -> (channels, NumPy dtype name).
+FORMATS = {
+    "rgba32": (4, "float32"),
+    "ga64": (2, "float64"),
+    "ga32": (2, "float32"),
+    "rgba8": (4, "uint8"),
+}
+
+
+def format_of(image):
+    """The pixel format of an (H, W, C) array: its channel count and dtype; ValueError if none fits."""
+    shape, dtype = getattr(image, "shape", ()), str(getattr(image, "dtype", type(image).__name__))
+    for name, (channels, type_name) in FORMATS.items():
+        if len(shape) == 3 and shape[2] == channels and dtype == type_name:
+            return name
+    raise ValueError(
+        f"image of shape {tuple(shape)} and dtype {dtype} is no pixel format: expected (H, W, 4) float32 "
+        "or uint8, or (H, W, 2) float32 or float64"
+    )
+
+
+def _handle(comm):
+    """The Fortran handle of an mpi4py communicator (MPI.COMM_WORLD when comm is None)."""
+    from mpi4py import MPI
+
+    if comm is None:
+        comm = MPI.COMM_WORLD
+    if not isinstance(comm, MPI.Comm):
+        raise TypeError(f"comm must be an mpi4py communicator, not {type(comm).__name__}")
+    return comm.py2f()
+
+
+class Compositor:
+    """A compositor of width x height images of one format on `comm`, reused across frames.
+
+    Made collectively (every rank with the same arguments). `background`, if given, is one
+    premultiplied value per channel composited behind the result.
+    """
+
+    def __init__(self, comm, width, height, format="rgba32", method="bsbrc", background=None):
+        if format not in FORMATS:
+            raise ValueError(f"unknown pixel format '{format}' (expected {', '.join(FORMATS)})")
+        self._core = _CoreCompositor(_handle(comm), int(width), int(height), format, method, background)
+
+    def composite(self, image, order=None, root=0):
+        """Composites this rank's (H, W, C) array with every other rank's, collectively.
+
+        `order` lists the ranks front to back (None: rank order). Returns a new array on `root`
+        and None elsewhere. A C-contiguous array of the format's dtype is read without a copy.
+        """
+        return self._core.composite(image, None if order is None else [int(r) for r in order], int(root))
+
+    @property
+    def stats(self):
+        """What the last frame measured, as a dict (totals over ranks are known on rank 0)."""
+        return self._core.stats
+
+    width = property(lambda self: self._core.width)
+    height = property(lambda self: self._core.height)
+    format = property(lambda self: self._core.format)
+    method = property(lambda self: self._core.method)
+    rank = property(lambda self: self._core.rank)
+    size = property(lambda self: self._core.size)
+
+
+def composite(image, order=None, method="bsbrc", comm=None, root=0):
+    """Composites every rank's (H, W, 4) or (H, W, 2) premultiplied array with "over" in `order`.
+
+    The format follows from the array: (H, W, 4) float32 or uint8, (H, W, 2) float32 or float64.
+    `comm` is an mpi4py communicator (default MPI.COMM_WORLD). Returns the composited array on
+    `root` and None on every other rank. Collective: every rank calls it alike.
+    """
+    height, width = image.shape[0], image.shape[1]
+    return Compositor(comm, width, height, format_of(image), method).composite(image, order, root)
