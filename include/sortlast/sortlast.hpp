@@ -87,13 +87,14 @@ struct Frame {
 };
 
 // What the last frame measured. The totals are the largest over ranks (times, m_max) and the sum
-// (bytes_sent), known on rank 0 of the communicator and zero elsewhere; the rank_ fields are this
-// rank's own.
+// (bytes_sent), known on the frame's root (Target::root, also when kept distributed) and zero
+// elsewhere; the rank_ fields are this rank's own.
 struct Stats {
   double t_comp = 0;    // seconds of encoding and compositing, largest over ranks
   double t_comm = 0;    // seconds inside communication, largest over ranks
   double t_total = 0;   // largest over ranks of their sum
   double t_gather = 0;  // seconds to gather the image on the root, largest over ranks
+  double t_frame = 0;   // the call's wall time from a common start, largest over ranks
   std::int64_t m_max = 0;       // the most bytes any rank received (the paper's Mmax)
   std::int64_t bytes_sent = 0;  // by all ranks in all stages
   int stages = 0;               // compositing stages this rank ran

@@ -11,8 +11,11 @@ venv="$work/venv"
 [ -x "$venv/bin/python" ] || "$python" -m venv --system-site-packages "$venv" || exit 1
 log="$work/pip.log"
 # build-dir keeps the CMake build between runs, so a second install recompiles only what changed.
-if ! "$venv/bin/python" -m pip install --disable-pip-version-check --no-deps \
-       --config-settings=build-dir="$work/wheel-build" "$source" >"$log" 2>&1; then
+settings=(--config-settings=build-dir="$work/wheel-build")
+if command -v ccache >/dev/null; then
+  settings+=(--config-settings=cmake.define.CMAKE_CXX_COMPILER_LAUNCHER=ccache)
+fi
+if ! "$venv/bin/python" -m pip install --disable-pip-version-check --no-deps "${settings[@]}" "$source" >"$log" 2>&1; then
   if grep -qiE "No matching distribution|Could not find a version|NewConnectionError|Failed to establish|Temporary failure in name resolution|Network is unreachable" "$log"; then
     echo "SKIPPED: pip could not reach the package index for scikit-build-core and pybind11:"
     tail -3 "$log"

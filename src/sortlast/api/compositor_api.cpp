@@ -1,6 +1,6 @@
-// The public C++ API (include/sortlast/sortlast.hpp): a thin shell over the internal compositing
-// driver. It maps the public names onto the internal ones, turns every internal exception into
-// api::Error, and applies the optional background to the result.
+// The public C++ API (include/sortlast/sortlast.hpp): a thin shell over the internal Compositor
+// of composite/. It maps the public names onto the internal ones, turns every internal exception
+// into api::Error, and composites the optional background behind the result.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -93,7 +93,9 @@ class Typed final : public Compositor::Impl {
  public:
   Typed(std::unique_ptr<Communicator> comm, std::int64_t width, std::int64_t height, PixelFormat format,
         const Options& options)
-      : Impl(std::move(comm), width, height, format), options_{parse_method(options.method)} {
+      : Impl(std::move(comm), width, height, format),
+        compositor_(*comm_, width, height, CompositeOptions{parse_method(options.method)}),
+        method_(method_name(parse_method(options.method))) {
     if (!options.background.empty()) {
       if (options.background.size() != static_cast<std::size_t>(P::channels))
         throw Error("background has " + std::to_string(options.background.size()) + " values but " +
@@ -103,103 +105,60 @@ class Typed final : public Compositor::Impl {
       for (int c = 0; c < P::channels; ++c)
         b.c[c] = background_channel<typename P::channel_type>(options.background[static_cast<std::size_t>(c)]);
       background_ = b;
+      with_background_.resize(static_cast<std::size_t>(width * height));
     }
-    // The checks composite() would make on every frame, made once here on every rank alike.
-    if (!options_.method.serial) plans_for(options_, comm_->size(), width, height, FormatOf<P>::value);
   }
 
-  std::string method() const override { return method_name(options_.method); }
+  std::string method() const override { return method_; }
 
   Frame composite(const void* pixels, std::span<const int> order, Target target) override {
     if (pixels == nullptr && width_ * height_ > 0) throw Error("the pixels to composite are a null pointer");
-    if (!target.keep_distributed && (target.root < 0 || target.root >= comm_->size()))
-      throw Error("root " + std::to_string(target.root) + " is not a rank of the communicator of " +
-                  std::to_string(comm_->size()) + " ranks");
-    if (!order.empty() && order.size() != static_cast<std::size_t>(comm_->size()))
-      throw Error("the visibility order lists " + std::to_string(order.size()) + " ranks but the communicator has " +
-                  std::to_string(comm_->size()));
-    options_.order.assign(order.begin(), order.end());
-
-    // Until the compositor object of composite/ keeps its buffers across frames, each frame copies
-    // the caller's pixels into a working image that the driver consumes.
-    Image<P> local(width_, height_);
-    if (width_ * height_ > 0)
-      std::memcpy(local.data(), pixels, static_cast<std::size_t>(width_ * height_) * sizeof(P));
-    CompositeResult<P> result = sortlast::composite(*comm_, std::move(local), options_);
-    record_stats(result);
-
-    Region region;
-    if (target.keep_distributed) {
-      // The driver gathers on rank 0; each rank is handed its own final piece back from there.
-      const sortlast::Region mine = own_region();
-      Bytes whole;
-      if (comm_->rank() == 0) {
-        whole.resize(static_cast<std::size_t>(width_ * height_) * sizeof(P));
-        std::memcpy(whole.data(), result.image.data(), whole.size());
-      }
-      comm_->broadcast(whole, 0);
-      image_ = Image<P>(width_, height_);
-      std::memcpy(image_.data(), whole.data(), whole.size());
-      region = public_region(mine);
-      apply_background(mine);
-    } else {
-      constexpr int kToRootTag = 0x524f;
-      if (target.root == 0) {
-        if (comm_->rank() == 0) image_ = std::move(result.image);
-      } else if (comm_->rank() == 0) {
-        comm_->send(target.root, std::as_bytes(std::span(result.image.pixels())), kToRootTag);
-      } else if (comm_->rank() == target.root) {
-        Bytes bytes;
-        comm_->receive(0, bytes, kToRootTag);
-        image_ = Image<P>(width_, height_);
-        std::memcpy(image_.data(), bytes.data(), std::min(bytes.size(), static_cast<std::size_t>(width_ * height_) * sizeof(P)));
-      }
-      if (comm_->rank() != target.root) return Frame{{}, {}, width_, height_};
-      region = {0, 0, width_, height_, 0, 1};
-      apply_background(whole_image(width_, height_));
-    }
-    return Frame{std::as_bytes(std::span(image_.pixels())), region, width_, height_};
+    const std::span<const P> mine(static_cast<const P*>(pixels), static_cast<std::size_t>(width_ * height_));
+    const CompositeFrame<P>& frame = compositor_.composite(mine, order, FrameTarget{target.root, target.keep_distributed});
+    record_stats(frame);
+    const bool whole = !frame.image.empty();
+    if (!whole && !target.keep_distributed) return Frame{{}, {}, width_, height_};
+    const sortlast::Region region = whole ? whole_image(width_, height_) : frame.piece;
+    std::span<const P> result = whole ? frame.image : frame.pixels;
+    if (background_) result = behind(result, region);
+    return Frame{std::as_bytes(result), public_region(region), width_, height_};
   }
 
  private:
-  // This rank's final region under the method's plan (the whole image on rank 0 for serial).
-  sortlast::Region own_region() const {
-    if (options_.method.serial) return comm_->rank() == 0 ? whole_image(width_, height_) : sortlast::Region{};
-    return plans_for(options_, comm_->size(), width_, height_, FormatOf<P>::value)
-        [static_cast<std::size_t>(comm_->rank())].result;
-  }
-
-  void apply_background(const sortlast::Region& region) {
-    if (!background_) return;
+  // `pixels` with the background composited behind those of `region`, in this compositor's own
+  // buffer (made once, at construction).
+  std::span<const P> behind(std::span<const P> pixels, const sortlast::Region& region) {
     const P b = *background_;
-    P* data = image_.data();
     for_each_span(region, region.rect, width_, [&](const Span& s) {
       for (std::int64_t i = 0; i < s.count; ++i) {
-        P& p = data[s.start + i * s.step];
-        p = over(p, b);
+        const auto at = static_cast<std::size_t>(s.start + i * s.step);
+        with_background_[at] = over(pixels[at], b);
       }
     });
+    return with_background_;
   }
 
-  void record_stats(const CompositeResult<P>& result) {
+  void record_stats(const CompositeFrame<P>& frame) {
     Stats s;
-    s.t_comp = result.summary.t_comp;
-    s.t_comm = result.summary.t_comm;
-    s.t_total = result.summary.t_total;
-    s.t_gather = result.summary.t_gather;
-    s.m_max = result.summary.m_max;
-    s.bytes_sent = result.summary.bytes_sent;
-    s.stages = static_cast<int>(result.stats.stages.size());
-    s.rank_bytes_sent = result.stats.bytes_sent();
-    s.rank_bytes_received = result.stats.bytes_received();
-    s.rank_t_comp = result.stats.t_comp();
-    s.rank_t_comm = result.stats.t_comm();
+    s.t_comp = frame.summary.t_comp;
+    s.t_comm = frame.summary.t_comm;
+    s.t_total = frame.summary.t_total;
+    s.t_gather = frame.summary.t_gather;
+    s.t_frame = frame.summary.t_frame;
+    s.m_max = frame.summary.m_max;
+    s.bytes_sent = frame.summary.bytes_sent;
+    s.stages = static_cast<int>(frame.stats.stages.size());
+    s.rank_bytes_sent = frame.stats.bytes_sent();
+    s.rank_bytes_received = frame.stats.bytes_received();
+    s.rank_t_comp = frame.stats.t_comp();
+    s.rank_t_comm = frame.stats.t_comm();
     stats_ = s;
   }
 
-  CompositeOptions options_;
+  sortlast::Compositor<P> compositor_;
+  std::string method_;
   std::optional<P> background_;
-  Image<P> image_;
+  PixelBuffer<P> with_background_;
 };
 
 }  // namespace
