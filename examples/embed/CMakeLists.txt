@@ -20,3 +20,11 @@ add_executable(embed_cpp embed.cpp)
 set_target_properties(embed_cpp PROPERTIES CXX_STANDARD 20 CXX_STANDARD_REQUIRED ON)
 target_compile_options(embed_cpp PRIVATE -Wall -Wextra -pedantic -Werror)
 target_link_libraries(embed_cpp PRIVATE sortlast::sortlast)
+
+# The smallest complete programs, as docs/library.md shows them.
+add_executable(minimal_c minimal.c)
+set_target_properties(minimal_c PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_link_libraries(minimal_c PRIVATE sortlast::sortlast)
+add_executable(minimal_cpp minimal.cpp)
+set_target_properties(minimal_cpp PROPERTIES CXX_STANDARD 20 CXX_STANDARD_REQUIRED ON)
+target_link_libraries(minimal_cpp PRIVATE sortlast::sortlast)

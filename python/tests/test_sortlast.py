@@ -123,3 +123,23 @@ def test_background():
         want = over_reference(images, range(len(images)))
         want += (1.0 - want[..., -1:]) * np.array([0.0, 0.0, 0.2, 1.0])
         np.testing.assert_allclose(out, want, atol=1e-5)
+
+
+def test_readme_example(tmp_path_factory):
+    """examples/embed/minimal.py (the README's example) runs, and rank 0 saves the composite."""
+    import os
+    import pathlib
+    import runpy
+
+    example = pathlib.Path(__file__).resolve().parents[2] / "examples" / "embed" / "minimal.py"
+    where = WORLD.bcast(str(tmp_path_factory.mktemp("readme")) if WORLD.Get_rank() == 0 else None)
+    here = os.getcwd()
+    os.chdir(where)
+    try:
+        runpy.run_path(str(example), run_name="__main__")
+    finally:
+        os.chdir(here)
+    if WORLD.Get_rank() == 0:
+        saved = np.load(os.path.join(where, "composite.npy"))
+        assert saved.shape == (256, 256, 4) and saved.dtype == np.float32
+        assert saved[128, 60, 3] > 0.49 and saved[0, 0, 3] == 0

@@ -45,3 +45,21 @@ if(_python_ready EQUAL 0)
 else()
   message(STATUS "Python tests not registered: ${SORTLAST_PYTHON} lacks one of venv, ensurepip, numpy, mpi4py, pytest")
 endif()
+
+# The smallest programs of docs/library.md, in-tree with the project's warnings; and the check
+# that the document shows them as they are.
+foreach(lang c cpp)
+  if(lang STREQUAL "c")
+    add_executable(api_minimal_c ${_embed}/minimal.c)
+    set_target_properties(api_minimal_c PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+  else()
+    add_executable(api_minimal_cpp ${_embed}/minimal.cpp)
+  endif()
+  target_link_libraries(api_minimal_${lang} PRIVATE sortlast::sortlast sortlast_warnings)
+  add_test(NAME api.minimal_${lang}.np3 COMMAND ${SORTLAST_MPIRUN} -n 3 $<TARGET_FILE:api_minimal_${lang}>)
+  set_tests_properties(api.minimal_${lang}.np3 PROPERTIES TIMEOUT 120 LABELS "mpi;mpi_small")
+endforeach()
+set(SORTLAST_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with NumPy for the command-line tests")
+add_test(NAME api.docs_examples
+         COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_examples.py ${PROJECT_SOURCE_DIR}/docs/library.md
+                 ${PROJECT_SOURCE_DIR})

@@ -168,9 +168,15 @@ Compositor::Compositor(MPI_Comm comm, std::int64_t width, std::int64_t height, P
     if (width < 0 || height < 0)
       throw Error("image size " + std::to_string(width) + "x" + std::to_string(height) + " is negative");
     std::unique_ptr<Communicator> c = make_communicator(comm);
-    visit_format(internal_format(format), [&](auto pixel) {
-      impl_ = std::make_unique<Typed<decltype(pixel)>>(std::move(c), width, height, format, options);
-    });
+    // One case per public format (the hook for a new one, such as depth's rgbaz32: its case here,
+    // in internal_format and in the C and Python tables).
+    switch (format) {
+      case PixelFormat::rgba32: impl_ = std::make_unique<Typed<RGBA32>>(std::move(c), width, height, format, options); break;
+      case PixelFormat::ga64: impl_ = std::make_unique<Typed<GA64>>(std::move(c), width, height, format, options); break;
+      case PixelFormat::ga32: impl_ = std::make_unique<Typed<GA32>>(std::move(c), width, height, format, options); break;
+      case PixelFormat::rgba8: impl_ = std::make_unique<Typed<RGBA8>>(std::move(c), width, height, format, options); break;
+      default: throw Error("unknown pixel format " + std::to_string(static_cast<int>(format)));
+    }
   });
 }
 
