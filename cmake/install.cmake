@@ -9,11 +9,17 @@ install(TARGETS sortlast_compositing EXPORT sortlastTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
-  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  )
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/sortlast DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
   FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp")
 install(EXPORT sortlastTargets NAMESPACE sortlast:: DESTINATION ${SORTLAST_INSTALL_CMAKEDIR})
 
+# The C++ runtime a C-only consumer of the static library must link (see sortlastConfig.cmake.in).
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND CMAKE_CXX_FLAGS MATCHES "-stdlib=libc\\+\\+")
+  set(SORTLAST_CXX_RUNTIME "c++;m")
+else()
+  set(SORTLAST_CXX_RUNTIME "stdc++;m")
+endif()
 configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/sortlastConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/sortlastConfig.cmake
   INSTALL_DESTINATION ${SORTLAST_INSTALL_CMAKEDIR})

@@ -69,7 +69,8 @@ struct Options {
   std::vector<double> background = {};
 };
 
-// The result of one frame: views into the compositor's own buffer, valid until its next call.
+// The result of one frame: views into the compositor's own buffer (on a single rank without a
+// background, into the caller's pixels themselves), valid until the compositor's next call.
 struct Frame {
   // width x height pixels of the compositor's format, of which those of `region` are the result:
   // the whole image on the root, this rank's piece when kept distributed, and empty (region
