@@ -62,4 +62,7 @@ endforeach()
 set(SORTLAST_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with NumPy for the command-line tests")
 add_test(NAME api.docs_examples
          COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_examples.py ${PROJECT_SOURCE_DIR}/docs/library.md
-                 ${PROJECT_SOURCE_DIR})
+                 ${PROJECT_SOURCE_DIR} 4)
+add_test(NAME api.readme_example
+         COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_examples.py ${PROJECT_SOURCE_DIR}/README.md
+                 ${PROJECT_SOURCE_DIR} 1)
