@@ -27,3 +27,42 @@ foreach(mode install subdirectory)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_embed.cmake)
   set_tests_properties(api.embed_${mode} PROPERTIES TIMEOUT 900 LABELS mpi)
 endforeach()
+
+# The Python package (pip install . into a venv here, then pytest under mpirun), when the Python
+# of SORTLAST_PYTHON has venv, NumPy, mpi4py and pytest (Debian's python3-venv, python3-numpy,
+# python3-mpi4py, python3-pytest).
+set(SORTLAST_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with NumPy for the command-line tests")
+execute_process(COMMAND ${SORTLAST_PYTHON} -c "import venv, ensurepip, numpy, mpi4py, pytest"
+                RESULT_VARIABLE _python_ready OUTPUT_QUIET ERROR_QUIET)
+if(_python_ready EQUAL 0)
+  foreach(p 4)
+    add_test(NAME api.python.np${p}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python_test.sh ${SORTLAST_PYTHON} ${PROJECT_SOURCE_DIR}
+                     ${CMAKE_CURRENT_BINARY_DIR}/python ${p} ${SORTLAST_MPIRUN})
+    set_tests_properties(api.python.np${p} PROPERTIES TIMEOUT 900 LABELS mpi SKIP_RETURN_CODE 77
+                         RESOURCE_LOCK sortlast_python_venv)
+  endforeach()
+else()
+  message(STATUS "Python tests not registered: ${SORTLAST_PYTHON} lacks one of venv, ensurepip, numpy, mpi4py, pytest")
+endif()
+
+# The smallest programs of docs/library.md, in-tree with the project's warnings; and the check
+# that the document shows them as they are.
+foreach(lang c cpp)
+  if(lang STREQUAL "c")
+    add_executable(api_minimal_c ${_embed}/minimal.c)
+    set_target_properties(api_minimal_c PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+  else()
+    add_executable(api_minimal_cpp ${_embed}/minimal.cpp)
+  endif()
+  target_link_libraries(api_minimal_${lang} PRIVATE sortlast::sortlast sortlast_warnings)
+  add_test(NAME api.minimal_${lang}.np3 COMMAND ${SORTLAST_MPIRUN} -n 3 $<TARGET_FILE:api_minimal_${lang}>)
+  set_tests_properties(api.minimal_${lang}.np3 PROPERTIES TIMEOUT 120 LABELS "mpi;mpi_small")
+endforeach()
+set(SORTLAST_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with NumPy for the command-line tests")
+add_test(NAME api.docs_examples
+         COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_examples.py ${PROJECT_SOURCE_DIR}/docs/library.md
+                 ${PROJECT_SOURCE_DIR} 4)
+add_test(NAME api.readme_example
+         COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_examples.py ${PROJECT_SOURCE_DIR}/README.md
+                 ${PROJECT_SOURCE_DIR} 1)
