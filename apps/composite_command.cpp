@@ -18,6 +18,7 @@ namespace {
 
 struct CompositeArgs : CompositingChoice {
   std::string format;  // empty: from the input arrays
+  std::string op = "over";  // the compositing operator: over, or depth for (H, W, 5) RGBA + depth
   std::string out;
   std::string png;
   std::string stats;
@@ -39,7 +40,9 @@ std::string check_same_shape(Communicator& comm, const NpyArray& mine, const Com
 }
 
 CompositeOptions options_from(const CompositeArgs& args, const Method& method) {
-  return CompositeOptions{method, {}, parse_remainder(args.remainder), args.radix, parse_wire_format(args.wire)};
+  CompositeOptions options{method, {}, parse_remainder(args.remainder), args.radix, parse_wire_format(args.wire)};
+  options.op = parse_operator(args.op);
+  return options;
 }
 
 template <class P>
@@ -86,6 +89,7 @@ int run(Communicator& comm, const CompositeArgs& args) {
     method = parse_method(args.method);
     parse_remainder(args.remainder);
     parse_wire_format(args.wire);
+    parse_operator(args.op);
     if (!args.format.empty()) parse_format(args.format);
   });
   for (const auto& [path, option] : {std::pair{args.out, "--out"}, {args.png, "--png"}, {args.stats, "--stats"}})
@@ -103,6 +107,13 @@ int run(Communicator& comm, const CompositeArgs& args) {
       throw std::invalid_argument(name + ": --format " + std::string(format_name(format)) + " has " +
                                   std::to_string(format_channels(format)) + " channels but the image has " +
                                   std::to_string(channels));
+    const Operator op = parse_operator(args.op);
+    if (op == Operator::depth && format != PixelFormat::rgbaz32)
+      throw std::invalid_argument(name + ": --operator depth needs (H, W, 5) images of RGBA + depth (format rgbaz32), not " +
+                                  std::string(format_name(format)) + " with " + std::to_string(channels) + " channels");
+    if (op != Operator::depth && format == PixelFormat::rgbaz32)
+      throw std::invalid_argument(name + ": RGBA + depth images (format rgbaz32) are composited with --operator depth, not " +
+                                  std::string(operator_name(op)));
     const std::int64_t clamped = check_pixel_values(input, name, args.sanitize);
     if (clamped > 0) {
       std::fprintf(stderr, "sortlast: warning: %s: --sanitize clamped %lld values (NaN, infinite, negative or opacity above 1)\n",
@@ -125,7 +136,12 @@ void add_composite_command(CLI::App& app, CommandRunner& runner) {
   auto args = std::make_shared<CompositeArgs>();
   CLI::App* sub = app.add_subcommand("composite", "composite one subimage per rank (.npy, front to back) into one image");
   add_compositing_options(sub, *args);
-  sub->add_option("--format", args->format, "pixel format while compositing: ga64, rgba32, ga32, rgba8 (default: from the input)");
+  sub->add_option("--format", args->format,
+                  "pixel format while compositing: ga64, rgba32, ga32, rgba8, rgbaz32 (default: from the input)");
+  sub->add_option("--operator", args->op,
+                  "over (in the listed order) or depth (nearest wins, ties to the earlier image; needs (H, W, 5) "
+                  "RGBA + depth images)")
+      ->capture_default_str();
   sub->add_option("--out", args->out, "final image as .npy (the input's shape and dtype)")->required();
   sub->add_option("--png", args->png, "also write the final image as PNG (over black)");
   sub->add_option("--stats", args->stats, "write statistics as JSON");
@@ -134,7 +150,8 @@ void add_composite_command(CLI::App& app, CommandRunner& runner) {
       ->capture_default_str();
   sub->add_flag("--sanitize", args->sanitize,
                 "clamp NaN, infinite and negative values to 0 and opacities above 1 to 1 instead of refusing them");
-  sub->add_option("images", args->images, "one .npy per rank, front to back: (H, W, 2) or (H, W, 4), float32 or float64")
+  sub->add_option("images", args->images, "one .npy per rank, front to back: (H, W, 2) or (H, W, 4), float32 or float64; "
+                  "(H, W, 5) RGBA + depth with --operator depth")
       ->required();
   sub->callback([args, &runner] { runner = [args](Communicator& comm) { return run(comm, *args); }; });
 }

@@ -184,6 +184,7 @@ int run(Communicator& comm, const RenderArgs& args) {
   std::string error = attempt([&] {
     method = parse_method(args.method);
     format = parse_format(args.format);
+    check_operator(Operator::over, format);  // volume rendering composites with over only
     options = CompositeOptions{method, {}, parse_remainder(args.remainder), args.radix, parse_wire_format(args.wire)};
     // The compositor's own checks of the process count and options, before any work.
     if (!method.serial) plans_for(options, comm.size(), args.size, args.size, format);

@@ -129,6 +129,7 @@ int run(Communicator& comm, const SimulateArgs& args) {
       if (p < 1 || p > 65536) throw std::invalid_argument("--ranks " + std::to_string(p) + " is not in 1..65536");
     for (const std::string& m : args.methods) parse_method(m);
     const PixelFormat format = parse_format(args.format);
+    check_operator(Operator::over, format);  // volume rendering composites with over only
     const TransferFunction tf = parse_transfer_function(transfer_function_text(args.transfer), "--transfer " + args.transfer);
     const Volume volume = load_volume(args.volume, resolve_data_dir(args.data_dir, source_data_dir()));
     const VolumeFrame frame{volume.dims, volume.spacing};

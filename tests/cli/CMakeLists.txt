@@ -9,3 +9,7 @@ add_test(NAME cli.simulate_equals_mpi
          COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_simulate_cli.py
                  --sortlast $<TARGET_FILE:sortlast> --mpirun "${_mpirun}")
 set_tests_properties(cli.simulate_equals_mpi PROPERTIES TIMEOUT 600 LABELS mpi)
+add_test(NAME cli.depth
+         COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_depth_cli.py
+                 --sortlast $<TARGET_FILE:sortlast> --mpirun "${_mpirun}")
+set_tests_properties(cli.depth PROPERTIES TIMEOUT 600 LABELS mpi)

@@ -1,3 +1,3 @@
-sortlast_add_unit_test(encode_test encoding_test.cpp malformed_test.cpp)
+sortlast_add_unit_test(encode_test encoding_test.cpp malformed_test.cpp depth_encoding_test.cpp)
 target_link_libraries(encode_test PRIVATE sortlast_composite)
 target_include_directories(encode_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)

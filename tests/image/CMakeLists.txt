@@ -1,2 +1,2 @@
-sortlast_add_unit_test(image_test pixel_test.cpp region_test.cpp)
+sortlast_add_unit_test(image_test pixel_test.cpp region_test.cpp depth_pixel_test.cpp)
 target_link_libraries(image_test PRIVATE sortlast_image)

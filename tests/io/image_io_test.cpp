@@ -146,7 +146,7 @@ TEST(DefaultFormat, FollowsDtypeAndChannels) {
   EXPECT_EQ(default_format_for(make(NpyType::float64, 4), "a"), PixelFormat::rgba32);
   EXPECT_EQ(default_format_for(make(NpyType::uint8, 4), "a"), PixelFormat::rgba8);
   EXPECT_EQ(error_of([&] { default_format_for(make(NpyType::float32, 3), "rgb.npy"); }),
-            "rgb.npy: shape (1, 1, 3) is not an image of shape (height, width, 2) or (height, width, 4)");
+            "rgb.npy: shape (1, 1, 3) is not an image of shape (height, width, 2), (height, width, 4) or (height, width, 5)");
   EXPECT_NE(error_of([&] { default_format_for(make(NpyType::uint8, 2), "u.npy"); }).find("u.npy: "),
             std::string::npos);
 }

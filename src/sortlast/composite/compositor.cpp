@@ -79,6 +79,7 @@ ScheduleOptions schedule_options(const CompositeOptions& options) {
 std::vector<Plan> plans_for(const CompositeOptions& options, int ranks, std::int64_t width, std::int64_t height,
                             PixelFormat format) {
   const Method& method = options.method;
+  check_operator(options.op, format);
   if (uses_rect(method.encoding) && (width > kMaxRectCoordinate || height > kMaxRectCoordinate))
     throw std::invalid_argument("method '" + method_name(method) + "' sends 16-bit rectangle coordinates; the image of " +
                                 std::to_string(width) + "x" + std::to_string(height) + " exceeds 65535 on a side");
@@ -88,6 +89,8 @@ std::vector<Plan> plans_for(const CompositeOptions& options, int ranks, std::int
 
 template <class P>
 CompositeResult<P> composite(Communicator& comm, Image<P> local, const CompositeOptions& options) {
+  check_operator(options.op, FormatOf<P>::value);
+  if constexpr (operator_of<P> == Operator::depth) clear_blank_pixels(local.data(), local.pixel_count());
   if (options.method.serial) return serial_composite(comm, std::move(local), resolve_order(options, comm.size()));
   const std::vector<Plan> plans = plans_for(options, comm.size(), local.width(), local.height(), FormatOf<P>::value);
   return visit_wire<P>(options.wire, [&](auto wire) {
@@ -99,5 +102,6 @@ template CompositeResult<GA64> composite(Communicator&, Image<GA64>, const Compo
 template CompositeResult<RGBA32> composite(Communicator&, Image<RGBA32>, const CompositeOptions&);
 template CompositeResult<GA32> composite(Communicator&, Image<GA32>, const CompositeOptions&);
 template CompositeResult<RGBA8> composite(Communicator&, Image<RGBA8>, const CompositeOptions&);
+template CompositeResult<RGBAZ32> composite(Communicator&, Image<RGBAZ32>, const CompositeOptions&);
 
 }  // namespace sortlast

@@ -21,6 +21,9 @@ struct CompositeOptions {
   std::vector<int> radix = {};
   // How pixels travel between ranks; compositing itself stays in the image's format.
   WireFormat wire = WireFormat::native;
+  // over (the colour formats) or depth (rgbaz32 only; the order then only breaks ties, the rank
+  // earlier in it winning, so without one the lower rank wins).
+  Operator op = Operator::over;
 };
 
 // The schedule options of `options` (the method's schedule with its tuning).
@@ -39,9 +42,10 @@ struct CompositeResult {
   Summary summary;              // totals over ranks, on rank 0 only
 };
 
-// Composites the subimages of all ranks of `comm` with "over" in `options.order`. Every rank must
-// pass an image of the same size. Throws std::invalid_argument (on every rank alike) for options
-// the process count or image does not allow, or an order that is not a permutation.
+// Composites the subimages of all ranks of `comm` with `options.op` ("over" in `options.order`, or
+// depth). Every rank must pass an image of the same size. Throws std::invalid_argument (on every
+// rank alike) for options the process count or image does not allow, an order that is not a
+// permutation, or an operator the pixel format does not take.
 // `local` is consumed: it becomes the working buffer.
 template <class P>
 CompositeResult<P> composite(Communicator& comm, Image<P> local, const CompositeOptions& options);

@@ -170,6 +170,9 @@ SimulationResult<P> simulate(std::vector<Image<P>> subimages, const CompositeOpt
   for (const Image<P>& s : subimages)
     if (s.width() != subimages[0].width() || s.height() != subimages[0].height())
       throw std::invalid_argument("subimages of different sizes");
+  check_operator(options.op, FormatOf<P>::value);
+  if constexpr (operator_of<P> == Operator::depth)
+    for (Image<P>& s : subimages) clear_blank_pixels(s.data(), s.pixel_count());
   if (options.method.serial) return simulate_serial(subimages, options.order);
   const int ranks = static_cast<int>(subimages.size());
   const std::vector<Plan> plans =
@@ -183,10 +186,12 @@ template void release_blank_pages(Image<GA64>&, const Rect&);
 template void release_blank_pages(Image<RGBA32>&, const Rect&);
 template void release_blank_pages(Image<GA32>&, const Rect&);
 template void release_blank_pages(Image<RGBA8>&, const Rect&);
+template void release_blank_pages(Image<RGBAZ32>&, const Rect&);
 
 template SimulationResult<GA64> simulate(std::vector<Image<GA64>>, const CompositeOptions&, PagePolicy);
 template SimulationResult<RGBA32> simulate(std::vector<Image<RGBA32>>, const CompositeOptions&, PagePolicy);
 template SimulationResult<GA32> simulate(std::vector<Image<GA32>>, const CompositeOptions&, PagePolicy);
 template SimulationResult<RGBA8> simulate(std::vector<Image<RGBA8>>, const CompositeOptions&, PagePolicy);
+template SimulationResult<RGBAZ32> simulate(std::vector<Image<RGBAZ32>>, const CompositeOptions&, PagePolicy);
 
 }  // namespace sortlast

@@ -42,10 +42,12 @@ inline void put_bytes(Bytes& out, const void* data, std::size_t n) {
   if (n) std::memcpy(out.data() + at, data, n);
 }
 
-// How received pixels are combined with the pixels already in the image.
+// How received pixels are combined with the pixels already in the image, under the operator of
+// the pixel type (composite_pixels): for over, "in front" is the visibility order; for depth,
+// where the order is rank order unless one is given, the pixel in front wins ties of depth.
 enum class Combine {
-  incoming_in_front,  // image = incoming over image
-  incoming_behind,    // image = image over incoming
+  incoming_in_front,  // image = incoming over image (depth: nearest, incoming wins ties)
+  incoming_behind,    // image = image over incoming (depth: nearest, image wins ties)
   replace,            // image = incoming (assembling the final image)
 };
 
@@ -100,8 +102,8 @@ inline P read_wire(const std::byte* src) {
 template <class P, class W, Combine mode>
 inline void combine_pixel(P& dst, const std::byte* src) {
   const P in = read_wire<P, W>(src);
-  if constexpr (mode == Combine::incoming_in_front) dst = over(in, dst);
-  else if constexpr (mode == Combine::incoming_behind) dst = over(dst, in);
+  if constexpr (mode == Combine::incoming_in_front) dst = composite_pixels(in, dst);
+  else if constexpr (mode == Combine::incoming_behind) dst = composite_pixels(dst, in);
   else dst = in;
 }
 

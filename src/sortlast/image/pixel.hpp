@@ -1,14 +1,17 @@
-// Pixel formats and the "over" operator.
+// Pixel formats and the two compositing operators, "over" and "depth".
 //
-// Every pixel is premultiplied: colour channels already carry the opacity. The last channel is
-// the opacity (alpha). A pixel is blank when every channel is exactly zero; compositing a blank
-// pixel over anything, or anything over a blank pixel, leaves the other pixel unchanged, which is
-// what lets the sparse encodings skip blank pixels without changing the result.
+// Every pixel is premultiplied: colour channels already carry the opacity. In the colour formats
+// the last channel is the opacity (alpha), and a pixel is blank when every channel is exactly zero;
+// compositing a blank pixel over anything, or anything over a blank pixel, leaves the other pixel
+// unchanged, which is what lets the sparse encodings skip blank pixels without changing the
+// result. The depth format RGBAZ32 (below) has its own blank test with the same property under
+// its own operator.
 #pragma once
 
 #include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <type_traits>
@@ -33,7 +36,24 @@ using RGBA8 = Pixel<std::uint8_t, 4>;  // premultiplied colour + opacity as 8-bi
 
 static_assert(sizeof(GA64) == 16 && sizeof(RGBA32) == 16 && sizeof(GA32) == 8 && sizeof(RGBA8) == 4);
 
-enum class PixelFormat { ga64, rgba32, ga32, rgba8 };
+// A fragment of opaque geometry for depth compositing: premultiplied colour and opacity as
+// float32 (c[0..3]), then its depth (c[4]; smaller is nearer, +inf is the background). Blank when
+// the opacity is 0 or the depth is +inf. All-zero bytes are therefore blank, and all-zero is the
+// one form blank pixels take inside the compositor (clear_blank_pixels), so fresh zeroed images
+// are blank here as in the colour formats; callers see blank pixels as (0, 0, 0, 0, +inf)
+// (mark_background). 20 bytes.
+struct RGBAZ32 {
+  using channel_type = float;
+  static constexpr int channels = 5;
+  float c[5];
+
+  float alpha() const { return c[3]; }
+  float depth() const { return c[4]; }
+  friend bool operator==(const RGBAZ32&, const RGBAZ32&) = default;
+};
+static_assert(sizeof(RGBAZ32) == 20);
+
+enum class PixelFormat { ga64, rgba32, ga32, rgba8, rgbaz32 };
 
 // The user-facing name of a format ("ga64", ...), and the reverse; parse throws on an unknown name.
 std::string_view format_name(PixelFormat format);
@@ -46,6 +66,26 @@ template <> struct FormatOf<GA64> { static constexpr PixelFormat value = PixelFo
 template <> struct FormatOf<RGBA32> { static constexpr PixelFormat value = PixelFormat::rgba32; };
 template <> struct FormatOf<GA32> { static constexpr PixelFormat value = PixelFormat::ga32; };
 template <> struct FormatOf<RGBA8> { static constexpr PixelFormat value = PixelFormat::rgba8; };
+template <> struct FormatOf<RGBAZ32> { static constexpr PixelFormat value = PixelFormat::rgbaz32; };
+
+// How two pixels combine: `over` in visibility order (the colour formats), or `depth`, where the
+// nearer fragment wins and the order only breaks ties (rgbaz32). Each format has exactly one.
+enum class Operator { over, depth };
+
+// "over" or "depth", and the reverse; parse throws std::invalid_argument on another name.
+std::string_view operator_name(Operator op);
+Operator parse_operator(std::string_view name);
+
+// The operator pixels of type P (or of `format`) are composited with.
+template <class P>
+inline constexpr Operator operator_of = Operator::over;
+template <>
+inline constexpr Operator operator_of<RGBAZ32> = Operator::depth;
+Operator format_operator(PixelFormat format);
+
+// Throws std::invalid_argument naming both when `op` is not the operator of `format` (depth
+// needs rgbaz32 pixels, and rgbaz32 pixels need depth).
+void check_operator(Operator op, PixelFormat format);
 
 // Calls f(P{}) with the pixel type of `format`, so that templated code can be reached from a
 // run-time format choice.
@@ -56,6 +96,7 @@ decltype(auto) visit_format(PixelFormat format, F&& f) {
     case PixelFormat::rgba32: return f(RGBA32{});
     case PixelFormat::ga32: return f(GA32{});
     case PixelFormat::rgba8: return f(RGBA8{});
+    case PixelFormat::rgbaz32: return f(RGBAZ32{});
   }
   return f(GA64{});
 }
@@ -94,6 +135,18 @@ inline bool all_blank(const Pixel<T, N>* p, std::int64_t n) {
 template <class T, int N>
 inline bool is_blank(const Pixel<T, N>& p) {
   return all_blank(&p, 1);
+}
+
+// True when `p` is a blank depth pixel: opacity 0 or depth +inf.
+inline bool is_blank(const RGBAZ32& p) {
+  return p.c[3] == 0.0f || p.c[4] == std::numeric_limits<float>::infinity();
+}
+
+// True when all `n` depth pixels from `p` on are blank, without stopping early (as above).
+inline bool all_blank(const RGBAZ32* p, std::int64_t n) {
+  bool all = true;
+  for (std::int64_t i = 0; i < n; ++i) all &= is_blank(p[i]);
+  return all;
 }
 
 // Pixels tested at once by the searches below: 256 bytes.
@@ -157,6 +210,38 @@ inline RGBA8 over(const RGBA8& front, const RGBA8& back) {
     out.c[i] = static_cast<std::uint8_t>(v > 255u ? 255u : v);
   }
   return out;
+}
+
+// The depth operator: the nearer of two depth pixels, `front` (the one earlier in the order, by
+// default the lower rank) on equal depths. A blank pixel never wins over a non-blank one, so
+// skipping blank pixels changes nothing, as with over.
+inline RGBAZ32 nearest(const RGBAZ32& front, const RGBAZ32& back) {
+  if (is_blank(back)) return front;
+  if (is_blank(front)) return back;
+  return back.c[4] < front.c[4] ? back : front;
+}
+
+// front combined with back under the operator of P: over for the colour formats, nearest for
+// rgbaz32. The one function the decoders and references combine pixels with.
+template <class P>
+inline P composite_pixels(const P& front, const P& back) {
+  if constexpr (operator_of<P> == Operator::depth) return nearest(front, back);
+  else return over(front, back);
+}
+
+// Writes every blank one of the `n` depth pixels from `p` on as all-zero bytes, the form blank
+// pixels take inside the compositor (so that every method's result is the same to the bit).
+// Writes nothing where a pixel is already zero, so untouched zero pages stay untouched.
+inline void clear_blank_pixels(RGBAZ32* p, std::int64_t n) {
+  for (std::int64_t i = 0; i < n; ++i)
+    if (is_blank(p[i]) && !(p[i] == RGBAZ32{})) p[i] = RGBAZ32{};
+}
+
+// Writes every blank one of the `n` depth pixels from `p` on as (0, 0, 0, 0, +inf): no colour at
+// the background depth, the form callers are given.
+inline void mark_background(RGBAZ32* p, std::int64_t n) {
+  for (std::int64_t i = 0; i < n; ++i)
+    if (is_blank(p[i])) p[i] = RGBAZ32{{0.0f, 0.0f, 0.0f, 0.0f, std::numeric_limits<float>::infinity()}};
 }
 
 }  // namespace sortlast

@@ -43,6 +43,17 @@ void put(std::vector<std::byte>& data, std::size_t i, T v) {
   std::memcpy(data.data() + i * sizeof v, &v, sizeof v);
 }
 
+// The opacity channel of pixel type P: the last one, except in depth pixels (RGBA, then depth).
+template <class P>
+constexpr int alpha_channel() {
+  return std::is_same_v<P, RGBAZ32> ? 3 : P::channels - 1;
+}
+
+// In an array of `channels` channels (5 is RGBA + depth), the opacity channel and the depth channel
+// (-1 for none).
+int alpha_channel_of(std::size_t channels) { return channels == 5 ? 3 : static_cast<int>(channels) - 1; }
+int depth_channel_of(std::size_t channels) { return channels == 5 ? 4 : -1; }
+
 // A channel of pixel type P as a double in the units of the float formats.
 template <class P>
 double channel_value(const P& p, int c) {
@@ -82,17 +93,20 @@ Image<P> image_from_npy(const NpyArray& array, const std::string& name) {
   for (std::size_t i = 0; i < pixels; ++i) {
     for (int c = 0; c < channels; ++c) {
       const double v = element(array, i * channels + static_cast<std::size_t>(c));
-      if (!std::isfinite(v)) fail(name, where(i, c) + " is " + (std::isnan(v) ? "NaN" : "infinite"));
+      const bool background_depth = std::is_same_v<P, RGBAZ32> && c == 4 && v == HUGE_VAL;  // +inf is allowed there
+      if (!std::isfinite(v) && !background_depth)
+        fail(name, where(i, c) + " is " + (std::isnan(v) ? "NaN" : "infinite"));
       using T = typename P::channel_type;
       if constexpr (std::is_same_v<T, std::uint8_t>) {
         out[i].c[c] = to_byte(v);
       } else {
-        if (std::fabs(v) > static_cast<double>(std::numeric_limits<T>::max()))
+        if (!background_depth && std::fabs(v) > static_cast<double>(std::numeric_limits<T>::max()))
           fail(name, where(i, c) + " is " + std::to_string(v) + ", outside the range of " + format);
         out[i].c[c] = static_cast<T>(v);
       }
     }
   }
+  if constexpr (std::is_same_v<P, RGBAZ32>) clear_blank_pixels(image.data(), image.pixel_count());
   return image;
 }
 
@@ -104,20 +118,28 @@ bool valid_value(T v, bool alpha) {
   return v >= T(0) && (alpha ? v <= T(1) : !std::isinf(v));  // NaN fails every comparison
 }
 
+// True when `v` may be a depth: any number or +inf (the background), not NaN or -inf.
+template <class T>
+bool valid_depth(T v) {
+  return v > -std::numeric_limits<T>::infinity();
+}
+
 // What is wrong with an invalid value, for messages: "NaN", "-0.25, negative", ...
 template <class T>
-std::string value_problem(T v) {
+std::string value_problem(T v, bool depth = false) {
   if (std::isnan(v)) return "NaN";
   if (std::isinf(v)) return v > 0 ? "infinite" : "-infinite";
   char text[32];
   std::snprintf(text, sizeof text, "%.9g", static_cast<double>(v));
-  return std::string(text) + (v < T(0) ? ", negative" : ", above 1");
+  return std::string(text) + (depth ? "" : v < T(0) ? ", negative" : ", above 1");
 }
 
 template <class T>
 std::int64_t check_values_of(NpyArray& array, const std::string& name, bool clamp) {
   const auto channels = static_cast<std::size_t>(array.shape[2]);
   const auto width = static_cast<std::size_t>(array.shape[1]);
+  const auto alpha = static_cast<std::size_t>(alpha_channel_of(channels));
+  const int depth = depth_channel_of(channels);
   const std::size_t pixels = array.data.size() / sizeof(T) / channels;
   std::int64_t changed = 0;
   std::byte* at = array.data.data();
@@ -125,12 +147,15 @@ std::int64_t check_values_of(NpyArray& array, const std::string& name, bool clam
     for (std::size_t c = 0; c < channels; ++c, at += sizeof(T)) {
       T v;
       std::memcpy(&v, at, sizeof v);
-      if (valid_value(v, c + 1 == channels)) continue;
+      const bool is_depth = static_cast<int>(c) == depth;
+      if (is_depth ? valid_depth(v) : valid_value(v, c == alpha)) continue;
       if (!clamp)
-        fail(name, "channel " + std::to_string(c) + (c + 1 == channels ? " (opacity)" : "") + " of pixel (x " +
-                       std::to_string(pixel % width) + ", y " + std::to_string(pixel / width) + ") is " +
-                       value_problem(v) + " (--sanitize clamps such values)");
-      const T fixed = std::isnan(v) || v < T(0) ? T(0) : T(1);
+        fail(name, "channel " + std::to_string(c) + (c == alpha ? " (opacity)" : is_depth ? " (depth)" : "") +
+                       " of pixel (x " + std::to_string(pixel % width) + ", y " + std::to_string(pixel / width) +
+                       ") is " + value_problem(v, is_depth) + " (--sanitize clamps such values)");
+      // A NaN depth becomes the background, -inf the nearest finite depth.
+      const T fixed = is_depth ? (std::isnan(v) ? std::numeric_limits<T>::infinity() : std::numeric_limits<T>::lowest())
+                      : std::isnan(v) || v < T(0) ? T(0) : T(1);
       std::memcpy(at, &fixed, sizeof fixed);
       ++changed;
     }
@@ -169,12 +194,14 @@ NpyArray npy_from_image(const Image<P>& image, NpyType type) {
   array.data.resize(pixels * channels * npy_type_size(type));
   const P* in = image.data();
   for (std::size_t i = 0; i < pixels; ++i) {
+    P pixel = in[i];
+    if constexpr (std::is_same_v<P, RGBAZ32>) mark_background(&pixel, 1);
     for (int c = 0; c < channels; ++c) {
       const std::size_t k = i * channels + static_cast<std::size_t>(c);
       switch (type) {
-        case NpyType::float32: put(array.data, k, static_cast<float>(channel_value(in[i], c))); break;
-        case NpyType::float64: put(array.data, k, channel_value(in[i], c)); break;
-        case NpyType::uint8: array.data[k] = std::byte{static_cast<std::uint8_t>(in[i].c[c])}; break;
+        case NpyType::float32: put(array.data, k, static_cast<float>(channel_value(pixel, c))); break;
+        case NpyType::float64: put(array.data, k, channel_value(pixel, c)); break;
+        case NpyType::uint8: array.data[k] = std::byte{static_cast<std::uint8_t>(pixel.c[c])}; break;
       }
     }
   }
@@ -183,8 +210,12 @@ NpyArray npy_from_image(const Image<P>& image, NpyType type) {
 
 PixelFormat default_format_for(const NpyArray& array, const std::string& name) {
   const std::string shape = npy_shape_string(array.shape);
-  if (array.shape.size() != 3 || (array.shape[2] != 2 && array.shape[2] != 4))
-    fail(name, "shape " + shape + " is not an image of shape (height, width, 2) or (height, width, 4)");
+  if (array.shape.size() != 3 || (array.shape[2] != 2 && array.shape[2] != 4 && array.shape[2] != 5))
+    fail(name, "shape " + shape + " is not an image of shape (height, width, 2), (height, width, 4) or (height, width, 5)");
+  if (array.shape[2] == 5) {
+    if (array.type == NpyType::uint8) fail(name, "uint8 image of shape " + shape + " is not supported (depth images are float)");
+    return PixelFormat::rgbaz32;
+  }
   const bool rgba = array.shape[2] == 4;
   switch (array.type) {
     case NpyType::float64: return rgba ? PixelFormat::rgba32 : PixelFormat::ga64;
@@ -203,7 +234,7 @@ std::vector<std::uint8_t> display_rgb(const Image<P>& image, DisplayColor backgr
   std::vector<std::uint8_t> rgb(pixels * 3);
   const P* in = image.data();
   for (std::size_t i = 0; i < pixels; ++i) {
-    const double transmit = 1.0 - clamp01(channel_value(in[i], P::channels - 1));
+    const double transmit = 1.0 - clamp01(channel_value(in[i], alpha_channel<P>()));
     for (int k = 0; k < 3; ++k) {
       const double colour = clamp01(channel_value(in[i], P::channels == 2 ? 0 : k));
       rgb[i * 3 + static_cast<std::size_t>(k)] = to_byte(colour + transmit * bg[k]);
@@ -216,15 +247,18 @@ template Image<GA64> image_from_npy<GA64>(const NpyArray&, const std::string&);
 template Image<RGBA32> image_from_npy<RGBA32>(const NpyArray&, const std::string&);
 template Image<GA32> image_from_npy<GA32>(const NpyArray&, const std::string&);
 template Image<RGBA8> image_from_npy<RGBA8>(const NpyArray&, const std::string&);
+template Image<RGBAZ32> image_from_npy<RGBAZ32>(const NpyArray&, const std::string&);
 
 template NpyArray npy_from_image<GA64>(const Image<GA64>&, NpyType);
 template NpyArray npy_from_image<RGBA32>(const Image<RGBA32>&, NpyType);
 template NpyArray npy_from_image<GA32>(const Image<GA32>&, NpyType);
 template NpyArray npy_from_image<RGBA8>(const Image<RGBA8>&, NpyType);
+template NpyArray npy_from_image<RGBAZ32>(const Image<RGBAZ32>&, NpyType);
 
 template std::vector<std::uint8_t> display_rgb<GA64>(const Image<GA64>&, DisplayColor);
 template std::vector<std::uint8_t> display_rgb<RGBA32>(const Image<RGBA32>&, DisplayColor);
 template std::vector<std::uint8_t> display_rgb<GA32>(const Image<GA32>&, DisplayColor);
 template std::vector<std::uint8_t> display_rgb<RGBA8>(const Image<RGBA8>&, DisplayColor);
+template std::vector<std::uint8_t> display_rgb<RGBAZ32>(const Image<RGBAZ32>&, DisplayColor);
 
 }  // namespace sortlast

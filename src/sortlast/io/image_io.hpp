@@ -1,7 +1,9 @@
 // Conversions between .npy arrays and images, and from images to 8-bit display colour.
 //
 // An image array has shape (height, width, channels), row 0 first, with channels equal to the
-// pixel's channel count (2 for intensity + opacity, 4 for RGBA), premultiplied.
+// pixel's channel count (2 for intensity + opacity, 4 for RGBA, 5 for RGBA + depth), premultiplied.
+// In depth arrays (rgbaz32) a blank pixel is one of opacity 0 or depth +inf; it is written as
+// (0, 0, 0, 0, +inf).
 #pragma once
 
 #include <cstdint>
@@ -14,18 +16,21 @@
 
 namespace sortlast {
 
-// The image in `array`, converted to pixel type P (P is GA64, RGBA32, GA32 or RGBA8). Accepts
-// float32, float64 and uint8 (read as v / 255) data; into RGBA8 a value v becomes
+// The image in `array`, converted to pixel type P (P is GA64, RGBA32, GA32, RGBA8 or RGBAZ32).
+// Accepts float32, float64 and uint8 (read as v / 255) data; into RGBA8 a value v becomes
 // round(clamp(v, 0, 1) * 255). Throws std::runtime_error starting with `name` when the shape is
-// not (H, W, P::channels), the data length disagrees with it, or a value is NaN or infinite.
+// not (H, W, P::channels), the data length disagrees with it, or a value is NaN or infinite (but
+// for a depth of +inf). Blank depth pixels come out all zero (clear_blank_pixels).
 template <class P>
 Image<P> image_from_npy(const NpyArray& array, const std::string& name);
 
 // Checks the values of an image array of shape (H, W, C) before it is composited: every value
-// must be finite and not negative, and the opacity (channel C-1) at most 1. With `clamp` false,
-// throws std::runtime_error naming `name`, the pixel, the channel and the value of the first bad
-// one. With `clamp` true, sets NaN and negative values to 0 and +inf or an opacity above 1 to 1,
-// leaves every other value alone, and returns how many values it changed. uint8 arrays always pass.
+// must be finite and not negative, and the opacity (channel C-1) at most 1. With 5 channels
+// (RGBA + depth) the opacity is channel 3 and the depth, channel 4, may be any number or +inf but
+// not NaN or -inf. With `clamp` false, throws std::runtime_error naming `name`, the pixel, the
+// channel and the value of the first bad one. With `clamp` true, sets NaN and negative values to 0
+// and +inf or an opacity above 1 to 1 (a NaN depth to +inf, -inf to the lowest float), leaves
+// every other value alone, and returns how many values it changed. uint8 arrays always pass.
 std::int64_t check_pixel_values(NpyArray& array, const std::string& name, bool clamp);
 
 // `image` as an array of shape (height, width, P::channels) of `type`: float32 or float64, or
@@ -35,7 +40,8 @@ template <class P>
 NpyArray npy_from_image(const Image<P>& image, NpyType type);
 
 // The pixel format a compositing run would use for `array`: float64 with 2 channels is ga64,
-// float32 with 2 is ga32, float32 or float64 with 4 is rgba32, uint8 with 4 is rgba8. Throws
+// float32 with 2 is ga32, float32 or float64 with 4 is rgba32, uint8 with 4 is rgba8, float32 or
+// float64 with 5 is rgbaz32. Throws
 // std::runtime_error starting with `name` when the array is not such an image.
 PixelFormat default_format_for(const NpyArray& array, const std::string& name);
 
