@@ -69,7 +69,8 @@ def test_results(args, folder):
     for ranks in (1, 2, 3, 4, 5, 8):
         shape, dtype = ((37, 29, 5), np.float32) if ranks != 4 else ((32, 48, 5), np.float64)
         paths, arrays = make_depth_images(folder, ranks, shape, dtype, seed=ranks)
-        want = nearest_wins(arrays)
+        # Compositing runs in float32 (rgbaz32), so float64 inputs are rounded to it first.
+        want = nearest_wins([a.astype(np.float32) for a in arrays]).astype(dtype)
         if ranks >= 2:
             a, b = arrays[0], arrays[1]
             tie = (a[..., 3] > 0) & (b[..., 3] > 0) & (a[..., 4] == b[..., 4]) & (a[..., 4] < np.inf)
@@ -120,7 +121,7 @@ def test_errors(args, folder):
         (2, ["--operator", "depth", paths[0], bad["minus_inf"]], "minus_inf.npy: channel 4 \\(depth\\) .* is -infinite"),
         (2, ["--operator", "depth", paths[0], bad["inf_alpha"]], "inf_alpha.npy: channel 3 \\(opacity\\) .* is infinite"),
         (2, ["--operator", "depth", paths[0], bad["alpha_above_one"]], "channel 3 \\(opacity\\) .* is 1.5, above 1"),
-        (2, ["--operator", "depth", paths[0], ints], "bytes5.npy: uint8 image .* depth images are float"),
+        (2, ["--operator", "depth", paths[0], ints], "bytes5.npy: uint8 image .*depth images are float"),
     ]
     for ranks, images, pattern in cases:
         p = run(args, ranks, ["--out", out] + images)

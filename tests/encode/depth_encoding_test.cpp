@@ -38,8 +38,12 @@ TEST(DepthEncoding, RoundTripsSkipBlankPixels) {
         ASSERT_EQ(out.at(x, y), want) << encoding_name(kind) << " at " << x << "," << y;
       }
     EXPECT_TRUE(d.bounds.contains(bounds)) << encoding_name(kind);
-    if (kind == EncodingKind::full) EXPECT_EQ(message.size(), static_cast<std::size_t>(region.rect.area()) * 20);
-    if (kind == EncodingKind::rect) EXPECT_EQ(message.size(), 8 + static_cast<std::size_t>(bounds.area()) * 20);
+    if (kind == EncodingKind::full) {
+      EXPECT_EQ(message.size(), static_cast<std::size_t>(region.rect.area()) * 20);
+    }
+    if (kind == EncodingKind::rect) {
+      EXPECT_EQ(message.size(), 8 + static_cast<std::size_t>(bounds.area()) * 20);
+    }
     if (kind == EncodingKind::run_length) {
       // Every code is 2 bytes; the rest are the non-blank pixels, 20 bytes each.
       EXPECT_EQ((message.size() - static_cast<std::size_t>(nonblank) * 20) % 2, 0u);

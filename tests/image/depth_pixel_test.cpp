@@ -2,6 +2,8 @@
 // in front, the operator each format takes, and the two forms of a blank pixel.
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <cmath>
 #include <limits>
 
 #include "sortlast/image/image.hpp"
@@ -16,6 +18,7 @@ TEST(DepthPixel, BlankWhenOpacityIsZeroOrDepthIsBackground) {
   EXPECT_TRUE(is_blank(RGBAZ32{{0.3f, 0.2f, 0.1f, 0.0f, 2.0f}}));   // opacity 0, any colour and depth
   EXPECT_TRUE(is_blank(RGBAZ32{{0.3f, 0.2f, 0.1f, 0.5f, kInf}}));   // background depth
   EXPECT_TRUE(is_blank(RGBAZ32{{0.0f, 0.0f, 0.0f, -0.0f, 1.0f}}));  // -0 is zero
+  EXPECT_TRUE(is_blank(RGBAZ32{{0.1f, 0.1f, 0.1f, 1.0f, std::nanf("")}}));  // NaN depth counts as +inf
   EXPECT_FALSE(is_blank(RGBAZ32{{0.0f, 0.0f, 0.0f, 1.0f, 0.0f}}));  // opaque black at depth 0
   EXPECT_FALSE(is_blank(RGBAZ32{{0.1f, 0.1f, 0.1f, 0.5f, -3.0f}}));
 }
@@ -64,13 +67,14 @@ TEST(DepthOperator, ColourFormatsKeepOver) {
 }
 
 TEST(DepthPixel, ClearAndMarkBlankPixels) {
-  RGBAZ32 p[4] = {{{0.5f, 0.5f, 0.5f, 0.0f, 1.0f}}, {{0.1f, 0.2f, 0.3f, 0.4f, 5.0f}}, {{0.1f, 0.1f, 0.1f, 1.0f, kInf}}, {}};
+  RGBAZ32 p[4] = {{{0.5f, 0.5f, 0.5f, 0.0f, 1.0f}}, {{0.1f, 0.2f, 0.3f, 0.4f, 5.0f}}, {{0.1f, 0.1f, 0.1f, 1.0f, kInf}},
+                  {{-0.0f, 0.0f, 0.0f, 0.0f, 0.0f}}};
   const RGBAZ32 kept = p[1];
   clear_blank_pixels(p, 4);
   EXPECT_EQ(p[0], RGBAZ32{});
   EXPECT_EQ(p[1], kept);
   EXPECT_EQ(p[2], RGBAZ32{});
-  EXPECT_EQ(p[3], RGBAZ32{});
+  EXPECT_EQ(std::bit_cast<std::uint32_t>(p[3].c[0]), 0u);  // -0 cleared to all-zero bytes
   mark_background(p, 4);
   const RGBAZ32 background{{0.0f, 0.0f, 0.0f, 0.0f, kInf}};
   EXPECT_EQ(p[0], background);

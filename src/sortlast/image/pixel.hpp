@@ -137,9 +137,10 @@ inline bool is_blank(const Pixel<T, N>& p) {
   return all_blank(&p, 1);
 }
 
-// True when `p` is a blank depth pixel: opacity 0 or depth +inf.
+// True when `p` is a blank depth pixel: opacity 0 or depth +inf. A NaN depth counts as +inf, so
+// that the depth operator orders every pair of pixels (the inputs' checks refuse NaN anyway).
 inline bool is_blank(const RGBAZ32& p) {
-  return p.c[3] == 0.0f || p.c[4] == std::numeric_limits<float>::infinity();
+  return p.c[3] == 0.0f || !(p.c[4] < std::numeric_limits<float>::infinity());
 }
 
 // True when all `n` depth pixels from `p` on are blank, without stopping early (as above).
@@ -233,8 +234,12 @@ inline P composite_pixels(const P& front, const P& back) {
 // pixels take inside the compositor (so that every method's result is the same to the bit).
 // Writes nothing where a pixel is already zero, so untouched zero pages stay untouched.
 inline void clear_blank_pixels(RGBAZ32* p, std::int64_t n) {
-  for (std::int64_t i = 0; i < n; ++i)
-    if (is_blank(p[i]) && !(p[i] == RGBAZ32{})) p[i] = RGBAZ32{};
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (!is_blank(p[i])) continue;
+    std::uint32_t bits = 0;
+    for (float v : p[i].c) bits |= std::bit_cast<std::uint32_t>(v);  // -0 is not all-zero bytes
+    if (bits != 0) p[i] = RGBAZ32{};
+  }
 }
 
 // Writes every blank one of the `n` depth pixels from `p` on as (0, 0, 0, 0, +inf): no colour at
