@@ -110,7 +110,9 @@ TEST(DepthComposite, TiesOccurAndGoToTheLowerRank) {
   CompositeOptions options{parse_method("bsbrc"), {}, Remainder::telescope};
   options.op = Operator::depth;
   const auto result = composite(*comm, Image<RGBAZ32>(images[static_cast<std::size_t>(comm->rank())]), options);
-  if (comm->rank() == 0) EXPECT_EQ(differing_pixels(result.image, want), 0);
+  if (comm->rank() == 0) {
+    EXPECT_EQ(differing_pixels(result.image, want), 0);
+  }
 }
 
 TEST(DepthComposite, SimulatorMatchesTheMpiRun) {
@@ -136,7 +138,9 @@ TEST(DepthComposite, FullPixelsCostTwentyBytesEach) {
   CompositeOptions options{parse_method("bs"), {}, Remainder::telescope};
   options.op = Operator::depth;
   const auto result = composite(*comm, subimage(comm->rank(), 64, 32, false), options);
-  if (comm->rank() == 0) EXPECT_EQ(result.summary.m_max, 20 * 64 * 32 - 20 * 64 * 32 / p);
+  if (comm->rank() == 0) {
+    EXPECT_EQ(result.summary.m_max, 20 * 64 * 32 - 20 * 64 * 32 / p);
+  }
 }
 
 TEST(DepthComposite, MismatchesAreRefusedOnEveryRank) {
