@@ -78,6 +78,26 @@ TEST(DepthEncoding, DecodingKeepsTheNearerPixelAndBreaksTiesByPosition) {
   }
 }
 
+// The decoders' length checks count depth pixels as 20 bytes.
+TEST(DepthEncoding, MalformedMessagesAreRefused) {
+  Image<RGBAZ32> image(8, 4);
+  const Region region{image.bounds()};
+  Bytes short_full(32 * 20 - 4);
+  EXPECT_THROW(decode(EncodingKind::full, short_full, image, region, Combine::incoming_in_front), WireError);
+  try {
+    decode(EncodingKind::full, Bytes(16 * 32), image, region, Combine::incoming_in_front);
+    ADD_FAILURE() << "a message of 16-byte pixels accepted";
+  } catch (const WireError& e) {
+    EXPECT_STREQ(e.what(), "full message of 512 bytes for a region of 32 pixels of 20 bytes");
+  }
+  Bytes runs;
+  put_u16(runs, 30);
+  put_u16(runs, 2);
+  runs.resize(runs.size() + 2 * 20 - 1);  // one byte short of two pixels
+  EXPECT_THROW(decode(EncodingKind::run_length, runs, image, region, Combine::incoming_behind), WireError);
+  EXPECT_EQ(count_nonblank(image), 0);
+}
+
 TEST(DepthEncoding, NarrowWireFormatsAreRefused) {
   for (WireFormat wire : {WireFormat::half, WireFormat::rgba8}) {
     try {

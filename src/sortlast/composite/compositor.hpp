@@ -22,7 +22,8 @@ struct CompositeOptions {
   // How pixels travel between ranks; compositing itself stays in the image's format.
   WireFormat wire = WireFormat::native;
   // over (the colour formats) or depth (rgbaz32 only; the order then only breaks ties, the rank
-  // earlier in it winning, so without one the lower rank wins).
+  // earlier in it winning, so without one the lower rank wins). With depth, blank pixels of the
+  // result are all-zero bytes (mark_background writes them as depth +inf).
   Operator op = Operator::over;
 };
 
