@@ -13,30 +13,26 @@ namespace sortlast {
 
 // Calls f(W{}) with the wire pixel of P for `wire`. Throws std::invalid_argument for a wire
 // format wider than P (half floats for 8-bit pixels), and for any narrow wire format with depth
-// pixels (a rounded depth would change which fragment is nearest).
+// pixels (a rounded depth could change which fragment is nearest).
 template <class P, class F>
 decltype(auto) visit_wire(WireFormat wire, F&& f) {
-  if constexpr (operator_of<P> == Operator::depth) {
-    if (wire != WireFormat::native)
-      throw std::invalid_argument("wire format '" + std::string(wire_format_name(wire)) + "' would round the depth of " +
-                                  std::string(format_name(FormatOf<P>::value)) +
-                                  " pixels: depth compositing sends them as they are (wire format native)");
-    return f(P{});
-  } else {
-    constexpr int n = P::channels;
-    using Channel = typename P::channel_type;
-    switch (wire) {
-      case WireFormat::native: return f(P{});
-      case WireFormat::rgba8: return f(Pixel<std::uint8_t, n>{});
-      case WireFormat::half:
-        if constexpr (std::is_same_v<Channel, std::uint8_t>) {
-          throw std::invalid_argument("wire format 'half' is wider than the 8-bit pixels it would carry");
-        } else {
-          return f(Pixel<Half, n>{});
-        }
-    }
-    return f(P{});
+  constexpr int n = P::channels;
+  using Channel = typename P::channel_type;
+  if (operator_of<P> == Operator::depth && wire != WireFormat::native)
+    throw std::invalid_argument("wire format '" + std::string(wire_format_name(wire)) + "' would round the depth of " +
+                                std::string(format_name(FormatOf<P>::value)) +
+                                " pixels: depth compositing sends them as they are (wire format native)");
+  switch (wire) {
+    case WireFormat::native: return f(P{});
+    case WireFormat::rgba8: return f(Pixel<std::uint8_t, n>{});
+    case WireFormat::half:
+      if constexpr (std::is_same_v<Channel, std::uint8_t>) {
+        throw std::invalid_argument("wire format 'half' is wider than the 8-bit pixels it would carry");
+      } else {
+        return f(Pixel<Half, n>{});
+      }
   }
+  return f(P{});
 }
 
 }  // namespace sortlast
