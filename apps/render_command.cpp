@@ -210,6 +210,7 @@ int run(Communicator& comm, const RenderArgs& args) {
   std::string error = attempt([&] {
     method = parse_method(args.method);
     format = parse_format(args.format);
+    check_operator(Operator::over, format);  // volume rendering composites with over only
     options = CompositeOptions{method, {}, parse_remainder(args.remainder), args.radix, parse_wire_format(args.wire)};
     // The compositor's own checks of the process count and options, before any work.
     if (!method.serial) plan_for(options, comm.size(), comm.rank(), args.size, args.size, format);

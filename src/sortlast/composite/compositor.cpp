@@ -143,7 +143,8 @@ class WireEngine final : public FrameEngine<P> {
     comm_.barrier();
     Stopwatch frame_clock;
     // Alone, the subimage is the final image: the caller's own pixels are the result.
-    const bool alone = ranks == 1 && adopted == nullptr;
+    // (Not for depth pixels, whose blank ones are first brought to their one all-zero form.)
+    const bool alone = ranks == 1 && adopted == nullptr && operator_of<P> != Operator::depth;
     if (alone) rank_->start_frame(image_.bounds(), 0);
     else load(adopted, pixels);
     run_rounds();
@@ -243,6 +244,7 @@ class WireEngine final : public FrameEngine<P> {
     Rect bounds;
     if (adopted) {
       image_ = std::move(*adopted);
+      if constexpr (operator_of<P> == Operator::depth) clear_blank_pixels(image_.data(), image_.pixel_count());
       bounds = rect ? bounding_rect(image_) : image_.bounds();
     } else {
       if (image_.width() != width_ || image_.height() != height_) {
@@ -252,6 +254,8 @@ class WireEngine final : public FrameEngine<P> {
       bounds = bounds_of(pixels.data(), width_, height_);
       const double bounds_seconds = clock.lap();
       load_sparse(image_, pixels.data(), bounds, dirty_);
+      if constexpr (operator_of<P> == Operator::depth)
+        for (std::int64_t y = bounds.y0; y < bounds.y1; ++y) clear_blank_pixels(&image_.at(bounds.x0, y), bounds.width());
       rank_->start_frame(bounds, bounds_seconds);
       return;
     }
@@ -491,6 +495,7 @@ namespace {
 
 // The order of `options` (the identity when empty), after the checks every plan needs.
 std::vector<int> checked_order(const CompositeOptions& options, int ranks, PixelFormat format) {
+  check_operator(options.op, format);
   visit_format(format, [&](auto pixel) { visit_wire<decltype(pixel)>(options.wire, [](auto) {}); });
   std::vector<int> order = options.order;
   if (order.empty()) {
@@ -569,7 +574,9 @@ Image<P> Compositor<P>::release_image() {
 
 template <class P>
 CompositeResult<P> composite(Communicator& comm, Image<P> local, const CompositeOptions& options) {
+  check_operator(options.op, FormatOf<P>::value);
   if (options.method.serial) {
+    if constexpr (operator_of<P> == Operator::depth) clear_blank_pixels(local.data(), local.pixel_count());
     std::vector<int> order;
     resolve_order_into(options.order, comm.size(), order);
     check_order(order, comm.size());
@@ -589,10 +596,12 @@ template class Compositor<GA64>;
 template class Compositor<RGBA32>;
 template class Compositor<GA32>;
 template class Compositor<RGBA8>;
+template class Compositor<RGBAZ32>;
 
 template CompositeResult<GA64> composite(Communicator&, Image<GA64>, const CompositeOptions&);
 template CompositeResult<RGBA32> composite(Communicator&, Image<RGBA32>, const CompositeOptions&);
 template CompositeResult<GA32> composite(Communicator&, Image<GA32>, const CompositeOptions&);
 template CompositeResult<RGBA8> composite(Communicator&, Image<RGBA8>, const CompositeOptions&);
+template CompositeResult<RGBAZ32> composite(Communicator&, Image<RGBAZ32>, const CompositeOptions&);
 
 }  // namespace sortlast
