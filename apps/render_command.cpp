@@ -1,9 +1,14 @@
 // `sortlast render`: the whole sort-last pipeline of the paper's Figure 1. Rank 0 reads the
 // volume; the partitioning phase hands every rank a k-d brick; each rank ray-casts its brick into
 // a full-size subimage; the subimages are composited in visibility order; rank 0 writes the PNG,
-// optionally the .npy and the statistics.
+// optionally the .npy and the statistics. With --frames N the volume is read and distributed
+// once, then each frame (the azimuth turned by --orbit degrees) is rendered, composited by one
+// compositor and written as a numbered PNG and optionally a movie frame.
 #include <algorithm>
+#include <unistd.h>
+
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -13,7 +18,9 @@
 #include "command.hpp"
 #include "sortlast/composite/compositor.hpp"
 #include "sortlast/io/atomic_file.hpp"
+#include "sortlast/io/frame_paths.hpp"
 #include "sortlast/io/image_io.hpp"
+#include "sortlast/io/movie.hpp"
 #include "sortlast/io/npy.hpp"
 #include "sortlast/io/png.hpp"
 #include "sortlast/io/stats_json.hpp"
@@ -37,6 +44,11 @@ struct RenderArgs : CompositingChoice, ViewChoice {
   bool quiet = false;
   std::string save_subimages;
   int repeat = 1;
+  std::int64_t frames = 1;
+  double orbit = 0;
+  bool orbit_given = false;  // else 360 / frames
+  std::string movie;
+  double movie_fps = 24;
 };
 
 double now() {
@@ -98,37 +110,218 @@ std::optional<RawSpec> raw_spec(const RenderArgs& args) {
   return raw;
 }
 
+// The progress of a run of many frames on rank 0's terminal: one line redrawn with \r, on stderr.
+class FrameProgressBar {
+ public:
+  // Draws only when `on` and stderr is a terminal.
+  FrameProgressBar(bool on, std::int64_t frames) : on_(on && ::isatty(STDERR_FILENO) == 1), frames_(frames) {}
+  // Shows `done` of the frames finished `seconds` after the first began.
+  void update(std::int64_t done, double seconds) const {
+    if (!on_) return;
+    constexpr int kWidth = 30;
+    const int filled = static_cast<int>(kWidth * done / frames_);
+    std::fprintf(stderr, "\rframe %lld/%lld [%s%s] %.2f fps", static_cast<long long>(done),
+                 static_cast<long long>(frames_), std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                 std::string(static_cast<std::size_t>(kWidth - filled), '.').c_str(),
+                 seconds > 0 ? static_cast<double>(done) / seconds : 0.0);
+    if (done == frames_) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  bool on_;
+  std::int64_t frames_;
+};
+
+// One compositor for every frame of a run: composite() takes this rank's subimage of a frame and
+// the ranks' visibility order (front to back) and returns the result, the final image on rank 0.
 template <class P>
-int composite_and_write(Communicator& comm, Image<RGBA32> rendered, const CompositeOptions& options,
-                        const RenderArgs& args, const Method& method, PixelFormat format,
-                        const Partition& part, const SubimageStats& mine, double t_read,
-                        const Progress& progress) {
-  const std::int64_t width = rendered.width(), height = rendered.height();
-  Image<P> local = convert_image<P>(rendered);
-  rendered = Image<RGBA32>();
-  // Each repetition composites a fresh copy of the same subimage, made before the barrier so
-  // that all ranks start compositing together and no copy counts as another rank's waiting.
-  CompositeResult<P> result;
-  std::vector<Summary> runs;
+class FrameCompositor {
+ public:
+  FrameCompositor(Communicator& comm, CompositeOptions options) : comm_(comm), options_(std::move(options)) {}
+  const CompositeResult<P>& composite(Image<P> local, std::vector<int> order) {
+    options_.order = std::move(order);
+    result_ = sortlast::composite(comm_, std::move(local), options_);
+    return result_;
+  }
+
+ private:
+  Communicator& comm_;
+  CompositeOptions options_;
+  CompositeResult<P> result_;
+};
+
+// What is decided once for all frames, before the volume is read.
+struct FramePlan {
+  Method method;
+  PixelFormat format{};
+  CompositeOptions options;
+  FramePaths png, npy;  // the names of each frame's --out and --npy
+  double orbit = 0;     // degrees of azimuth from one frame to the next
+};
+
+// What one frame took. On each rank its own times until the end of the run, then the largest
+// over ranks; t_wall is rank 0's, from the camera to the written files.
+struct FrameTimes {
+  double azimuth = 0;
+  double t_render = 0, t_frame = 0, t_wall = 0;
+  Summary summary;  // the compositor's totals (rank 0), of the last run when --repeat
+};
+
+double median_of(const std::vector<FrameTimes>& times, double FrameTimes::*field) {
+  std::vector<double> values;
+  for (const FrameTimes& t : times) values.push_back(t.*field);
+  return median(values);
+}
+
+// "a.png" for one file, "a_0000.png ... a_0035.png" for several.
+std::string frame_range(const FramePaths& paths, std::int64_t frames) {
+  if (frames == 1) return paths.path(0);
+  return paths.path(0) + " ... " + paths.path(frames - 1);
+}
+
+SubimageStats subimage_stats(const Image<RGBA32>& rendered, const Partition& part, const RenderStats& rstats) {
+  SubimageStats mine;
+  const double all = static_cast<double>(rendered.pixel_count());
+  const std::int64_t nonblank = count_nonblank(rendered);
+  const Rect rect = bounding_rect(rendered);
+  mine.nonblank_fraction = static_cast<double>(nonblank) / all;
+  mine.rect_fraction = static_cast<double>(rect.area()) / all;
+  mine.rect_density = rect.area() > 0 ? static_cast<double>(nonblank) / static_cast<double>(rect.area()) : 0.0;
+  mine.t_partition = part.seconds;
+  mine.t_render = rstats.seconds;
+  mine.rays = static_cast<double>(rstats.rays);
+  mine.samples = static_cast<double>(rstats.samples);
+  return mine;
+}
+
+nlohmann::json frames_json(const std::vector<FrameTimes>& times, double orbit, double t_loop) {
+  nlohmann::json list = nlohmann::json::array();
+  std::vector<double> render, frame, wall;
+  for (std::size_t f = 0; f < times.size(); ++f) {
+    const FrameTimes& t = times[f];
+    list.push_back({{"frame", f}, {"azimuth", t.azimuth}, {"t_render", t.t_render}, {"t_frame", t.t_frame},
+                    {"t_wall", t.t_wall}, {"t_comp", t.summary.t_comp}, {"t_comm", t.summary.t_comm},
+                    {"t_total", t.summary.t_total}, {"m_max", t.summary.m_max}});
+    render.push_back(t.t_render);
+    frame.push_back(t.t_frame);
+    wall.push_back(t.t_wall);
+  }
+  const double count = static_cast<double>(times.size());
+  return {{"frames", list},
+          {"frame_summary",
+           {{"count", times.size()}, {"orbit", orbit}, {"t_loop", t_loop},
+            {"frames_per_second", t_loop > 0 ? count / t_loop : 0.0}, {"median_t_render", median(render)},
+            {"median_t_frame", median(frame)}, {"median_t_wall", median(wall)}}}};
+}
+
+// Renders, composites and writes every frame (the azimuth turning by plan.orbit), then the
+// statistics. Collective; returns the exit code, the same on every rank.
+template <class P>
+int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& plan, const Partition& part,
+                  const TransferFunction& tf, const RenderOptions& render_options, double t_read,
+                  const Progress& progress) {
+  const bool one_frame = args.frames == 1;
+  const std::int64_t width = args.size, height = args.size;
+  const VolumeFrame frame{part.info.dims, part.info.spacing};
+  FrameCompositor<P> compositor(comm, plan.options);
+  // Rank 0's movie is started before the first frame, so that a failing ffmpeg costs no rendering.
+  std::unique_ptr<MovieWriter> movie;
+  std::string error;
+  if (comm.rank() == 0 && !args.movie.empty())
+    error = attempt([&] { movie = std::make_unique<MovieWriter>(args.movie, width, height, args.movie_fps); });
+  if (any_rank_failed(comm, error)) return 1;
+
+  const FrameProgressBar bar(comm.rank() == 0 && !args.quiet && !one_frame, args.frames);
+  std::vector<FrameTimes> times(static_cast<std::size_t>(args.frames));
+  std::vector<Summary> runs;        // every compositing run: the repeats of one frame, or one per frame
+  std::vector<RankStats> last_all;  // the last frame's per-rank compositing statistics (rank 0)
+  std::vector<int> last_order;
+  SubimageStats mine;               // this rank's subimage of the last frame
   double t_composite = 0;
-  for (int i = 0; i < args.repeat; ++i) {
-    Image<P> subimage = i + 1 < args.repeat ? Image<P>(local) : std::move(local);
-    comm.barrier();
-    const double start = now();
-    result = composite(comm, std::move(subimage), options);
-    t_composite = comm.max(now() - start);
-    runs.push_back(result.summary);
+  const double loop_start = now();
+  for (std::int64_t f = 0; f < args.frames; ++f) {
+    FrameTimes& t = times[static_cast<std::size_t>(f)];
+    const double frame_start = now();
+    t.azimuth = args.azimuth + static_cast<double>(f) * plan.orbit;
+    const Camera camera = make_camera({t.azimuth, args.elevation, args.zoom, args.perspective}, frame, width, height);
+    std::vector<int> order = visibility_order(part.tree, camera, frame);
+    RenderStats rstats;
+    Image<RGBA32> rendered = render_brick(part.brick, part.info, tf, camera, render_options, &rstats);
+    t.t_render = rstats.seconds;
+    if (f + 1 == args.frames) {
+      mine = subimage_stats(rendered, part, rstats);
+      last_order = order;
+    }
+    if (one_frame) {
+      const double t_render = comm.max(rstats.seconds);
+      progress.line("render: %lldx%lld %s in %.3f s (slowest rank)", static_cast<long long>(width),
+                    static_cast<long long>(height), std::string(format_name(plan.format)).c_str(), t_render);
+    }
+
+    // The subimages themselves, for compositing elsewhere: sub_<position>.npy, front to back.
+    if (!args.save_subimages.empty()) {
+      error = attempt([&] {
+        const std::size_t position =
+            static_cast<std::size_t>(std::find(order.begin(), order.end(), comm.rank()) - order.begin());
+        char name[32];
+        std::snprintf(name, sizeof name, "sub_%03zu.npy", position);
+        write_npy(std::filesystem::path(args.save_subimages) / name, npy_from_image(rendered, NpyType::float32));
+      });
+      if (any_rank_failed(comm, error)) return 1;
+      progress.line("wrote %d subimages (front to back) to %s", comm.size(), args.save_subimages.c_str());
+    }
+
+    // Compositing phase. Each repetition composites a fresh copy of the same subimage, made before
+    // the agreement that starts it, so that all ranks start compositing together and no copy counts
+    // as another rank's waiting. That agreement also ends the run when rank 0 failed to write the
+    // previous frame.
+    Image<P> local = convert_image<P>(rendered);
+    rendered = Image<RGBA32>();
+    const CompositeResult<P>* result = nullptr;
+    for (int i = 0; i < args.repeat; ++i) {
+      Image<P> subimage = i + 1 < args.repeat ? Image<P>(local) : std::move(local);
+      if (any_rank_failed(comm, error)) return 1;
+      const double start = now();
+      result = &compositor.composite(std::move(subimage), order);
+      t.t_frame = now() - start;
+      if (one_frame) t_composite = comm.max(t.t_frame);
+      runs.push_back(result->summary);
+    }
+    t.summary = result->summary;
+    if (f + 1 == args.frames) last_all = result->all;
+    if (one_frame)
+      progress.line("composite: %s over %d ranks in %.3f s", method_name(plan.method).c_str(), comm.size(),
+                    t_composite);
+
+    // Output of the frame, on rank 0 while the others go on to the next one.
+    if (comm.rank() == 0)
+      error = attempt([&] {
+        const Image<P>& image = result->image;
+        std::vector<std::uint8_t> rgb;
+        if (!args.out.empty() || movie) rgb = display_rgb(image);
+        if (!args.out.empty()) write_png(plan.png.path(f), width, height, 3, rgb.data());
+        if (!args.npy.empty())
+          write_npy(plan.npy.path(f), npy_from_image(image, plan.format == PixelFormat::ga64 ? NpyType::float64
+                                                                                             : NpyType::float32));
+        if (movie) movie->add_frame(rgb);
+      });
+    t.t_wall = now() - frame_start;
+    bar.update(f + 1, now() - loop_start);
+  }
+  const double t_loop = now() - loop_start;
+  if (movie && error.empty()) error = attempt([&] { movie->commit(); });
+  if (any_rank_failed(comm, error)) return 1;
+
+  // Statistics: every frame's times as the largest over ranks, the last frame's subimages.
+  for (FrameTimes& t : times) {
+    t.t_render = comm.max(t.t_render);
+    t.t_frame = comm.max(t.t_frame);
   }
   const std::vector<SubimageStats> subimages = gather_subimage_stats(comm, mine);
-  progress.line("composite: %s over %d ranks in %.3f s", method_name(method).c_str(), comm.size(), t_composite);
-
-  const std::string error = comm.rank() != 0 ? std::string() : attempt([&] {
-    if (!args.out.empty()) write_png(args.out, result.image);
-    if (!args.npy.empty())
-      write_npy(args.npy, npy_from_image(result.image, format == PixelFormat::ga64 ? NpyType::float64
-                                                                                  : NpyType::float32));
-    if (!args.stats.empty()) {
-      nlohmann::json json = stats_to_json(method, format, width, height, result.all, runs);
+  if (comm.rank() == 0 && !args.stats.empty())
+    error = attempt([&] {
+      nlohmann::json json = stats_to_json(plan.method, plan.format, width, height, last_all, runs);
       double t_partition = 0, t_render = 0;
       nlohmann::json sub = nlohmann::json::array();
       for (std::size_t r = 0; r < subimages.size(); ++r) {
@@ -150,10 +343,12 @@ int composite_and_write(Communicator& comm, Image<RGBA32> rendered, const Compos
           json["per_rank"][r]["t_partition"] = s.t_partition;
         }
       }
+      const nlohmann::json frames = frames_json(times, plan.orbit, t_loop);
       json["t_read"] = t_read;
       json["t_partition"] = t_partition;
-      json["t_render"] = t_render;
-      json["t_composite_wall"] = t_composite;
+      // One frame: its slowest rank's times; several: the medians over frames.
+      json["t_render"] = one_frame ? t_render : frames["frame_summary"]["median_t_render"].get<double>();
+      json["t_composite_wall"] = one_frame ? t_composite : frames["frame_summary"]["median_t_frame"].get<double>();
       json["subimages"] = sub;
       json["volume"] = {{"source", part.info.source},
                         {"dims", part.info.dims},
@@ -162,14 +357,20 @@ int composite_and_write(Communicator& comm, Image<RGBA32> rendered, const Compos
                         {"max", part.info.max_value}};
       json["view"] = {{"transfer", args.transfer}, {"azimuth", args.azimuth}, {"elevation", args.elevation},
                       {"zoom", args.zoom}, {"perspective", args.perspective}, {"step", args.step}};
-      json["order"] = options.order;
+      json["order"] = last_order;
+      json["frames"] = frames["frames"];
+      json["frame_summary"] = frames["frame_summary"];
       const std::string text = json.dump(2) + "\n";
       write_file_atomically(args.stats, std::as_bytes(std::span(text)));
-    }
-  });
+    });
   if (any_rank_failed(comm, error)) return 1;
-  if (!args.out.empty()) progress.line("wrote %s", args.out.c_str());
-  if (!args.npy.empty()) progress.line("wrote %s", args.npy.c_str());
+  if (!one_frame)
+    progress.line("%lld frames in %.3f s, %.2f frames per second (median render %.3f s, composite %.3f s)",
+                  static_cast<long long>(args.frames), t_loop, static_cast<double>(args.frames) / t_loop,
+                  median_of(times, &FrameTimes::t_render), median_of(times, &FrameTimes::t_frame));
+  if (!args.out.empty()) progress.line("wrote %s", frame_range(plan.png, args.frames).c_str());
+  if (!args.npy.empty()) progress.line("wrote %s", frame_range(plan.npy, args.frames).c_str());
+  if (!args.movie.empty()) progress.line("wrote %s", args.movie.c_str());
   if (!args.stats.empty()) progress.line("wrote %s", args.stats.c_str());
   return 0;
 }
@@ -181,6 +382,8 @@ int run(Communicator& comm, const RenderArgs& args) {
   PixelFormat format{};
   CompositeOptions options;
   std::optional<RawSpec> raw;
+  FramePaths png_paths, npy_paths;
+  double orbit = 0;
   std::string error = attempt([&] {
     method = parse_method(args.method);
     format = parse_format(args.format);
@@ -191,10 +394,26 @@ int run(Communicator& comm, const RenderArgs& args) {
     if (!(args.zoom > 0)) throw std::invalid_argument("--zoom must be positive");
     if (!(args.step > 0) || args.step > 100) throw std::invalid_argument("--step must be in (0, 100]");
     raw = raw_spec(args);
+    if (args.frames < 1 || args.frames > 1000000)
+      throw std::invalid_argument("--frames must be in 1..1000000, not " + std::to_string(args.frames));
+    if (!std::isfinite(args.azimuth)) throw std::invalid_argument("--azimuth must be a finite number of degrees");
+    if (args.orbit_given && !std::isfinite(args.orbit))
+      throw std::invalid_argument("--orbit must be a finite number of degrees per frame");
+    orbit = args.orbit_given ? args.orbit : 360.0 / static_cast<double>(args.frames);
+    if (args.frames > 1 && args.repeat > 1) throw std::invalid_argument("--repeat needs --frames 1");
+    if (args.frames > 1 && !args.save_subimages.empty()) throw std::invalid_argument("--save-subimages needs --frames 1");
+    if (!(args.movie_fps > 0) || args.movie_fps > 1000) throw std::invalid_argument("--movie-fps must be in (0, 1000]");
+    if (!args.out.empty()) png_paths = FramePaths(args.out, args.frames, "--out");
+    if (!args.npy.empty()) npy_paths = FramePaths(args.npy, args.frames, "--npy");
   });
   if (error.empty() && comm.rank() == 0) {
-    for (const auto& [path, option] : {std::pair{args.out, "--out"}, {args.npy, "--npy"}, {args.stats, "--stats"}})
+    const std::string first_png = args.out.empty() ? "" : png_paths.path(0);
+    const std::string first_npy = args.npy.empty() ? "" : npy_paths.path(0);
+    for (const auto& [path, option] : {std::pair{first_png, "--out"}, {first_npy, "--npy"}, {args.stats, "--stats"},
+                                       {args.movie, "--movie"}})
       if (error.empty()) error = check_output_folder(path, option);
+    if (error.empty() && !args.movie.empty() && !find_on_path("ffmpeg"))
+      error = "--movie " + args.movie + ": needs ffmpeg, which is not on PATH (apt-get install ffmpeg)";
     if (error.empty() && !args.save_subimages.empty() && !std::filesystem::is_directory(args.save_subimages))
       error = "--save-subimages " + args.save_subimages + ": not a folder";
   }
@@ -231,52 +450,17 @@ int run(Communicator& comm, const RenderArgs& args) {
   const double t_partition = comm.max(part.seconds);
   progress.line("partition: %d k-d bricks distributed in %.3f s", comm.size(), t_partition);
 
-  // Rendering phase.
+  // Rendering phase, then compositing and output, for every frame.
   const VolumeFrame frame{part.info.dims, part.info.spacing};
-  Camera camera;
   error = attempt([&] {
-    camera = make_camera({args.azimuth, args.elevation, args.zoom, args.perspective}, frame, args.size, args.size);
+    (void)make_camera({args.azimuth, args.elevation, args.zoom, args.perspective}, frame, args.size, args.size);
   });
   if (any_rank_failed(comm, error)) return 1;
-  options.order = visibility_order(part.tree, camera, frame);
   RenderOptions render_options;
   render_options.step = args.step;
-  RenderStats rstats;
-  Image<RGBA32> rendered = render_brick(part.brick, part.info, tf, camera, render_options, &rstats);
-  SubimageStats mine;
-  {
-    const double all = static_cast<double>(rendered.pixel_count());
-    const std::int64_t nonblank = count_nonblank(rendered);
-    const Rect rect = bounding_rect(rendered);
-    mine.nonblank_fraction = static_cast<double>(nonblank) / all;
-    mine.rect_fraction = static_cast<double>(rect.area()) / all;
-    mine.rect_density = rect.area() > 0 ? static_cast<double>(nonblank) / static_cast<double>(rect.area()) : 0.0;
-    mine.t_partition = part.seconds;
-    mine.t_render = rstats.seconds;
-    mine.rays = static_cast<double>(rstats.rays);
-    mine.samples = static_cast<double>(rstats.samples);
-  }
-  const double t_render = comm.max(rstats.seconds);
-  progress.line("render: %lldx%lld %s in %.3f s (slowest rank)", static_cast<long long>(args.size),
-                static_cast<long long>(args.size), std::string(format_name(format)).c_str(), t_render);
-
-  // The subimages themselves, for compositing elsewhere: sub_<position>.npy, front to back.
-  if (!args.save_subimages.empty()) {
-    error = attempt([&] {
-      const std::size_t position = static_cast<std::size_t>(
-          std::find(options.order.begin(), options.order.end(), comm.rank()) - options.order.begin());
-      char name[32];
-      std::snprintf(name, sizeof name, "sub_%03zu.npy", position);
-      write_npy(std::filesystem::path(args.save_subimages) / name, npy_from_image(rendered, NpyType::float32));
-    });
-    if (any_rank_failed(comm, error)) return 1;
-    progress.line("wrote %d subimages (front to back) to %s", comm.size(), args.save_subimages.c_str());
-  }
-
-  // Compositing phase and output.
+  const FramePlan plan{method, format, options, png_paths, npy_paths, orbit};
   return visit_format(format, [&](auto pixel) {
-    return composite_and_write<decltype(pixel)>(comm, std::move(rendered), options, args, method, format, part, mine,
-                                                t_read, progress);
+    return render_frames<decltype(pixel)>(comm, args, plan, part, tf, render_options, t_read, progress);
   });
 }
 
@@ -304,8 +488,19 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
   sub->add_option("--repeat", args->repeat, "composite the same subimages this many times; times are medians")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
-  sub->add_flag("--quiet", args->quiet, "no progress lines");
-  sub->callback([args, &runner] { runner = [args](Communicator& comm) { return run(comm, *args); }; });
+  sub->add_option("--frames", args->frames,
+                  "render this many frames, the azimuth turning by --orbit degrees from each to the next; --out "
+                  "and --npy take a pattern such as orbit/frame_%04d.png, else get _0000, _0001, ... before "
+                  "the extension")
+      ->capture_default_str();
+  CLI::Option* orbit = sub->add_option("--orbit", args->orbit, "degrees of azimuth per frame (default 360 / --frames)");
+  sub->add_option("--movie", args->movie, "also write the frames as an H.264 MP4 movie through ffmpeg");
+  sub->add_option("--movie-fps", args->movie_fps, "frames per second of the --movie")->capture_default_str();
+  sub->add_flag("--quiet", args->quiet, "no progress lines, no progress bar");
+  sub->callback([args, orbit, &runner] {
+    args->orbit_given = orbit->count() > 0;
+    runner = [args](Communicator& comm) { return run(comm, *args); };
+  });
 }
 
 }  // namespace sortlast::app

@@ -9,3 +9,7 @@ add_test(NAME cli.simulate_equals_mpi
          COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_simulate_cli.py
                  --sortlast $<TARGET_FILE:sortlast> --mpirun "${_mpirun}")
 set_tests_properties(cli.simulate_equals_mpi PROPERTIES TIMEOUT 600 LABELS mpi)
+add_test(NAME cli.render_frames
+         COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_render_frames_cli.py
+                 --sortlast $<TARGET_FILE:sortlast> --mpirun "${_mpirun}")
+set_tests_properties(cli.render_frames PROPERTIES TIMEOUT 600 LABELS mpi)

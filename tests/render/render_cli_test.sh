@@ -57,6 +57,9 @@ expect_error named-missing "scripts/get-data" --volume ct-head --data-dir "$tmp/
 expect_error raw-type "unknown voxel type" --volume "$tmp/mismatch.nrrd" --raw-dims 8 --raw-type complex64
 expect_error bad-method "method" --volume cube:16 --method nonsense
 expect_error out-folder "does not exist" --volume cube:16 --out "$tmp/no/such/folder.png"
+expect_error frames-zero "--frames must be in 1..1000000, not 0" --volume cube:16 --frames 0
+expect_error orbit-nan "--orbit must be a finite number" --volume cube:16 --frames 3 --orbit nan
+expect_error out-pattern "exactly one integer conversion" --volume cube:16 --frames 3 --out "$tmp/f_%d_%d.png"
 
 if timeout 120 "${mpirun[@]}" -n "$ranks" "$sortlast" render --quiet --volume cube:24 --transfer cube --size 32 \
      --out "$tmp/good.png" --stats "$tmp/good.json" 2> "$tmp/err" && [[ -s $tmp/good.png ]] &&

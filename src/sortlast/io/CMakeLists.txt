@@ -2,6 +2,8 @@
 # go through.
 add_library(sortlast_io
   atomic_file.cpp
+  frame_paths.cpp
+  movie.cpp
   npy.cpp
   image_io.cpp
   png.cpp

@@ -1,0 +1,148 @@
+"""End-to-end checks of `sortlast render --frames N --orbit DEGREES`: a frame of an orbit is the
+image a single render at that azimuth makes (at P = 1 and P = 3), the numbered output names, the
+per-frame statistics, the movie, and one clear error with no output file for bad values."""
+import json
+import os
+import shlex
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from cli_support import check, run_tests  # noqa: E402
+
+# A hollow box frame that is not square, so that a quarter turn changes the picture.
+VOLUME = ["--volume", "cube:40x24x12", "--transfer", "cube", "--size", "40"]
+
+
+def render(args, ranks, extra, cwd, env_path=None):
+    mpirun = shlex.split(args.mpirun)
+    if env_path is not None:
+        mpirun += ["-x", f"PATH={env_path}"]
+    cmd = mpirun + ["-n", str(ranks), args.sortlast, "render", "--quiet"] + VOLUME + extra
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=cwd)
+
+
+def fresh(folder, name):
+    path = os.path.join(folder, name)
+    shutil.rmtree(path, ignore_errors=True)
+    os.makedirs(path)
+    return path
+
+
+def test_frame_equals_single_render(args, folder):
+    for ranks in (1, 3):
+        work = fresh(folder, f"equal{ranks}")
+        p = render(args, ranks, ["--frames", "3", "--orbit", "90", "--out", "f_%d.png", "--npy", "f_%d.npy",
+                                 "--method", "bsbrc"], work)
+        check(p.returncode == 0, f"P={ranks} orbit: exit {p.returncode}: {p.stderr.strip()}")
+        q = render(args, ranks, ["--azimuth", "180", "--out", "single.png", "--npy", "single.npy"], work)
+        check(q.returncode == 0, f"P={ranks} single: exit {q.returncode}: {q.stderr.strip()}")
+        if p.returncode != 0 or q.returncode != 0:
+            continue
+        frames = [np.load(os.path.join(work, f"f_{i}.npy")) for i in range(3)]
+        single = np.load(os.path.join(work, "single.npy"))
+        check(frames[2].shape == (40, 40, 4), f"P={ranks}: frame shape {frames[2].shape}")
+        check(frames[2][..., 3].max() > 0.1, f"P={ranks}: frame 2 is blank")
+        check(np.array_equal(frames[2], single), f"P={ranks}: frame 2 of --orbit 90 differs from --azimuth 180")
+        check(not np.array_equal(frames[0], frames[1]), f"P={ranks}: frames 0 and 1 are the same picture")
+        png = Path(work, "f_2.png").read_bytes()
+        check(png == Path(work, "single.png").read_bytes(), f"P={ranks}: PNG of frame 2 differs from --azimuth 180")
+
+
+def test_numbered_names(args, folder):
+    work = fresh(folder, "names")
+    p = render(args, 2, ["--frames", "3"], work)
+    check(p.returncode == 0, f"default --out: exit {p.returncode}: {p.stderr.strip()}")
+    check(sorted(os.listdir(work)) == ["sortlast_0000.png", "sortlast_0001.png", "sortlast_0002.png"],
+          f"default --out, 3 frames: {sorted(os.listdir(work))}")
+    work = fresh(folder, "one")
+    p = render(args, 2, ["--frames", "1"], work)
+    check(p.returncode == 0 and sorted(os.listdir(work)) == ["sortlast.png"],
+          f"default --out, 1 frame: {sorted(os.listdir(work))} {p.stderr.strip()}")
+    work = fresh(folder, "pattern")
+    os.makedirs(os.path.join(work, "orbit"))
+    p = render(args, 2, ["--frames", "2", "--out", "orbit/frame_%04d.png", "--npy", "orbit/a%%_%03d.npy"], work)
+    check(p.returncode == 0, f"pattern: exit {p.returncode}: {p.stderr.strip()}")
+    check(sorted(os.listdir(os.path.join(work, "orbit"))) ==
+          ["a%_000.npy", "a%_001.npy", "frame_0000.png", "frame_0001.png"],
+          f"pattern: {sorted(os.listdir(os.path.join(work, 'orbit')))}")
+
+
+def test_statistics(args, folder):
+    work = fresh(folder, "stats")
+    p = render(args, 2, ["--frames", "4", "--azimuth", "10", "--out", "", "--stats", "s.json"], work)
+    check(p.returncode == 0, f"stats: exit {p.returncode}: {p.stderr.strip()}")
+    if p.returncode != 0:
+        return
+    s = json.loads(Path(work, "s.json").read_text())
+    check([f["azimuth"] for f in s["frames"]] == [10, 100, 190, 280], f"azimuths {[f['azimuth'] for f in s['frames']]}")
+    check([f["frame"] for f in s["frames"]] == [0, 1, 2, 3], "frame numbers")
+    for f in s["frames"]:
+        for key in ("t_render", "t_frame", "t_wall", "t_total", "m_max"):
+            check(key in f and f[key] >= 0, f"frame {f['frame']}: {key}")
+        check(f["t_wall"] >= f["t_frame"], f"frame {f['frame']}: t_wall < t_frame")
+    summary = s["frame_summary"]
+    check(summary["count"] == 4 and summary["orbit"] == 90, f"frame_summary {summary}")
+    check(summary["frames_per_second"] > 0 and summary["median_t_render"] > 0, f"frame_summary {summary}")
+    check(abs(summary["frames_per_second"] - 4 / summary["t_loop"]) < 1e-9, "frames_per_second is 4 / t_loop")
+    check(len(s["runs"]) == 4 and len(s["per_rank"]) == 2, "runs: one per frame; per_rank: one per rank")
+    check(sorted(os.listdir(work)) == ["s.json"], f"--out '': {sorted(os.listdir(work))}")
+
+
+def test_movie(args, folder):
+    if shutil.which("ffmpeg") is None:
+        print("SKIP test_movie: no ffmpeg on PATH")
+        return
+    work = fresh(folder, "movie")
+    p = render(args, 2, ["--frames", "5", "--size", "33", "--out", "", "--movie", "orbit.mp4"], work)
+    check(p.returncode == 0, f"movie: exit {p.returncode}: {p.stderr.strip()}")
+    check(sorted(os.listdir(work)) == ["orbit.mp4"], f"movie: {sorted(os.listdir(work))}")
+    if p.returncode != 0:
+        return
+    check(Path(work, "orbit.mp4").read_bytes()[4:8] == b"ftyp", "movie: not an MP4 file")
+    if shutil.which("ffprobe"):
+        probe = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries",
+                                "stream=nb_read_frames,width,height", "-of", "csv=p=0",
+                                os.path.join(work, "orbit.mp4")], capture_output=True, text=True)
+        check(probe.stdout.strip() == "34,34,5", f"movie: ffprobe says {probe.stdout.strip()!r}")
+
+
+def test_errors(args, folder):
+    cases = [
+        ("frames 0", ["--frames", "0"], "--frames must be in 1..1000000, not 0"),
+        ("frames negative", ["--frames=-3"], "--frames must be in 1..1000000, not -3"),
+        ("orbit nan", ["--frames", "3", "--orbit", "nan"], "--orbit must be a finite number"),
+        ("orbit inf", ["--frames", "3", "--orbit", "inf"], "--orbit must be a finite number"),
+        ("orbit -inf", ["--frames", "3", "--orbit=-inf"], "--orbit must be a finite number"),
+        ("azimuth nan", ["--azimuth", "nan"], "--azimuth must be a finite number"),
+        ("pattern %s", ["--frames", "3", "--out", "f_%s.png"], "'%s' is not an integer conversion"),
+        ("two conversions", ["--frames", "3", "--out", "f_%d_%d.png"], "exactly one integer conversion"),
+        ("npy pattern", ["--frames", "3", "--npy", "f_%x.npy"], "--npy f_%x.npy: '%x' is not an integer"),
+        ("repeat", ["--frames", "3", "--repeat", "2"], "--repeat needs --frames 1"),
+        ("movie fps", ["--frames", "3", "--movie", "m.mp4", "--movie-fps", "0"], "--movie-fps must be in"),
+        ("movie folder", ["--frames", "3", "--movie", "no/such/m.mp4"], "does not exist"),
+    ]
+    for ranks in (1, 3):
+        for name, extra, text in cases:
+            work = fresh(folder, "errors")
+            p = render(args, ranks, extra + ["--stats", "s.json"], work)
+            what = f"{name} P={ranks}"
+            lines = [line for line in p.stderr.splitlines() if line.startswith("sortlast: error:")]
+            check(p.returncode != 0, f"{what}: exit 0")
+            check(len(lines) == 1, f"{what}: {len(lines)} error lines: {p.stderr.strip()}")
+            check(any(text in line for line in lines), f"{what}: no {text!r} in {lines}")
+            check(os.listdir(work) == [], f"{what}: left {os.listdir(work)}")
+    # Without ffmpeg on PATH (mpirun passes the PATH to the ranks).
+    work = fresh(folder, "errors")
+    p = render(args, 2, ["--frames", "3", "--movie", "m.mp4"], work, env_path=work)
+    lines = [line for line in p.stderr.splitlines() if line.startswith("sortlast: error:")]
+    check(p.returncode != 0 and len(lines) == 1 and "needs ffmpeg" in lines[0], f"no ffmpeg: {p.stderr.strip()}")
+    check(os.listdir(work) == [], f"no ffmpeg: left {os.listdir(work)}")
+
+
+if __name__ == "__main__":
+    run_tests(test_frame_equals_single_render, test_numbered_names, test_statistics, test_movie, test_errors)
