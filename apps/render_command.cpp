@@ -5,6 +5,7 @@
 // once, then each frame (the azimuth turned by --orbit degrees) is rendered, composited by one
 // compositor and written as a numbered PNG and optionally a movie frame.
 #include <algorithm>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -110,11 +111,23 @@ std::optional<RawSpec> raw_spec(const RenderArgs& args) {
   return raw;
 }
 
+// Whether what this process writes to stderr reaches a terminal: its stderr is one, or it is a
+// pipe to mpirun (which passes every rank's stderr on) whose own stderr is one. Linux's /proc.
+bool stderr_reaches_terminal() {
+  if (::isatty(STDERR_FILENO) == 1) return true;
+  struct stat mine {};
+  if (::fstat(STDERR_FILENO, &mine) != 0 || !S_ISFIFO(mine.st_mode)) return false;
+  std::error_code error;
+  const std::string parent =
+      std::filesystem::read_symlink("/proc/" + std::to_string(::getppid()) + "/fd/2", error).string();
+  return !error && (parent.starts_with("/dev/pts/") || parent.starts_with("/dev/tty"));
+}
+
 // The progress of a run of many frames on rank 0's terminal: one line redrawn with \r, on stderr.
 class FrameProgressBar {
  public:
-  // Draws only when `on` and stderr is a terminal.
-  FrameProgressBar(bool on, std::int64_t frames) : on_(on && ::isatty(STDERR_FILENO) == 1), frames_(frames) {}
+  // Draws only when `on` and stderr reaches a terminal.
+  FrameProgressBar(bool on, std::int64_t frames) : on_(on && stderr_reaches_terminal()), frames_(frames) {}
   // Shows `done` of the frames finished `seconds` after the first began.
   void update(std::int64_t done, double seconds) const {
     if (!on_) return;
@@ -412,8 +425,9 @@ int run(Communicator& comm, const RenderArgs& args) {
     for (const auto& [path, option] : {std::pair{first_png, "--out"}, {first_npy, "--npy"}, {args.stats, "--stats"},
                                        {args.movie, "--movie"}})
       if (error.empty()) error = check_output_folder(path, option);
-    if (error.empty() && !args.movie.empty() && !find_on_path("ffmpeg"))
-      error = "--movie " + args.movie + ": needs ffmpeg, which is not on PATH (apt-get install ffmpeg)";
+    if (error.empty() && !args.movie.empty())
+      if (const std::string missing = attempt([] { (void)find_ffmpeg(); }); !missing.empty())
+        error = "--movie " + args.movie + ": " + missing;
     if (error.empty() && !args.save_subimages.empty() && !std::filesystem::is_directory(args.save_subimages))
       error = "--save-subimages " + args.save_subimages + ": not a folder";
   }
@@ -494,7 +508,7 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
                   "the extension")
       ->capture_default_str();
   CLI::Option* orbit = sub->add_option("--orbit", args->orbit, "degrees of azimuth per frame (default 360 / --frames)");
-  sub->add_option("--movie", args->movie, "also write the frames as an H.264 MP4 movie through ffmpeg");
+  sub->add_option("--movie", args->movie, "also write the frames as an H.264 MP4 movie through ffmpeg (from PATH, or $SORTLAST_FFMPEG)");
   sub->add_option("--movie-fps", args->movie_fps, "frames per second of the --movie")->capture_default_str();
   sub->add_flag("--quiet", args->quiet, "no progress lines, no progress bar");
   sub->callback([args, orbit, &runner] {

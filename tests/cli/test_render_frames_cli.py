@@ -15,14 +15,15 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from cli_support import check, run_tests  # noqa: E402
 
 # A hollow box frame that is not square, so that a quarter turn changes the picture.
-VOLUME = ["--volume", "cube:40x24x12", "--transfer", "cube", "--size", "40"]
+VOLUME = ["--volume", "cube:40x24x12", "--transfer", "cube"]
 
 
-def render(args, ranks, extra, cwd, env_path=None):
+def render(args, ranks, extra, cwd, ffmpeg=None):
     mpirun = shlex.split(args.mpirun)
-    if env_path is not None:
-        mpirun += ["-x", f"PATH={env_path}"]
-    cmd = mpirun + ["-n", str(ranks), args.sortlast, "render", "--quiet"] + VOLUME + extra
+    if ffmpeg is not None:
+        mpirun += ["-x", f"SORTLAST_FFMPEG={ffmpeg}"]
+    size = [] if "--size" in extra else ["--size", "40"]
+    cmd = mpirun + ["-n", str(ranks), args.sortlast, "render", "--quiet"] + VOLUME + size + extra
     return subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=cwd)
 
 
@@ -136,12 +137,20 @@ def test_errors(args, folder):
             check(len(lines) == 1, f"{what}: {len(lines)} error lines: {p.stderr.strip()}")
             check(any(text in line for line in lines), f"{what}: no {text!r} in {lines}")
             check(os.listdir(work) == [], f"{what}: left {os.listdir(work)}")
-    # Without ffmpeg on PATH (mpirun passes the PATH to the ranks).
+    # Without ffmpeg: one not on PATH, one not executable.
+    for ffmpeg, text in (("no-such-ffmpeg", "not an executable"), ("/dev/null", "not an executable")):
+        work = fresh(folder, "errors")
+        p = render(args, 2, ["--frames", "3", "--movie", "m.mp4"], work, ffmpeg=ffmpeg)
+        lines = [line for line in p.stderr.splitlines() if line.startswith("sortlast: error:")]
+        check(p.returncode != 0 and len(lines) == 1 and "--movie m.mp4: needs ffmpeg" in lines[0] and text in lines[0],
+              f"ffmpeg {ffmpeg}: {p.stderr.strip()}")
+        check(os.listdir(work) == [], f"ffmpeg {ffmpeg}: left {os.listdir(work)}")
+    # An ffmpeg that fails: the error names the movie, and neither it nor its temporary is left.
     work = fresh(folder, "errors")
-    p = render(args, 2, ["--frames", "3", "--movie", "m.mp4"], work, env_path=work)
+    p = render(args, 2, ["--frames", "3", "--movie", "m.mp4", "--out", ""], work, ffmpeg="/bin/false")
     lines = [line for line in p.stderr.splitlines() if line.startswith("sortlast: error:")]
-    check(p.returncode != 0 and len(lines) == 1 and "needs ffmpeg" in lines[0], f"no ffmpeg: {p.stderr.strip()}")
-    check(os.listdir(work) == [], f"no ffmpeg: left {os.listdir(work)}")
+    check(p.returncode != 0 and len(lines) == 1 and "m.mp4: ffmpeg" in lines[0], f"ffmpeg fails: {p.stderr.strip()}")
+    check(os.listdir(work) == [], f"ffmpeg fails: left {os.listdir(work)}")
 
 
 if __name__ == "__main__":

@@ -20,6 +20,10 @@ extern char** environ;
 namespace sortlast {
 
 std::optional<std::filesystem::path> find_on_path(const std::string& program) {
+  if (program.find('/') != std::string::npos) {
+    if (::access(program.c_str(), X_OK) == 0 && !std::filesystem::is_directory(program)) return program;
+    return std::nullopt;
+  }
   const char* path = std::getenv("PATH");
   std::string folders = path != nullptr ? path : "/usr/bin:/bin";
   std::size_t start = 0;
@@ -33,13 +37,24 @@ std::optional<std::filesystem::path> find_on_path(const std::string& program) {
   return std::nullopt;
 }
 
+std::filesystem::path find_ffmpeg() {
+  const char* chosen = std::getenv("SORTLAST_FFMPEG");
+  const std::string program = chosen != nullptr && *chosen != '\0' ? chosen : "ffmpeg";
+  if (std::optional<std::filesystem::path> found = find_on_path(program)) return *found;
+  if (program == "ffmpeg") throw std::runtime_error("needs ffmpeg, which is not on PATH (apt-get install ffmpeg)");
+  throw std::runtime_error("needs ffmpeg: $SORTLAST_FFMPEG " + program + " is not an executable program");
+}
+
 MovieWriter::MovieWriter(std::filesystem::path target, std::int64_t width, std::int64_t height, double fps)
     : target_(std::move(target)), width_(width), height_(height) {
   if (width < 1 || height < 1) throw std::invalid_argument("movie frames must be at least 1x1 pixels");
   if (!(fps > 0) || fps > 1000) throw std::invalid_argument("movie frame rate must be in (0, 1000]");
-  const std::optional<std::filesystem::path> ffmpeg = find_on_path("ffmpeg");
-  if (!ffmpeg)
-    throw std::runtime_error(target_.string() + ": a movie needs ffmpeg, which is not on PATH (apt-get install ffmpeg)");
+  std::filesystem::path ffmpeg;
+  try {
+    ffmpeg = find_ffmpeg();
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(target_.string() + ": " + e.what());
+  }
   const std::string name = target_.filename().string();
   if (name.empty() || name == "." || name == "..") throw std::runtime_error(target_.string() + ": not a file name");
   const std::string tag = ".tmp." + std::to_string(::getpid());
@@ -68,7 +83,7 @@ MovieWriter::MovieWriter(std::filesystem::path target, std::int64_t width, std::
   posix_spawn_file_actions_addclose(&actions, fds[0]);
   posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
   posix_spawn_file_actions_addopen(&actions, 2, log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  const int spawned = ::posix_spawn(&child_, ffmpeg->c_str(), &actions, nullptr, argv.data(), environ);
+  const int spawned = ::posix_spawn(&child_, ffmpeg.c_str(), &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   ::close(fds[0]);
   if (spawned != 0) {
@@ -76,7 +91,7 @@ MovieWriter::MovieWriter(std::filesystem::path target, std::int64_t width, std::
     child_ = -1;
     std::error_code ignored;
     std::filesystem::remove(log_, ignored);
-    throw std::runtime_error(target_.string() + ": cannot start " + ffmpeg->string() + ": " + std::strerror(spawned));
+    throw std::runtime_error(target_.string() + ": cannot start " + ffmpeg.string() + ": " + std::strerror(spawned));
   }
   pipe_ = fds[1];
   // A write to an ffmpeg that has died must fail with EPIPE, not end this process.

@@ -12,14 +12,18 @@
 
 namespace sortlast {
 
-// The full path of `program` found on $PATH, or nothing.
+// The full path of `program` found on $PATH (or `program` itself when it names a folder), or nothing.
 std::optional<std::filesystem::path> find_on_path(const std::string& program);
+
+// The ffmpeg a movie is made with: $SORTLAST_FFMPEG when set and not empty, else "ffmpeg", looked
+// up as find_on_path does. Throws std::runtime_error saying what was looked for when it is missing.
+std::filesystem::path find_ffmpeg();
 
 class MovieWriter {
  public:
-  // Starts ffmpeg (H.264, yuv420p, `fps` frames per second) writing a temporary next to `target`
-  // for frames of width x height. Throws std::runtime_error naming `target` when ffmpeg is not on
-  // $PATH or cannot be started, std::invalid_argument for a bad size or rate.
+  // Starts find_ffmpeg()'s ffmpeg (H.264, yuv420p, `fps` frames per second) writing a temporary
+  // next to `target` for frames of width x height. Throws std::runtime_error naming `target` when
+  // ffmpeg is missing or cannot be started, std::invalid_argument for a bad size or rate.
   MovieWriter(std::filesystem::path target, std::int64_t width, std::int64_t height, double fps);
   MovieWriter(const MovieWriter&) = delete;
   MovieWriter& operator=(const MovieWriter&) = delete;
