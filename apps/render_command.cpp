@@ -15,6 +15,8 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <span>
+#include <type_traits>
 
 #include "command.hpp"
 #include "sortlast/composite/compositor.hpp"
@@ -146,22 +148,32 @@ class FrameProgressBar {
   std::int64_t frames_;
 };
 
-// One compositor for every frame of a run: composite() takes this rank's subimage of a frame and
-// the ranks' visibility order (front to back) and returns the result, the final image on rank 0.
+// One compositor for every frame of a run: composite() hands it this rank's rendered subimage
+// of a frame (converted to P, in a buffer kept across frames, unless P is RGBA32) and the ranks'
+// visibility order (front to back), and returns what the compositor left on this rank.
 template <class P>
 class FrameCompositor {
  public:
-  FrameCompositor(Communicator& comm, CompositeOptions options) : comm_(comm), options_(std::move(options)) {}
-  const CompositeResult<P>& composite(Image<P> local, std::vector<int> order) {
-    options_.order = std::move(order);
-    result_ = sortlast::composite(comm_, std::move(local), options_);
-    return result_;
+  FrameCompositor(Communicator& comm, std::int64_t width, std::int64_t height, const CompositeOptions& options)
+      : compositor_(comm, width, height, options) {}
+  const CompositeFrame<P>& composite(const Image<RGBA32>& rendered, std::span<const int> order) {
+    const auto count = static_cast<std::size_t>(rendered.pixel_count());
+    if constexpr (std::is_same_v<P, RGBA32>) {
+      return compositor_.composite(std::span<const P>(rendered.data(), count), order);
+    } else {
+      if (converted_.width() != rendered.width() || converted_.height() != rendered.height())
+        converted_ = Image<P>(rendered.width(), rendered.height());
+      P* out = converted_.data();
+      for (std::size_t i = 0; i < count; ++i) out[i] = convert_pixel<P>(rendered.data()[i]);
+      return compositor_.composite(std::span<const P>(out, count), order);
+    }
   }
+  // The final image of the last call, on rank 0; the compositor makes a new one for the next call.
+  Image<P> release_image() { return compositor_.release_image(); }
 
  private:
-  Communicator& comm_;
-  CompositeOptions options_;
-  CompositeResult<P> result_;
+  Compositor<P> compositor_;
+  Image<P> converted_;
 };
 
 // What is decided once for all frames, before the volume is read.
@@ -173,17 +185,19 @@ struct FramePlan {
   double orbit = 0;     // degrees of azimuth from one frame to the next
 };
 
-// What one frame took. On each rank its own times until the end of the run, then the largest
-// over ranks; t_wall is rank 0's, from the camera to the written files.
+// What one frame took: t_render on each rank its own until the end of the run, then the largest
+// over ranks; t_wall rank 0's, from the camera to the written files; summary the compositor's
+// totals on rank 0 (of the last call when --repeat), its t_frame the compositing wall time.
 struct FrameTimes {
   double azimuth = 0;
-  double t_render = 0, t_frame = 0, t_wall = 0;
-  Summary summary;  // the compositor's totals (rank 0), of the last run when --repeat
+  double t_render = 0, t_wall = 0;
+  Summary summary;
 };
 
-double median_of(const std::vector<FrameTimes>& times, double FrameTimes::*field) {
+template <class F>
+double median_of(const std::vector<FrameTimes>& times, F field) {
   std::vector<double> values;
-  for (const FrameTimes& t : times) values.push_back(t.*field);
+  for (const FrameTimes& t : times) values.push_back(field(t));
   return median(values);
 }
 
@@ -213,11 +227,11 @@ nlohmann::json frames_json(const std::vector<FrameTimes>& times, double orbit, d
   std::vector<double> render, frame, wall;
   for (std::size_t f = 0; f < times.size(); ++f) {
     const FrameTimes& t = times[f];
-    list.push_back({{"frame", f}, {"azimuth", t.azimuth}, {"t_render", t.t_render}, {"t_frame", t.t_frame},
+    list.push_back({{"frame", f}, {"azimuth", t.azimuth}, {"t_render", t.t_render}, {"t_frame", t.summary.t_frame},
                     {"t_wall", t.t_wall}, {"t_comp", t.summary.t_comp}, {"t_comm", t.summary.t_comm},
                     {"t_total", t.summary.t_total}, {"m_max", t.summary.m_max}});
     render.push_back(t.t_render);
-    frame.push_back(t.t_frame);
+    frame.push_back(t.summary.t_frame);
     wall.push_back(t.t_wall);
   }
   const double count = static_cast<double>(times.size());
@@ -237,7 +251,7 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
   const bool one_frame = args.frames == 1;
   const std::int64_t width = args.size, height = args.size;
   const VolumeFrame frame{part.info.dims, part.info.spacing};
-  FrameCompositor<P> compositor(comm, plan.options);
+  FrameCompositor<P> compositor(comm, width, height, plan.options);
   // Rank 0's movie is started before the first frame, so that a failing ffmpeg costs no rendering.
   std::unique_ptr<MovieWriter> movie;
   std::string error;
@@ -285,24 +299,19 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
       progress.line("wrote %d subimages (front to back) to %s", comm.size(), args.save_subimages.c_str());
     }
 
-    // Compositing phase. Each repetition composites a fresh copy of the same subimage, made before
-    // the agreement that starts it, so that all ranks start compositing together and no copy counts
-    // as another rank's waiting. That agreement also ends the run when rank 0 failed to write the
-    // previous frame.
-    Image<P> local = convert_image<P>(rendered);
-    rendered = Image<RGBA32>();
-    const CompositeResult<P>* result = nullptr;
+    // Compositing phase, with one compositor for all frames and repetitions (each call starts
+    // with a barrier). Before it the ranks agree on whether rank 0 wrote the previous frame.
+    if (any_rank_failed(comm, error)) return 1;
+    const CompositeFrame<P>* composited = nullptr;
     for (int i = 0; i < args.repeat; ++i) {
-      Image<P> subimage = i + 1 < args.repeat ? Image<P>(local) : std::move(local);
-      if (any_rank_failed(comm, error)) return 1;
       const double start = now();
-      result = &compositor.composite(std::move(subimage), order);
-      t.t_frame = now() - start;
-      if (one_frame) t_composite = comm.max(t.t_frame);
-      runs.push_back(result->summary);
+      composited = &compositor.composite(rendered, order);
+      if (one_frame) t_composite = comm.max(now() - start);
+      runs.push_back(composited->summary);
     }
-    t.summary = result->summary;
-    if (f + 1 == args.frames) last_all = result->all;
+    t.summary = composited->summary;
+    if (f + 1 == args.frames) last_all = composited->all;
+    rendered = Image<RGBA32>();
     if (one_frame)
       progress.line("composite: %s over %d ranks in %.3f s", method_name(plan.method).c_str(), comm.size(),
                     t_composite);
@@ -310,7 +319,7 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
     // Output of the frame, on rank 0 while the others go on to the next one.
     if (comm.rank() == 0)
       error = attempt([&] {
-        const Image<P>& image = result->image;
+        const Image<P> image = compositor.release_image();
         std::vector<std::uint8_t> rgb;
         if (!args.out.empty() || movie) rgb = display_rgb(image);
         if (!args.out.empty()) write_png(plan.png.path(f), width, height, 3, rgb.data());
@@ -327,10 +336,7 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
   if (any_rank_failed(comm, error)) return 1;
 
   // Statistics: every frame's times as the largest over ranks, the last frame's subimages.
-  for (FrameTimes& t : times) {
-    t.t_render = comm.max(t.t_render);
-    t.t_frame = comm.max(t.t_frame);
-  }
+  for (FrameTimes& t : times) t.t_render = comm.max(t.t_render);
   const std::vector<SubimageStats> subimages = gather_subimage_stats(comm, mine);
   if (comm.rank() == 0 && !args.stats.empty())
     error = attempt([&] {
@@ -380,7 +386,8 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
   if (!one_frame)
     progress.line("%lld frames in %.3f s, %.2f frames per second (median render %.3f s, composite %.3f s)",
                   static_cast<long long>(args.frames), t_loop, static_cast<double>(args.frames) / t_loop,
-                  median_of(times, &FrameTimes::t_render), median_of(times, &FrameTimes::t_frame));
+                  median_of(times, [](const FrameTimes& t) { return t.t_render; }),
+                  median_of(times, [](const FrameTimes& t) { return t.summary.t_frame; }));
   if (!args.out.empty()) progress.line("wrote %s", frame_range(plan.png, args.frames).c_str());
   if (!args.npy.empty()) progress.line("wrote %s", frame_range(plan.npy, args.frames).c_str());
   if (!args.movie.empty()) progress.line("wrote %s", args.movie.c_str());

@@ -35,23 +35,26 @@ def fresh(folder, name):
 
 
 def test_frame_equals_single_render(args, folder):
-    for ranks in (1, 3):
-        work = fresh(folder, f"equal{ranks}")
-        p = render(args, ranks, ["--frames", "3", "--orbit", "90", "--out", "f_%d.png", "--npy", "f_%d.npy",
-                                 "--method", "bsbrc"], work)
-        check(p.returncode == 0, f"P={ranks} orbit: exit {p.returncode}: {p.stderr.strip()}")
-        q = render(args, ranks, ["--azimuth", "180", "--out", "single.png", "--npy", "single.npy"], work)
-        check(q.returncode == 0, f"P={ranks} single: exit {q.returncode}: {q.stderr.strip()}")
+    for ranks, pixel in ((1, "rgba32"), (3, "rgba32"), (3, "ga64"), (2, "rgba8")):
+        what = f"P={ranks} {pixel}"
+        work = fresh(folder, f"equal{ranks}{pixel}")
+        common = ["--format", pixel, "--method", "bsbrc"]
+        p = render(args, ranks, common + ["--frames", "3", "--orbit", "90", "--out", "f_%d.png", "--npy", "f_%d.npy"],
+                   work)
+        check(p.returncode == 0, f"{what} orbit: exit {p.returncode}: {p.stderr.strip()}")
+        q = render(args, ranks, common + ["--azimuth", "180", "--out", "single.png", "--npy", "single.npy"], work)
+        check(q.returncode == 0, f"{what} single: exit {q.returncode}: {q.stderr.strip()}")
         if p.returncode != 0 or q.returncode != 0:
             continue
         frames = [np.load(os.path.join(work, f"f_{i}.npy")) for i in range(3)]
         single = np.load(os.path.join(work, "single.npy"))
-        check(frames[2].shape == (40, 40, 4), f"P={ranks}: frame shape {frames[2].shape}")
-        check(frames[2][..., 3].max() > 0.1, f"P={ranks}: frame 2 is blank")
-        check(np.array_equal(frames[2], single), f"P={ranks}: frame 2 of --orbit 90 differs from --azimuth 180")
-        check(not np.array_equal(frames[0], frames[1]), f"P={ranks}: frames 0 and 1 are the same picture")
+        channels = 2 if pixel == "ga64" else 4
+        check(frames[2].shape == (40, 40, channels), f"{what}: frame shape {frames[2].shape}")
+        check(frames[2][..., -1].max() > 0.1, f"{what}: frame 2 is blank")
+        check(np.array_equal(frames[2], single), f"{what}: frame 2 of --orbit 90 differs from --azimuth 180")
+        check(not np.array_equal(frames[0], frames[1]), f"{what}: frames 0 and 1 are the same picture")
         png = Path(work, "f_2.png").read_bytes()
-        check(png == Path(work, "single.png").read_bytes(), f"P={ranks}: PNG of frame 2 differs from --azimuth 180")
+        check(png == Path(work, "single.png").read_bytes(), f"{what}: PNG of frame 2 differs from --azimuth 180")
 
 
 def test_numbered_names(args, folder):
