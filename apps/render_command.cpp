@@ -22,6 +22,7 @@
 #include "sortlast/composite/compositor.hpp"
 #include "sortlast/io/atomic_file.hpp"
 #include "sortlast/io/frame_paths.hpp"
+#include "sortlast/io/frame_writer.hpp"
 #include "sortlast/io/image_io.hpp"
 #include "sortlast/io/movie.hpp"
 #include "sortlast/io/npy.hpp"
@@ -168,9 +169,6 @@ class FrameCompositor {
       return compositor_.composite(std::span<const P>(out, count), order);
     }
   }
-  // The final image of the last call, on rank 0; the compositor makes a new one for the next call.
-  Image<P> release_image() { return compositor_.release_image(); }
-
  private:
   Compositor<P> compositor_;
   Image<P> converted_;
@@ -186,8 +184,9 @@ struct FramePlan {
 };
 
 // What one frame took: t_render on each rank its own until the end of the run, then the largest
-// over ranks; t_wall rank 0's, from the camera to the written files; summary the compositor's
-// totals on rank 0 (of the last call when --repeat), its t_frame the compositing wall time.
+// over ranks; t_wall rank 0's, from the camera until the frame is handed to the writer thread;
+// summary the compositor's totals on rank 0 (of the last call when --repeat), its t_frame the
+// compositing wall time.
 struct FrameTimes {
   double azimuth = 0;
   double t_render = 0, t_wall = 0;
@@ -258,6 +257,9 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
   if (comm.rank() == 0 && !args.movie.empty())
     error = attempt([&] { movie = std::make_unique<MovieWriter>(args.movie, width, height, args.movie_fps); });
   if (any_rank_failed(comm, error)) return 1;
+  // Rank 0's writer thread, made after the movie it writes to (and so ended before it).
+  std::optional<FrameWriter> writer;
+  if (comm.rank() == 0) writer.emplace();
 
   const FrameProgressBar bar(comm.rank() == 0 && !args.quiet && !one_frame, args.frames);
   std::vector<FrameTimes> times(static_cast<std::size_t>(args.frames));
@@ -300,7 +302,8 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
     }
 
     // Compositing phase, with one compositor for all frames and repetitions (each call starts
-    // with a barrier). Before it the ranks agree on whether rank 0 wrote the previous frame.
+    // with a barrier). Before it the ranks agree on whether rank 0 wrote the previous frames.
+    if (writer && error.empty()) error = writer->error();
     if (any_rank_failed(comm, error)) return 1;
     const CompositeFrame<P>* composited = nullptr;
     for (int i = 0; i < args.repeat; ++i) {
@@ -316,23 +319,34 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
       progress.line("composite: %s over %d ranks in %.3f s", method_name(plan.method).c_str(), comm.size(),
                     t_composite);
 
-    // Output of the frame, on rank 0 while the others go on to the next one.
-    if (comm.rank() == 0)
+    // Output of the frame: rank 0 converts it for display and hands it to its writer thread,
+    // which compresses, writes and syncs the files while the next frame is rendered.
+    if (comm.rank() == 0 && error.empty())
       error = attempt([&] {
-        const Image<P> image = compositor.release_image();
+        const std::span<const P> image = composited->image;
         std::vector<std::uint8_t> rgb;
         if (!args.out.empty() || movie) rgb = display_rgb(image);
-        if (!args.out.empty()) write_png(plan.png.path(f), width, height, 3, rgb.data());
-        if (!args.npy.empty())
-          write_npy(plan.npy.path(f), npy_from_image(image, plan.format == PixelFormat::ga64 ? NpyType::float64
-                                                                                             : NpyType::float32));
-        if (movie) movie->add_frame(rgb);
+        std::optional<NpyArray> npy;
+        if (!args.npy.empty()) {
+          Image<P> copy(width, height);
+          std::copy(image.begin(), image.end(), copy.data());
+          npy = npy_from_image(copy, plan.format == PixelFormat::ga64 ? NpyType::float64 : NpyType::float32);
+        }
+        const std::string png_path = args.out.empty() ? "" : plan.png.path(f);
+        const std::string npy_path = args.npy.empty() ? "" : plan.npy.path(f);
+        writer->submit([rgb = std::move(rgb), npy = std::move(npy), png_path, npy_path, width, height,
+                        movie = movie.get()] {
+          if (!png_path.empty()) write_png(png_path, width, height, 3, rgb.data());
+          if (npy) write_npy(npy_path, *npy);
+          if (movie) movie->add_frame(rgb);
+        });
       });
     t.t_wall = now() - frame_start;
     bar.update(f + 1, now() - loop_start);
   }
-  const double t_loop = now() - loop_start;
+  if (writer && error.empty()) error = writer->finish();
   if (movie && error.empty()) error = attempt([&] { movie->commit(); });
+  const double t_loop = now() - loop_start;
   if (any_rank_failed(comm, error)) return 1;
 
   // Statistics: every frame's times as the largest over ranks, the last frame's subimages.

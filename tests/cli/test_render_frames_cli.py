@@ -140,6 +140,18 @@ def test_errors(args, folder):
             check(len(lines) == 1, f"{what}: {len(lines)} error lines: {p.stderr.strip()}")
             check(any(text in line for line in lines), f"{what}: no {text!r} in {lines}")
             check(os.listdir(work) == [], f"{what}: left {os.listdir(work)}")
+    # A frame that cannot be written (a folder has its name) ends the run on every rank with one
+    # error naming it; the frames before it are complete and no temporary file is left.
+    for ranks in (1, 3):
+        work = fresh(folder, "errors")
+        os.makedirs(os.path.join(work, "f_1.png"))
+        p = render(args, ranks, ["--frames", "4", "--out", "f_%d.png"], work)
+        lines = [line for line in p.stderr.splitlines() if line.startswith("sortlast: error:")]
+        check(p.returncode != 0 and len(lines) == 1 and "f_1.png" in lines[0],
+              f"unwritable frame P={ranks}: exit {p.returncode}: {p.stderr.strip()}")
+        left = sorted(os.listdir(work))
+        check(left[:2] == ["f_0.png", "f_1.png"] and "f_3.png" not in left and not any(n.startswith(".") for n in left),
+              f"unwritable frame P={ranks}: left {left}")
     # Without ffmpeg: one not on PATH, one not executable.
     for ffmpeg, text in (("no-such-ffmpeg", "not an executable"), ("/dev/null", "not an executable")):
         work = fresh(folder, "errors")

@@ -1,8 +1,10 @@
 # Files in and out: .npy arrays, PNG pictures, statistics as JSON, and the atomic writes they all
 # go through.
+find_package(Threads REQUIRED)  # FrameWriter's thread
 add_library(sortlast_io
   atomic_file.cpp
   frame_paths.cpp
+  frame_writer.cpp
   movie.cpp
   npy.cpp
   image_io.cpp
@@ -10,5 +12,5 @@ add_library(sortlast_io
   stats_json.cpp
 )
 target_link_libraries(sortlast_io
-  PUBLIC sortlast_image sortlast_composite nlohmann_json::nlohmann_json
+  PUBLIC sortlast_image sortlast_composite nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PNG::PNG ZLIB::ZLIB sortlast_warnings)

@@ -198,8 +198,13 @@ PixelFormat default_format_for(const NpyArray& array, const std::string& name) {
 
 template <class P>
 std::vector<std::uint8_t> display_rgb(const Image<P>& image, DisplayColor background) {
+  return display_rgb(std::span<const P>(image.data(), static_cast<std::size_t>(image.pixel_count())), background);
+}
+
+template <class P>
+std::vector<std::uint8_t> display_rgb(std::span<const P> image, DisplayColor background) {
   const double bg[3] = {clamp01(background.r), clamp01(background.g), clamp01(background.b)};
-  const auto pixels = static_cast<std::size_t>(image.pixel_count());
+  const std::size_t pixels = image.size();
   std::vector<std::uint8_t> rgb(pixels * 3);
   const P* in = image.data();
   for (std::size_t i = 0; i < pixels; ++i) {
@@ -226,5 +231,9 @@ template std::vector<std::uint8_t> display_rgb<GA64>(const Image<GA64>&, Display
 template std::vector<std::uint8_t> display_rgb<RGBA32>(const Image<RGBA32>&, DisplayColor);
 template std::vector<std::uint8_t> display_rgb<GA32>(const Image<GA32>&, DisplayColor);
 template std::vector<std::uint8_t> display_rgb<RGBA8>(const Image<RGBA8>&, DisplayColor);
+template std::vector<std::uint8_t> display_rgb<GA64>(std::span<const GA64>, DisplayColor);
+template std::vector<std::uint8_t> display_rgb<RGBA32>(std::span<const RGBA32>, DisplayColor);
+template std::vector<std::uint8_t> display_rgb<GA32>(std::span<const GA32>, DisplayColor);
+template std::vector<std::uint8_t> display_rgb<RGBA8>(std::span<const RGBA8>, DisplayColor);
 
 }  // namespace sortlast

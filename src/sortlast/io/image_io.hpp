@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -48,5 +49,9 @@ struct DisplayColor {
 // clamped to [0, 1], intensity images become gray, and each colour is c + (1 - alpha) * bg.
 template <class P>
 std::vector<std::uint8_t> display_rgb(const Image<P>& image, DisplayColor background = {});
+
+// The same for `pixels`, an image's pixels row-major (a compositor's final image, for example).
+template <class P>
+std::vector<std::uint8_t> display_rgb(std::span<const P> pixels, DisplayColor background = {});
 
 }  // namespace sortlast
