@@ -314,7 +314,6 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
     }
     t.summary = composited->summary;
     if (f + 1 == args.frames) last_all = composited->all;
-    rendered = Image<RGBA32>();
     if (one_frame)
       progress.line("composite: %s over %d ranks in %.3f s", method_name(plan.method).c_str(), comm.size(),
                     t_composite);
