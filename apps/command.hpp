@@ -77,7 +77,7 @@ inline void add_view_options(CLI::App* sub, ViewChoice& view) {
   sub->add_option("--transfer", view.transfer, "transfer function: ct-skin, ct-bone, mri, cube, or a JSON file")
       ->capture_default_str();
   sub->add_option("--size", view.size, "image width and height in pixels")->capture_default_str();
-  sub->add_option("--azimuth", view.azimuth, "degrees about the volume's z axis (0 looks along +y)")
+  sub->add_option("--azimuth", view.azimuth, "degrees about the volume's z axis (0: the eye on +y looking along -y; 90: the eye on +x)")
       ->capture_default_str();
   sub->add_option("--elevation", view.elevation, "degrees above the xy plane")->capture_default_str();
   sub->add_option("--zoom", view.zoom, "magnification (1 fits the whole volume)")->capture_default_str();

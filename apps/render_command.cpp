@@ -21,6 +21,7 @@
 #include "sortlast/render/camera.hpp"
 #include "sortlast/render/pixel_convert.hpp"
 #include "sortlast/render/raycast.hpp"
+#include "sortlast/render/threads.hpp"
 #include "sortlast/render/transfer_function.hpp"
 #include "sortlast/volume/load.hpp"
 
@@ -37,6 +38,7 @@ struct RenderArgs : CompositingChoice, ViewChoice {
   bool quiet = false;
   std::string save_subimages;
   int repeat = 1;
+  int threads = 0;  // 0: default_render_threads
 };
 
 double now() {
@@ -66,6 +68,8 @@ struct SubimageStats {
   double rect_density = 0;       // non-blank pixels / bounding rectangle (0 when empty)
   double t_partition = 0, t_render = 0;
   double rays = 0, samples = 0;
+  double t_render_cpu = 0, threads = 1, shaded = 0, skipped_empty = 0, skipped_terminated = 0;
+  double brick_bytes = 0, brick_voxels = 0;
 };
 
 std::vector<SubimageStats> gather_subimage_stats(Communicator& comm, const SubimageStats& mine) {
@@ -129,7 +133,7 @@ int composite_and_write(Communicator& comm, Image<RGBA32> rendered, const Compos
                                                                                   : NpyType::float32));
     if (!args.stats.empty()) {
       nlohmann::json json = stats_to_json(method, format, width, height, result.all, runs);
-      double t_partition = 0, t_render = 0;
+      double t_partition = 0, t_render = 0, samples_all = 0, bytes_per_voxel = 0;
       nlohmann::json sub = nlohmann::json::array();
       for (std::size_t r = 0; r < subimages.size(); ++r) {
         const SubimageStats& s = subimages[r];
@@ -142,7 +146,16 @@ int composite_and_write(Communicator& comm, Image<RGBA32> rendered, const Compos
                        {"t_partition", s.t_partition},
                        {"t_render", s.t_render},
                        {"rays", static_cast<std::int64_t>(s.rays)},
-                       {"samples", static_cast<std::int64_t>(s.samples)}});
+                       {"samples", static_cast<std::int64_t>(s.samples)},
+                       {"shaded", static_cast<std::int64_t>(s.shaded)},
+                       {"skipped_empty", static_cast<std::int64_t>(s.skipped_empty)},
+                       {"skipped_terminated", static_cast<std::int64_t>(s.skipped_terminated)},
+                       {"threads", static_cast<int>(s.threads)},
+                       {"t_render_cpu", s.t_render_cpu},
+                       {"samples_per_second", s.t_render > 0 ? s.samples / s.t_render : 0.0},
+                       {"brick_bytes_per_voxel", s.brick_voxels > 0 ? s.brick_bytes / s.brick_voxels : 0.0}});
+        samples_all += s.samples;
+        bytes_per_voxel = std::max(bytes_per_voxel, s.brick_voxels > 0 ? s.brick_bytes / s.brick_voxels : 0.0);
         if (json.contains("per_rank") && r < json["per_rank"].size()) {
           json["per_rank"][r]["nonblank_fraction"] = s.nonblank_fraction;
           json["per_rank"][r]["rect_fraction"] = s.rect_fraction;
@@ -153,6 +166,9 @@ int composite_and_write(Communicator& comm, Image<RGBA32> rendered, const Compos
       json["t_read"] = t_read;
       json["t_partition"] = t_partition;
       json["t_render"] = t_render;
+      json["threads"] = static_cast<int>(subimages.front().threads);
+      json["samples_per_second"] = t_render > 0 ? samples_all / t_render : 0.0;  // all ranks' / slowest's time
+      json["brick_bytes_per_voxel"] = bytes_per_voxel;  // the largest over ranks
       json["t_composite_wall"] = t_composite;
       json["subimages"] = sub;
       json["volume"] = {{"source", part.info.source},
@@ -241,6 +257,7 @@ int run(Communicator& comm, const RenderArgs& args) {
   options.order = visibility_order(part.tree, camera, frame);
   RenderOptions render_options;
   render_options.step = args.step;
+  render_options.threads = args.threads > 0 ? args.threads : default_render_threads(ranks_on_this_node());
   RenderStats rstats;
   Image<RGBA32> rendered = render_brick(part.brick, part.info, tf, camera, render_options, &rstats);
   SubimageStats mine;
@@ -255,10 +272,18 @@ int run(Communicator& comm, const RenderArgs& args) {
     mine.t_render = rstats.seconds;
     mine.rays = static_cast<double>(rstats.rays);
     mine.samples = static_cast<double>(rstats.samples);
+    mine.t_render_cpu = rstats.cpu_seconds;
+    mine.threads = rstats.threads;
+    mine.shaded = static_cast<double>(rstats.shaded);
+    mine.skipped_empty = static_cast<double>(rstats.skipped_empty);
+    mine.skipped_terminated = static_cast<double>(rstats.skipped_terminated);
+    mine.brick_bytes = static_cast<double>(rstats.brick_bytes);
+    mine.brick_voxels = static_cast<double>(part.brick.voxel_count());
   }
   const double t_render = comm.max(rstats.seconds);
-  progress.line("render: %lldx%lld %s in %.3f s (slowest rank)", static_cast<long long>(args.size),
-                static_cast<long long>(args.size), std::string(format_name(format)).c_str(), t_render);
+  progress.line("render: %lldx%lld %s in %.3f s (slowest rank, %d threads each)", static_cast<long long>(args.size),
+                static_cast<long long>(args.size), std::string(format_name(format)).c_str(), t_render,
+                render_options.threads);
 
   // The subimages themselves, for compositing elsewhere: sub_<position>.npy, front to back.
   if (!args.save_subimages.empty()) {
@@ -304,6 +329,10 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
   sub->add_option("--repeat", args->repeat, "composite the same subimages this many times; times are medians")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
+  sub->add_option("--threads", args->threads,
+                  "threads casting rays in each rank (default: the rank's cores, its affinity mask shared "
+                  "among the ranks on its node)")
+      ->check(CLI::Range(1, kMaxRenderThreads));
   sub->add_flag("--quiet", args->quiet, "no progress lines");
   sub->callback([args, &runner] { runner = [args](Communicator& comm) { return run(comm, *args); }; });
 }

@@ -3,12 +3,21 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
+#include <string>
 #include <stdexcept>
 
 namespace sortlast {
 
 namespace {
+
+// One entry of the transfer table: everything a sample looks up, in one 16-byte load.
+struct TableEntry {
+  float alpha = 0;    // opacity of one full step
+  float kappa = 0;    // extinction per world unit (for a shorter final step)
+  float r = 0, g = 0, b = 0;  // unpremultiplied colour
+};
 
 // The transfer function sampled over [vmin, vmax], opacities corrected for the step `dt`.
 struct Table {
@@ -38,7 +47,11 @@ struct Table {
       for (int ch = 0; ch < 3; ++ch) rgb[3 * s + static_cast<std::size_t>(ch)] = static_cast<float>(c[static_cast<std::size_t>(ch)]);
     }
     index_opacity();
+    lookup.resize(static_cast<std::size_t>(n));
+    for (std::size_t i = 0; i < lookup.size(); ++i)
+      lookup[i] = TableEntry{alpha[i], kappa[i], rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]};
   }
+  std::vector<TableEntry> lookup;  // the entries packed for the ray loop
 
   // next_opaque[i]: the first entry >= i with a non-zero opacity (n when none).
   std::vector<int> next_opaque;
@@ -63,46 +76,35 @@ struct Table {
   }
 };
 
-// Central-difference gradients at the stored voxels (voxel units), one-sided at the volume's
-// faces: the rule depends on the global voxel index only, so every brick computes the same
-// gradient at a shared voxel.
-std::vector<float> gradients(const Brick& b, const Dims3& volume_dims) {
-  std::vector<float> g(3 * static_cast<std::size_t>(b.voxel_count()));
-  const std::int64_t stride[3] = {1, b.dims[0], b.dims[0] * b.dims[1]};
-  for (std::int64_t z = 0; z < b.dims[2]; ++z)
-    for (std::int64_t y = 0; y < b.dims[1]; ++y)
-      for (std::int64_t x = 0; x < b.dims[0]; ++x) {
-        const std::int64_t local[3] = {x, y, z};
-        const std::int64_t i = x + stride[1] * y + stride[2] * z;
-        for (int a = 0; a < 3; ++a) {
-          const std::int64_t global = b.origin[a] + local[a];
-          const bool has_lo = local[a] > 0, has_hi = local[a] + 1 < b.dims[a];
-          float d = 0;
-          if (global > 0 && global + 1 < volume_dims[a] && has_lo && has_hi)
-            d = 0.5f * (b.voxels[static_cast<std::size_t>(i + stride[a])] - b.voxels[static_cast<std::size_t>(i - stride[a])]);
-          else if (has_hi && (global == 0 || !has_lo))
-            d = b.voxels[static_cast<std::size_t>(i + stride[a])] - b.voxels[static_cast<std::size_t>(i)];
-          else if (has_lo)
-            d = b.voxels[static_cast<std::size_t>(i)] - b.voxels[static_cast<std::size_t>(i - stride[a])];
-          g[3 * static_cast<std::size_t>(i) + static_cast<std::size_t>(a)] = d;
-        }
-      }
-  return g;
+// One stored voxel's gradient component along one axis (voxel units): a central difference,
+// one-sided at the volume's faces. The rule depends on the global voxel index only, so every
+// brick computes the same gradient at a shared voxel. `i` indexes the stored voxels, `local` is
+// the voxel's stored coordinate on the axis, `global` its volume coordinate.
+inline float axis_gradient(const float* vox, std::int64_t i, std::int64_t stride, std::int64_t local,
+                           std::int64_t global, std::int64_t stored, std::int64_t volume_dim) {
+  const bool has_lo = local > 0, has_hi = local + 1 < stored;
+  if (global > 0 && global + 1 < volume_dim && has_lo && has_hi) return 0.5f * (vox[i + stride] - vox[i - stride]);
+  if (has_hi && (global == 0 || !has_lo)) return vox[i + stride] - vox[i];
+  if (has_lo) return vox[i] - vox[i - stride];
+  return 0.0f;
 }
+
 
 // Empty-space skipping: the owned cells in blocks of kBlock^3, each flagged when every value
 // interpolation can produce inside it maps to opacity 0. Skipping the samples of such a block
 // leaves the image exactly as it was, since they would add nothing.
 constexpr std::int64_t kBlock = 8;
+// Rays are cast in tiles of kTile x kTile pixels, the unit the threads take turns on.
+constexpr std::int64_t kTile = 32;
 
 struct BlockGrid {
   std::int64_t n[3] = {0, 0, 0};
   std::vector<unsigned char> transparent;  // x fastest
 
   BlockGrid(const Brick& b, const Table& table, bool enabled) {
+    if (!enabled) return;
     for (int a = 0; a < 3; ++a) n[a] = (b.owned.hi[a] - b.owned.lo[a] + kBlock - 1) / kBlock;
     transparent.assign(static_cast<std::size_t>(n[0] * n[1] * n[2]), 0);
-    if (!enabled) return;
     const std::int64_t nx = b.dims[0], nxy = b.dims[0] * b.dims[1];
     for (std::int64_t bz = 0; bz < n[2]; ++bz)
       for (std::int64_t by = 0; by < n[1]; ++by)
@@ -165,14 +167,65 @@ struct Lighting {
   }
 };
 
+// What every ray of one view of one brick shares.
+struct View {
+  const Brick* brick = nullptr;
+  const Table* table = nullptr;
+  const BlockGrid* blocks = nullptr;
+  const Lighting* light = nullptr;
+  const Camera* camera = nullptr;
+  VolumeFrame frame;
+  Dims3 volume_dims{0, 0, 0};
+  double dt = 0;
+  float termination = 1;
+  float inv_spacing[3] = {1, 1, 1};
+};
+
+// What a set of rays counted.
+struct Counts {
+  std::int64_t rays = 0, samples = 0, shaded = 0, skipped_empty = 0, skipped_terminated = 0;
+};
+
+// The eight corner gradients of one cell (corner c at offset (c & 1, c >> 1 & 1, c >> 2 & 1)),
+// computed from the voxels and ghost layers around it.
+void cell_gradients(const Brick& brick, const Dims3& volume_dims, const std::int64_t cell[3], float g[8][3]) {
+  const std::int64_t nx = brick.dims[0], nxy = brick.dims[0] * brick.dims[1];
+  const std::int64_t stride[3] = {1, nx, nxy};
+  const float* vox = brick.voxels.data();
+  const std::int64_t base = cell[0] + nx * cell[1] + nxy * cell[2];
+  bool interior = true;
+  for (int a = 0; a < 3; ++a) {
+    const std::int64_t global = brick.origin[a] + cell[a];
+    interior = interior && cell[a] >= 1 && cell[a] + 2 < brick.dims[a] && global >= 1 && global + 2 < volume_dims[a];
+  }
+  for (int c = 0; c < 8; ++c) {
+    const std::int64_t off[3] = {c & 1, c >> 1 & 1, c >> 2 & 1};
+    const std::int64_t i = base + off[0] + nx * off[1] + nxy * off[2];
+    if (interior) {
+      g[c][0] = 0.5f * (vox[i + 1] - vox[i - 1]);
+      g[c][1] = 0.5f * (vox[i + nx] - vox[i - nx]);
+      g[c][2] = 0.5f * (vox[i + nxy] - vox[i - nxy]);
+    } else {
+      for (int a = 0; a < 3; ++a) {
+        const std::int64_t local = cell[a] + off[a];
+        g[c][a] = axis_gradient(vox, i, stride[a], local, brick.origin[a] + local, brick.dims[a], volume_dims[a]);
+      }
+    }
+  }
+}
+
+// Casts the rays of the pixels of `tile` into `image`, adding what it did to `counts`.
 template <bool Shade>
-void cast(const Brick& brick, const VolumeInfo& info, const Table& table, const BlockGrid& blocks, const float* grad,
-          const Lighting& light, const Camera& camera, const VolumeFrame& frame, double dt,
-          float termination, const Rect& rect, Image<RGBA32>& image, RenderStats& stats) {
+void cast_tile(const View& view, const Rect& tile, Image<RGBA32>& image, Counts& counts) {
+  const Brick& brick = *view.brick;
+  const Table& table = *view.table;
+  const BlockGrid& blocks = *view.blocks;
+  const Camera& camera = *view.camera;
+  const double dt = view.dt;
   double dom_lo[3], dom_hi[3], own_lo[3], own_hi[3];
   for (int a = 0; a < 3; ++a) {
     dom_lo[a] = 0;
-    dom_hi[a] = static_cast<double>(info.dims[a] - 1);
+    dom_hi[a] = static_cast<double>(view.volume_dims[a] - 1);
     own_lo[a] = static_cast<double>(brick.owned.lo[a]);
     own_hi[a] = static_cast<double>(brick.owned.hi[a]);
   }
@@ -180,17 +233,18 @@ void cast(const Brick& brick, const VolumeInfo& info, const Table& table, const 
   const double org[3] = {static_cast<double>(brick.origin[0]), static_cast<double>(brick.origin[1]),
                          static_cast<double>(brick.origin[2])};
   const float* vox = brick.voxels.data();
-  const float inv_sp[3] = {static_cast<float>(1.0 / info.spacing[0]), static_cast<float>(1.0 / info.spacing[1]),
-                           static_cast<float>(1.0 / info.spacing[2])};
-  std::int64_t samples = 0;
+  const TableEntry* entries = table.lookup.data();
+  const unsigned char* transparent = blocks.transparent.data();
+  const bool skipping = !blocks.transparent.empty();
   const double inv_block = 1.0 / static_cast<double>(kBlock);
+  Counts n;
 
-  for (std::int64_t py = rect.y0; py < rect.y1; ++py) {
+  for (std::int64_t py = tile.y0; py < tile.y1; ++py) {
     RGBA32* row = image.data() + py * image.width();
-    for (std::int64_t px = rect.x0; px < rect.x1; ++px) {
+    for (std::int64_t px = tile.x0; px < tile.x1; ++px) {
       Vec3d wo, wd;
       camera.ray(px, py, wo, wd);
-      const Vec3d vo = frame.to_voxel(wo), vd = frame.direction_to_voxel(wd);
+      const Vec3d vo = view.frame.to_voxel(wo), vd = view.frame.direction_to_voxel(wd);
       const double o[3] = {vo[0], vo[1], vo[2]}, d[3] = {vd[0], vd[1], vd[2]};
       // The global lattice: from where the ray enters the whole domain.
       double t_enter, t_exit;
@@ -204,15 +258,25 @@ void cast(const Brick& brick, const VolumeInfo& info, const Table& table, const 
       while (k_last >= 0 && t0 + static_cast<double>(k_last) * dt >= t_exit) --k_last;
       while (t0 + static_cast<double>(k_last + 1) * dt < t_exit) ++k_last;
       if (k_last < 0) continue;
-      // This brick's part of the ray, widened by a sample each way; ownership is decided per
-      // sample below.
+      // This brick's part of the ray, widened by a sample each way, then clipped to the run of
+      // samples whose positions the brick owns. Every coordinate of o + t_k d is monotonic in k,
+      // so the owned samples are one run, found by testing its two ends only.
       double t_in, t_out;
       slab(o, d, own_lo, own_hi, t_in, t_out);
       if (!(t_in <= t_out)) continue;
       const double kb = std::clamp(std::floor((t_in - t0) / dt) - 1.0, 0.0, static_cast<double>(k_last));
       const double ke = std::clamp(std::ceil((t_out - t0) / dt) + 1.0, 0.0, static_cast<double>(k_last));
-      const auto k_begin = static_cast<std::int64_t>(kb), k_end = static_cast<std::int64_t>(ke);
-      ++stats.rays;
+      auto k_begin = static_cast<std::int64_t>(kb), k_end = static_cast<std::int64_t>(ke);
+      ++n.rays;
+      const auto owns = [&](std::int64_t k) {
+        const double t = t0 + static_cast<double>(k) * dt;
+        const double p0 = o[0] + t * d[0], p1 = o[1] + t * d[1], p2 = o[2] + t * d[2];
+        return p0 >= own_lo[0] && p0 < own_hi[0] && p1 >= own_lo[1] && p1 < own_hi[1] && p2 >= own_lo[2] &&
+               p2 < own_hi[2];
+      };
+      while (k_begin <= k_end && !owns(k_begin)) ++k_begin;
+      while (k_end >= k_begin && !owns(k_end)) --k_end;
+      if (k_begin > k_end) continue;
 
       float lx = 0, ly = 0, lz = 0;
       if constexpr (Shade) {
@@ -220,31 +284,33 @@ void cast(const Brick& brick, const VolumeInfo& info, const Table& table, const 
         ly = static_cast<float>(-wd[1]);
         lz = static_cast<float>(-wd[2]);
       }
+      std::int64_t cached_cell = -1;  // the cell whose corner gradients `grad` holds
+      float grad[8][3];
       float cr = 0, cg = 0, cb = 0, ca = 0;
       for (std::int64_t k = k_begin; k <= k_end; ++k) {
         const double t = t0 + static_cast<double>(k) * dt;
         const double p0 = o[0] + t * d[0], p1 = o[1] + t * d[1], p2 = o[2] + t * d[2];
-        if (!(p0 >= own_lo[0] && p0 < own_hi[0] && p1 >= own_lo[1] && p1 < own_hi[1] && p2 >= own_lo[2] &&
-              p2 < own_hi[2]))
-          continue;
         {
           // In a transparent block: jump to the last lattice sample before the block's exit
           // (at least one dt before it, so no sample outside the block is skipped).
           const auto bx = static_cast<std::int64_t>((p0 - own_lo[0]) * inv_block);
           const auto by = static_cast<std::int64_t>((p1 - own_lo[1]) * inv_block);
           const auto bz = static_cast<std::int64_t>((p2 - own_lo[2]) * inv_block);
-          if (blocks.transparent[static_cast<std::size_t>((bz * blocks.n[1] + by) * blocks.n[0] + bx)]) {
+          if (skipping && transparent[static_cast<std::size_t>((bz * blocks.n[1] + by) * blocks.n[0] + bx)]) {
             const double blo[3] = {own_lo[0] + static_cast<double>(bx * kBlock), own_lo[1] + static_cast<double>(by * kBlock),
                                    own_lo[2] + static_cast<double>(bz * kBlock)};
             const double bhi[3] = {blo[0] + kBlock, blo[1] + kBlock, blo[2] + kBlock};
             double tb_in, tb_out;
             slab(o, d, blo, bhi, tb_in, tb_out);
             const double next = std::floor((tb_out - t0) / dt);
-            if (next > static_cast<double>(k + 1)) k = static_cast<std::int64_t>(std::min(next, static_cast<double>(k_end + 1))) - 1;
+            const std::int64_t resume =
+                next > static_cast<double>(k + 1) ? static_cast<std::int64_t>(std::min(next, static_cast<double>(k_end + 1))) : k + 1;
+            n.skipped_empty += resume - k;
+            k = resume - 1;
             continue;
           }
         }
-        ++samples;
+        ++n.samples;
         const double q0 = p0 - org[0], q1 = p1 - org[1], q2 = p2 - org[2];
         const auto ix = static_cast<std::int64_t>(q0), iy = static_cast<std::int64_t>(q1),
                    iz = static_cast<std::int64_t>(q2);
@@ -259,26 +325,31 @@ void cast(const Brick& brick, const VolumeInfo& info, const Table& table, const 
         const float c11 = c[nxy + nx] + fx * (c[nxy + nx + 1] - c[nxy + nx]);
         const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
         const float value = c0 + fz * (c1 - c0);
-        const auto e = static_cast<std::size_t>(table.index(value));
-        float a = table.alpha[e];
+        const TableEntry& e = entries[table.index(value)];
+        float a = e.alpha;
         if (a <= 0.0f) continue;
+        ++n.shaded;
         if (k == k_last) {  // the final step ends at the domain's face
           const double s = t_exit - t;
-          a = static_cast<float>(-std::expm1(-static_cast<double>(table.kappa[e]) * s));
+          a = static_cast<float>(-std::expm1(-static_cast<double>(e.kappa) * s));
         }
-        float r = table.rgb[3 * e], g = table.rgb[3 * e + 1], b = table.rgb[3 * e + 2];
+        float r = e.r, g = e.g, b = e.b;
         if constexpr (Shade) {
+          if (base != cached_cell) {
+            const std::int64_t cell[3] = {ix, iy, iz};
+            cell_gradients(brick, view.volume_dims, cell, grad);
+            cached_cell = base;
+          }
           float gv[3];
           for (int ch = 0; ch < 3; ++ch) {
-            const float* G = grad + 3 * base + ch;
-            const auto at = [&](std::int64_t off) { return G[3 * off]; };
-            const float g00 = at(0) + fx * (at(1) - at(0));
-            const float g10 = at(nx) + fx * (at(nx + 1) - at(nx));
-            const float g01 = at(nxy) + fx * (at(nxy + 1) - at(nxy));
-            const float g11 = at(nxy + nx) + fx * (at(nxy + nx + 1) - at(nxy + nx));
+            const float g00 = grad[0][ch] + fx * (grad[1][ch] - grad[0][ch]);
+            const float g10 = grad[2][ch] + fx * (grad[3][ch] - grad[2][ch]);
+            const float g01 = grad[4][ch] + fx * (grad[5][ch] - grad[4][ch]);
+            const float g11 = grad[6][ch] + fx * (grad[7][ch] - grad[6][ch]);
             const float h0 = g00 + fy * (g10 - g00), h1 = g01 + fy * (g11 - g01);
-            gv[ch] = (h0 + fz * (h1 - h0)) * inv_sp[ch];
+            gv[ch] = (h0 + fz * (h1 - h0)) * view.inv_spacing[ch];
           }
+          const Lighting& light = *view.light;
           const float len2 = gv[0] * gv[0] + gv[1] * gv[1] + gv[2] * gv[2];
           float factor = light.ambient + light.diffuse, spec = 0;
           if (len2 > 1e-12f) {
@@ -296,12 +367,19 @@ void cast(const Brick& brick, const VolumeInfo& info, const Table& table, const 
         cg += w * g;
         cb += w * b;
         ca += w;
-        if (ca >= termination) break;
+        if (ca >= view.termination) {
+          n.skipped_terminated += k_end - k;
+          break;
+        }
       }
       if (ca > 0.0f) row[px] = RGBA32{{cr, cg, cb, ca}};
     }
   }
-  stats.samples += samples;
+  counts.rays += n.rays;
+  counts.samples += n.samples;
+  counts.shaded += n.shaded;
+  counts.skipped_empty += n.skipped_empty;
+  counts.skipped_terminated += n.skipped_terminated;
 }
 
 // The pixels the brick's owned box can cover: the bounding box of its projected corners,
@@ -331,36 +409,133 @@ double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+double cpu_now() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 }  // namespace
 
-Image<RGBA32> render_brick(const Brick& brick, const VolumeInfo& info, const TransferFunction& tf,
-                           const Camera& camera, const RenderOptions& options, RenderStats* stats) {
-  const double start = now();
+struct BrickRenderer::State {
+  const Brick* brick;
+  VolumeInfo info;
+  RenderOptions options;
+  bool active;  // the brick owns samples
+  double dt;
+  bool shade;
+  Table table;
+  BlockGrid blocks;
+  Lighting light;
+  double prepare_seconds = 0, prepare_cpu_seconds = 0;
+
+  State(const Brick& b, const VolumeInfo& i, const TransferFunction& tf, const RenderOptions& o, double d,
+        double unit)
+      : brick(&b),
+        info(i),
+        options(o),
+        active(!b.owned.empty() && b.voxel_count() > 0),
+        dt(d),
+        shade(tf.shading.enabled),
+        table(tf, i, d, unit, o.table_entries),
+        blocks(b, table, o.skip_empty_space && active),
+        light(tf.shading) {}
+};
+
+namespace {
+
+double checked_step(const RenderOptions& options, const VolumeInfo& info) {
   if (!(options.step > 0) || !std::isfinite(options.step))
     throw std::invalid_argument("the sample step must be a positive number");
   if (options.table_entries < 2) throw std::invalid_argument("the transfer table needs 2 entries or more");
+  if (options.threads < 1 || options.threads > kMaxRenderThreads)
+    throw std::invalid_argument("render threads must be in 1.." + std::to_string(kMaxRenderThreads) + ", not " +
+                                std::to_string(options.threads));
+  return options.step * std::min({info.spacing[0], info.spacing[1], info.spacing[2]});
+}
+
+}  // namespace
+
+BrickRenderer::BrickRenderer(const Brick& brick, const VolumeInfo& info, const TransferFunction& tf,
+                             const RenderOptions& options) {
+  const double start = now(), cpu_start = cpu_now();
+  const double dt = checked_step(options, info);
+  const double min_spacing = std::min({info.spacing[0], info.spacing[1], info.spacing[2]});
+  const double unit = tf.opacity_unit > 0 ? tf.opacity_unit : min_spacing;
+  state_ = std::make_unique<State>(brick, info, tf, options, dt, unit);
+  state_->prepare_seconds = now() - start;
+  state_->prepare_cpu_seconds = cpu_now() - cpu_start;
+}
+
+BrickRenderer::~BrickRenderer() = default;
+BrickRenderer::BrickRenderer(BrickRenderer&&) noexcept = default;
+BrickRenderer& BrickRenderer::operator=(BrickRenderer&&) noexcept = default;
+
+std::int64_t BrickRenderer::bytes() const {
+  return static_cast<std::int64_t>(state_->brick->voxels.size() * sizeof(float) + state_->blocks.transparent.size());
+}
+
+double BrickRenderer::prepare_seconds() const { return state_->prepare_seconds; }
+double BrickRenderer::prepare_cpu_seconds() const { return state_->prepare_cpu_seconds; }
+
+Image<RGBA32> BrickRenderer::render(const Camera& camera, RenderStats* stats) const {
+  const double start = now(), cpu_start = cpu_now();
+  const State& s = *state_;
   Image<RGBA32> image(camera.width, camera.height);
   RenderStats local;
-  const VolumeFrame frame{info.dims, info.spacing};
-  const double min_spacing = std::min({info.spacing[0], info.spacing[1], info.spacing[2]});
-  const double dt = options.step * min_spacing;
-  const double unit = tf.opacity_unit > 0 ? tf.opacity_unit : min_spacing;
-  if (!brick.owned.empty() && brick.voxel_count() > 0) {
-    const Table table(tf, info, dt, unit, options.table_entries);
-    const BlockGrid blocks(brick, table, options.skip_empty_space);
-    local.rect = projected_rect(brick.owned, camera, frame);
-    const Lighting light(tf.shading);
-    if (tf.shading.enabled) {
-      const std::vector<float> grad = gradients(brick, info.dims);
-      cast<true>(brick, info, table, blocks, grad.data(), light, camera, frame, dt, options.termination, local.rect,
-                 image, local);
-    } else {
-      cast<false>(brick, info, table, blocks, nullptr, light, camera, frame, dt, options.termination, local.rect,
-                  image, local);
+  local.threads = s.options.threads;
+  local.brick_bytes = bytes();
+  if (s.active) {
+    View view;
+    view.brick = s.brick;
+    view.table = &s.table;
+    view.blocks = &s.blocks;
+    view.light = &s.light;
+    view.camera = &camera;
+    view.frame = VolumeFrame{s.info.dims, s.info.spacing};
+    view.volume_dims = s.info.dims;
+    view.dt = s.dt;
+    view.termination = s.options.termination;
+    for (int a = 0; a < 3; ++a) view.inv_spacing[a] = static_cast<float>(1.0 / s.info.spacing[a]);
+    local.rect = projected_rect(s.brick->owned, camera, view.frame);
+    const Rect rect = local.rect;
+    const std::int64_t tiles_x = (rect.width() + kTile - 1) / kTile, tiles_y = (rect.height() + kTile - 1) / kTile;
+    const std::int64_t tiles = rect.area() > 0 ? tiles_x * tiles_y : 0;
+    std::int64_t rays = 0, samples = 0, shaded = 0, skipped_empty = 0, skipped_terminated = 0;
+#pragma omp parallel for schedule(dynamic) num_threads(s.options.threads) \
+    reduction(+ : rays, samples, shaded, skipped_empty, skipped_terminated) if (s.options.threads > 1)
+    for (std::int64_t t = 0; t < tiles; ++t) {
+      const std::int64_t x0 = rect.x0 + (t % tiles_x) * kTile, y0 = rect.y0 + (t / tiles_x) * kTile;
+      const Rect tile{x0, y0, std::min(x0 + kTile, rect.x1), std::min(y0 + kTile, rect.y1)};
+      Counts counts;
+      if (s.shade) cast_tile<true>(view, tile, image, counts);
+      else cast_tile<false>(view, tile, image, counts);
+      rays += counts.rays;
+      samples += counts.samples;
+      shaded += counts.shaded;
+      skipped_empty += counts.skipped_empty;
+      skipped_terminated += counts.skipped_terminated;
     }
+    local.rays = rays;
+    local.samples = samples;
+    local.shaded = shaded;
+    local.skipped_empty = skipped_empty;
+    local.skipped_terminated = skipped_terminated;
   }
   local.seconds = now() - start;
+  local.cpu_seconds = cpu_now() - cpu_start;
   if (stats) *stats = local;
+  return image;
+}
+
+Image<RGBA32> render_brick(const Brick& brick, const VolumeInfo& info, const TransferFunction& tf,
+                           const Camera& camera, const RenderOptions& options, RenderStats* stats) {
+  const BrickRenderer renderer(brick, info, tf, options);
+  Image<RGBA32> image = renderer.render(camera, stats);
+  if (stats) {
+    stats->seconds += renderer.prepare_seconds();
+    stats->cpu_seconds += renderer.prepare_cpu_seconds();
+  }
   return image;
 }
 

@@ -4,10 +4,20 @@
 // whole volume's domain (independent of the brick), and a sample is taken by the one brick
 // whose half-open box [lo, hi) holds its position. Compositing the bricks' subimages with
 // "over" front to back therefore gives the image of the whole volume for any number of bricks
-// (up to rounding and early ray termination at `termination` opacity).
+// (up to rounding and early ray termination at `termination` opacity). Each ray is clipped once
+// to the run of lattice samples the brick owns, so no sample tests ownership.
+//
+// Memory: the brick's float32 voxels (4 bytes a voxel) plus one byte per 8^3 block for empty-space
+// skipping; the gradient is computed on the fly from the voxels and the ghost layers (central
+// differences, one-sided at the volume's faces), with the same arithmetic a stored gradient had.
+//
+// Threads: the rays of the brick's projected rectangle are cast in 32x32 tiles handed out
+// dynamically to OpenMP threads; every pixel is computed by one thread with the same arithmetic,
+// so the image does not depend on the thread count.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 
 #include "sortlast/image/image.hpp"
 #include "sortlast/partition/brick.hpp"
@@ -22,13 +32,53 @@ struct RenderOptions {
   int table_entries = 4096;      // transfer function lookup table size over [min, max]
   bool skip_empty_space = true;  // skip blocks of 8^3 cells that are wholly transparent (the
                                  // image is the same either way, only faster)
+  int threads = 1;               // OpenMP threads casting rays (1..kMaxRenderThreads)
 };
+
+inline constexpr int kMaxRenderThreads = 1024;
 
 struct RenderStats {
   std::int64_t rays = 0;      // rays cast (pixels inside the brick's projected rectangle)
-  std::int64_t samples = 0;   // samples taken inside the brick
+  std::int64_t samples = 0;   // samples interpolated inside the brick
+  std::int64_t shaded = 0;    // of those, samples with non-zero opacity (coloured and shaded)
+  std::int64_t skipped_empty = 0;       // owned lattice samples jumped over in transparent blocks
+  std::int64_t skipped_terminated = 0;  // owned lattice samples after early ray termination
   Rect rect;                  // the pixels rays were cast for
+  int threads = 1;            // threads that cast them
+  std::int64_t brick_bytes = 0;  // the brick's voxels and the renderer's per-brick structures
   double seconds = 0;
+  double cpu_seconds = 0;     // CPU time of the process (all threads) meanwhile: on a shared
+                              // machine, seconds - cpu_seconds / threads is time spent waiting
+
+  // Samples interpolated per second of `seconds` (0 before any time passed).
+  double samples_per_second() const { return seconds > 0 ? static_cast<double>(samples) / seconds : 0.0; }
+};
+
+// A brick made ready to render with one transfer function: its lookup tables and empty-space
+// blocks are built once and reused by every view (frames of an orbit). Holds a reference to the
+// brick, which must outlive it. Throws std::invalid_argument for a step, table size or thread
+// count out of range.
+class BrickRenderer {
+ public:
+  BrickRenderer(const Brick& brick, const VolumeInfo& info, const TransferFunction& tf,
+                const RenderOptions& options = {});
+  ~BrickRenderer();
+  BrickRenderer(BrickRenderer&&) noexcept;
+  BrickRenderer& operator=(BrickRenderer&&) noexcept;
+
+  // The brick's subimage for `camera` (see render_brick); `stats` (optional) gets this view's
+  // counts and time (the preparation not included).
+  Image<RGBA32> render(const Camera& camera, RenderStats* stats = nullptr) const;
+
+  // Bytes this brick takes while rendering: its voxels plus the renderer's per-brick structures.
+  std::int64_t bytes() const;
+  // Seconds (wall, and CPU of the process) the constructor spent building the tables and blocks.
+  double prepare_seconds() const;
+  double prepare_cpu_seconds() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
 };
 
 // Renders `brick` of the volume described by `info` through `tf` as seen by `camera`, into an
