@@ -23,7 +23,8 @@ What is matched, and how:
 - the sample distance: --step times the smallest spacing, with VTK's automatic adjustment off
   and one ray per pixel (image sample distance 1).
 
-Time per frame is the median over an orbit of --frames views (azimuth + i * 360 / frames), the
+Time per frame (wall, and CPU time of the process, which on a shared machine shows how much of the
+wall time was spent waiting) is the median over an orbit of --frames views (azimuth + i * 360 / frames), the
 first render (which also computes VTK's gradients and min-max structure) reported apart. The
 image written is the view at --azimuth, rendered after the orbit.
 """
@@ -214,17 +215,19 @@ def main():
         start = time.perf_counter()
         window.Render()
         first = time.perf_counter() - start
-        times = []
+        times, cpu = [], []
         for i in range(args.frames):
             view(args.azimuth + i * 360.0 / args.frames)
-            start = time.perf_counter()
+            start, cpu_start = time.perf_counter(), time.process_time()
             window.Render()
             times.append(time.perf_counter() - start)
+            cpu.append(time.process_time() - cpu_start)
         run = {"threads": n, "first_ms": 1e3 * first, "ms_per_frame": 1e3 * statistics.median(times),
-               "frame_ms": [1e3 * t for t in times]}
+               "cpu_ms_per_frame": 1e3 * statistics.median(cpu), "frame_ms": [1e3 * t for t in times]}
         result["runs"].append(run)
         print(f"vtk_peer: {source} {args.transfer} {args.size}x{args.size} {n} thread(s): "
-              f"{run['ms_per_frame']:.1f} ms per frame (median of {args.frames}), first {run['first_ms']:.1f} ms",
+              f"{run['ms_per_frame']:.1f} ms per frame (median of {args.frames}; CPU {run['cpu_ms_per_frame']:.1f} ms), "
+              f"first {run['first_ms']:.1f} ms",
               flush=True)
 
     if args.out:

@@ -93,13 +93,18 @@ inline float axis_gradient(const float* vox, std::int64_t i, std::int64_t stride
 // Empty-space skipping: the owned cells in blocks of kBlock^3, each flagged when every value
 // interpolation can produce inside it maps to opacity 0. Skipping the samples of such a block
 // leaves the image exactly as it was, since they would add nothing.
-constexpr std::int64_t kBlock = 8;
+constexpr std::int64_t kBlock = 4;
 // Rays are cast in tiles of kTile x kTile pixels, the unit the threads take turns on.
 constexpr std::int64_t kTile = 32;
 
 struct BlockGrid {
   std::int64_t n[3] = {0, 0, 0};
-  std::vector<unsigned char> transparent;  // x fastest
+  std::vector<unsigned char> transparent;  // x fastest; 1 for a transparent block (while building)
+  // Per block: 0 when it is not transparent, else the chessboard distance (in blocks, at most
+  // 255) to the nearest block that is not, blocks beyond the grid counting as transparent. A
+  // block at distance D sits in the middle of a cube of 2 D - 1 blocks a side that are all
+  // transparent, which a ray can cross in one jump.
+  std::vector<unsigned char> distance;
 
   BlockGrid(const Brick& b, const Table& table, bool enabled) {
     if (!enabled) return;
@@ -127,6 +132,39 @@ struct BlockGrid {
             }
           transparent[static_cast<std::size_t>((bz * n[1] + by) * n[0] + bx)] = table.transparent(lo, hi) ? 1 : 0;
         }
+    chessboard_distance();
+    std::vector<unsigned char>().swap(transparent);  // only the distances are needed from here
+  }
+
+  // The distance transform in two raster passes over the 13 neighbours already visited.
+  void chessboard_distance() {
+    std::vector<int> dist(transparent.size());
+    for (std::size_t i = 0; i < dist.size(); ++i) dist[i] = transparent[i] ? 255 : 0;
+    const auto at = [&](std::int64_t x, std::int64_t y, std::int64_t z) -> int* {
+      if (x < 0 || y < 0 || z < 0 || x >= n[0] || y >= n[1] || z >= n[2]) return nullptr;
+      return &dist[static_cast<std::size_t>((z * n[1] + y) * n[0] + x)];
+    };
+    for (int pass = 0; pass < 2; ++pass) {
+      const std::int64_t step = pass == 0 ? 1 : -1;
+      for (std::int64_t zi = 0; zi < n[2]; ++zi)
+        for (std::int64_t yi = 0; yi < n[1]; ++yi)
+          for (std::int64_t xi = 0; xi < n[0]; ++xi) {
+            const std::int64_t x = pass == 0 ? xi : n[0] - 1 - xi, y = pass == 0 ? yi : n[1] - 1 - yi,
+                               z = pass == 0 ? zi : n[2] - 1 - zi;
+            int& here = *at(x, y, z);
+            if (here == 0) continue;
+            // The neighbours before this block in the pass's raster order.
+            for (std::int64_t dz = -1; dz <= 0; ++dz)
+              for (std::int64_t dy = -1; dy <= 1; ++dy)
+                for (std::int64_t dx = -1; dx <= 1; ++dx) {
+                  if (dz == 0 && (dy > 0 || (dy == 0 && dx >= 0))) continue;
+                  if (const int* nb = at(x + step * dx, y + step * dy, z + step * dz))
+                    here = std::min(here, *nb + 1);
+                }
+          }
+    }
+    distance.resize(dist.size());
+    for (std::size_t i = 0; i < dist.size(); ++i) distance[i] = static_cast<unsigned char>(std::min(dist[i], 255));
   }
 };
 
@@ -150,6 +188,17 @@ void slab(const double o[3], const double d[3], const double lo[3], const double
     t_in = std::max(t_in, t1);
     t_out = std::min(t_out, t2);
   }
+}
+
+// Where the line o + t d, inside the box [lo, hi], leaves it: the nearest far face, with
+// `inv_d` the reciprocals of d (infinite for a zero component, whose faces are never reached).
+inline double box_exit(const double o[3], const double inv_d[3], const double lo[3], const double hi[3]) {
+  double t_out = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    if (std::isinf(inv_d[a])) continue;
+    t_out = std::min(t_out, ((inv_d[a] > 0 ? hi[a] : lo[a]) - o[a]) * inv_d[a]);
+  }
+  return t_out;
 }
 
 // Headlight shading terms; the specular power comes from a table over n.l in [0, 1].
@@ -234,8 +283,9 @@ void cast_tile(const View& view, const Rect& tile, Image<RGBA32>& image, Counts&
                          static_cast<double>(brick.origin[2])};
   const float* vox = brick.voxels.data();
   const TableEntry* entries = table.lookup.data();
-  const unsigned char* transparent = blocks.transparent.data();
-  const bool skipping = !blocks.transparent.empty();
+  const unsigned char* distance = blocks.distance.data();
+  const bool skipping = !blocks.distance.empty();
+  const double inv_dt = 1.0 / dt;
   const double inv_block = 1.0 / static_cast<double>(kBlock);
   Counts n;
 
@@ -277,6 +327,9 @@ void cast_tile(const View& view, const Rect& tile, Image<RGBA32>& image, Counts&
       while (k_begin <= k_end && !owns(k_begin)) ++k_begin;
       while (k_end >= k_begin && !owns(k_end)) --k_end;
       if (k_begin > k_end) continue;
+      const double inv_d[3] = {d[0] != 0 ? 1.0 / d[0] : std::numeric_limits<double>::infinity(),
+                               d[1] != 0 ? 1.0 / d[1] : std::numeric_limits<double>::infinity(),
+                               d[2] != 0 ? 1.0 / d[2] : std::numeric_limits<double>::infinity()};
 
       float lx = 0, ly = 0, lz = 0;
       if constexpr (Shade) {
@@ -287,28 +340,38 @@ void cast_tile(const View& view, const Rect& tile, Image<RGBA32>& image, Counts&
       std::int64_t cached_cell = -1;  // the cell whose corner gradients `grad` holds
       float grad[8][3];
       float cr = 0, cg = 0, cb = 0, ca = 0;
+      // The samples go block by block: a transparent block's samples are skipped, up to the
+      // last lattice sample before its exit (so none outside it is skipped); the samples of any
+      // other block up to its exit are taken without looking at the blocks again. A sample taken
+      // in a transparent block by the rounding of an exit adds nothing, so the image is the
+      // same as with a test at every sample.
+      std::int64_t run_end = -1;  // the last sample of the current opaque block's run
       for (std::int64_t k = k_begin; k <= k_end; ++k) {
         const double t = t0 + static_cast<double>(k) * dt;
         const double p0 = o[0] + t * d[0], p1 = o[1] + t * d[1], p2 = o[2] + t * d[2];
-        {
-          // In a transparent block: jump to the last lattice sample before the block's exit
-          // (at least one dt before it, so no sample outside the block is skipped).
+        if (skipping && k > run_end) {
           const auto bx = static_cast<std::int64_t>((p0 - own_lo[0]) * inv_block);
           const auto by = static_cast<std::int64_t>((p1 - own_lo[1]) * inv_block);
           const auto bz = static_cast<std::int64_t>((p2 - own_lo[2]) * inv_block);
-          if (skipping && transparent[static_cast<std::size_t>((bz * blocks.n[1] + by) * blocks.n[0] + bx)]) {
-            const double blo[3] = {own_lo[0] + static_cast<double>(bx * kBlock), own_lo[1] + static_cast<double>(by * kBlock),
-                                   own_lo[2] + static_cast<double>(bz * kBlock)};
-            const double bhi[3] = {blo[0] + kBlock, blo[1] + kBlock, blo[2] + kBlock};
-            double tb_in, tb_out;
-            slab(o, d, blo, bhi, tb_in, tb_out);
-            const double next = std::floor((tb_out - t0) / dt);
+          // The block, or the cube of transparent blocks around it, and where the ray leaves it.
+          const auto reach = static_cast<double>(distance[static_cast<std::size_t>((bz * blocks.n[1] + by) * blocks.n[0] + bx)]);
+          const double around = reach > 0 ? reach - 1 : 0;
+          const double blo[3] = {own_lo[0] + (static_cast<double>(bx) - around) * kBlock,
+                                 own_lo[1] + (static_cast<double>(by) - around) * kBlock,
+                                 own_lo[2] + (static_cast<double>(bz) - around) * kBlock};
+          const double bhi[3] = {blo[0] + (2 * around + 1) * kBlock, blo[1] + (2 * around + 1) * kBlock,
+                                 blo[2] + (2 * around + 1) * kBlock};
+          // The last lattice sample before the exit, with a margin for the rounding of the
+          // reciprocals, so that no sample past the exit is skipped.
+          const double next = std::floor((box_exit(o, inv_d, blo, bhi) - t0) * inv_dt - 1e-6);
+          if (reach > 0) {
             const std::int64_t resume =
                 next > static_cast<double>(k + 1) ? static_cast<std::int64_t>(std::min(next, static_cast<double>(k_end + 1))) : k + 1;
             n.skipped_empty += resume - k;
             k = resume - 1;
             continue;
           }
+          run_end = static_cast<std::int64_t>(std::clamp(next, static_cast<double>(k), static_cast<double>(k_end)));
         }
         ++n.samples;
         const double q0 = p0 - org[0], q1 = p1 - org[1], q2 = p2 - org[2];
@@ -472,7 +535,8 @@ BrickRenderer::BrickRenderer(BrickRenderer&&) noexcept = default;
 BrickRenderer& BrickRenderer::operator=(BrickRenderer&&) noexcept = default;
 
 std::int64_t BrickRenderer::bytes() const {
-  return static_cast<std::int64_t>(state_->brick->voxels.size() * sizeof(float) + state_->blocks.transparent.size());
+  return static_cast<std::int64_t>(state_->brick->voxels.size() * sizeof(float) + state_->blocks.transparent.size() +
+                                   state_->blocks.distance.size());
 }
 
 double BrickRenderer::prepare_seconds() const { return state_->prepare_seconds; }
