@@ -237,7 +237,7 @@ struct Counts {
 
 // The eight corner gradients of one cell (corner c at offset (c & 1, c >> 1 & 1, c >> 2 & 1)),
 // computed from the voxels and ghost layers around it.
-void cell_gradients(const Brick& brick, const Dims3& volume_dims, const std::int64_t cell[3], float g[8][3]) {
+inline void cell_gradients(const Brick& brick, const Dims3& volume_dims, const std::int64_t cell[3], float g[8][3]) {
   const std::int64_t nx = brick.dims[0], nxy = brick.dims[0] * brick.dims[1];
   const std::int64_t stride[3] = {1, nx, nxy};
   const float* vox = brick.voxels.data();
@@ -247,6 +247,7 @@ void cell_gradients(const Brick& brick, const Dims3& volume_dims, const std::int
     const std::int64_t global = brick.origin[a] + cell[a];
     interior = interior && cell[a] >= 1 && cell[a] + 2 < brick.dims[a] && global >= 1 && global + 2 < volume_dims[a];
   }
+#pragma GCC unroll 8
   for (int c = 0; c < 8; ++c) {
     const std::int64_t off[3] = {c & 1, c >> 1 & 1, c >> 2 & 1};
     const std::int64_t i = base + off[0] + nx * off[1] + nxy * off[2];
@@ -338,7 +339,7 @@ void cast_tile(const View& view, const Rect& tile, Image<RGBA32>& image, Counts&
         lz = static_cast<float>(-wd[2]);
       }
       std::int64_t cached_cell = -1;  // the cell whose corner gradients `grad` holds
-      float grad[8][3];
+      float grad[8][3] = {};
       float cr = 0, cg = 0, cb = 0, ca = 0;
       // The samples go block by block: a transparent block's samples are skipped, up to the
       // last lattice sample before its exit (so none outside it is skipped); the samples of any
