@@ -38,7 +38,8 @@ struct RenderArgs : CompositingChoice, ViewChoice {
   bool quiet = false;
   std::string save_subimages;
   int repeat = 1;
-  int threads = 0;  // 0: default_render_threads
+  int threads = 0;  // when not given: default_render_threads
+  bool threads_given = false;
 };
 
 double now() {
@@ -206,6 +207,9 @@ int run(Communicator& comm, const RenderArgs& args) {
     if (args.size < 1 || args.size > 16384) throw std::invalid_argument("--size must be in 1..16384");
     if (!(args.zoom > 0)) throw std::invalid_argument("--zoom must be positive");
     if (!(args.step > 0) || args.step > 100) throw std::invalid_argument("--step must be in (0, 100]");
+    if (args.threads_given && (args.threads < 1 || args.threads > kMaxRenderThreads))
+      throw std::invalid_argument("--threads must be in 1.." + std::to_string(kMaxRenderThreads) + ", not " +
+                                  std::to_string(args.threads));
     raw = raw_spec(args);
   });
   if (error.empty() && comm.rank() == 0) {
@@ -257,7 +261,7 @@ int run(Communicator& comm, const RenderArgs& args) {
   options.order = visibility_order(part.tree, camera, frame);
   RenderOptions render_options;
   render_options.step = args.step;
-  render_options.threads = args.threads > 0 ? args.threads : default_render_threads(ranks_on_this_node());
+  render_options.threads = args.threads_given ? args.threads : default_render_threads(ranks_on_this_node());
   RenderStats rstats;
   Image<RGBA32> rendered = render_brick(part.brick, part.info, tf, camera, render_options, &rstats);
   SubimageStats mine;
@@ -331,10 +335,12 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
       ->capture_default_str();
   sub->add_option("--threads", args->threads,
                   "threads casting rays in each rank (default: the rank's cores, its affinity mask shared "
-                  "among the ranks on its node)")
-      ->check(CLI::Range(1, kMaxRenderThreads));
+                  "among the ranks on its node)");
   sub->add_flag("--quiet", args->quiet, "no progress lines");
-  sub->callback([args, &runner] { runner = [args](Communicator& comm) { return run(comm, *args); }; });
+  sub->callback([args, sub, &runner] {
+    args->threads_given = sub->count("--threads") > 0;
+    runner = [args](Communicator& comm) { return run(comm, *args); };
+  });
 }
 
 }  // namespace sortlast::app

@@ -19,3 +19,6 @@ if(TARGET sortlast)
     set_tests_properties(render_cli_test.np${p} PROPERTIES TIMEOUT 300 LABELS mpi)
   endforeach()
 endif()
+
+sortlast_add_unit_test(render_threads_test render_threads_test.cpp)
+target_link_libraries(render_threads_test PRIVATE sortlast_render)

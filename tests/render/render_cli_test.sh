@@ -57,10 +57,14 @@ expect_error named-missing "scripts/get-data" --volume ct-head --data-dir "$tmp/
 expect_error raw-type "unknown voxel type" --volume "$tmp/mismatch.nrrd" --raw-dims 8 --raw-type complex64
 expect_error bad-method "method" --volume cube:16 --method nonsense
 expect_error out-folder "does not exist" --volume cube:16 --out "$tmp/no/such/folder.png"
+expect_error threads-zero "--threads must be in 1..1024, not 0" --volume cube:16 --threads 0
+expect_error threads-negative "--threads must be in 1..1024, not -3" --volume cube:16 --threads -3
+expect_error threads-absurd "--threads must be in 1..1024, not 100000" --volume cube:16 --threads 100000
 
-if timeout 120 "${mpirun[@]}" -n "$ranks" "$sortlast" render --quiet --volume cube:24 --transfer cube --size 32 \
+if timeout 120 "${mpirun[@]}" -n "$ranks" "$sortlast" render --quiet --volume cube:24 --transfer cube --size 32 --threads 2 \
      --out "$tmp/good.png" --stats "$tmp/good.json" 2> "$tmp/err" && [[ -s $tmp/good.png ]] &&
-   grep -q '"t_render"' "$tmp/good.json" && grep -q '"nonblank_fraction"' "$tmp/good.json"; then
+   grep -q '"t_render"' "$tmp/good.json" && grep -q '"nonblank_fraction"' "$tmp/good.json" &&
+   grep -q '"threads": 2' "$tmp/good.json" && grep -q '"brick_bytes_per_voxel"' "$tmp/good.json"; then
   echo "ok   good-render"; passes=$((passes + 1))
 else
   echo "FAIL good-render:"; cat "$tmp/err"; failures=$((failures + 1))

@@ -1,6 +1,6 @@
 // The whole pipeline over MPI: rank 0 holds the volume, bricks are distributed, every rank
 // renders its brick, the subimages are composited in visibility order with every method, and
-// the final image equals the single-process render within 1/255.
+// the final image equals the single-process render within 1/255, with 1 and 2 threads per rank.
 #include <gtest/gtest.h>
 
 #include "render_helpers.hpp"
@@ -43,14 +43,16 @@ TEST(Pipeline, DistributedBricksMatchTheVolume) {
 }
 
 template <class P>
-void check_every_method(const TransferFunction& tf, const ViewSpec& view, double tolerance) {
+void check_every_method(const TransferFunction& tf, const ViewSpec& view, double tolerance, int threads = 1) {
   Communicator& comm = world();
   const Volume v = test_volume();
   const Partition part = distribute_volume(comm, comm.rank() == 0 ? &v : nullptr);
   const VolumeFrame frame{part.info.dims, part.info.spacing};
   const Camera camera = make_camera(view, frame, 64, 56);
   const std::vector<int> order = visibility_order(part.tree, camera, frame);
-  const Image<RGBA32> mine = render_brick(part.brick, part.info, tf, camera);
+  RenderOptions options;
+  options.threads = threads;
+  const Image<RGBA32> mine = render_brick(part.brick, part.info, tf, camera, options);
   Image<P> reference;
   if (comm.rank() == 0) reference = convert_image<P>(render_volume(v, tf, camera));
   for (const char* name : {"bs", "bsbr", "bslc", "bsbrc", "serial"}) {
@@ -60,15 +62,16 @@ void check_every_method(const TransferFunction& tf, const ViewSpec& view, double
       ASSERT_EQ(result.image.width(), 64);
       EXPECT_GT(count_nonblank(result.image), 500);
       EXPECT_LE(test::max_difference(result.image, reference), tolerance)
-          << name << " on " << comm.size() << " ranks, azimuth " << view.azimuth;
+          << name << " on " << comm.size() << " ranks, azimuth " << view.azimuth << ", " << threads << " threads";
     }
   }
 }
 
 TEST(Pipeline, EveryMethodEqualsTheSingleProcessImage) {
   const TransferFunction tf = parse_transfer_function(transfer_function_text("cube"), "cube");
-  for (const ViewSpec& view : {ViewSpec{0, 0, 1, false}, ViewSpec{35, 25, 1.2, false}, ViewSpec{-120, -40, 1, true}})
-    check_every_method<RGBA32>(tf, view, 1.0 / 255);
+  for (int threads : {1, 2})
+    for (const ViewSpec& view : {ViewSpec{0, 0, 1, false}, ViewSpec{35, 25, 1.2, false}, ViewSpec{-120, -40, 1, true}})
+      check_every_method<RGBA32>(tf, view, 1.0 / 255, threads);
 }
 
 TEST(Pipeline, OtherPixelFormats) {
