@@ -69,7 +69,7 @@ struct SubimageStats {
   double rect_density = 0;       // non-blank pixels / bounding rectangle (0 when empty)
   double t_partition = 0, t_render = 0;
   double rays = 0, samples = 0;
-  double t_render_cpu = 0, threads = 1, shaded = 0, skipped_empty = 0, skipped_terminated = 0;
+  double t_render_cpu = 0, t_prepare = 0, threads = 1, shaded = 0, skipped_empty = 0, skipped_terminated = 0;
   double brick_bytes = 0, brick_voxels = 0;
 };
 
@@ -153,6 +153,7 @@ int composite_and_write(Communicator& comm, Image<RGBA32> rendered, const Compos
                        {"skipped_terminated", static_cast<std::int64_t>(s.skipped_terminated)},
                        {"threads", static_cast<int>(s.threads)},
                        {"t_render_cpu", s.t_render_cpu},
+                       {"t_prepare", s.t_prepare},
                        {"samples_per_second", s.t_render > 0 ? s.samples / s.t_render : 0.0},
                        {"brick_bytes_per_voxel", s.brick_voxels > 0 ? s.brick_bytes / s.brick_voxels : 0.0}});
         samples_all += s.samples;
@@ -277,6 +278,7 @@ int run(Communicator& comm, const RenderArgs& args) {
     mine.rays = static_cast<double>(rstats.rays);
     mine.samples = static_cast<double>(rstats.samples);
     mine.t_render_cpu = rstats.cpu_seconds;
+    mine.t_prepare = rstats.prepare_seconds;
     mine.threads = rstats.threads;
     mine.shaded = static_cast<double>(rstats.shaded);
     mine.skipped_empty = static_cast<double>(rstats.skipped_empty);

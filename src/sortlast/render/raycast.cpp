@@ -599,6 +599,7 @@ Image<RGBA32> render_brick(const Brick& brick, const VolumeInfo& info, const Tra
   Image<RGBA32> image = renderer.render(camera, stats);
   if (stats) {
     stats->seconds += renderer.prepare_seconds();
+    stats->prepare_seconds = renderer.prepare_seconds();
     stats->cpu_seconds += renderer.prepare_cpu_seconds();
   }
   return image;

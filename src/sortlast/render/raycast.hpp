@@ -47,6 +47,7 @@ struct RenderStats {
   int threads = 1;            // threads that cast them
   std::int64_t brick_bytes = 0;  // the brick's voxels and the renderer's per-brick structures
   double seconds = 0;
+  double prepare_seconds = 0; // of `seconds`, building the tables and blocks (render_brick only)
   double cpu_seconds = 0;     // CPU time of the process (all threads) meanwhile: on a shared
                               // machine, seconds - cpu_seconds / threads is time spent waiting
 
