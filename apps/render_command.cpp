@@ -32,6 +32,7 @@
 #include "sortlast/render/camera.hpp"
 #include "sortlast/render/pixel_convert.hpp"
 #include "sortlast/render/raycast.hpp"
+#include "sortlast/render/threads.hpp"
 #include "sortlast/render/transfer_function.hpp"
 #include "sortlast/volume/load.hpp"
 
@@ -53,6 +54,8 @@ struct RenderArgs : CompositingChoice, ViewChoice {
   bool orbit_given = false;  // else 360 / frames
   std::string movie;
   double movie_fps = 24;
+  int threads = 0;  // when not given: default_render_threads
+  bool threads_given = false;
 };
 
 double now() {
@@ -82,6 +85,8 @@ struct SubimageStats {
   double rect_density = 0;       // non-blank pixels / bounding rectangle (0 when empty)
   double t_partition = 0, t_render = 0;
   double rays = 0, samples = 0;
+  double t_render_cpu = 0, t_prepare = 0, threads = 1, shaded = 0, skipped_empty = 0, skipped_terminated = 0;
+  double brick_bytes = 0, brick_voxels = 0;
 };
 
 std::vector<SubimageStats> gather_subimage_stats(Communicator& comm, const SubimageStats& mine) {
@@ -218,6 +223,14 @@ SubimageStats subimage_stats(const Image<RGBA32>& rendered, const Partition& par
   mine.t_render = rstats.seconds;
   mine.rays = static_cast<double>(rstats.rays);
   mine.samples = static_cast<double>(rstats.samples);
+  mine.t_render_cpu = rstats.cpu_seconds;
+  mine.t_prepare = rstats.prepare_seconds;
+  mine.threads = rstats.threads;
+  mine.shaded = static_cast<double>(rstats.shaded);
+  mine.skipped_empty = static_cast<double>(rstats.skipped_empty);
+  mine.skipped_terminated = static_cast<double>(rstats.skipped_terminated);
+  mine.brick_bytes = static_cast<double>(rstats.brick_bytes);
+  mine.brick_voxels = static_cast<double>(part.brick.voxel_count());
   return mine;
 }
 
@@ -251,10 +264,13 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
   const std::int64_t width = args.size, height = args.size;
   const VolumeFrame frame{part.info.dims, part.info.spacing};
   FrameCompositor<P> compositor(comm, width, height, plan.options);
-  // Rank 0's movie is started before the first frame, so that a failing ffmpeg costs no rendering.
+  // One renderer for all frames: its tables and empty-space blocks are built once, and frame 0's
+  // t_render includes that preparation (as render_brick's does). Rank 0's movie is started before
+  // the first frame, so that a failing ffmpeg costs no rendering.
+  std::optional<BrickRenderer> renderer;
   std::unique_ptr<MovieWriter> movie;
-  std::string error;
-  if (comm.rank() == 0 && !args.movie.empty())
+  std::string error = attempt([&] { renderer.emplace(part.brick, part.info, tf, render_options); });
+  if (comm.rank() == 0 && !args.movie.empty() && error.empty())
     error = attempt([&] { movie = std::make_unique<MovieWriter>(args.movie, width, height, args.movie_fps); });
   if (any_rank_failed(comm, error)) return 1;
   // Rank 0's writer thread, made after the movie it writes to (and so ended before it).
@@ -276,7 +292,12 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
     const Camera camera = make_camera({t.azimuth, args.elevation, args.zoom, args.perspective}, frame, width, height);
     std::vector<int> order = visibility_order(part.tree, camera, frame);
     RenderStats rstats;
-    Image<RGBA32> rendered = render_brick(part.brick, part.info, tf, camera, render_options, &rstats);
+    Image<RGBA32> rendered = renderer->render(camera, &rstats);
+    if (f == 0) {
+      rstats.prepare_seconds = renderer->prepare_seconds();
+      rstats.seconds += rstats.prepare_seconds;
+      rstats.cpu_seconds += renderer->prepare_cpu_seconds();
+    }
     t.t_render = rstats.seconds;
     if (f + 1 == args.frames) {
       mine = subimage_stats(rendered, part, rstats);
@@ -284,8 +305,9 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
     }
     if (one_frame) {
       const double t_render = comm.max(rstats.seconds);
-      progress.line("render: %lldx%lld %s in %.3f s (slowest rank)", static_cast<long long>(width),
-                    static_cast<long long>(height), std::string(format_name(plan.format)).c_str(), t_render);
+      progress.line("render: %lldx%lld %s in %.3f s (slowest rank, %d threads each)", static_cast<long long>(width),
+                    static_cast<long long>(height), std::string(format_name(plan.format)).c_str(), t_render,
+                    render_options.threads);
     }
 
     // The subimages themselves, for compositing elsewhere: sub_<position>.npy, front to back.
@@ -354,7 +376,7 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
   if (comm.rank() == 0 && !args.stats.empty())
     error = attempt([&] {
       nlohmann::json json = stats_to_json(plan.method, plan.format, width, height, last_all, runs);
-      double t_partition = 0, t_render = 0;
+      double t_partition = 0, t_render = 0, samples_all = 0, bytes_per_voxel = 0;
       nlohmann::json sub = nlohmann::json::array();
       for (std::size_t r = 0; r < subimages.size(); ++r) {
         const SubimageStats& s = subimages[r];
@@ -367,7 +389,17 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
                        {"t_partition", s.t_partition},
                        {"t_render", s.t_render},
                        {"rays", static_cast<std::int64_t>(s.rays)},
-                       {"samples", static_cast<std::int64_t>(s.samples)}});
+                       {"samples", static_cast<std::int64_t>(s.samples)},
+                       {"shaded", static_cast<std::int64_t>(s.shaded)},
+                       {"skipped_empty", static_cast<std::int64_t>(s.skipped_empty)},
+                       {"skipped_terminated", static_cast<std::int64_t>(s.skipped_terminated)},
+                       {"threads", static_cast<int>(s.threads)},
+                       {"t_render_cpu", s.t_render_cpu},
+                       {"t_prepare", s.t_prepare},
+                       {"samples_per_second", s.t_render > 0 ? s.samples / s.t_render : 0.0},
+                       {"brick_bytes_per_voxel", s.brick_voxels > 0 ? s.brick_bytes / s.brick_voxels : 0.0}});
+        samples_all += s.samples;
+        bytes_per_voxel = std::max(bytes_per_voxel, s.brick_voxels > 0 ? s.brick_bytes / s.brick_voxels : 0.0);
         if (json.contains("per_rank") && r < json["per_rank"].size()) {
           json["per_rank"][r]["nonblank_fraction"] = s.nonblank_fraction;
           json["per_rank"][r]["rect_fraction"] = s.rect_fraction;
@@ -381,6 +413,10 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
       // One frame: its slowest rank's times; several: the medians over frames.
       json["t_render"] = one_frame ? t_render : frames["frame_summary"]["median_t_render"].get<double>();
       json["t_composite_wall"] = one_frame ? t_composite : frames["frame_summary"]["median_t_frame"].get<double>();
+      json["threads"] = static_cast<int>(subimages.front().threads);
+      // The last frame's: all ranks' samples over the slowest rank's time.
+      json["samples_per_second"] = t_render > 0 ? samples_all / t_render : 0.0;
+      json["brick_bytes_per_voxel"] = bytes_per_voxel;  // the largest over ranks
       json["subimages"] = sub;
       json["volume"] = {{"source", part.info.source},
                         {"dims", part.info.dims},
@@ -426,6 +462,9 @@ int run(Communicator& comm, const RenderArgs& args) {
     if (args.size < 1 || args.size > 16384) throw std::invalid_argument("--size must be in 1..16384");
     if (!(args.zoom > 0)) throw std::invalid_argument("--zoom must be positive");
     if (!(args.step > 0) || args.step > 100) throw std::invalid_argument("--step must be in (0, 100]");
+    if (args.threads_given && (args.threads < 1 || args.threads > kMaxRenderThreads))
+      throw std::invalid_argument("--threads must be in 1.." + std::to_string(kMaxRenderThreads) + ", not " +
+                                  std::to_string(args.threads));
     raw = raw_spec(args);
     if (args.frames < 1 || args.frames > 1000000)
       throw std::invalid_argument("--frames must be in 1..1000000, not " + std::to_string(args.frames));
@@ -492,6 +531,7 @@ int run(Communicator& comm, const RenderArgs& args) {
   if (any_rank_failed(comm, error)) return 1;
   RenderOptions render_options;
   render_options.step = args.step;
+  render_options.threads = args.threads_given ? args.threads : default_render_threads(ranks_on_this_node());
   const FramePlan plan{method, format, options, png_paths, npy_paths, orbit};
   return visit_format(format, [&](auto pixel) {
     return render_frames<decltype(pixel)>(comm, args, plan, part, tf, render_options, t_read, progress);
@@ -522,6 +562,9 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
   sub->add_option("--repeat", args->repeat, "composite the same subimages this many times; times are medians")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
+  sub->add_option("--threads", args->threads,
+                  "threads casting rays in each rank (default: the rank's cores, its affinity mask shared "
+                  "among the ranks on its node)");
   sub->add_option("--frames", args->frames,
                   "render this many frames, the azimuth turning by --orbit degrees from each to the next; --out "
                   "and --npy take a pattern such as orbit/frame_%04d.png, else get _0000, _0001, ... before "
@@ -531,7 +574,8 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
   sub->add_option("--movie", args->movie, "also write the frames as an H.264 MP4 movie through ffmpeg (from PATH, or $SORTLAST_FFMPEG)");
   sub->add_option("--movie-fps", args->movie_fps, "frames per second of the --movie")->capture_default_str();
   sub->add_flag("--quiet", args->quiet, "no progress lines, no progress bar");
-  sub->callback([args, orbit, &runner] {
+  sub->callback([args, sub, orbit, &runner] {
+    args->threads_given = sub->count("--threads") > 0;
     args->orbit_given = orbit->count() > 0;
     runner = [args](Communicator& comm) { return run(comm, *args); };
   });
