@@ -35,10 +35,11 @@ def fresh(folder, name):
 
 
 def test_frame_equals_single_render(args, folder):
-    for ranks, pixel in ((1, "rgba32"), (3, "rgba32"), (3, "ga64"), (2, "rgba8")):
-        what = f"P={ranks} {pixel}"
-        work = fresh(folder, f"equal{ranks}{pixel}")
-        common = ["--format", pixel, "--method", "bsbrc"]
+    for ranks, pixel, threads in ((1, "rgba32", 1), (3, "rgba32", 1), (3, "ga64", 1), (2, "rgba8", 1),
+                                  (1, "rgba32", 2)):
+        what = f"P={ranks} {pixel} {threads} threads"
+        work = fresh(folder, f"equal{ranks}{pixel}{threads}")
+        common = ["--format", pixel, "--method", "bsbrc", "--threads", str(threads)]
         p = render(args, ranks, common + ["--frames", "3", "--orbit", "90", "--out", "f_%d.png", "--npy", "f_%d.npy"],
                    work)
         check(p.returncode == 0, f"{what} orbit: exit {p.returncode}: {p.stderr.strip()}")
