@@ -4,10 +4,10 @@
 // optionally the .npy and the statistics. With --frames N the volume is read and distributed
 // once, then each frame (the azimuth turned by --orbit degrees) is rendered, composited by one
 // compositor and written as a numbered PNG and optionally a movie frame.
-#include <algorithm>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -174,6 +174,7 @@ class FrameCompositor {
       return compositor_.composite(std::span<const P>(out, count), order);
     }
   }
+
  private:
   Compositor<P> compositor_;
   Image<P> converted_;
@@ -198,6 +199,7 @@ struct FrameTimes {
   Summary summary;
 };
 
+// The median over frames of what `field` reads from each.
 template <class F>
 double median_of(const std::vector<FrameTimes>& times, F field) {
   std::vector<double> values;
@@ -211,6 +213,7 @@ std::string frame_range(const FramePaths& paths, std::int64_t frames) {
   return paths.path(0) + " ... " + paths.path(frames - 1);
 }
 
+// What this rank measured about its subimage `rendered` and how it was rendered.
 SubimageStats subimage_stats(const Image<RGBA32>& rendered, const Partition& part, const RenderStats& rstats) {
   SubimageStats mine;
   const double all = static_cast<double>(rendered.pixel_count());
@@ -234,6 +237,7 @@ SubimageStats subimage_stats(const Image<RGBA32>& rendered, const Partition& par
   return mine;
 }
 
+// The statistics' "frames" (one entry per frame) and "frame_summary" (medians, frames per second).
 nlohmann::json frames_json(const std::vector<FrameTimes>& times, double orbit, double t_loop) {
   nlohmann::json list = nlohmann::json::array();
   std::vector<double> render, frame, wall;
