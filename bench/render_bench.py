@@ -12,7 +12,7 @@ smallest spacing) at each thread count; the time per frame is the median over th
 Both also report CPU time: on a shared machine the gap between wall and CPU time is waiting.
 
 The images at azimuth 0 are compared (PSNR over RGB in [0, 1], correlation of the luminance);
-at the smallest size they are written side by side (ours | VTK | 4 x |difference|) as PNGs for
+at the smallest size they are written side by side (ours | VTK | |difference|) as PNGs for
 docs/rendering.md. Then P = 1 x 2 threads against P = 2 x 1 thread (mpirun) on the first case
 at 768. Results: OUT/render_bench.json and OUT/render_bench.md (the tables).
 
@@ -154,7 +154,7 @@ def main():
                 row["psnr"], row["correlation"] = compare(a, b)
                 if size == min(sizes):
                     picture = pictures / f"{case}-{size}.png"
-                    write_png(picture, np.concatenate([a, b, np.clip(4 * np.abs(a - b), 0, 1)], axis=1))
+                    write_png(picture, np.concatenate([a, b, np.abs(a - b)], axis=1))
                     row["picture"] = str(picture.relative_to(ROOT)) if picture.is_relative_to(ROOT) else str(picture)
                 result["rows"].append(row)
                 line = f"{case} {size}: " + ", ".join(
