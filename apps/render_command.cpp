@@ -1,19 +1,30 @@
 // `sortlast render`: the whole sort-last pipeline of the paper's Figure 1. In the partitioning
 // phase every rank reads (or generates) only its own k-d brick; each rank ray-casts its brick into
 // a full-size subimage; the subimages are composited in visibility order; rank 0 writes the PNG,
-// optionally the .npy and the statistics.
+// optionally the .npy and the statistics. With --frames N the volume is read and distributed
+// once, then each frame (the azimuth turned by --orbit degrees) is rendered, composited by one
+// compositor and written as a numbered PNG and optionally a movie frame.
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <span>
+#include <type_traits>
 
 #include "command.hpp"
 #include "sortlast/composite/compositor.hpp"
 #include "sortlast/io/atomic_file.hpp"
+#include "sortlast/io/frame_paths.hpp"
+#include "sortlast/io/frame_writer.hpp"
 #include "sortlast/io/image_io.hpp"
+#include "sortlast/io/movie.hpp"
 #include "sortlast/io/npy.hpp"
 #include "sortlast/io/png.hpp"
 #include "sortlast/io/resident_memory.hpp"
@@ -23,6 +34,7 @@
 #include "sortlast/render/camera.hpp"
 #include "sortlast/render/pixel_convert.hpp"
 #include "sortlast/render/raycast.hpp"
+#include "sortlast/render/threads.hpp"
 #include "sortlast/render/transfer_function.hpp"
 #include "sortlast/volume/load.hpp"
 
@@ -40,6 +52,13 @@ struct RenderArgs : CompositingChoice, ViewChoice {
   bool strict = false;
   std::string save_subimages;
   int repeat = 1;
+  std::int64_t frames = 1;
+  double orbit = 0;
+  bool orbit_given = false;  // else 360 / frames
+  std::string movie;
+  double movie_fps = 24;
+  int threads = 0;  // when not given: default_render_threads
+  bool threads_given = false;
 };
 
 double now() {
@@ -69,7 +88,9 @@ struct SubimageStats {
   double rect_density = 0;       // non-blank pixels / bounding rectangle (0 when empty)
   double t_partition = 0, t_render = 0;
   double rays = 0, samples = 0;
-  double peak_rss_bytes = 0, brick_voxels = 0;  // at the end; stored voxels, ghosts included
+  double t_render_cpu = 0, t_prepare = 0, threads = 1, shaded = 0, skipped_empty = 0, skipped_terminated = 0;
+  double brick_bytes = 0, brick_voxels = 0;
+  double peak_rss_bytes = 0;  // this rank's peak resident memory at the end of the run
 };
 
 std::vector<SubimageStats> gather_subimage_stats(Communicator& comm, const SubimageStats& mine) {
@@ -102,34 +123,265 @@ std::optional<RawSpec> raw_spec(const RenderArgs& args) {
   return raw;
 }
 
+// Whether what this process writes to stderr reaches a terminal: its stderr is one, or it is a
+// pipe to mpirun (which passes every rank's stderr on) whose own stderr is one. Linux's /proc.
+bool stderr_reaches_terminal() {
+  if (::isatty(STDERR_FILENO) == 1) return true;
+  struct stat mine {};
+  if (::fstat(STDERR_FILENO, &mine) != 0 || !S_ISFIFO(mine.st_mode)) return false;
+  std::error_code error;
+  const std::string parent =
+      std::filesystem::read_symlink("/proc/" + std::to_string(::getppid()) + "/fd/2", error).string();
+  return !error && (parent.starts_with("/dev/pts/") || parent.starts_with("/dev/tty"));
+}
+
+// The progress of a run of many frames on rank 0's terminal: one line redrawn with \r, on stderr.
+class FrameProgressBar {
+ public:
+  // Draws only when `on` and stderr reaches a terminal.
+  FrameProgressBar(bool on, std::int64_t frames) : on_(on && stderr_reaches_terminal()), frames_(frames) {}
+  // Shows `done` of the frames finished `seconds` after the first began.
+  void update(std::int64_t done, double seconds) const {
+    if (!on_) return;
+    constexpr int kWidth = 30;
+    const int filled = static_cast<int>(kWidth * done / frames_);
+    std::fprintf(stderr, "\rframe %lld/%lld [%s%s] %.2f fps", static_cast<long long>(done),
+                 static_cast<long long>(frames_), std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                 std::string(static_cast<std::size_t>(kWidth - filled), '.').c_str(),
+                 seconds > 0 ? static_cast<double>(done) / seconds : 0.0);
+    if (done == frames_) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  bool on_;
+  std::int64_t frames_;
+};
+
+// One compositor for every frame of a run: composite() hands it this rank's rendered subimage
+// of a frame (converted to P, in a buffer kept across frames, unless P is RGBA32) and the ranks'
+// visibility order (front to back), and returns what the compositor left on this rank.
 template <class P>
-int composite_and_write(Communicator& comm, Image<RGBA32> rendered, const CompositeOptions& options,
-                        const RenderArgs& args, const Method& method, PixelFormat format,
-                        const Partition& part, const SubimageStats& mine, double t_read,
-                        const Progress& progress) {
-  const std::int64_t width = rendered.width(), height = rendered.height();
-  Image<P> local = convert_image<P>(rendered);
-  rendered = Image<RGBA32>();
-  // One compositor for every repetition (it starts each call with a barrier); the last frame's
-  // image and statistics are written.
-  Compositor<P> compositor(comm, width, height, options);
-  CompositeResult<P> result;
-  std::vector<Summary> runs;
-  double t_composite = 0;
-  for (int i = 0; i < args.repeat; ++i) {
-    const double start = now();
-    const CompositeFrame<P>& frame = compositor.composite(std::span<const P>(local.data(), local.pixels().size()));
-    t_composite = comm.max(now() - start);
-    runs.push_back(frame.summary);
-    if (i + 1 == args.repeat) {
-      result.all = frame.all;
-      if (comm.rank() == 0) result.image = compositor.release_image();
+class FrameCompositor {
+ public:
+  FrameCompositor(Communicator& comm, std::int64_t width, std::int64_t height, const CompositeOptions& options)
+      : compositor_(comm, width, height, options) {}
+  const CompositeFrame<P>& composite(const Image<RGBA32>& rendered, std::span<const int> order) {
+    const auto count = static_cast<std::size_t>(rendered.pixel_count());
+    if constexpr (std::is_same_v<P, RGBA32>) {
+      return compositor_.composite(std::span<const P>(rendered.data(), count), order);
+    } else {
+      if (converted_.width() != rendered.width() || converted_.height() != rendered.height())
+        converted_ = Image<P>(rendered.width(), rendered.height());
+      P* out = converted_.data();
+      for (std::size_t i = 0; i < count; ++i) out[i] = convert_pixel<P>(rendered.data()[i]);
+      return compositor_.composite(std::span<const P>(out, count), order);
     }
   }
-  SubimageStats at_end = mine;
-  at_end.peak_rss_bytes = static_cast<double>(peak_resident_bytes());
-  const std::vector<SubimageStats> subimages = gather_subimage_stats(comm, at_end);
-  progress.line("composite: %s over %d ranks in %.3f s", method_name(method).c_str(), comm.size(), t_composite);
+
+ private:
+  Compositor<P> compositor_;
+  Image<P> converted_;
+};
+
+// What is decided once for all frames, before the volume is read.
+struct FramePlan {
+  Method method;
+  PixelFormat format{};
+  CompositeOptions options;
+  FramePaths png, npy;  // the names of each frame's --out and --npy
+  double orbit = 0;     // degrees of azimuth from one frame to the next
+};
+
+// What one frame took: t_render on each rank its own until the end of the run, then the largest
+// over ranks; t_wall rank 0's, from the camera until the frame is handed to the writer thread;
+// summary the compositor's totals on rank 0 (of the last call when --repeat), its t_frame the
+// compositing wall time.
+struct FrameTimes {
+  double azimuth = 0;
+  double t_render = 0, t_wall = 0;
+  Summary summary;
+};
+
+// The median over frames of what `field` reads from each.
+template <class F>
+double median_of(const std::vector<FrameTimes>& times, F field) {
+  std::vector<double> values;
+  for (const FrameTimes& t : times) values.push_back(field(t));
+  return median(values);
+}
+
+// "a.png" for one file, "a_0000.png ... a_0035.png" for several.
+std::string frame_range(const FramePaths& paths, std::int64_t frames) {
+  if (frames == 1) return paths.path(0);
+  return paths.path(0) + " ... " + paths.path(frames - 1);
+}
+
+// What this rank measured about its subimage `rendered` and how it was rendered.
+SubimageStats subimage_stats(const Image<RGBA32>& rendered, const Partition& part, const RenderStats& rstats) {
+  SubimageStats mine;
+  const double all = static_cast<double>(rendered.pixel_count());
+  const std::int64_t nonblank = count_nonblank(rendered);
+  const Rect rect = bounding_rect(rendered);
+  mine.nonblank_fraction = static_cast<double>(nonblank) / all;
+  mine.rect_fraction = static_cast<double>(rect.area()) / all;
+  mine.rect_density = rect.area() > 0 ? static_cast<double>(nonblank) / static_cast<double>(rect.area()) : 0.0;
+  mine.t_partition = part.seconds;
+  mine.t_render = rstats.seconds;
+  mine.rays = static_cast<double>(rstats.rays);
+  mine.samples = static_cast<double>(rstats.samples);
+  mine.t_render_cpu = rstats.cpu_seconds;
+  mine.t_prepare = rstats.prepare_seconds;
+  mine.threads = rstats.threads;
+  mine.shaded = static_cast<double>(rstats.shaded);
+  mine.skipped_empty = static_cast<double>(rstats.skipped_empty);
+  mine.skipped_terminated = static_cast<double>(rstats.skipped_terminated);
+  mine.brick_bytes = static_cast<double>(rstats.brick_bytes);
+  mine.brick_voxels = static_cast<double>(part.brick.voxel_count());
+  return mine;
+}
+
+// The statistics' "frames" (one entry per frame) and "frame_summary" (medians, frames per second).
+nlohmann::json frames_json(const std::vector<FrameTimes>& times, double orbit, double t_loop) {
+  nlohmann::json list = nlohmann::json::array();
+  std::vector<double> render, frame, wall;
+  for (std::size_t f = 0; f < times.size(); ++f) {
+    const FrameTimes& t = times[f];
+    list.push_back({{"frame", f}, {"azimuth", t.azimuth}, {"t_render", t.t_render}, {"t_frame", t.summary.t_frame},
+                    {"t_wall", t.t_wall}, {"t_comp", t.summary.t_comp}, {"t_comm", t.summary.t_comm},
+                    {"t_total", t.summary.t_total}, {"m_max", t.summary.m_max}});
+    render.push_back(t.t_render);
+    frame.push_back(t.summary.t_frame);
+    wall.push_back(t.t_wall);
+  }
+  const double count = static_cast<double>(times.size());
+  return {{"frames", list},
+          {"frame_summary",
+           {{"count", times.size()}, {"orbit", orbit}, {"t_loop", t_loop},
+            {"frames_per_second", t_loop > 0 ? count / t_loop : 0.0}, {"median_t_render", median(render)},
+            {"median_t_frame", median(frame)}, {"median_t_wall", median(wall)}}}};
+}
+
+// Renders, composites and writes every frame (the azimuth turning by plan.orbit), then the
+// statistics. Collective; returns the exit code, the same on every rank.
+template <class P>
+int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& plan, const Partition& part,
+                  const TransferFunction& tf, const RenderOptions& render_options, double t_read,
+                  const Progress& progress) {
+  const bool one_frame = args.frames == 1;
+  const std::int64_t width = args.size, height = args.size;
+  const VolumeFrame frame{part.info.dims, part.info.spacing};
+  FrameCompositor<P> compositor(comm, width, height, plan.options);
+  // One renderer for all frames: its tables and empty-space blocks are built once, and frame 0's
+  // t_render includes that preparation (as render_brick's does). Rank 0's movie is started before
+  // the first frame, so that a failing ffmpeg costs no rendering.
+  std::optional<BrickRenderer> renderer;
+  std::unique_ptr<MovieWriter> movie;
+  std::string error = attempt([&] { renderer.emplace(part.brick, part.info, tf, render_options); });
+  if (comm.rank() == 0 && !args.movie.empty() && error.empty())
+    error = attempt([&] { movie = std::make_unique<MovieWriter>(args.movie, width, height, args.movie_fps); });
+  if (any_rank_failed(comm, error)) return 1;
+  // Rank 0's writer thread, made after the movie it writes to (and so ended before it).
+  std::optional<FrameWriter> writer;
+  if (comm.rank() == 0) writer.emplace();
+
+  const FrameProgressBar bar(comm.rank() == 0 && !args.quiet && !one_frame, args.frames);
+  std::vector<FrameTimes> times(static_cast<std::size_t>(args.frames));
+  std::vector<Summary> runs;        // every compositing run: the repeats of one frame, or one per frame
+  std::vector<RankStats> last_all;  // the last frame's per-rank compositing statistics (rank 0)
+  std::vector<int> last_order;
+  SubimageStats mine;               // this rank's subimage of the last frame
+  double t_composite = 0;
+  const double loop_start = now();
+  for (std::int64_t f = 0; f < args.frames; ++f) {
+    FrameTimes& t = times[static_cast<std::size_t>(f)];
+    const double frame_start = now();
+    t.azimuth = args.azimuth + static_cast<double>(f) * plan.orbit;
+    const Camera camera = make_camera({t.azimuth, args.elevation, args.zoom, args.perspective}, frame, width, height);
+    std::vector<int> order = visibility_order(part.tree, camera, frame);
+    RenderStats rstats;
+    Image<RGBA32> rendered = renderer->render(camera, &rstats);
+    if (f == 0) {
+      rstats.prepare_seconds = renderer->prepare_seconds();
+      rstats.seconds += rstats.prepare_seconds;
+      rstats.cpu_seconds += renderer->prepare_cpu_seconds();
+    }
+    t.t_render = rstats.seconds;
+    if (f + 1 == args.frames) {
+      mine = subimage_stats(rendered, part, rstats);
+      last_order = order;
+    }
+    if (one_frame) {
+      const double t_render = comm.max(rstats.seconds);
+      progress.line("render: %lldx%lld %s in %.3f s (slowest rank, %d threads each)", static_cast<long long>(width),
+                    static_cast<long long>(height), std::string(format_name(plan.format)).c_str(), t_render,
+                    render_options.threads);
+    }
+
+    // The subimages themselves, for compositing elsewhere: sub_<position>.npy, front to back.
+    if (!args.save_subimages.empty()) {
+      error = attempt([&] {
+        const std::size_t position =
+            static_cast<std::size_t>(std::find(order.begin(), order.end(), comm.rank()) - order.begin());
+        char name[32];
+        std::snprintf(name, sizeof name, "sub_%03zu.npy", position);
+        write_npy(std::filesystem::path(args.save_subimages) / name, npy_from_image(rendered, NpyType::float32));
+      });
+      if (any_rank_failed(comm, error)) return 1;
+      progress.line("wrote %d subimages (front to back) to %s", comm.size(), args.save_subimages.c_str());
+    }
+
+    // Compositing phase, with one compositor for all frames and repetitions (each call starts
+    // with a barrier). Before it the ranks agree on whether rank 0 wrote the previous frames.
+    if (writer && error.empty()) error = writer->error();
+    if (any_rank_failed(comm, error)) return 1;
+    const CompositeFrame<P>* composited = nullptr;
+    for (int i = 0; i < args.repeat; ++i) {
+      const double start = now();
+      composited = &compositor.composite(rendered, order);
+      if (one_frame) t_composite = comm.max(now() - start);
+      runs.push_back(composited->summary);
+    }
+    t.summary = composited->summary;
+    if (f + 1 == args.frames) last_all = composited->all;
+    if (one_frame)
+      progress.line("composite: %s over %d ranks in %.3f s", method_name(plan.method).c_str(), comm.size(),
+                    t_composite);
+
+    // Output of the frame: rank 0 converts it for display and hands it to its writer thread,
+    // which compresses, writes and syncs the files while the next frame is rendered.
+    if (comm.rank() == 0 && error.empty())
+      error = attempt([&] {
+        const std::span<const P> image = composited->image;
+        std::vector<std::uint8_t> rgb;
+        if (!args.out.empty() || movie) rgb = display_rgb(image);
+        std::optional<NpyArray> npy;
+        if (!args.npy.empty()) {
+          Image<P> copy(width, height);
+          std::copy(image.begin(), image.end(), copy.data());
+          npy = npy_from_image(copy, plan.format == PixelFormat::ga64 ? NpyType::float64 : NpyType::float32);
+        }
+        const std::string png_path = args.out.empty() ? "" : plan.png.path(f);
+        const std::string npy_path = args.npy.empty() ? "" : plan.npy.path(f);
+        writer->submit([rgb = std::move(rgb), npy = std::move(npy), png_path, npy_path, width, height,
+                        movie = movie.get()] {
+          if (!png_path.empty()) write_png(png_path, width, height, 3, rgb.data());
+          if (npy) write_npy(npy_path, *npy);
+          if (movie) movie->add_frame(rgb);
+        });
+      });
+    t.t_wall = now() - frame_start;
+    bar.update(f + 1, now() - loop_start);
+  }
+  if (writer && error.empty()) error = writer->finish();
+  if (movie && error.empty()) error = attempt([&] { movie->commit(); });
+  const double t_loop = now() - loop_start;
+  if (any_rank_failed(comm, error)) return 1;
+
+  // Statistics: every frame's times as the largest over ranks, the last frame's subimages.
+  for (FrameTimes& t : times) t.t_render = comm.max(t.t_render);
+  mine.peak_rss_bytes = static_cast<double>(peak_resident_bytes());
+  const std::vector<SubimageStats> subimages = gather_subimage_stats(comm, mine);
   if (!subimages.empty()) {
     const auto [lo, hi] = std::minmax_element(subimages.begin(), subimages.end(), [](const auto& a, const auto& b) {
       return a.peak_rss_bytes < b.peak_rss_bytes;
@@ -139,15 +391,10 @@ int composite_and_write(Communicator& comm, Image<RGBA32> rendered, const Compos
                   static_cast<int>(hi - subimages.begin()), lo->peak_rss_bytes / 1048576.0,
                   static_cast<int>(lo - subimages.begin()));
   }
-
-  const std::string error = comm.rank() != 0 ? std::string() : attempt([&] {
-    if (!args.out.empty()) write_png(args.out, result.image);
-    if (!args.npy.empty())
-      write_npy(args.npy, npy_from_image(result.image, format == PixelFormat::ga64 ? NpyType::float64
-                                                                                  : NpyType::float32));
-    if (!args.stats.empty()) {
-      nlohmann::json json = stats_to_json(method, format, width, height, result.all, runs);
-      double t_partition = 0, t_render = 0;
+  if (comm.rank() == 0 && !args.stats.empty())
+    error = attempt([&] {
+      nlohmann::json json = stats_to_json(plan.method, plan.format, width, height, last_all, runs);
+      double t_partition = 0, t_render = 0, samples_all = 0, bytes_per_voxel = 0;
       nlohmann::json sub = nlohmann::json::array();
       for (std::size_t r = 0; r < subimages.size(); ++r) {
         const SubimageStats& s = subimages[r];
@@ -161,8 +408,18 @@ int composite_and_write(Communicator& comm, Image<RGBA32> rendered, const Compos
                        {"t_render", s.t_render},
                        {"rays", static_cast<std::int64_t>(s.rays)},
                        {"samples", static_cast<std::int64_t>(s.samples)},
+                       {"shaded", static_cast<std::int64_t>(s.shaded)},
+                       {"skipped_empty", static_cast<std::int64_t>(s.skipped_empty)},
+                       {"skipped_terminated", static_cast<std::int64_t>(s.skipped_terminated)},
+                       {"threads", static_cast<int>(s.threads)},
+                       {"t_render_cpu", s.t_render_cpu},
+                       {"t_prepare", s.t_prepare},
+                       {"samples_per_second", s.t_render > 0 ? s.samples / s.t_render : 0.0},
+                       {"brick_bytes_per_voxel", s.brick_voxels > 0 ? s.brick_bytes / s.brick_voxels : 0.0},
                        {"peak_rss_bytes", static_cast<std::int64_t>(s.peak_rss_bytes)},
                        {"brick_voxels", static_cast<std::int64_t>(s.brick_voxels)}});
+        samples_all += s.samples;
+        bytes_per_voxel = std::max(bytes_per_voxel, s.brick_voxels > 0 ? s.brick_bytes / s.brick_voxels : 0.0);
         if (json.contains("per_rank") && r < json["per_rank"].size()) {
           json["per_rank"][r]["nonblank_fraction"] = s.nonblank_fraction;
           json["per_rank"][r]["rect_fraction"] = s.rect_fraction;
@@ -172,10 +429,16 @@ int composite_and_write(Communicator& comm, Image<RGBA32> rendered, const Compos
           json["per_rank"][r]["brick_voxels"] = static_cast<std::int64_t>(s.brick_voxels);
         }
       }
+      const nlohmann::json frames = frames_json(times, plan.orbit, t_loop);
       json["t_read"] = t_read;
       json["t_partition"] = t_partition;
-      json["t_render"] = t_render;
-      json["t_composite_wall"] = t_composite;
+      // One frame: its slowest rank's times; several: the medians over frames.
+      json["t_render"] = one_frame ? t_render : frames["frame_summary"]["median_t_render"].get<double>();
+      json["t_composite_wall"] = one_frame ? t_composite : frames["frame_summary"]["median_t_frame"].get<double>();
+      json["threads"] = static_cast<int>(subimages.front().threads);
+      // The last frame's: all ranks' samples over the slowest rank's time.
+      json["samples_per_second"] = t_render > 0 ? samples_all / t_render : 0.0;
+      json["brick_bytes_per_voxel"] = bytes_per_voxel;  // the largest over ranks
       json["subimages"] = sub;
       json["volume"] = {{"source", part.info.source},
                         {"dims", part.info.dims},
@@ -188,14 +451,21 @@ int composite_and_write(Communicator& comm, Image<RGBA32> rendered, const Compos
                         {"read", part.read.how}};
       json["view"] = {{"transfer", args.transfer}, {"azimuth", args.azimuth}, {"elevation", args.elevation},
                       {"zoom", args.zoom}, {"perspective", args.perspective}, {"step", args.step}};
-      json["order"] = options.order;
+      json["order"] = last_order;
+      json["frames"] = frames["frames"];
+      json["frame_summary"] = frames["frame_summary"];
       const std::string text = json.dump(2) + "\n";
       write_file_atomically(args.stats, std::as_bytes(std::span(text)));
-    }
-  });
+    });
   if (any_rank_failed(comm, error)) return 1;
-  if (!args.out.empty()) progress.line("wrote %s", args.out.c_str());
-  if (!args.npy.empty()) progress.line("wrote %s", args.npy.c_str());
+  if (!one_frame)
+    progress.line("%lld frames in %.3f s, %.2f frames per second (median render %.3f s, composite %.3f s)",
+                  static_cast<long long>(args.frames), t_loop, static_cast<double>(args.frames) / t_loop,
+                  median_of(times, [](const FrameTimes& t) { return t.t_render; }),
+                  median_of(times, [](const FrameTimes& t) { return t.summary.t_frame; }));
+  if (!args.out.empty()) progress.line("wrote %s", frame_range(plan.png, args.frames).c_str());
+  if (!args.npy.empty()) progress.line("wrote %s", frame_range(plan.npy, args.frames).c_str());
+  if (!args.movie.empty()) progress.line("wrote %s", args.movie.c_str());
   if (!args.stats.empty()) progress.line("wrote %s", args.stats.c_str());
   return 0;
 }
@@ -207,6 +477,8 @@ int run(Communicator& comm, const RenderArgs& args) {
   PixelFormat format{};
   CompositeOptions options;
   std::optional<RawSpec> raw;
+  FramePaths png_paths, npy_paths;
+  double orbit = 0;
   std::string error = attempt([&] {
     method = parse_method(args.method);
     format = parse_format(args.format);
@@ -217,11 +489,31 @@ int run(Communicator& comm, const RenderArgs& args) {
     if (args.size < 1 || args.size > 16384) throw std::invalid_argument("--size must be in 1..16384");
     if (!(args.zoom > 0)) throw std::invalid_argument("--zoom must be positive");
     if (!(args.step > 0) || args.step > 100) throw std::invalid_argument("--step must be in (0, 100]");
+    if (args.threads_given && (args.threads < 1 || args.threads > kMaxRenderThreads))
+      throw std::invalid_argument("--threads must be in 1.." + std::to_string(kMaxRenderThreads) + ", not " +
+                                  std::to_string(args.threads));
     raw = raw_spec(args);
+    if (args.frames < 1 || args.frames > 1000000)
+      throw std::invalid_argument("--frames must be in 1..1000000, not " + std::to_string(args.frames));
+    if (!std::isfinite(args.azimuth)) throw std::invalid_argument("--azimuth must be a finite number of degrees");
+    if (args.orbit_given && !std::isfinite(args.orbit))
+      throw std::invalid_argument("--orbit must be a finite number of degrees per frame");
+    orbit = args.orbit_given ? args.orbit : 360.0 / static_cast<double>(args.frames);
+    if (args.frames > 1 && args.repeat > 1) throw std::invalid_argument("--repeat needs --frames 1");
+    if (args.frames > 1 && !args.save_subimages.empty()) throw std::invalid_argument("--save-subimages needs --frames 1");
+    if (!(args.movie_fps > 0) || args.movie_fps > 1000) throw std::invalid_argument("--movie-fps must be in (0, 1000]");
+    if (!args.out.empty()) png_paths = FramePaths(args.out, args.frames, "--out");
+    if (!args.npy.empty()) npy_paths = FramePaths(args.npy, args.frames, "--npy");
   });
   if (error.empty() && comm.rank() == 0) {
-    for (const auto& [path, option] : {std::pair{args.out, "--out"}, {args.npy, "--npy"}, {args.stats, "--stats"}})
+    const std::string first_png = args.out.empty() ? "" : png_paths.path(0);
+    const std::string first_npy = args.npy.empty() ? "" : npy_paths.path(0);
+    for (const auto& [path, option] : {std::pair{first_png, "--out"}, {first_npy, "--npy"}, {args.stats, "--stats"},
+                                       {args.movie, "--movie"}})
       if (error.empty()) error = check_output_folder(path, option);
+    if (error.empty() && !args.movie.empty())
+      if (const std::string missing = attempt([] { (void)find_ffmpeg(); }); !missing.empty())
+        error = "--movie " + args.movie + ": " + missing;
     if (error.empty() && !args.save_subimages.empty() && !std::filesystem::is_directory(args.save_subimages))
       error = "--save-subimages " + args.save_subimages + ": not a folder";
   }
@@ -262,53 +554,18 @@ int run(Communicator& comm, const RenderArgs& args) {
   progress.line("partition: %d k-d bricks (%s), %lld..%lld voxels per brick with ghosts", comm.size(),
                 part.read.how.c_str(), static_cast<long long>(fewest_voxels), static_cast<long long>(most_voxels));
 
-  // Rendering phase.
+  // Rendering phase, then compositing and output, for every frame.
   const VolumeFrame frame{part.info.dims, part.info.spacing};
-  Camera camera;
   error = attempt([&] {
-    camera = make_camera({args.azimuth, args.elevation, args.zoom, args.perspective}, frame, args.size, args.size);
+    (void)make_camera({args.azimuth, args.elevation, args.zoom, args.perspective}, frame, args.size, args.size);
   });
   if (any_rank_failed(comm, error)) return 1;
-  options.order = visibility_order(part.tree, camera, frame);
   RenderOptions render_options;
   render_options.step = args.step;
-  RenderStats rstats;
-  Image<RGBA32> rendered = render_brick(part.brick, part.info, tf, camera, render_options, &rstats);
-  SubimageStats mine;
-  {
-    const double all = static_cast<double>(rendered.pixel_count());
-    const std::int64_t nonblank = count_nonblank(rendered);
-    const Rect rect = bounding_rect(rendered);
-    mine.nonblank_fraction = static_cast<double>(nonblank) / all;
-    mine.rect_fraction = static_cast<double>(rect.area()) / all;
-    mine.rect_density = rect.area() > 0 ? static_cast<double>(nonblank) / static_cast<double>(rect.area()) : 0.0;
-    mine.t_partition = part.seconds;
-    mine.t_render = rstats.seconds;
-    mine.rays = static_cast<double>(rstats.rays);
-    mine.samples = static_cast<double>(rstats.samples);
-    mine.brick_voxels = static_cast<double>(part.brick.voxel_count());
-  }
-  const double t_render = comm.max(rstats.seconds);
-  progress.line("render: %lldx%lld %s in %.3f s (slowest rank)", static_cast<long long>(args.size),
-                static_cast<long long>(args.size), std::string(format_name(format)).c_str(), t_render);
-
-  // The subimages themselves, for compositing elsewhere: sub_<position>.npy, front to back.
-  if (!args.save_subimages.empty()) {
-    error = attempt([&] {
-      const std::size_t position = static_cast<std::size_t>(
-          std::find(options.order.begin(), options.order.end(), comm.rank()) - options.order.begin());
-      char name[32];
-      std::snprintf(name, sizeof name, "sub_%03zu.npy", position);
-      write_npy(std::filesystem::path(args.save_subimages) / name, npy_from_image(rendered, NpyType::float32));
-    });
-    if (any_rank_failed(comm, error)) return 1;
-    progress.line("wrote %d subimages (front to back) to %s", comm.size(), args.save_subimages.c_str());
-  }
-
-  // Compositing phase and output.
+  render_options.threads = args.threads_given ? args.threads : default_render_threads(ranks_on_this_node());
+  const FramePlan plan{method, format, options, png_paths, npy_paths, orbit};
   return visit_format(format, [&](auto pixel) {
-    return composite_and_write<decltype(pixel)>(comm, std::move(rendered), options, args, method, format, part, mine,
-                                                t_read, progress);
+    return render_frames<decltype(pixel)>(comm, args, plan, part, tf, render_options, t_read, progress);
   });
 }
 
@@ -336,9 +593,24 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
   sub->add_option("--repeat", args->repeat, "composite the same subimages this many times; times are medians")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
-  sub->add_flag("--quiet", args->quiet, "no progress lines");
+  sub->add_option("--threads", args->threads,
+                  "threads casting rays in each rank (default: the rank's cores, its affinity mask shared "
+                  "among the ranks on its node)");
+  sub->add_option("--frames", args->frames,
+                  "render this many frames, the azimuth turning by --orbit degrees from each to the next; --out "
+                  "and --npy take a pattern such as orbit/frame_%04d.png, else get _0000, _0001, ... before "
+                  "the extension")
+      ->capture_default_str();
+  CLI::Option* orbit = sub->add_option("--orbit", args->orbit, "degrees of azimuth per frame (default 360 / --frames)");
+  sub->add_option("--movie", args->movie, "also write the frames as an H.264 MP4 movie through ffmpeg (from PATH, or $SORTLAST_FFMPEG)");
+  sub->add_option("--movie-fps", args->movie_fps, "frames per second of the --movie")->capture_default_str();
+  sub->add_flag("--quiet", args->quiet, "no progress lines, no progress bar");
   sub->add_flag("--strict", args->strict, "refuse a volume with NaN or infinite voxels (else they are transparent)");
-  sub->callback([args, &runner] { runner = [args](Communicator& comm) { return run(comm, *args); }; });
+  sub->callback([args, sub, orbit, &runner] {
+    args->threads_given = sub->count("--threads") > 0;
+    args->orbit_given = orbit->count() > 0;
+    runner = [args](Communicator& comm) { return run(comm, *args); };
+  });
 }
 
 }  // namespace sortlast::app
