@@ -7,7 +7,7 @@
 // (up to rounding and early ray termination at `termination` opacity). Each ray is clipped once
 // to the run of lattice samples the brick owns, so no sample tests ownership.
 //
-// Memory: the brick's float32 voxels (4 bytes a voxel) plus one byte per 8^3 block for empty-space
+// Memory: the brick's float32 voxels (4 bytes a voxel) plus one byte per 4^3 block for empty-space
 // skipping; the gradient is computed on the fly from the voxels and the ghost layers (central
 // differences, one-sided at the volume's faces), with the same arithmetic a stored gradient had.
 //
@@ -30,7 +30,7 @@ struct RenderOptions {
   double step = 0.5;             // sample distance, as a fraction of the smallest voxel spacing
   float termination = 0.999f;    // a ray stops once its opacity in this brick reaches this
   int table_entries = 4096;      // transfer function lookup table size over [min, max]
-  bool skip_empty_space = true;  // skip blocks of 8^3 cells that are wholly transparent (the
+  bool skip_empty_space = true;  // skip blocks of 4^3 cells that are wholly transparent (the
                                  // image is the same either way, only faster)
   int threads = 1;               // OpenMP threads casting rays (1..kMaxRenderThreads)
 };
