@@ -21,6 +21,7 @@ namespace {
 py::dtype channel_dtype(sl::PixelFormat format) {
   switch (format) {
     case sl::PixelFormat::rgba32:
+    case sl::PixelFormat::rgbaz32:
     case sl::PixelFormat::ga32: return py::dtype::of<float>();
     case sl::PixelFormat::ga64: return py::dtype::of<double>();
     case sl::PixelFormat::rgba8: return py::dtype::of<std::uint8_t>();

@@ -36,6 +36,35 @@ static void expected(int ranks, const int* order, int half, float* out) {
     }
 }
 
+/* The RGBA + depth pixel (x, y) of rank `r` for depth compositing: opaque, at a depth that ties
+ * with other ranks' now and then, or the background (+inf) on every fourth column of the rank. */
+static void draw_depth(int r, int x, int y, float* p) {
+  const int blank = (x + r) % 4 == 0;
+  p[0] = (float)(r + 1) / 8.0f;
+  p[1] = (float)(x % 3) / 2.0f;
+  p[2] = (float)(y % 5) / 4.0f;
+  p[3] = blank ? 0.0f : 1.0f;
+  p[4] = blank ? INFINITY : (float)((x * 7 + y * 3 + r * 5) % 6);
+}
+
+/* Whether `out` holds, at every pixel, the nearest non-blank fragment of the ranks (ties to the
+ * lowest rank), and (0, 0, 0, 0, +inf) where no rank has one. */
+static int depth_correct(int ranks, const float* out) {
+  for (int y = 0; y < HEIGHT; ++y)
+    for (int x = 0; x < WIDTH; ++x) {
+      float best[5] = {0.0f, 0.0f, 0.0f, 0.0f, INFINITY};
+      for (int r = 0; r < ranks; ++r) {
+        float p[5];
+        draw_depth(r, x, y, p);
+        if (p[3] > 0.0f && p[4] < best[4])
+          for (int c = 0; c < 5; ++c) best[c] = p[c];
+      }
+      for (int c = 0; c < 5; ++c)
+        if (out[5 * (y * WIDTH + x) + c] != best[c]) return 0;
+    }
+  return 1;
+}
+
 /* The largest difference between two images. */
 static float max_difference(const float* a, const float* b) {
   float worst = 0.0f;
@@ -98,6 +127,25 @@ int main(int argc, char** argv) {
     else if (rank == 0) printf("C, half %d: a bad order is refused: %s\n", half, sl_error(c));
   }
   sl_compositor_destroy(c);
+
+  /* Depth compositing (SL_RGBAZ32): no order, the nearest fragment wins. */
+  if (!failed) {
+    float* depth_mine = malloc(sizeof(float) * 5 * WIDTH * HEIGHT);
+    float* depth_out = malloc(sizeof(float) * 5 * WIDTH * HEIGHT);
+    for (int y = 0; y < HEIGHT; ++y)
+      for (int x = 0; x < WIDTH; ++x) draw_depth(rank, x, y, depth_mine + 5 * (y * WIDTH + x));
+    sl_compositor* d = sl_compositor_create(comm, WIDTH, HEIGHT, SL_RGBAZ32, "radixk-brc");
+    if (d == NULL || sl_composite(d, depth_mine, NULL, 0, depth_out) != 0) {
+      fprintf(stderr, "rank %d: depth compositing failed: %s\n", world_rank, d ? sl_error(d) : "no compositor");
+      failed = 1;
+    } else if (rank == 0) {
+      failed = !depth_correct(ranks, depth_out);
+      printf("C, half %d of %d ranks, depth: %s\n", half, ranks, failed ? "WRONG" : "nearest fragments");
+    }
+    sl_compositor_destroy(d);
+    free(depth_mine);
+    free(depth_out);
+  }
 
   int any_failed = 0;
   MPI_Allreduce(&failed, &any_failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);

@@ -15,8 +15,10 @@ extern "C" {
 typedef struct sl_compositor sl_compositor;
 
 /* Pixel formats, channels interleaved per pixel: RGBA as float, grey + opacity as double, grey +
- * opacity as float, RGBA as uint8_t (0..255). */
-typedef enum { SL_RGBA32, SL_GA64, SL_GA32, SL_RGBA8 } sl_format;
+ * opacity as float, RGBA as uint8_t (0..255); and RGBA + depth as float, composited by depth
+ * (nearest non-blank fragment wins, ties to the earlier rank of the order; blank: opacity 0 or
+ * depth +inf; blank result pixels read 0, 0, 0, 0, +inf). */
+typedef enum { SL_RGBA32, SL_GA64, SL_GA32, SL_RGBA8, SL_RGBAZ32 } sl_format;
 
 /* Makes a compositor of width x height images of `format` with `method` ("bsbrc", "bs", "bsbr",
  * "bslc", "radixk", "direct", "<schedule>-<encoding>", "serial"; NULL means "bsbrc") over a

@@ -29,12 +29,15 @@ enum class PixelFormat {
   ga64,    // grey, opacity as double
   ga32,    // grey, opacity as float
   rgba8,   // red, green, blue, opacity as uint8_t (0..255)
+  rgbaz32, // red, green, blue, opacity, depth as float: composited by depth (the nearest
+           // non-blank fragment wins, ties to the earlier rank of the order; no order needed).
+           // Blank: opacity 0 or depth +inf; blank result pixels read (0, 0, 0, 0, +inf).
 };
 
 // The number of channels and the bytes of one pixel of `format`.
 int channels(PixelFormat format);
 std::size_t pixel_bytes(PixelFormat format);
-// "rgba32", "ga64", "ga32", "rgba8", and back; parse throws Error on any other name.
+// "rgba32", "ga64", "ga32", "rgba8", "rgbaz32", and back; parse throws Error on any other name.
 std::string_view format_name(PixelFormat format);
 PixelFormat parse_pixel_format(std::string_view name);
 

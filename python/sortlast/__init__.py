@@ -22,7 +22,12 @@ FORMATS = {
     "ga64": (2, "float64"),
     "ga32": (2, "float32"),
     "rgba8": (4, "uint8"),
+    "rgbaz32": (5, "float32"),  # RGBA + depth, composited by depth (nearest wins; no order needed)
 }
+
+# Arrays with no format of their own, composited through the float32 format of as many channels
+# (one conversion each way; the result has the input's dtype).
+_WIDENED = {(4, "float64"): "rgba32", (5, "float64"): "rgbaz32"}
 
 
 def format_of(image):
@@ -33,7 +38,7 @@ def format_of(image):
             return name
     raise ValueError(
         f"image of shape {tuple(shape)} and dtype {dtype} is no pixel format: expected (H, W, 4) float32 "
-        "or uint8, or (H, W, 2) float32 or float64"
+        "or uint8, (H, W, 2) float32 or float64, or (H, W, 5) float32 (RGBA + depth)"
     )
 
 
@@ -82,11 +87,21 @@ class Compositor:
 
 
 def composite(image, order=None, method="bsbrc", comm=None, root=0):
-    """Composites every rank's (H, W, 4) or (H, W, 2) premultiplied array with "over" in `order`.
+    """Composites every rank's (H, W, 4) or (H, W, 2) premultiplied array with "over" in `order`,
+    or every rank's (H, W, 5) RGBA + depth array by depth (the nearest fragment wins).
 
-    The format follows from the array: (H, W, 4) float32 or uint8, (H, W, 2) float32 or float64.
-    `comm` is an mpi4py communicator (default MPI.COMM_WORLD). Returns the composited array on
-    `root` and None on every other rank. Collective: every rank calls it alike.
+    The format follows from the array: (H, W, 4) float32, float64 or uint8; (H, W, 2) float32 or
+    float64; (H, W, 5) float32 or float64. float64 RGBA and RGBA + depth are composited as float32
+    (converted once, the result converted back). `comm` is an mpi4py communicator (default
+    MPI.COMM_WORLD). Returns the composited array on `root` and None on every other rank.
+    Collective: every rank calls it alike.
     """
+    import numpy as np
+
     height, width = image.shape[0], image.shape[1]
+    key = (image.shape[2], str(image.dtype)) if image.ndim == 3 else None
+    if key in _WIDENED:
+        out = Compositor(comm, width, height, _WIDENED[key], method).composite(
+            np.ascontiguousarray(image, dtype=np.float32), order, root)
+        return None if out is None else out.astype(image.dtype)
     return Compositor(comm, width, height, format_of(image), method).composite(image, order, root)

@@ -38,7 +38,7 @@ def all_subimages(comm, **kwargs):
 
 
 @pytest.mark.parametrize("method", ["bsbrc", "bs", "bslc", "radixk", "direct-rle", "serial"])
-@pytest.mark.parametrize("dtype,channels", [(np.float32, 4), (np.float64, 2), (np.float32, 2)])
+@pytest.mark.parametrize("dtype,channels", [(np.float32, 4), (np.float64, 4), (np.float64, 2), (np.float32, 2)])
 def test_composite_matches_numpy(method, dtype, channels):
     size = WORLD.Get_size()
     order = list(reversed(range(size)))
@@ -89,6 +89,42 @@ def test_contiguous_input_is_not_copied_and_strided_input_is():
     assert contiguous is False and copied is True
     if WORLD.Get_rank() == 0:
         np.testing.assert_allclose(strided, over_reference(all_subimages(WORLD), range(WORLD.Get_size())), atol=1e-5)
+
+
+def depth_subimage(rank, height=24, width=31, seed=0):
+    """Rank `rank`'s RGBA + depth image: opaque fragments at random depths (a few tied across
+    ranks), the background (+inf) elsewhere."""
+    rng = np.random.default_rng(seed * 1000 + rank)
+    image = np.zeros((height, width, 5), np.float32)
+    image[..., 4] = np.inf
+    mask = rng.uniform(size=(height, width)) < 0.6
+    image[mask, :3] = rng.uniform(0.0, 1.0, size=(int(mask.sum()), 3))
+    image[mask, 3] = 1.0
+    image[mask, 4] = rng.integers(0, 8, size=int(mask.sum())).astype(np.float32)  # ties between ranks
+    return image
+
+
+def depth_reference(images):
+    """The nearest non-blank fragment of every pixel, ties to the lowest rank; blank pixels
+    (0, 0, 0, 0, +inf)."""
+    stack = np.stack(images)
+    depth = np.where(stack[..., 3] > 0, stack[..., 4], np.inf)
+    winner = np.argmin(depth, axis=0)  # the first (lowest rank) of equal depths
+    out = np.take_along_axis(stack, winner[None, ..., None], axis=0)[0]
+    blank = ~np.isfinite(np.min(depth, axis=0))
+    out[blank] = [0, 0, 0, 0, np.inf]
+    return out
+
+
+@pytest.mark.parametrize("method", ["bsbrc", "bslc", "radixk-auto", "direct-rle"])
+def test_depth_matches_numpy(method):
+    images = [depth_subimage(r, seed=5) for r in range(WORLD.Get_size())]
+    out = sortlast.composite(images[WORLD.Get_rank()], method=method)
+    wide = sortlast.composite(images[WORLD.Get_rank()].astype(np.float64), method=method)
+    if WORLD.Get_rank() == 0:
+        np.testing.assert_array_equal(out, depth_reference(images))
+        assert wide.dtype == np.float64
+        np.testing.assert_array_equal(wide, depth_reference(images).astype(np.float64))
 
 
 def test_rgba8():

@@ -22,6 +22,7 @@ sortlast::api::PixelFormat from_c(sl_format format) {
     case SL_GA64: return sortlast::api::PixelFormat::ga64;
     case SL_GA32: return sortlast::api::PixelFormat::ga32;
     case SL_RGBA8: return sortlast::api::PixelFormat::rgba8;
+    case SL_RGBAZ32: return sortlast::api::PixelFormat::rgbaz32;
   }
   throw sortlast::api::Error("unknown sl_format " + std::to_string(static_cast<int>(format)));
 }

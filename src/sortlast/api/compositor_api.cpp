@@ -22,11 +22,13 @@ sortlast::PixelFormat internal_format(PixelFormat format) {
     case PixelFormat::ga64: return sortlast::PixelFormat::ga64;
     case PixelFormat::ga32: return sortlast::PixelFormat::ga32;
     case PixelFormat::rgba8: return sortlast::PixelFormat::rgba8;
+    case PixelFormat::rgbaz32: return sortlast::PixelFormat::rgbaz32;
   }
   throw Error("unknown pixel format " + std::to_string(static_cast<int>(format)));
 }
 
-constexpr PixelFormat kFormats[] = {PixelFormat::rgba32, PixelFormat::ga64, PixelFormat::ga32, PixelFormat::rgba8};
+constexpr PixelFormat kFormats[] = {PixelFormat::rgba32, PixelFormat::ga64, PixelFormat::ga32, PixelFormat::rgba8,
+                                     PixelFormat::rgbaz32};
 
 // Runs `f`, turning any exception other than Error into an Error with the same message.
 template <class F>
@@ -61,7 +63,7 @@ std::string_view format_name(PixelFormat format) { return sortlast::format_name(
 PixelFormat parse_pixel_format(std::string_view name) {
   for (PixelFormat f : kFormats)
     if (format_name(f) == name) return f;
-  throw Error("unknown pixel format '" + std::string(name) + "' (expected rgba32, ga64, ga32 or rgba8)");
+  throw Error("unknown pixel format '" + std::string(name) + "' (expected rgba32, ga64, ga32, rgba8 or rgbaz32)");
 }
 
 // The format-independent face of a compositor; Typed<P> is the one for pixels P.
@@ -94,9 +96,13 @@ class Typed final : public Compositor::Impl {
   Typed(std::unique_ptr<Communicator> comm, std::int64_t width, std::int64_t height, PixelFormat format,
         const Options& options)
       : Impl(std::move(comm), width, height, format),
-        compositor_(*comm_, width, height, CompositeOptions{parse_method(options.method)}),
+        compositor_(*comm_, width, height, internal_options(options)),
         method_(method_name(parse_method(options.method))) {
-    if (!options.background.empty()) {
+    if constexpr (operator_of<P> == Operator::depth) {
+      if (!options.background.empty())
+        throw Error("a background colour composites behind with \"over\"; rgbaz32 pixels are composited by depth");
+      with_background_.resize(static_cast<std::size_t>(width * height));  // the marked result
+    } else if (!options.background.empty()) {
       if (options.background.size() != static_cast<std::size_t>(P::channels))
         throw Error("background has " + std::to_string(options.background.size()) + " values but " +
                     std::string(api::format_name(format)) + " pixels have " + std::to_string(P::channels) +
@@ -111,6 +117,13 @@ class Typed final : public Compositor::Impl {
 
   std::string method() const override { return method_; }
 
+  // The internal options: the method, and the operator the pixel type takes (depth for rgbaz32).
+  static CompositeOptions internal_options(const Options& options) {
+    CompositeOptions o{parse_method(options.method)};
+    o.op = operator_of<P>;
+    return o;
+  }
+
   Frame composite(const void* pixels, std::span<const int> order, Target target) override {
     if (pixels == nullptr && width_ * height_ > 0) throw Error("the pixels to composite are a null pointer");
     const std::span<const P> mine(static_cast<const P*>(pixels), static_cast<std::size_t>(width_ * height_));
@@ -120,7 +133,8 @@ class Typed final : public Compositor::Impl {
     if (!whole && !target.keep_distributed) return Frame{{}, {}, width_, height_};
     const sortlast::Region region = whole ? whole_image(width_, height_) : frame.piece;
     std::span<const P> result = whole ? frame.image : frame.pixels;
-    if (background_) result = behind(result, region);
+    if constexpr (operator_of<P> == Operator::depth) result = marked(result, region);
+    else if (background_) result = behind(result, region);
     return Frame{std::as_bytes(result), public_region(region), width_, height_};
   }
 
@@ -133,6 +147,19 @@ class Typed final : public Compositor::Impl {
       for (std::int64_t i = 0; i < s.count; ++i) {
         const auto at = static_cast<std::size_t>(s.start + i * s.step);
         with_background_[at] = over(pixels[at], b);
+      }
+    });
+    return with_background_;
+  }
+
+  // `pixels` of `region` with their blank ones shown as the background depth (0, 0, 0, 0, +inf),
+  // in this compositor's own buffer (the compositor keeps blank pixels as all-zero bytes).
+  std::span<const P> marked(std::span<const P> pixels, const sortlast::Region& region) {
+    for_each_span(region, region.rect, width_, [&](const Span& s) {
+      for (std::int64_t i = 0; i < s.count; ++i) {
+        const auto at = static_cast<std::size_t>(s.start + i * s.step);
+        with_background_[at] = pixels[at];
+        mark_background(&with_background_[at], 1);
       }
     });
     return with_background_;
@@ -175,6 +202,7 @@ Compositor::Compositor(MPI_Comm comm, std::int64_t width, std::int64_t height, P
       case PixelFormat::ga64: impl_ = std::make_unique<Typed<GA64>>(std::move(c), width, height, format, options); break;
       case PixelFormat::ga32: impl_ = std::make_unique<Typed<GA32>>(std::move(c), width, height, format, options); break;
       case PixelFormat::rgba8: impl_ = std::make_unique<Typed<RGBA8>>(std::move(c), width, height, format, options); break;
+      case PixelFormat::rgbaz32: impl_ = std::make_unique<Typed<RGBAZ32>>(std::move(c), width, height, format, options); break;
       default: throw Error("unknown pixel format " + std::to_string(static_cast<int>(format)));
     }
   });
@@ -193,7 +221,8 @@ namespace {
 // The channel type of each format, for the typed overloads' checks.
 template <class T>
 bool holds(PixelFormat format) {
-  if constexpr (std::is_same_v<T, float>) return format == PixelFormat::rgba32 || format == PixelFormat::ga32;
+  if constexpr (std::is_same_v<T, float>)
+    return format == PixelFormat::rgba32 || format == PixelFormat::ga32 || format == PixelFormat::rgbaz32;
   else if constexpr (std::is_same_v<T, double>) return format == PixelFormat::ga64;
   else return format == PixelFormat::rgba8;
 }
