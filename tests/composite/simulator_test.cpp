@@ -4,9 +4,12 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <bit>
 #include <numeric>
 #include <vector>
 
+#include "sortlast/composite/rank_compositor.hpp"
 #include "sortlast/composite/simulator.hpp"
 #include "test_images.hpp"
 
@@ -64,6 +67,65 @@ TEST(Simulator, ReleasingBlankPagesChangesNothing) {
     EXPECT_EQ(testing::max_difference(kept.image, released.image), 0.0) << name;
     EXPECT_EQ(kept.summary.m_max, released.summary.m_max) << name;
     EXPECT_EQ(kept.summary.bytes_sent, released.summary.bytes_sent) << name;
+  }
+}
+
+// The interleaved schedule with full or rle runs on the pixels reordered once: every region of
+// the plan a rank works on is one contiguous range of the reordered row, holding exactly the
+// pixels of the region it replaces, and the final pieces of all ranks tile the row; the
+// rectangle encodings keep the image's own order.
+TEST(ReorderedPlan, EveryRegionIsOneRangeOfTheReorderedRow) {
+  const std::int64_t w = 37, h = 11, n = w * h;
+  for (int ranks = 1; ranks <= 9; ++ranks) {
+    std::vector<int> order(static_cast<std::size_t>(ranks));
+    std::iota(order.begin(), order.end(), 0);
+    std::reverse(order.begin(), order.begin() + ranks / 2);
+    for (Remainder remainder : {Remainder::telescope, Remainder::fold}) {
+      const std::vector<Plan> plans = make_plans({ScheduleKind::interleaved, remainder}, w, h, order);
+      const std::int64_t classes = std::bit_floor(static_cast<unsigned>(ranks));
+      const InterleavedLayout layout(n, classes);
+      std::vector<int> owner(static_cast<std::size_t>(n), -1);
+      for (int r = 0; r < ranks; ++r) {
+        const Plan& plan = plans[static_cast<std::size_t>(r)];
+        ASSERT_EQ(plan.interleave_classes, classes);
+        EXPECT_EQ(runs_reordered(plan, EncodingKind::run_length), ranks > 1);
+        EXPECT_EQ(runs_reordered(plan, EncodingKind::full), ranks > 1);
+        for (EncodingKind rect : {EncodingKind::rect, EncodingKind::rect_run_length, EncodingKind::adaptive})
+          EXPECT_FALSE(runs_reordered(plan, rect));
+        const Plan row = reordered_plan(plan, layout, w, h);
+        ASSERT_EQ(row.rounds.size(), plan.rounds.size());
+        const auto check = [&](const Region& original, const Region& range) {
+          if (is_empty(original)) {
+            EXPECT_TRUE(is_empty(range));
+            return;
+          }
+          EXPECT_EQ(range.stride, 1);
+          EXPECT_EQ(range.rect.y0, 0);
+          EXPECT_EQ(range.rect.y1, 1);
+          EXPECT_GE(range.rect.x0, 0);
+          EXPECT_LE(range.rect.x1, n);
+          EXPECT_EQ(range.rect.width(), pixel_count(original, w)) << ranks << " rank " << r;
+          const auto [first, last] = layout.range(original.phase, original.stride);
+          EXPECT_EQ(range.rect.x0, first);
+          EXPECT_EQ(range.rect.x1, last);
+        };
+        for (std::size_t k = 0; k < plan.rounds.size(); ++k) {
+          for (std::size_t i = 0; i < plan.rounds[k].sends.size(); ++i) {
+            EXPECT_EQ(row.rounds[k].sends[i].peer, plan.rounds[k].sends[i].peer);
+            check(plan.rounds[k].sends[i].region, row.rounds[k].sends[i].region);
+          }
+          for (std::size_t i = 0; i < plan.rounds[k].receives.size(); ++i)
+            check(plan.rounds[k].receives[i].region, row.rounds[k].receives[i].region);
+          check(plan.rounds[k].keep, row.rounds[k].keep);
+        }
+        check(plan.result, row.result);
+        for (std::int64_t j = row.result.rect.x0; j < row.result.rect.x1; ++j) {
+          EXPECT_EQ(owner[static_cast<std::size_t>(j)], -1) << "position " << j << " owned twice";
+          owner[static_cast<std::size_t>(j)] = r;
+        }
+      }
+      EXPECT_EQ(std::count(owner.begin(), owner.end(), -1), 0) << ranks << " ranks";
+    }
   }
 }
 

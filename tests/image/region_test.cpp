@@ -102,5 +102,54 @@ TEST(InterleavedLayout, ClassesAreContiguousRangesAndReorderingIsUndone) {
   EXPECT_THROW(InterleavedLayout(10, 4).range(2, 2), std::invalid_argument);
 }
 
+// Frame after frame into one row: reorder_range of the rows [y0, y1) of an image, clearing what
+// the frame before left (the range it returned), equals reorder of the image into a blank row;
+// restore returns the range of the non-blank pixels it wrote.
+TEST(InterleavedLayout, ReorderingFramesIntoOneRowClearsWhatTheLastLeft) {
+  const std::int64_t w = 29, h = 13, n = w * h;
+  for (const std::int64_t s : {2, 4, 16}) {
+    const InterleavedLayout layout(n, s);
+    Image<GA32> row(n, 1);
+    std::pair<std::int64_t, std::int64_t> dirty{0, 0};
+    const std::pair<std::int64_t, std::int64_t> frames[] = {{0, 13}, {3, 7}, {5, 6}, {0, 0}, {9, 13}, {1, 12}};
+    for (const auto& [y0, y1] : frames) {
+      Image<GA32> image(w, h);
+      for (std::int64_t y = y0; y < y1; ++y)
+        for (std::int64_t x = 0; x < w; ++x)
+          if ((x + y) % 3 != 0) image.at(x, y) = GA32{{static_cast<float>(x + y * w + 1), 1.0f}};
+      const auto held = layout.reorder_range(image.data(), y0 * w, y1 * w, dirty.first, dirty.second, row.data());
+      Image<GA32> expected(n, 1);
+      layout.reorder(image, expected);
+      for (std::int64_t j = 0; j < n; ++j) ASSERT_EQ(row.at(j, 0), expected.at(j, 0)) << s << " rows " << y0 << ".." << y1;
+      for (std::int64_t j = 0; j < n; ++j) {
+        if (j < held.first || j >= held.second) {
+          ASSERT_TRUE(is_blank(row.at(j, 0)));
+        }
+      }
+      if (y1 > y0) {
+        EXPECT_GE(held.second - held.first, (y1 - y0) * w);
+      } else {
+        EXPECT_EQ(held, (std::pair<std::int64_t, std::int64_t>{0, 0}));
+      }
+      dirty = held;
+      // The second half of the row back in image order: the range returned holds exactly the
+      // non-blank pixels written.
+      Image<GA32> back(w, h);
+      const auto written = layout.restore(row, n / 2, n, back);
+      std::int64_t lo = n, hi = 0;
+      for (std::int64_t i = 0; i < n; ++i)
+        if (!is_blank(back.data()[i])) {
+          lo = std::min(lo, i);
+          hi = i + 1;
+        }
+      if (hi > lo) {
+        EXPECT_EQ(written, (std::pair<std::int64_t, std::int64_t>{lo, hi}));
+      } else {
+        EXPECT_EQ(written, (std::pair<std::int64_t, std::int64_t>{0, 0}));
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace sortlast

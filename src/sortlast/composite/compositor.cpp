@@ -148,8 +148,9 @@ class WireEngine final : public FrameEngine<P> {
     else load(adopted, pixels);
     run_rounds();
     RankStats& stats = rank_->stats();
-    Stopwatch gather_clock;
     Rect final_dirty = rank_->dirty();
+    if (reordered_) final_dirty = restore_piece();
+    Stopwatch gather_clock;
     const bool gathering = !target.keep_distributed && ranks > 1;
     if (gathering) gather(target.root, final_dirty);
     stats.t_gather = gathering ? gather_clock.lap() : 0.0;
@@ -233,11 +234,25 @@ class WireEngine final : public FrameEngine<P> {
     all_.resize(static_cast<std::size_t>(ranks));
     stats_handles_.assign(static_cast<std::size_t>(ranks), Communicator::kNoRequest);
 
-    rank_.emplace(image_, plan_.plan, kind, me);
+    reordered_ = runs_reordered(plan_.plan, kind);
+    if (reordered_) {
+      // The layout depends on P and the image size alone, so the row and what it may still hold
+      // (row_dirty_) stay valid when only the order changes.
+      if (layout_.pixels() != width_ * height_ || layout_.classes() != plan_.plan.interleave_classes) {
+        layout_ = InterleavedLayout(width_ * height_, plan_.plan.interleave_classes);
+        row_ = Image<P>(width_ * height_, 1);
+        row_dirty_ = Rect{};
+      }
+      row_plan_ = reordered_plan(plan_.plan, layout_, width_, height_);
+      rank_.emplace(row_, row_plan_, kind, me);
+    } else {
+      rank_.emplace(image_, plan_.plan, kind, me);
+    }
   }
 
   // Puts this frame's subimage into the working image and starts the rank's frame.
   void load(Image<P>* adopted, std::span<const P> pixels) {
+    if (reordered_) return load_reordered(adopted, pixels);
     const bool rect = uses_rect(options_.method.encoding);
     Stopwatch clock;
     Rect bounds;
@@ -256,6 +271,48 @@ class WireEngine final : public FrameEngine<P> {
       return;
     }
     rank_->start_frame(bounds, clock.lap());
+  }
+
+  // The reordered plan's load: the rows of the subimage's bounding rectangle go straight from
+  // the caller's pixels (or the adopted image) into the reordered row, in place of the copy into
+  // the working image; what the last frame left in the row is cleared. The working image gets
+  // only this rank's final piece, after the rounds (restore_piece).
+  void load_reordered(Image<P>* adopted, std::span<const P> pixels) {
+    const P* from = nullptr;
+    Rect bounds;
+    if (adopted) {
+      image_ = std::move(*adopted);
+      from = image_.data();
+      bounds = bounds_of(from, width_, height_);
+      dirty_ = bounds;  // the adopted pixels stay in the working image, outside this rank's piece
+    } else {
+      if (image_.width() != width_ || image_.height() != height_) {
+        image_ = Image<P>(width_, height_);
+        dirty_ = Rect{};
+      }
+      from = pixels.data();
+      bounds = bounds_of(from, width_, height_);
+    }
+    const auto [held_first, held_last] = layout_.reorder_range(from, bounds.y0 * width_, bounds.y1 * width_, row_dirty_.x0,
+                                                               row_dirty_.x1, row_.data());
+    rank_->start_frame(held_last > held_first ? Rect{held_first, 0, held_last, 1} : Rect{}, 0);
+  }
+
+  // After the rounds of a reordered plan: puts this rank's final piece back into the working
+  // image in image order (timed as compositing of the last round), so that the gather, the kept
+  // piece and the final image are as without reordering. Returns what of the working image may
+  // be non-blank now.
+  Rect restore_piece() {
+    RankCompositor<P, W>& rank = *rank_;
+    row_dirty_ = rank.dirty();
+    Rect dirty = dirty_;
+    if (is_empty(rank.result())) return dirty;
+    Stopwatch clock;
+    const Rect& range = rank.result().rect;
+    const auto [lo, hi] = layout_.restore(row_, range.x0, range.x1, image_);
+    if (hi > lo) dirty = unite(dirty, Rect{0, lo / width_, width_, (hi - 1) / width_ + 1});
+    if (rank.rounds() > 0) rank.stats().stages.back().t_composite += clock.lap();
+    return dirty;
   }
 
   void run_rounds() {
@@ -338,7 +395,7 @@ class WireEngine final : public FrameEngine<P> {
         message = std::as_bytes(std::span(first, static_cast<std::size_t>(piece.rect.area())));
       } else {
         piece_message_.clear();
-        encode<P>(kind, image_, piece, rank.bounds(), piece_message_);
+        encode<P>(kind, image_, piece, reordered_ ? image_.bounds() : rank.bounds(), piece_message_);
         message = piece_message_;
       }
       RequestHandle h = comm_.post_send(root, message, kGatherTag);
@@ -404,6 +461,13 @@ class WireEngine final : public FrameEngine<P> {
   Image<P> image_;
   Rect dirty_;  // holds every pixel of image_ that may be non-blank
   std::optional<RankCompositor<P, W>> rank_;
+  // A reordered plan (runs_reordered): the rounds run on row_, the subimage reordered by
+  // layout_, with row_plan_, plan_.plan's regions as ranges of row_.
+  bool reordered_ = false;
+  InterleavedLayout layout_;
+  Image<P> row_;
+  Plan row_plan_;
+  Rect row_dirty_;  // holds every pixel of row_ that may be non-blank
 
   std::vector<ReceiveBuffer> receive_slots_;  // receive i of a round lands in slot i
   std::vector<Bytes> send_messages_;          // send i of a round is encoded into message i

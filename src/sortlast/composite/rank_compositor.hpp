@@ -5,11 +5,13 @@
 #pragma once
 
 #include <algorithm>
+#include <stdexcept>
 #include <vector>
 
 #include "sortlast/composite/statistics.hpp"
 #include "sortlast/composite/stopwatch.hpp"
 #include "sortlast/encode/encoding.hpp"
+#include "sortlast/image/interleaved_layout.hpp"
 #include "sortlast/schedule/schedule.hpp"
 
 namespace sortlast {
@@ -124,5 +126,36 @@ class RankCompositor {
   Rect dirty_;
   RankStats stats_;
 };
+
+// Whether `plan` with `encoding` runs on the subimage reordered once by InterleavedLayout with
+// plan.interleave_classes classes: the interleaved schedule with an encoding that sends no
+// rectangle (full, rle). The rectangle encodings keep the image's own order and the strided
+// walk: the bounding rectangle of a range of the reordered row covers nearly all of it.
+inline bool runs_reordered(const Plan& plan, EncodingKind encoding) {
+  return plan.interleave_classes > 1 && !uses_rect(encoding);
+}
+
+// `plan` (of a width x height image) with every region turned into the range of `layout`'s
+// reordered row (layout.pixels() x 1) that holds the same pixels. Throws std::logic_error for a
+// region that is not a class of the whole image, std::invalid_argument (from the layout) for a
+// stride that does not divide layout.classes().
+inline Plan reordered_plan(const Plan& plan, const InterleavedLayout& layout, std::int64_t width, std::int64_t height) {
+  const Rect whole{0, 0, width, height};
+  const auto to_range = [&](Region& region) {
+    if (is_empty(region)) return;
+    if (region.rect != whole)
+      throw std::logic_error("an interleaved plan holds a region that is not a class of the whole image");
+    const auto [first, last] = layout.range(region.phase, region.stride);
+    region = last > first ? Region{{first, 0, last, 1}, 0, 1} : Region{};
+  };
+  Plan out = plan;
+  for (Round& r : out.rounds) {
+    for (Transfer& t : r.sends) to_range(t.region);
+    for (Transfer& t : r.receives) to_range(t.region);
+    to_range(r.keep);
+  }
+  to_range(out.result);
+  return out;
+}
 
 }  // namespace sortlast

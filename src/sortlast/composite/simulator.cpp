@@ -81,10 +81,24 @@ SimulationResult<P> run_virtual_ranks(std::vector<Image<P>>& subimages, const st
                                       EncodingKind encoding, PagePolicy pages) {
   const int ranks = static_cast<int>(subimages.size());
   const std::int64_t width = subimages[0].width(), height = subimages[0].height();
+  // As the MPI driver does for a reordered plan (runs_reordered): each virtual rank's subimage is
+  // replaced by its reordered row, and the rounds run on the plan's regions as ranges of it.
+  const bool reordered = runs_reordered(plans[0], encoding);
+  InterleavedLayout layout;
+  std::vector<Plan> row_plans;
+  if (reordered) {
+    layout = InterleavedLayout(width * height, plans[0].interleave_classes);
+    for (int r = 0; r < ranks; ++r) {
+      row_plans.push_back(reordered_plan(plans[r], layout, width, height));
+      Image<P> row(width * height, 1);
+      layout.reorder(subimages[r], row);
+      subimages[r] = std::move(row);
+    }
+  }
   std::vector<RankCompositor<P, W>> compositors;
   compositors.reserve(static_cast<std::size_t>(ranks));
   for (int r = 0; r < ranks; ++r) {
-    compositors.emplace_back(subimages[r], plans[r], encoding, r);
+    compositors.emplace_back(subimages[r], reordered ? row_plans[r] : plans[r], encoding, r);
     compositors.back().start_frame();
   }
 
@@ -127,6 +141,13 @@ SimulationResult<P> run_virtual_ranks(std::vector<Image<P>>& subimages, const st
   for (int r = 0; r < ranks; ++r) {
     const Region& piece = compositors[r].result();
     const Image<P>& image = compositors[r].image();
+    if (reordered) {  // the final piece back in image order, timed as the driver times it
+      Stopwatch clock;
+      if (!is_empty(piece)) layout.restore(image, piece.rect.x0, piece.rect.x1, out.image);
+      if (compositors[r].rounds() > 0) compositors[r].stats().stages.back().t_composite += clock.lap();
+      out.all.push_back(compositors[r].stats());
+      continue;
+    }
     for_each_span(piece, piece.rect, width, [&](const Span& s) {
       for (std::int64_t i = 0; i < s.count; ++i) out.image.data()[s.start + i * s.step] = image.data()[s.start + i * s.step];
     });

@@ -6,6 +6,7 @@
 // region's stride splits its range in two consecutive parts.
 #pragma once
 
+#include <algorithm>
 #include <bit>
 #include <cstdint>
 #include <stdexcept>
@@ -67,25 +68,75 @@ class InterleavedLayout {
     }
   }
 
+  // Makes `out` (pixels() positions) the reordered order of an image that holds image[i] at the
+  // indices i in [first, last) and blank pixels elsewhere, for a frame after frame into the same
+  // `out`: writes every position of [first, last) (blank ones too) and clears the other positions
+  // within [clear_first, clear_last); `out` must be blank outside those two sets. Returns the
+  // smallest range of positions holding [first, last) ({0, 0} when it is empty).
+  template <class P>
+  std::pair<std::int64_t, std::int64_t> reorder_range(const P* image, std::int64_t first, std::int64_t last,
+                                                      std::int64_t clear_first, std::int64_t clear_last, P* out) const {
+    std::int64_t held_first = pixels_, held_last = 0;
+    for (std::int64_t t = 0; t < classes_; ++t) {
+      const std::int64_t c = reversed(t, bits_);
+      const std::int64_t begin = offset_[static_cast<std::size_t>(t)], end = offset_[static_cast<std::size_t>(t) + 1];
+      const std::int64_t lo = begin + below(first, c), hi = begin + below(last, c);
+      if (std::max(clear_first, begin) < std::min(clear_last, lo))
+        std::fill(out + std::max(clear_first, begin), out + std::min(clear_last, lo), P{});
+      if (std::max(clear_first, hi) < std::min(clear_last, end))
+        std::fill(out + std::max(clear_first, hi), out + std::min(clear_last, end), P{});
+      if (hi > lo) {
+        held_first = std::min(held_first, lo);
+        held_last = std::max(held_last, hi);
+      }
+    }
+    const std::int64_t mask = classes_ - 1;
+    const std::int64_t* start = class_start_.data();
+    std::int64_t i = first;
+    for (; i < last && (i & mask) != 0; ++i) out[start[i & mask] + (i >> bits_)] = image[i];
+    for (; i + classes_ <= last; i += classes_) {  // sequential reads, one sequential write stream per class
+      const std::int64_t q = i >> bits_;
+      for (std::int64_t c = 0; c < classes_; ++c) out[start[c] + q] = image[i + c];
+    }
+    for (; i < last; ++i) out[start[i & mask] + (i >> bits_)] = image[i];
+    if (held_last <= held_first) return {0, 0};
+    return {held_first, held_last};
+  }
+
   // Writes the pixels at positions [first, last) of the reordered `reordered` back to their
   // places in `image`; nothing else of `image` changes. A blank pixel is written only over a
-  // non-blank one, so that blank pages of `image` stay untouched.
+  // non-blank one, so that blank pages of `image` stay untouched. Returns the smallest range
+  // [lo, hi) of linear indices of `image` holding every non-blank pixel written ({0, 0}: none).
   template <class P>
-  void restore(const Image<P>& reordered, std::int64_t first, std::int64_t last, Image<P>& image) const {
+  std::pair<std::int64_t, std::int64_t> restore(const Image<P>& reordered, std::int64_t first, std::int64_t last,
+                                                Image<P>& image) const {
     const P* src = reordered.data();
     P* dst = image.data();
+    std::int64_t written_first = pixels_, written_last = 0;
     for (std::int64_t t = 0; t < classes_; ++t) {
       const std::int64_t lo = std::max(first, offset_[static_cast<std::size_t>(t)]);
       const std::int64_t hi = std::min(last, offset_[static_cast<std::size_t>(t) + 1]);
       const std::int64_t c = reversed(t, bits_);
       for (std::int64_t j = lo; j < hi; ++j) {
-        P& to = dst[((j - offset_[static_cast<std::size_t>(t)]) << bits_) + c];
-        if (!is_blank(src[j]) || !is_blank(to)) to = src[j];
+        const std::int64_t index = ((j - offset_[static_cast<std::size_t>(t)]) << bits_) + c;
+        P& to = dst[index];
+        if (!is_blank(src[j])) {
+          to = src[j];
+          written_first = std::min(written_first, index);
+          written_last = std::max(written_last, index + 1);
+        } else if (!is_blank(to)) {
+          to = src[j];
+        }
       }
     }
+    if (written_last <= written_first) return {0, 0};
+    return {written_first, written_last};
   }
 
  private:
+  // How many indices below n are congruent to c modulo classes().
+  std::int64_t below(std::int64_t n, std::int64_t c) const { return n > c ? ((n - c - 1) >> bits_) + 1 : 0; }
+
   // The low `bits` bits of v in reverse order.
   static std::int64_t reversed(std::int64_t v, int bits) {
     std::int64_t r = 0;
