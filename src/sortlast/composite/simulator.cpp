@@ -141,10 +141,11 @@ SimulationResult<P> run_virtual_ranks(std::vector<Image<P>>& subimages, const st
   for (int r = 0; r < ranks; ++r) {
     const Region& piece = compositors[r].result();
     const Image<P>& image = compositors[r].image();
-    if (reordered) {  // the final piece back in image order, timed as the driver times it
-      Stopwatch clock;
+    if (reordered) {
+      // The final piece back in image order. Not timed: it goes into a new image here (first
+      // touch of its pages), where the driver's goes into a working image kept across frames;
+      // the copy below is not timed either.
       if (!is_empty(piece)) layout.restore(image, piece.rect.x0, piece.rect.x1, out.image);
-      if (compositors[r].rounds() > 0) compositors[r].stats().stages.back().t_composite += clock.lap();
       out.all.push_back(compositors[r].stats());
       continue;
     }
