@@ -299,6 +299,8 @@ class WireEngine final : public FrameEngine<P> {
     }
     const auto [held_first, held_last] = layout_.reorder_range(from, bounds.y0 * width_, bounds.y1 * width_, row_dirty_.x0,
                                                                row_dirty_.x1, row_.data());
+    if constexpr (operator_of<P> == Operator::depth)
+      if (held_last > held_first) clear_blank_pixels(row_.data() + held_first, held_last - held_first);
     rank_->start_frame(held_last > held_first ? Rect{held_first, 0, held_last, 1} : Rect{}, 0);
   }
 
