@@ -120,7 +120,7 @@ def plot_case(rows, sample, size, methods, figures):
     ms = "time (ms)"
     return [
         figure(case, methods, [("t_frame", "t_frame: until rank 0 holds the final image", ms, 1e3)],
-               f"The whole compositing call of every method and of IceT for {name} (measured, medians)",
+               f"{name}: the whole call, ours and IceT (medians)",
                figures / f"{stem}-frame.png", 7.5),
         figure(case, methods, [(k, label, ms, 1e3) for k, label in
                                (("t_comp", "Tcomp"), ("t_comm", "Tcomm"), ("t_total", "Ttotal"))],
