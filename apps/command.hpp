@@ -17,17 +17,6 @@ namespace sortlast::app {
 // Runs a parsed subcommand on every rank; returns the process exit code.
 using CommandRunner = std::function<int(Communicator&)>;
 
-// Runs `step` and turns an exception into an error message; returns "" on success. Used before
-// any_rank_failed(), so that a failure on some ranks becomes one agreed exit on all of them.
-template <class F>
-std::string attempt(F&& step) {
-  try {
-    step();
-    return {};
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-}
 
 // "" when `path` is empty or its folder exists; otherwise the error line naming `option`.
 inline std::string check_output_folder(const std::string& path, const char* option) {

@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <exception>
 #include <span>
 #include <string>
 #include <vector>
@@ -92,5 +93,17 @@ class Communicator {
 // non-empty `error`, the lowest such rank prints "sortlast: error: <error>" and every rank gets
 // true back (so all of them can exit non-zero together); otherwise false.
 bool any_rank_failed(Communicator& comm, const std::string& error);
+
+// Runs `step` and turns an exception into its message; returns "" on success. Used before
+// any_rank_failed(), so that a failure on some ranks becomes one agreed exit on all of them.
+template <class F>
+std::string attempt(F&& step) {
+  try {
+    step();
+    return {};
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+}
 
 }  // namespace sortlast

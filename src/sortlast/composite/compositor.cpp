@@ -286,6 +286,7 @@ class WireEngine final : public FrameEngine<P> {
     Rect bounds;
     if (adopted) {
       image_ = std::move(*adopted);
+      if constexpr (operator_of<P> == Operator::depth) clear_blank_pixels(image_.data(), image_.pixel_count());
       from = image_.data();
       bounds = bounds_of(from, width_, height_);
       dirty_ = bounds;  // the adopted pixels stay in the working image, outside this rank's piece
@@ -299,8 +300,9 @@ class WireEngine final : public FrameEngine<P> {
     }
     const auto [held_first, held_last] = layout_.reorder_range(from, bounds.y0 * width_, bounds.y1 * width_, row_dirty_.x0,
                                                                row_dirty_.x1, row_.data());
-    if constexpr (operator_of<P> == Operator::depth)
-      if (held_last > held_first) clear_blank_pixels(row_.data() + held_first, held_last - held_first);
+    // Depth pixels: every blank one of the row in its one all-zero form (the positions the reorder
+    // wrote are spread over the whole row; a depth image reordered this way pays one pass more).
+    if constexpr (operator_of<P> == Operator::depth) clear_blank_pixels(row_.data(), row_.pixel_count());
     rank_->start_frame(held_last > held_first ? Rect{held_first, 0, held_last, 1} : Rect{}, 0);
   }
 

@@ -19,15 +19,6 @@ double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-template <class F>
-std::string attempt(F&& step) {
-  try {
-    step();
-    return {};
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-}
 
 Dims3 box_size(const Box3& b) {
   return {std::max<std::int64_t>(0, b.hi[0] - b.lo[0]), std::max<std::int64_t>(0, b.hi[1] - b.lo[1]),

@@ -27,6 +27,18 @@ std::vector<int> default_radix(int ranks) {
   return factors;
 }
 
+void fill_radix_round(Round& r, std::span<const int> group, int base, int digit_weight, int digit,
+                      std::span<const Region> parts) {
+  const int k = static_cast<int>(parts.size());
+  const auto member = [&](int t) { return group[static_cast<std::size_t>(base + t * digit_weight)]; };
+  for (int t = 0; t < k; ++t)
+    if (t != digit) r.sends.push_back(Transfer{member(t), parts[static_cast<std::size_t>(t)], t < digit});
+  const Region& mine = parts[static_cast<std::size_t>(digit)];
+  for (int t = digit - 1; t >= 0; --t) r.receives.push_back(Transfer{member(t), mine, true});
+  for (int t = digit + 1; t < k; ++t) r.receives.push_back(Transfer{member(t), mine, false});
+  r.keep = mine;
+}
+
 void add_radix_rounds(std::vector<Plan>& plans, std::span<const int> group, std::span<const int> factors,
                       SplitFn split, const Region& owned, int first_round) {
   const int n = static_cast<int>(group.size());
@@ -41,12 +53,7 @@ void add_radix_rounds(std::vector<Plan>& plans, std::span<const int> group, std:
       const std::vector<Region> parts = split(region[static_cast<std::size_t>(j)], k);
       Plan& plan = plans[static_cast<std::size_t>(group[static_cast<std::size_t>(j)])];
       Round& r = round_at(plan, round, region[static_cast<std::size_t>(j)]);
-      const auto member = [&](int t) { return group[static_cast<std::size_t>(base + t * digit_weight)]; };
-      for (int t = 0; t < k; ++t)
-        if (t != digit) r.sends.push_back(Transfer{member(t), parts[static_cast<std::size_t>(t)], t < digit});
-      for (int t = digit - 1; t >= 0; --t) r.receives.push_back(Transfer{member(t), parts[digit], true});
-      for (int t = digit + 1; t < k; ++t) r.receives.push_back(Transfer{member(t), parts[digit], false});
-      r.keep = parts[static_cast<std::size_t>(digit)];
+      fill_radix_round(r, group, base, digit_weight, digit, parts);
     }
     for (int j = 0; j < n; ++j)
       region[static_cast<std::size_t>(j)] =

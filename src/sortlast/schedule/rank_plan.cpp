@@ -25,12 +25,7 @@ void add_radix_rounds_of(Plan& plan, std::span<const int> group, int me, std::sp
     const int base = me - digit * digit_weight;
     const std::vector<Region> parts = split(region, k);
     Round& r = round_at(plan, first_round + static_cast<int>(i), region);
-    const auto member = [&](int t) { return group[static_cast<std::size_t>(base + t * digit_weight)]; };
-    for (int t = 0; t < k; ++t)
-      if (t != digit) r.sends.push_back(Transfer{member(t), parts[static_cast<std::size_t>(t)], t < digit});
-    for (int t = digit - 1; t >= 0; --t) r.receives.push_back(Transfer{member(t), parts[digit], true});
-    for (int t = digit + 1; t < k; ++t) r.receives.push_back(Transfer{member(t), parts[digit], false});
-    r.keep = parts[static_cast<std::size_t>(digit)];
+    fill_radix_round(r, group, base, digit_weight, digit, parts);
     region = r.keep;
     digit_weight *= k;
   }

@@ -102,6 +102,13 @@ std::vector<int> radix_factors(const ScheduleOptions& options, int ranks);  // s
 std::vector<Region> radix_pieces(int members, std::span<const int> factors, SplitFn split, const Region& owned);
 std::vector<Region> binary_pieces(int members, SplitFn split, const Region& owned, Remainder remainder);
 
+// Fills `r`, the round of the member with digit `digit` among the k = parts.size() members
+// group[base + t * digit_weight] of one radix round, part t for member t: its sends of the other
+// parts, its receives of its own part (members in front nearest first, then those behind) and
+// the part it keeps (radix_k_schedule.cpp).
+void fill_radix_round(Round& r, std::span<const int> group, int base, int digit_weight, int digit,
+                      std::span<const Region> parts);
+
 // Appends radix-k rounds, from round `first_round` on, to the plans of `group` (ranks front to
 // back, all owning `owned` at the start). The product of `factors` must be group.size().
 void add_radix_rounds(std::vector<Plan>& plans, std::span<const int> group, std::span<const int> factors,
