@@ -17,7 +17,7 @@ namespace {
 void expect_kernel_matches_scalar(OverKernel kernel, const std::vector<RGBA8>& front, const std::vector<RGBA8>& back,
                                   const char* what) {
   std::vector<std::byte> src(4 * front.size() + 1);
-  std::memcpy(src.data() + 1, front.data(), 4 * front.size());
+  if (!front.empty()) std::memcpy(src.data() + 1, front.data(), 4 * front.size());  // none for an empty tail
   std::vector<RGBA8> in_front = back, behind = back;
   over_rgba8(in_front.data(), src.data() + 1, front.size(), true, kernel);
   over_rgba8(behind.data(), src.data() + 1, front.size(), false, kernel);
