@@ -7,6 +7,10 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
                       "this build uses ${CMAKE_CXX_COMPILER_ID}")
 endif()
 
+# The copied libraries link what their originals link; imported targets found in other folders
+# (io/ links Threads for its frame writer) must be found here too.
+find_package(Threads REQUIRED)
+
 set(SORTLAST_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
 
 # An instrumented copy of library `lib`: the same sources, include folders, definitions and
