@@ -147,31 +147,11 @@ class MpiCommunicator final : public Communicator {
     }
   }
 
-  double max(double value) override {
-    double out = 0;
-    check(MPI_Allreduce(&value, &out, 1, MPI_DOUBLE, MPI_MAX, comm_), "MPI_Allreduce");
-    return out;
-  }
-  std::int64_t max(std::int64_t value) override {
-    std::int64_t out = 0;
-    check(MPI_Allreduce(&value, &out, 1, MPI_INT64_T, MPI_MAX, comm_), "MPI_Allreduce");
-    return out;
-  }
-  std::int64_t min(std::int64_t value) override {
-    std::int64_t out = 0;
-    check(MPI_Allreduce(&value, &out, 1, MPI_INT64_T, MPI_MIN, comm_), "MPI_Allreduce");
-    return out;
-  }
-  double min(double value) override {
-    double out = 0;
-    check(MPI_Allreduce(&value, &out, 1, MPI_DOUBLE, MPI_MIN, comm_), "MPI_Allreduce");
-    return out;
-  }
-  std::int64_t sum(std::int64_t value) override {
-    std::int64_t out = 0;
-    check(MPI_Allreduce(&value, &out, 1, MPI_INT64_T, MPI_SUM, comm_), "MPI_Allreduce");
-    return out;
-  }
+  double max(double value) override { return all_reduced(value, MPI_DOUBLE, MPI_MAX); }
+  std::int64_t max(std::int64_t value) override { return all_reduced(value, MPI_INT64_T, MPI_MAX); }
+  std::int64_t min(std::int64_t value) override { return all_reduced(value, MPI_INT64_T, MPI_MIN); }
+  double min(double value) override { return all_reduced(value, MPI_DOUBLE, MPI_MIN); }
+  std::int64_t sum(std::int64_t value) override { return all_reduced(value, MPI_INT64_T, MPI_SUM); }
   void barrier() override { check(MPI_Barrier(comm_), "MPI_Barrier"); }
 
   void reserve_requests(std::size_t count) override {
@@ -239,6 +219,14 @@ class MpiCommunicator final : public Communicator {
   }
 
  private:
+  // `value` combined by `op` over every rank, on every rank.
+  template <class T>
+  T all_reduced(T value, MPI_Datatype type, MPI_Op op) {
+    T out{};
+    check(MPI_Allreduce(&value, &out, 1, type, op, comm_), "MPI_Allreduce");
+    return out;
+  }
+
   // Calls f(pointer, length) for each piece of `data` in order: full chunks, then the remainder.
   template <class F>
   void for_each_piece(std::span<const std::byte> data, F&& f) const {
