@@ -99,7 +99,7 @@ TEST(Bricks, StoreGhostVoxelsAroundTheOwnedBox) {
     }
     // A stored voxel equals the volume's.
     const Dims3 last{brick.dims[0] - 1, brick.dims[1] - 1, brick.dims[2] - 1};
-    EXPECT_EQ(brick.voxels.back(), v.at(brick.origin[0] + last[0], brick.origin[1] + last[1], brick.origin[2] + last[2]));
+    EXPECT_EQ(brick.voxels.value(brick.voxels.size() - 1), v.at(brick.origin[0] + last[0], brick.origin[1] + last[1], brick.origin[2] + last[2]));
   }
 }
 

@@ -149,6 +149,17 @@ std::vector<VolumeRequest> write_test_volumes(const SharedDir& dir) {
 bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);
 }
+bool same_bits(const VoxelArray& a, const VoxelArray& b) { return same_bits(a.to_floats(), b.to_floats()); }
+
+// The type each test volume's voxels are kept in: the file's type for 8- and 16-bit integers
+// (scaled ones too), float32 for everything else.
+VoxelType expected_stored_type(const std::string& spec) {
+  const std::string name = std::filesystem::path(spec).filename().string();
+  if (name == "u8.raw" || name == "u8.nii" || name == "v.den") return VoxelType::uint8;
+  if (name == "i16be.raw" || name == "attached.nrrd" || name == "i16.nii.gz") return VoxelType::int16;
+  if (name == "detached.nhdr") return VoxelType::uint16;
+  return VoxelType::float32;
+}
 
 TEST(ReadPartition, EveryFormatMatchesTheSerialPath) {
   Communicator& comm = world();
@@ -172,6 +183,8 @@ TEST(ReadPartition, EveryFormatMatchesTheSerialPath) {
     EXPECT_EQ(part.brick.origin, expected.origin);
     EXPECT_EQ(part.brick.dims, expected.dims);
     EXPECT_TRUE(same_bits(part.brick.voxels, expected.voxels));
+    EXPECT_EQ(part.brick.voxels.stored_type(), expected_stored_type(request.spec));
+    EXPECT_EQ(part.brick.voxels.bytes(), part.brick.voxel_count() * static_cast<std::int64_t>(voxel_bytes(expected_stored_type(request.spec))));
     // Every voxel is counted by exactly one rank.
     EXPECT_EQ(comm.sum(part.read.counted_voxels), serial.voxel_count());
   }
@@ -185,7 +198,7 @@ TEST(ReadPartition, NonFiniteVoxelsAreCountedOnceAndStoredAsNaN) {
   const Partition part = read_partition(comm, {(dir / "f.raw").string(), {}, RawSpec{kDims, VoxelType::float32, Endian::little, {1, 1, 1}}});
   EXPECT_EQ(part.info.nan_voxels, 2);
   EXPECT_EQ(part.info.infinite_voxels, 2);
-  for (const float v : part.brick.voxels) EXPECT_FALSE(std::isinf(v));
+  for (const float v : part.brick.voxels.to_floats()) EXPECT_FALSE(std::isinf(v));
   EXPECT_EQ(part.info.max_value, 0.25f * 150);  // (250 - 100) / 4
 }
 

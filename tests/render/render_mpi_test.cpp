@@ -39,7 +39,7 @@ TEST(Pipeline, DistributedBricksMatchTheVolume) {
   const Brick expected = extract_brick(v, part.tree.brick(comm.rank()));
   EXPECT_EQ(part.brick.owned, expected.owned);
   EXPECT_EQ(part.brick.origin, expected.origin);
-  EXPECT_EQ(part.brick.voxels, expected.voxels);
+  EXPECT_EQ(part.brick.voxels.to_floats(), expected.voxels.to_floats());
 }
 
 template <class P>

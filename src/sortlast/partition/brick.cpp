@@ -57,14 +57,15 @@ Brick extract_brick(const Volume& volume, const Box3& owned, int ghost) {
     b.origin[a] = s.lo[a];
     b.dims[a] = std::max<std::int64_t>(0, s.hi[a] - s.lo[a]);
   }
-  b.voxels.resize(static_cast<std::size_t>(b.voxel_count()));
-  float* out = b.voxels.data();
+  std::vector<float> values(static_cast<std::size_t>(b.voxel_count()));
+  float* out = values.data();
   for (std::int64_t z = 0; z < b.dims[2]; ++z)
     for (std::int64_t y = 0; y < b.dims[1]; ++y) {
       const float* row = volume.voxels.data() + volume.index(s.lo[0], s.lo[1] + y, s.lo[2] + z);
       std::memcpy(out, row, static_cast<std::size_t>(b.dims[0]) * sizeof(float));
       out += b.dims[0];
     }
+  b.voxels = VoxelArray(std::move(values));
   return b;
 }
 
@@ -104,7 +105,7 @@ Partition distribute_volume(Communicator& comm, const Volume* volume_on_root, in
   if (root) {
     for (int r = 1; r < comm.size(); ++r) {
       const Brick b = extract_brick(*volume_on_root, part.tree.brick(r), ghost);
-      comm.send(r, std::as_bytes(std::span<const float>(b.voxels)), kBrickTag);
+      comm.send(r, std::as_bytes(b.voxels.values<float>()), kBrickTag);
     }
     part.brick = extract_brick(*volume_on_root, part.tree.brick(0), ghost);
   } else {
@@ -122,8 +123,8 @@ Partition distribute_volume(Communicator& comm, const Volume* volume_on_root, in
       throw std::runtime_error("brick message of " + std::to_string(data.size()) +
                                " bytes does not match the brick's " +
                                std::to_string(b.voxel_count()) + " voxels");
-    b.voxels.resize(static_cast<std::size_t>(b.voxel_count()));
-    if (!data.empty()) std::memcpy(b.voxels.data(), data.data(), data.size());
+    b.voxels = VoxelArray(std::vector<float>(static_cast<std::size_t>(b.voxel_count())));
+    if (!data.empty()) std::memcpy(b.voxels.values<float>().data(), data.data(), data.size());
   }
   part.seconds = now() - start;
   return part;

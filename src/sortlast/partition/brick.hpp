@@ -29,7 +29,7 @@ struct Brick {
   Box3 owned;                // sample positions this brick owns, [lo, hi) in voxel coordinates
   Dims3 origin{0, 0, 0};     // volume voxel index of stored voxel (0, 0, 0)
   Dims3 dims{0, 0, 0};       // stored voxels per axis
-  std::vector<float> voxels; // dims product values, x fastest
+  VoxelArray voxels;         // dims product values, x fastest, in their compact type
 
   // The number of stored voxels.
   std::int64_t voxel_count() const { return dims[0] * dims[1] * dims[2]; }

@@ -78,8 +78,7 @@ void stream_from_root(Communicator& comm, const VoxelLayout& layout, const KdTre
             std::max(report.staging_peak_bytes, static_cast<std::int64_t>(slab.capacity() + message.capacity()) +
                                                     stream.chunk_bytes());
         if (r == 0) {
-          decode_layout_voxels(layout, std::span(message).subspan(1),
-                               mine.voxels.data() + (z0 - s.lo[2]) * size[0] * size[1]);
+          decode_layout_voxels(layout, std::span(message).subspan(1), mine.voxels, (z0 - s.lo[2]) * size[0] * size[1]);
         } else {
           comm.send(r, message, kSlabTag);
         }
@@ -121,7 +120,7 @@ void receive_slabs(Communicator& comm, const VoxelLayout& layout, const ReadOpti
     if (message[0] != kSlabData || static_cast<std::int64_t>(message.size()) != 1 + voxels * vb)
       throw std::runtime_error("slab message of " + std::to_string(message.size()) + " bytes does not match " +
                                std::to_string(voxels) + " voxels");
-    decode_layout_voxels(layout, std::span(message).subspan(1), mine.voxels.data() + (z0 - s.lo[2]) * mine.dims[0] * mine.dims[1]);
+    decode_layout_voxels(layout, std::span(message).subspan(1), mine.voxels, (z0 - s.lo[2]) * mine.dims[0] * mine.dims[1]);
   }
 }
 
@@ -157,7 +156,7 @@ Partition read_partition(Communicator& comm, const VolumeRequest& request, const
   error = attempt([&] {
     if (source.synthetic) {
       part.read.how = "generated per brick";
-      b.voxels = synthetic_box(*source.synthetic, b.origin, b.dims);
+      b.voxels = VoxelArray(synthetic_box(*source.synthetic, b.origin, b.dims));
     } else if (!source.layout.gzip) {
       part.read.how = "positioned reads";
       b.voxels = read_layout_box(source.layout, b.origin, b.dims);
@@ -165,7 +164,7 @@ Partition read_partition(Communicator& comm, const VolumeRequest& request, const
       part.read.staging_peak_bytes = run * static_cast<std::int64_t>(voxel_bytes(source.layout.type));
     } else {
       part.read.how = "inflated on rank 0, sent in slabs";
-      b.voxels.assign(static_cast<std::size_t>(b.voxel_count()), 0.0f);
+      b.voxels = layout_voxel_array(source.layout, b.voxel_count());
       if (comm.rank() == 0) stream_from_root(comm, source.layout, part.tree, options, b, part.read);
       else receive_slabs(comm, source.layout, options, b, part.read);
     }
@@ -175,13 +174,13 @@ Partition read_partition(Communicator& comm, const VolumeRequest& request, const
   // Whole-volume facts: the range over the stored voxels (every voxel is stored by some brick),
   // the non-finite counts over the counted ones (every voxel is counted by exactly one).
   VoxelCensus range, counts;
-  range.add(b.voxels);
+  range.add(b.voxels, 0, b.voxels.size());
   const Box3 c = counted_voxels(b.owned, part.info.dims);
   const Dims3 cs = box_size(c);
   for (std::int64_t z = c.lo[2]; z < c.hi[2]; ++z)
     for (std::int64_t y = c.lo[1]; y < c.hi[1]; ++y) {
       const std::int64_t at = ((z - b.origin[2]) * b.dims[1] + (y - b.origin[1])) * b.dims[0] + (c.lo[0] - b.origin[0]);
-      counts.add(std::span<const float>(b.voxels).subspan(static_cast<std::size_t>(at), static_cast<std::size_t>(cs[0])));
+      counts.add(b.voxels, at, cs[0]);
     }
   mask_infinite(b.voxels);
   part.read.counted_voxels = cs[0] * cs[1] * cs[2];

@@ -7,6 +7,7 @@
 #include <limits>
 #include <string>
 #include <stdexcept>
+#include <type_traits>
 
 namespace sortlast {
 
@@ -19,7 +20,9 @@ struct TableEntry {
   float r = 0, g = 0, b = 0;  // unpremultiplied colour
 };
 
-// The transfer function sampled over [vmin, vmax], opacities corrected for the step `dt`.
+// The transfer function sampled over the volume's value range [lo, hi], opacities corrected for
+// the step `dt`, and looked up by stored voxel values: index() maps a stored value v to the entry
+// of the value v * slope + intercept.
 struct Table {
   float vmin = 0, scale = 0;
   int last = 0;
@@ -27,12 +30,14 @@ struct Table {
   std::vector<float> kappa;     // extinction per world unit (for a shorter final step)
   std::vector<float> rgb;       // unpremultiplied colour, 3 per entry
 
-  Table(const TransferFunction& tf, const VolumeInfo& info, double dt, double unit, int entries) {
+  Table(const TransferFunction& tf, const VolumeInfo& info, double dt, double unit, int entries,
+        const VoxelScaling& scaling) {
     const double lo = info.min_value, hi = info.max_value;
     const int n = hi > lo ? entries : 1;
     last = n - 1;
-    vmin = info.min_value;
-    scale = hi > lo ? static_cast<float>((n - 1) / (hi - lo)) : 0.0f;
+    // In stored units: (v - vmin) * scale is (v * slope + intercept - lo) * (n - 1) / (hi - lo).
+    vmin = scaling.identity() ? info.min_value : static_cast<float>((lo - scaling.intercept) / scaling.slope);
+    scale = hi > lo ? static_cast<float>((n - 1) / (hi - lo) * scaling.slope) : 0.0f;
     alpha.resize(static_cast<std::size_t>(n));
     kappa.resize(static_cast<std::size_t>(n));
     rgb.resize(3 * static_cast<std::size_t>(n));
@@ -61,10 +66,11 @@ struct Table {
     for (int i = n - 1; i >= 0; --i)
       next_opaque[static_cast<std::size_t>(i)] = alpha[static_cast<std::size_t>(i)] > 0.0f ? i : next_opaque[static_cast<std::size_t>(i) + 1];
   }
-  // True when every value in [lo, hi] maps to opacity 0 (one entry of slack each way for the
-  // rounding of interpolation).
+  // True when every stored value in [lo, hi] maps to opacity 0 (one entry of slack each way for
+  // the rounding of interpolation; a negative slope maps lo to the higher entry).
   bool transparent(float lo, float hi) const {
-    const int a = std::max(0, index(lo) - 1), b = std::min(last, index(hi) + 1);
+    const int i = index(lo), j = index(hi);
+    const int a = std::max(0, std::min(i, j) - 1), b = std::min(last, std::max(i, j) + 1);
     return next_opaque[static_cast<std::size_t>(a)] > b;
   }
 
@@ -80,12 +86,14 @@ struct Table {
 // one-sided at the volume's faces. The rule depends on the global voxel index only, so every
 // brick computes the same gradient at a shared voxel. `i` indexes the stored voxels, `local` is
 // the voxel's stored coordinate on the axis, `global` its volume coordinate.
-inline float axis_gradient(const float* vox, std::int64_t i, std::int64_t stride, std::int64_t local,
+template <StoredVoxel T>
+inline float axis_gradient(const T* vox, std::int64_t i, std::int64_t stride, std::int64_t local,
                            std::int64_t global, std::int64_t stored, std::int64_t volume_dim) {
   const bool has_lo = local > 0, has_hi = local + 1 < stored;
-  if (global > 0 && global + 1 < volume_dim && has_lo && has_hi) return 0.5f * (vox[i + stride] - vox[i - stride]);
-  if (has_hi && (global == 0 || !has_lo)) return vox[i + stride] - vox[i];
-  if (has_lo) return vox[i] - vox[i - stride];
+  const auto at = [&](std::int64_t j) { return static_cast<float>(vox[j]); };
+  if (global > 0 && global + 1 < volume_dim && has_lo && has_hi) return 0.5f * (at(i + stride) - at(i - stride));
+  if (has_hi && (global == 0 || !has_lo)) return at(i + stride) - at(i);
+  if (has_lo) return at(i) - at(i - stride);
   return 0.0f;
 }
 
@@ -108,6 +116,13 @@ struct BlockGrid {
 
   BlockGrid(const Brick& b, const Table& table, bool enabled) {
     if (!enabled) return;
+    b.voxels.visit([&](auto voxels) { build(b, voxels.data(), table); });
+    chessboard_distance();
+    std::vector<unsigned char>().swap(transparent);  // only the distances are needed from here
+  }
+
+  template <StoredVoxel T>
+  void build(const Brick& b, const T* voxels, const Table& table) {
     for (int a = 0; a < 3; ++a) n[a] = (b.owned.hi[a] - b.owned.lo[a] + kBlock - 1) / kBlock;
     transparent.assign(static_cast<std::size_t>(n[0] * n[1] * n[2]), 0);
     const std::int64_t nx = b.dims[0], nxy = b.dims[0] * b.dims[1];
@@ -124,16 +139,14 @@ struct BlockGrid {
           float lo = std::numeric_limits<float>::max(), hi = std::numeric_limits<float>::lowest();
           for (std::int64_t z = v0[2]; z <= v1[2]; ++z)
             for (std::int64_t y = v0[1]; y <= v1[1]; ++y) {
-              const float* row = b.voxels.data() + z * nxy + y * nx;
+              const T* row = voxels + z * nxy + y * nx;
               for (std::int64_t x = v0[0]; x <= v1[0]; ++x) {
-                lo = std::min(lo, row[x]);
-                hi = std::max(hi, row[x]);
+                lo = std::min(lo, static_cast<float>(row[x]));
+                hi = std::max(hi, static_cast<float>(row[x]));
               }
             }
           transparent[static_cast<std::size_t>((bz * n[1] + by) * n[0] + bx)] = table.transparent(lo, hi) ? 1 : 0;
         }
-    chessboard_distance();
-    std::vector<unsigned char>().swap(transparent);  // only the distances are needed from here
   }
 
   // The distance transform in two raster passes over the 13 neighbours already visited.
@@ -237,10 +250,11 @@ struct Counts {
 
 // The eight corner gradients of one cell (corner c at offset (c & 1, c >> 1 & 1, c >> 2 & 1)),
 // computed from the voxels and ghost layers around it.
-inline void cell_gradients(const Brick& brick, const Dims3& volume_dims, const std::int64_t cell[3], float g[8][3]) {
+template <StoredVoxel T>
+inline void cell_gradients(const Brick& brick, const T* vox, const Dims3& volume_dims, const std::int64_t cell[3],
+                           float g[8][3]) {
   const std::int64_t nx = brick.dims[0], nxy = brick.dims[0] * brick.dims[1];
   const std::int64_t stride[3] = {1, nx, nxy};
-  const float* vox = brick.voxels.data();
   const std::int64_t base = cell[0] + nx * cell[1] + nxy * cell[2];
   bool interior = true;
   for (int a = 0; a < 3; ++a) {
@@ -252,9 +266,10 @@ inline void cell_gradients(const Brick& brick, const Dims3& volume_dims, const s
     const std::int64_t off[3] = {c & 1, c >> 1 & 1, c >> 2 & 1};
     const std::int64_t i = base + off[0] + nx * off[1] + nxy * off[2];
     if (interior) {
-      g[c][0] = 0.5f * (vox[i + 1] - vox[i - 1]);
-      g[c][1] = 0.5f * (vox[i + nx] - vox[i - nx]);
-      g[c][2] = 0.5f * (vox[i + nxy] - vox[i - nxy]);
+      const auto at = [&](std::int64_t j) { return static_cast<float>(vox[j]); };
+      g[c][0] = 0.5f * (at(i + 1) - at(i - 1));
+      g[c][1] = 0.5f * (at(i + nx) - at(i - nx));
+      g[c][2] = 0.5f * (at(i + nxy) - at(i - nxy));
     } else {
       for (int a = 0; a < 3; ++a) {
         const std::int64_t local = cell[a] + off[a];
@@ -264,9 +279,10 @@ inline void cell_gradients(const Brick& brick, const Dims3& volume_dims, const s
   }
 }
 
-// Casts the rays of the pixels of `tile` into `image`, adding what it did to `counts`.
-template <bool Shade>
-void cast_tile(const View& view, const Rect& tile, Image<RGBA32>& image, Counts& counts) {
+// Casts the rays of the pixels of `tile` into `image`, adding what it did to `counts`; `vox` is
+// the brick's stored voxels.
+template <bool Shade, StoredVoxel T>
+void cast_tile(const View& view, const T* vox, const Rect& tile, Image<RGBA32>& image, Counts& counts) {
   const Brick& brick = *view.brick;
   const Table& table = *view.table;
   const BlockGrid& blocks = *view.blocks;
@@ -282,7 +298,6 @@ void cast_tile(const View& view, const Rect& tile, Image<RGBA32>& image, Counts&
   const std::int64_t nx = brick.dims[0], nxy = brick.dims[0] * brick.dims[1];
   const double org[3] = {static_cast<double>(brick.origin[0]), static_cast<double>(brick.origin[1]),
                          static_cast<double>(brick.origin[2])};
-  const float* vox = brick.voxels.data();
   const TableEntry* entries = table.lookup.data();
   const unsigned char* distance = blocks.distance.data();
   const bool skipping = !blocks.distance.empty();
@@ -382,14 +397,16 @@ void cast_tile(const View& view, const Rect& tile, Image<RGBA32>& image, Counts&
                    fy = static_cast<float>(q1 - static_cast<double>(iy)),
                    fz = static_cast<float>(q2 - static_cast<double>(iz));
         const std::int64_t base = ix + nx * iy + nxy * iz;
-        const float* c = vox + base;
-        const float c00 = c[0] + fx * (c[1] - c[0]);
-        const float c10 = c[nx] + fx * (c[nx + 1] - c[nx]);
-        const float c01 = c[nxy] + fx * (c[nxy + 1] - c[nxy]);
-        const float c11 = c[nxy + nx] + fx * (c[nxy + nx + 1] - c[nxy + nx]);
+        const T* c = vox + base;
+        const auto at = [c](std::int64_t j) { return static_cast<float>(c[j]); };
+        const float c00 = at(0) + fx * (at(1) - at(0));
+        const float c10 = at(nx) + fx * (at(nx + 1) - at(nx));
+        const float c01 = at(nxy) + fx * (at(nxy + 1) - at(nxy));
+        const float c11 = at(nxy + nx) + fx * (at(nxy + nx + 1) - at(nxy + nx));
         const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
         const float value = c0 + fz * (c1 - c0);
-        if (std::isnan(value)) continue;  // a non-finite voxel among the corners: transparent
+        if constexpr (std::is_floating_point_v<T>)
+          if (std::isnan(value)) continue;  // a non-finite voxel among the corners: transparent
         const TableEntry& e = entries[table.index(value)];
         float a = e.alpha;
         if (a <= 0.0f) continue;
@@ -402,7 +419,7 @@ void cast_tile(const View& view, const Rect& tile, Image<RGBA32>& image, Counts&
         if constexpr (Shade) {
           if (base != cached_cell) {
             const std::int64_t cell[3] = {ix, iy, iz};
-            cell_gradients(brick, view.volume_dims, cell, grad);
+            cell_gradients(brick, vox, view.volume_dims, cell, grad);
             cached_cell = base;
           }
           float gv[3];
@@ -502,7 +519,7 @@ struct BrickRenderer::State {
         active(!b.owned.empty() && b.voxel_count() > 0),
         dt(d),
         shade(tf.shading.enabled),
-        table(tf, i, d, unit, o.table_entries),
+        table(tf, i, d, unit, o.table_entries, b.voxels.scaling()),
         blocks(b, table, o.skip_empty_space && active),
         light(tf.shading) {}
 };
@@ -537,8 +554,8 @@ BrickRenderer::BrickRenderer(BrickRenderer&&) noexcept = default;
 BrickRenderer& BrickRenderer::operator=(BrickRenderer&&) noexcept = default;
 
 std::int64_t BrickRenderer::bytes() const {
-  return static_cast<std::int64_t>(state_->brick->voxels.size() * sizeof(float) + state_->blocks.transparent.size() +
-                                   state_->blocks.distance.size());
+  return state_->brick->voxels.bytes() +
+         static_cast<std::int64_t>(state_->blocks.transparent.size() + state_->blocks.distance.size());
 }
 
 double BrickRenderer::prepare_seconds() const { return state_->prepare_seconds; }
@@ -562,7 +579,9 @@ Image<RGBA32> BrickRenderer::render(const Camera& camera, RenderStats* stats) co
     view.volume_dims = s.info.dims;
     view.dt = s.dt;
     view.termination = s.options.termination;
-    for (int a = 0; a < 3; ++a) view.inv_spacing[a] = static_cast<float>(1.0 / s.info.spacing[a]);
+    // Gradients of stored values, turned into gradients of values per world unit.
+    const double slope = s.brick->voxels.scaling().slope;
+    for (int a = 0; a < 3; ++a) view.inv_spacing[a] = static_cast<float>(slope / s.info.spacing[a]);
     local.rect = projected_rect(s.brick->owned, camera, view.frame);
     const Rect rect = local.rect;
     const std::int64_t tiles_x = (rect.width() + kTile - 1) / kTile, tiles_y = (rect.height() + kTile - 1) / kTile;
@@ -574,8 +593,10 @@ Image<RGBA32> BrickRenderer::render(const Camera& camera, RenderStats* stats) co
       const std::int64_t x0 = rect.x0 + (t % tiles_x) * kTile, y0 = rect.y0 + (t / tiles_x) * kTile;
       const Rect tile{x0, y0, std::min(x0 + kTile, rect.x1), std::min(y0 + kTile, rect.y1)};
       Counts counts;
-      if (s.shade) cast_tile<true>(view, tile, image, counts);
-      else cast_tile<false>(view, tile, image, counts);
+      s.brick->voxels.visit([&](auto voxels) {
+        if (s.shade) cast_tile<true>(view, voxels.data(), tile, image, counts);
+        else cast_tile<false>(view, voxels.data(), tile, image, counts);
+      });
       rays += counts.rays;
       samples += counts.samples;
       shaded += counts.shaded;

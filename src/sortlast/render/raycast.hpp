@@ -7,9 +7,11 @@
 // (up to rounding and early ray termination at `termination` opacity). Each ray is clipped once
 // to the run of lattice samples the brick owns, so no sample tests ownership.
 //
-// Memory: the brick's float32 voxels (4 bytes a voxel) plus one byte per 4^3 block for empty-space
-// skipping; the gradient is computed on the fly from the voxels and the ghost layers (central
-// differences, one-sided at the volume's faces), with the same arithmetic a stored gradient had.
+// Memory: the brick's voxels in their compact type (1 byte a voxel for uint8 files, 2 for
+// 16-bit ones, 4 for everything else, see VoxelArray) plus one byte per 4^3 block for empty-space
+// skipping. The samples interpolate the stored values and look the transfer function up through
+// the file's scaling, so a scaled file needs no float copy. The gradient is computed on the fly
+// from the voxels and the ghost layers (central differences, one-sided at the volume's faces).
 //
 // Threads: the rays of the brick's projected rectangle are cast in 32x32 tiles handed out
 // dynamically to OpenMP threads; every pixel is computed by one thread with the same arithmetic,

@@ -2,6 +2,7 @@
 add_library(sortlast_volume
   volume.cpp
   voxel_type.cpp
+  voxel_array.cpp
   file_bytes.cpp
   voxel_layout.cpp
   readers.cpp

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <type_traits>
 
 namespace sortlast {
 
@@ -40,6 +41,28 @@ void VoxelCensus::add(std::span<const float> values) {
   max_value = hi;
   nan_voxels += nan;
   infinite_voxels += inf;
+}
+
+void VoxelCensus::add(const VoxelArray& voxels, std::int64_t first, std::int64_t count) {
+  voxels.visit([&](auto all) {
+    const auto part = all.subspan(static_cast<std::size_t>(first), static_cast<std::size_t>(count));
+    using T = std::remove_const_t<typename decltype(part)::element_type>;
+    if constexpr (std::is_same_v<T, float>) {
+      add(part);
+    } else if (!part.empty()) {
+      // Integers are finite, and scaling is monotonic: the range's ends are the scaled extremes.
+      const auto [lo, hi] = std::minmax_element(part.begin(), part.end());
+      const float a = voxels.value(first + (lo - part.begin())), b = voxels.value(first + (hi - part.begin()));
+      min_value = std::min(min_value, static_cast<double>(std::min(a, b)));
+      max_value = std::max(max_value, static_cast<double>(std::max(a, b)));
+    }
+  });
+}
+
+void mask_infinite(VoxelArray& voxels) {
+  voxels.visit([](auto values) {
+    if constexpr (std::is_same_v<typename decltype(values)::element_type, float>) mask_infinite(values);
+  });
 }
 
 void mask_infinite(std::span<float> values) {

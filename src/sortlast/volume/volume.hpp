@@ -13,6 +13,8 @@
 #include <string_view>
 #include <vector>
 
+#include "sortlast/volume/voxel_array.hpp"
+
 namespace sortlast {
 
 using Dims3 = std::array<std::int64_t, 3>;
@@ -58,10 +60,13 @@ struct VoxelCensus {
 
   // Adds `values` to the census.
   void add(std::span<const float> values);
+  // Adds voxels [first, first + count) of `voxels`, as values (scaled).
+  void add(const VoxelArray& voxels, std::int64_t first, std::int64_t count);
 };
 
-// Turns every infinite value of `values` into NaN.
+// Turns every infinite value of `values` (of `voxels`, when stored as float) into NaN.
 void mask_infinite(std::span<float> values);
+void mask_infinite(VoxelArray& voxels);
 
 // "256x256x108" (for messages).
 std::string dims_string(const Dims3& dims);

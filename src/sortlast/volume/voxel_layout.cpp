@@ -57,24 +57,25 @@ class ReadOnlyFile {
 
 void decode_layout_voxels(const VoxelLayout& layout, std::span<const std::byte> bytes, float* out) {
   decode_voxels_into(bytes, layout.type, layout.endian, out);
-  if (!layout.scaled) return;
-  const std::size_t n = bytes.size() / voxel_bytes(layout.type);
-  constexpr double top = std::numeric_limits<float>::max();
-  for (std::size_t i = 0; i < n; ++i) {
-    const double y = static_cast<double>(out[i]) * layout.slope + layout.intercept;
-    if (std::isnan(y)) out[i] = std::numeric_limits<float>::quiet_NaN();
-    else if (std::fabs(y) > top) out[i] = y > 0 ? std::numeric_limits<float>::infinity() : -std::numeric_limits<float>::infinity();
-    else out[i] = static_cast<float>(y);
-  }
+  scale_in_place(std::span(out, bytes.size() / voxel_bytes(layout.type)), layout.scaling());
 }
 
-std::vector<float> read_layout_box(const VoxelLayout& layout, const Dims3& lo, const Dims3& size) {
+void decode_layout_voxels(const VoxelLayout& layout, std::span<const std::byte> bytes, VoxelArray& out,
+                          std::int64_t first) {
+  decode_voxels_into(bytes, layout.type, layout.endian, layout.scaling(), out, first);
+}
+
+VoxelArray layout_voxel_array(const VoxelLayout& layout, std::int64_t count) {
+  return VoxelArray::zeros(layout.type, count, layout.scaling());
+}
+
+VoxelArray read_layout_box(const VoxelLayout& layout, const Dims3& lo, const Dims3& size) {
   if (layout.gzip) throw std::logic_error("read_layout_box: " + layout.what + " is compressed");
   for (int a = 0; a < 3; ++a)
     if (lo[a] < 0 || size[a] < 0 || lo[a] + size[a] > layout.dims[a])
       throw std::logic_error("read_layout_box: box outside the volume");
   const std::int64_t count = size[0] * size[1] * size[2];
-  std::vector<float> out(static_cast<std::size_t>(count));
+  VoxelArray out = layout_voxel_array(layout, count);
   if (count == 0) return out;
   const ReadOnlyFile file(layout.data_path, layout.what);
   const auto vb = static_cast<std::int64_t>(voxel_bytes(layout.type));
@@ -83,14 +84,14 @@ std::vector<float> read_layout_box(const VoxelLayout& layout, const Dims3& lo, c
   const bool whole_rows = size[0] == nx;
   const std::int64_t run_voxels = whole_rows ? nx * size[1] : size[0];
   std::vector<std::byte> run(static_cast<std::size_t>(run_voxels * vb));
-  float* dst = out.data();
+  std::int64_t at = 0;
   for (std::int64_t z = lo[2]; z < lo[2] + size[2]; ++z)
     for (std::int64_t y = lo[1]; y < lo[1] + size[1]; y += whole_rows ? size[1] : 1) {
       const std::int64_t offset = layout.data_offset + ((z * ny + y) * nx + lo[0]) * vb;
       if (file.read_at(run, offset) != static_cast<std::int64_t>(run.size()))
         throw std::runtime_error(layout.what + ": truncated: the file ended while reading voxels");
-      decode_layout_voxels(layout, run, dst);
-      dst += run_voxels;
+      decode_layout_voxels(layout, run, out, at);
+      at += run_voxels;
     }
   return out;
 }
@@ -101,7 +102,7 @@ Volume read_layout(const VoxelLayout& layout, const std::string& source) {
   v.spacing = layout.spacing;
   v.source = source;
   if (!layout.gzip) {
-    v.voxels = read_layout_box(layout, {0, 0, 0}, layout.dims);
+    v.voxels = read_layout_box(layout, {0, 0, 0}, layout.dims).to_floats();
   } else {
     // Inflate a few planes at a time, so that only the floats are held whole.
     InflatedVoxelStream stream(layout);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "sortlast/volume/volume.hpp"
+#include "sortlast/volume/voxel_array.hpp"
 #include "sortlast/volume/voxel_type.hpp"
 
 namespace sortlast {
@@ -31,6 +32,8 @@ struct VoxelLayout {
   // The number of voxels and of data bytes they take.
   std::int64_t voxel_count() const { return dims[0] * dims[1] * dims[2]; }
   std::int64_t data_bytes() const { return voxel_count() * static_cast<std::int64_t>(voxel_bytes(type)); }
+  // The scaling of the values (the identity unless `scaled`).
+  VoxelScaling scaling() const { return scaled ? VoxelScaling{slope, intercept} : VoxelScaling{}; }
 };
 
 // The layouts of each format (see readers.hpp for what each accepts). Each throws
@@ -48,15 +51,23 @@ VoxelLayout file_layout(const std::filesystem::path& path);
 // `out`. NaN stays NaN, infinities stay infinite (and so does a double or a scaled value beyond
 // the float range); nothing else is changed.
 void decode_layout_voxels(const VoxelLayout& layout, std::span<const std::byte> bytes, float* out);
+// The same voxels into out[first..] in their compact type; `out` must come from
+// layout_voxel_array(layout, ...) and have room for them.
+void decode_layout_voxels(const VoxelLayout& layout, std::span<const std::byte> bytes, VoxelArray& out,
+                          std::int64_t first);
+// `count` zero voxels stored the way `layout`'s voxels are kept in memory: the file's type for
+// (u)int8 and (u)int16 (1 or 2 bytes a voxel, the scaling kept aside), float32 otherwise.
+VoxelArray layout_voxel_array(const VoxelLayout& layout, std::int64_t count);
 
 // All voxels of `layout` as a Volume (x fastest); `source` names it. Throws on any read error.
 Volume read_layout(const VoxelLayout& layout, const std::string& source);
 
-// The voxels of the box [lo, lo + size) of an uncompressed layout, x fastest, read with one
+// The voxels of the box [lo, lo + size) of an uncompressed layout, x fastest, in their compact
+// type (see layout_voxel_array), read with one
 // positioned read per (y, z) row of the box (one per z plane when the box spans whole rows).
 // Throws std::logic_error for a gzip layout or a box outside the volume, std::runtime_error
 // naming the file when a read fails.
-std::vector<float> read_layout_box(const VoxelLayout& layout, const Dims3& lo, const Dims3& size);
+VoxelArray read_layout_box(const VoxelLayout& layout, const Dims3& lo, const Dims3& size);
 
 // The inflated data bytes of a gzip layout, read in order through a buffer of `chunk_bytes` of
 // compressed input (the whole data is never held). `read` fills up to n bytes and returns how
