@@ -313,9 +313,9 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
     }
     if (one_frame) {
       const double t_render = comm.max(rstats.seconds);
-      progress.line("render: %lldx%lld %s in %.3f s (slowest rank, %d threads each)", static_cast<long long>(width),
+      progress.line("render: %lldx%lld %s in %.3f s (slowest rank, %d thread%s each)", static_cast<long long>(width),
                     static_cast<long long>(height), std::string(format_name(plan.format)).c_str(), t_render,
-                    render_options.threads);
+                    render_options.threads, render_options.threads == 1 ? "" : "s");
     }
 
     // The subimages themselves, for compositing elsewhere: sub_<position>.npy, front to back.
@@ -448,7 +448,9 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
                         {"nan_voxels", part.info.nan_voxels},
                         {"infinite_voxels", part.info.infinite_voxels},
                         {"non_finite_treatment", "transparent"},
-                        {"read", part.read.how}};
+                        {"read", part.read.how},
+                        {"stored_voxel_type", voxel_type_name(part.brick.voxels.stored_type())},
+                        {"stored_bytes_per_voxel", part.brick.voxels.bytes_per_voxel()}};
       json["view"] = {{"transfer", args.transfer}, {"azimuth", args.azimuth}, {"elevation", args.elevation},
                       {"zoom", args.zoom}, {"perspective", args.perspective}, {"step", args.step}};
       json["order"] = last_order;
@@ -551,8 +553,10 @@ int run(Communicator& comm, const RenderArgs& args) {
                 part.info.spacing[1], part.info.spacing[2], static_cast<double>(part.info.min_value),
                 static_cast<double>(part.info.max_value), static_cast<long long>(part.info.nan_voxels),
                 static_cast<long long>(part.info.infinite_voxels), t_read);
-  progress.line("partition: %d k-d bricks (%s), %lld..%lld voxels per brick with ghosts", comm.size(),
-                part.read.how.c_str(), static_cast<long long>(fewest_voxels), static_cast<long long>(most_voxels));
+  progress.line("partition: %d k-d bricks (%s), %lld..%lld voxels per brick with ghosts, kept as %s (%zu B a voxel)",
+                comm.size(), part.read.how.c_str(), static_cast<long long>(fewest_voxels),
+                static_cast<long long>(most_voxels), std::string(voxel_type_name(part.brick.voxels.stored_type())).c_str(),
+                part.brick.voxels.bytes_per_voxel());
 
   // Rendering phase, then compositing and output, for every frame.
   const VolumeFrame frame{part.info.dims, part.info.spacing};

@@ -25,3 +25,6 @@ endif()
 
 sortlast_add_unit_test(render_threads_test render_threads_test.cpp)
 target_link_libraries(render_threads_test PRIVATE sortlast_render)
+
+sortlast_add_unit_test(compact_voxels_test compact_voxels_test.cpp)
+target_link_libraries(compact_voxels_test PRIVATE sortlast_render)

@@ -93,5 +93,16 @@ else
   echo "FAIL non-finite-counted:"; cat "$tmp/out" "$tmp/err"; failures=$((failures + 1))
 fi
 
+# A uint8 file is kept as uint8: one byte a voxel, said on the progress line and in the statistics.
+head -c 4096 /dev/urandom > "$tmp/u8.raw"
+if timeout 120 "${mpirun[@]}" -n "$ranks" "$sortlast" render --volume "$tmp/u8.raw" --raw-dims 16 --raw-type uint8 \
+     --size 16 --transfer cube --out "$tmp/u8.png" --stats "$tmp/u8.json" > "$tmp/out" 2> "$tmp/err" &&
+   grep -qF "kept as uint8 (1 B a voxel)" "$tmp/out" &&
+   grep -q '"stored_voxel_type": "uint8"' "$tmp/u8.json" && grep -q '"stored_bytes_per_voxel": 1' "$tmp/u8.json"; then
+  echo "ok   compact-voxels"; passes=$((passes + 1))
+else
+  echo "FAIL compact-voxels:"; cat "$tmp/out" "$tmp/err"; failures=$((failures + 1))
+fi
+
 echo "$passes passed, $failures failed"
 [[ $failures -eq 0 ]]
