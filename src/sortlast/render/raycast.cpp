@@ -82,6 +82,14 @@ struct Table {
   }
 };
 
+// vox[a] - vox[b] as a float. For 8- and 16-bit integers the difference is taken in int, one
+// conversion instead of two, and is exact either way.
+template <StoredVoxel T>
+inline float difference(const T* vox, std::int64_t a, std::int64_t b) {
+  if constexpr (std::is_floating_point_v<T>) return vox[a] - vox[b];
+  else return static_cast<float>(static_cast<int>(vox[a]) - static_cast<int>(vox[b]));
+}
+
 // One stored voxel's gradient component along one axis (voxel units): a central difference,
 // one-sided at the volume's faces. The rule depends on the global voxel index only, so every
 // brick computes the same gradient at a shared voxel. `i` indexes the stored voxels, `local` is
@@ -90,10 +98,9 @@ template <StoredVoxel T>
 inline float axis_gradient(const T* vox, std::int64_t i, std::int64_t stride, std::int64_t local,
                            std::int64_t global, std::int64_t stored, std::int64_t volume_dim) {
   const bool has_lo = local > 0, has_hi = local + 1 < stored;
-  const auto at = [&](std::int64_t j) { return static_cast<float>(vox[j]); };
-  if (global > 0 && global + 1 < volume_dim && has_lo && has_hi) return 0.5f * (at(i + stride) - at(i - stride));
-  if (has_hi && (global == 0 || !has_lo)) return at(i + stride) - at(i);
-  if (has_lo) return at(i) - at(i - stride);
+  if (global > 0 && global + 1 < volume_dim && has_lo && has_hi) return 0.5f * difference(vox, i + stride, i - stride);
+  if (has_hi && (global == 0 || !has_lo)) return difference(vox, i + stride, i);
+  if (has_lo) return difference(vox, i, i - stride);
   return 0.0f;
 }
 
@@ -266,10 +273,9 @@ inline void cell_gradients(const Brick& brick, const T* vox, const Dims3& volume
     const std::int64_t off[3] = {c & 1, c >> 1 & 1, c >> 2 & 1};
     const std::int64_t i = base + off[0] + nx * off[1] + nxy * off[2];
     if (interior) {
-      const auto at = [&](std::int64_t j) { return static_cast<float>(vox[j]); };
-      g[c][0] = 0.5f * (at(i + 1) - at(i - 1));
-      g[c][1] = 0.5f * (at(i + nx) - at(i - nx));
-      g[c][2] = 0.5f * (at(i + nxy) - at(i - nxy));
+      g[c][0] = 0.5f * difference(vox, i + 1, i - 1);
+      g[c][1] = 0.5f * difference(vox, i + nx, i - nx);
+      g[c][2] = 0.5f * difference(vox, i + nxy, i - nxy);
     } else {
       for (int a = 0; a < 3; ++a) {
         const std::int64_t local = cell[a] + off[a];
@@ -353,6 +359,8 @@ void cast_tile(const View& view, const T* vox, const Rect& tile, Image<RGBA32>& 
         ly = static_cast<float>(-wd[1]);
         lz = static_cast<float>(-wd[2]);
       }
+      std::int64_t corner_cell = -1;  // the cell whose corner values `corner` holds
+      float corner[8] = {};
       std::int64_t cached_cell = -1;  // the cell whose corner gradients `grad` holds
       float grad[8][3] = {};
       float cr = 0, cg = 0, cb = 0, ca = 0;
@@ -397,12 +405,16 @@ void cast_tile(const View& view, const T* vox, const Rect& tile, Image<RGBA32>& 
                    fy = static_cast<float>(q1 - static_cast<double>(iy)),
                    fz = static_cast<float>(q2 - static_cast<double>(iz));
         const std::int64_t base = ix + nx * iy + nxy * iz;
-        const T* c = vox + base;
-        const auto at = [c](std::int64_t j) { return static_cast<float>(c[j]); };
-        const float c00 = at(0) + fx * (at(1) - at(0));
-        const float c10 = at(nx) + fx * (at(nx + 1) - at(nx));
-        const float c01 = at(nxy) + fx * (at(nxy + 1) - at(nxy));
-        const float c11 = at(nxy + nx) + fx * (at(nxy + nx + 1) - at(nxy + nx));
+        if (base != corner_cell) {  // a new cell: its corners as floats, for all its samples
+          const T* c = vox + base;
+          const std::int64_t at[8] = {0, 1, nx, nx + 1, nxy, nxy + 1, nxy + nx, nxy + nx + 1};
+          for (int j = 0; j < 8; ++j) corner[j] = static_cast<float>(c[at[j]]);
+          corner_cell = base;
+        }
+        const float c00 = corner[0] + fx * (corner[1] - corner[0]);
+        const float c10 = corner[2] + fx * (corner[3] - corner[2]);
+        const float c01 = corner[4] + fx * (corner[5] - corner[4]);
+        const float c11 = corner[6] + fx * (corner[7] - corner[6]);
         const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
         const float value = c0 + fz * (c1 - c0);
         if constexpr (std::is_floating_point_v<T>)
