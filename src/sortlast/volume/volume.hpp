@@ -1,6 +1,9 @@
 // A scalar volume on a regular grid: dimensions, voxel spacing and float32 values in the units of
 // the file (after any slope/intercept), stored x fastest, then y, then z.
 //
+// A whole Volume is the serial path (the P = 1 reference, tests, distribute_volume). The renderer's
+// ranks never hold one: each keeps only its brick, in the file's compact type (VoxelArray).
+//
 // Voxel (i, j, k) sits at the continuous voxel coordinate (i, j, k); the renderable domain is
 // [0, nx-1] x [0, ny-1] x [0, nz-1], the cells between voxel centres.
 #pragma once
