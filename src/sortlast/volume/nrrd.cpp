@@ -253,15 +253,8 @@ VoxelLayout nrrd_layout(const std::filesystem::path& path) {
     offset += byte_skip;
   }
   const std::int64_t available = data_size - offset;
-  VoxelLayout layout;
-  layout.dims = dims;
-  layout.spacing = spacing;
-  layout.type = type;
-  layout.endian = endian;
-  layout.data_path = data_path;
-  layout.what = data_what;
-  layout.data_offset = offset;
-  layout.gzip = encoding == "gzip";
+  VoxelLayout layout{.dims = dims, .spacing = spacing, .type = type, .endian = endian, .data_path = data_path,
+                     .what = data_what, .gzip = encoding == "gzip", .data_offset = offset};
   if (encoding == "raw") {
     if (available < need)
       throw std::runtime_error(data_what + ": truncated: " + std::to_string(available) +

@@ -30,15 +30,8 @@ VoxelLayout raw_layout(const std::filesystem::path& path, const Dims3& dims, Vox
                              " bytes of data do not match dimensions " + dims_string(dims) + " " +
                              std::string(voxel_type_name(type)) + " (" + std::to_string(need) +
                              " bytes)");
-  VoxelLayout layout;
-  layout.dims = dims;
-  layout.spacing = spacing;
-  layout.type = type;
-  layout.endian = endian;
-  layout.data_path = path;
-  layout.what = what;
-  layout.data_offset = header_bytes;
-  return layout;
+  return VoxelLayout{.dims = dims, .spacing = spacing, .type = type, .endian = endian, .data_path = path,
+                     .what = what, .data_offset = header_bytes};
 }
 
 Volume read_raw(const std::filesystem::path& path, const Dims3& dims, VoxelType type, Endian endian,
