@@ -150,10 +150,13 @@ class WireEngine final : public FrameEngine<P> {
     run_rounds();
     RankStats& stats = rank_->stats();
     Rect final_dirty = rank_->dirty();
-    if (reordered_) final_dirty = restore_piece();
-    Stopwatch gather_clock;
     const bool gathering = !target.keep_distributed && ranks > 1;
-    if (gathering) gather(target.root, final_dirty);
+    // A reordered plan gathers the pieces as ranges of the reordered row and restores the image
+    // order once, on the root; a piece kept where it is is restored by its rank.
+    if (reordered_ && !gathering) final_dirty = restore_piece();
+    Stopwatch gather_clock;
+    if (gathering && reordered_) gather_reordered(target.root, final_dirty);
+    else if (gathering) gather(target.root, final_dirty);
     stats.t_gather = gathering ? gather_clock.lap() : 0.0;
     stats.t_frame = frame_clock.lap();
     dirty_ = final_dirty;
@@ -219,15 +222,6 @@ class WireEngine final : public FrameEngine<P> {
     arrived_.assign(std::max(arrived_.size(), most_receives), 0);
     lengths_.assign(std::max(lengths_.size(), most_receives), 0);
 
-    // The gather: every other rank's piece into one buffer on any root (the root may change
-    // between frames), this rank's piece into one message.
-    gather_offsets_.assign(static_cast<std::size_t>(ranks) + 1, 0);
-    for (int r = 0; r < ranks; ++r)
-      gather_offsets_[static_cast<std::size_t>(r) + 1] =
-          gather_offsets_[static_cast<std::size_t>(r)] + max_message_bytes(kind, plan_.pieces[static_cast<std::size_t>(r)], width_, sizeof(P));
-    if (ranks > 1 && gather_buffer_.size() < gather_offsets_.back()) gather_buffer_.resize(gather_offsets_.back());
-    piece_message_.reserve(max_message_bytes(kind, plan_.plan.result, width_, sizeof(P)));
-    gather_handles_.assign(static_cast<std::size_t>(ranks), Communicator::kNoRequest);
 
     const std::size_t record = serialized_length(plan_.plan.rounds.size());
     my_record_.assign(record, 0.0);
@@ -245,10 +239,26 @@ class WireEngine final : public FrameEngine<P> {
         row_dirty_ = Rect{};
       }
       row_plan_ = reordered_plan(plan_.plan, layout_, width_, height_);
+      row_pieces_.resize(plan_.pieces.size());
+      for (std::size_t r = 0; r < plan_.pieces.size(); ++r)
+        row_pieces_[r] = reordered_region(plan_.pieces[r], layout_, width_, height_);
       rank_.emplace(row_, row_plan_, kind, me);
     } else {
       rank_.emplace(image_, plan_.plan, kind, me);
     }
+
+    // The gather: every other rank's piece into one buffer on any root (the root may change
+    // between frames), this rank's piece into one message; a reordered plan's pieces are ranges
+    // of the reordered row.
+    const std::vector<Region>& pieces = reordered_ ? row_pieces_ : plan_.pieces;
+    const std::int64_t piece_width = reordered_ ? layout_.pixels() : width_;
+    gather_offsets_.assign(static_cast<std::size_t>(ranks) + 1, 0);
+    for (int r = 0; r < ranks; ++r)
+      gather_offsets_[static_cast<std::size_t>(r) + 1] =
+          gather_offsets_[static_cast<std::size_t>(r)] + max_message_bytes(kind, pieces[static_cast<std::size_t>(r)], piece_width, sizeof(P));
+    if (ranks > 1 && gather_buffer_.size() < gather_offsets_.back()) gather_buffer_.resize(gather_offsets_.back());
+    piece_message_.reserve(max_message_bytes(kind, pieces[static_cast<std::size_t>(me)], piece_width, sizeof(P)));
+    gather_handles_.assign(static_cast<std::size_t>(ranks), Communicator::kNoRequest);
   }
 
   // Puts this frame's subimage into the working image and starts the rank's frame.
@@ -438,6 +448,62 @@ class WireEngine final : public FrameEngine<P> {
     }
   }
 
+  // The gather of a reordered plan: every other rank sends its piece as a range of the reordered
+  // row, which the root decodes into its own row; the root then puts the whole row back into
+  // image order once (one pass over the image instead of a strided encode and decode of every
+  // piece). `dirty` becomes what of the working image is non-blank.
+  void gather_reordered(int root, Rect& dirty) {
+    const EncodingKind kind = options_.method.encoding;
+    const int ranks = comm_.size(), me = comm_.rank();
+    RankCompositor<P, W>& rank = *rank_;
+    row_dirty_ = rank.dirty();
+    if (me != root) {
+      dirty = dirty_;  // the working image is not touched here
+      const Region& piece = row_pieces_[static_cast<std::size_t>(me)];
+      std::span<const std::byte> message;
+      if (kind == EncodingKind::full && !is_empty(piece)) {  // one run of the row: sent from it
+        const P* first = row_.data() + piece.rect.x0;
+        message = std::as_bytes(std::span(first, static_cast<std::size_t>(piece.rect.width())));
+      } else {
+        piece_message_.clear();
+        encode<P>(kind, row_, piece, row_.bounds(), piece_message_);
+        message = piece_message_;
+      }
+      RequestHandle h = comm_.post_send(root, message, kGatherTag);
+      comm_.wait_all(std::span(&h, 1));
+      return;
+    }
+    for (int r = 0; r < ranks; ++r) {
+      if (r == root) continue;
+      const auto at = gather_offsets_[static_cast<std::size_t>(r)];
+      const auto n = gather_offsets_[static_cast<std::size_t>(r) + 1] - at;
+      gather_handles_[static_cast<std::size_t>(r)] = comm_.post_receive(r, std::span(gather_buffer_.data() + at, n), kGatherTag);
+    }
+    // The sparse encodings leave blank pixels unwritten: clear, while the pieces travel, what the
+    // root's rounds may have left in the other pieces' ranges.
+    const std::int64_t n = layout_.pixels();
+    if (kind != EncodingKind::full && !row_dirty_.empty())
+      for (int r = 0; r < ranks; ++r)
+        if (r != root)
+          for_each_span(row_pieces_[static_cast<std::size_t>(r)], row_dirty_, n, [&](const Span& sp) { clear_span(row_.data(), sp); });
+    for (;;) {
+      const Communicator::Completion c = comm_.wait_any(gather_handles_);
+      if (c.index == Communicator::kNoneCompleted) break;
+      const std::span<const std::byte> message(gather_buffer_.data() + gather_offsets_[c.index], c.bytes);
+      Decoded d;
+      try {
+        d = decode<P>(kind, message, row_, row_pieces_[c.index], Combine::replace);
+      } catch (const WireError& e) {
+        throw WireError("gather: piece from rank " + std::to_string(c.index) + ": " + e.what());
+      }
+      row_dirty_ = unite(row_dirty_, d.bounds);
+    }
+    // The row now holds the final image, blank pixels included: restoring all of it leaves the
+    // working image exactly that image, whatever an earlier frame left there.
+    const auto [lo, hi] = layout_.restore(row_, 0, n, image_);
+    dirty = hi > lo ? Rect{0, lo / width_, width_, (hi - 1) / width_ + 1} : Rect{};
+  }
+
   // Every rank's statistics to the root, into reused records.
   void gather_stats(int root) {
     const int ranks = comm_.size(), me = comm_.rank();
@@ -475,6 +541,7 @@ class WireEngine final : public FrameEngine<P> {
   InterleavedLayout layout_;
   Image<P> row_;
   Plan row_plan_;
+  std::vector<Region> row_pieces_;  // every rank's final piece as a range of row_
   Rect row_dirty_;  // holds every pixel of row_ that may be non-blank
 
   std::vector<ReceiveBuffer> receive_slots_;  // receive i of a round lands in slot i

@@ -139,15 +139,19 @@ inline bool runs_reordered(const Plan& plan, EncodingKind encoding) {
 // reordered row (layout.pixels() x 1) that holds the same pixels. Throws std::logic_error for a
 // region that is not a class of the whole image, std::invalid_argument (from the layout) for a
 // stride that does not divide layout.classes().
+// `region` (a class of the width x height image, or empty) as the range of the reordered row that
+// holds its pixels; throws as reordered_plan does.
+inline Region reordered_region(const Region& region, const InterleavedLayout& layout, std::int64_t width,
+                               std::int64_t height) {
+  if (is_empty(region)) return region;
+  if (region.rect != Rect{0, 0, width, height})
+    throw std::logic_error("an interleaved plan holds a region that is not a class of the whole image");
+  const auto [first, last] = layout.range(region.phase, region.stride);
+  return last > first ? Region{{first, 0, last, 1}, 0, 1} : Region{};
+}
+
 inline Plan reordered_plan(const Plan& plan, const InterleavedLayout& layout, std::int64_t width, std::int64_t height) {
-  const Rect whole{0, 0, width, height};
-  const auto to_range = [&](Region& region) {
-    if (is_empty(region)) return;
-    if (region.rect != whole)
-      throw std::logic_error("an interleaved plan holds a region that is not a class of the whole image");
-    const auto [first, last] = layout.range(region.phase, region.stride);
-    region = last > first ? Region{{first, 0, last, 1}, 0, 1} : Region{};
-  };
+  const auto to_range = [&](Region& region) { region = reordered_region(region, layout, width, height); };
   Plan out = plan;
   for (Round& r : out.rounds) {
     for (Transfer& t : r.sends) to_range(t.region);
