@@ -1,5 +1,5 @@
 // libFuzzer target for the five wire decoders (full, rect, rle, brc, auto), every pixel format and
-// every wire format (native, half, rgba8), over the regions of wire_cases.hpp. Decode mode checks what docs/wire-format.md promises of a decoder: it either
+// every wire format (native, half, rgba8; the depth format rgbaz32 travels native only), over the regions of wire_cases.hpp. Decode mode checks what docs/wire-format.md promises of a decoder: it either
 // refuses the message with WireError and leaves the image as it was, or accepts it and changes no
 // pixel outside the promised region. Round-trip mode encodes an image made from the input and
 // checks that decoding gives it back. Any other exception, a sanitizer report or a broken promise

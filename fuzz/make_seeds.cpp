@@ -86,6 +86,27 @@ void wire_seeds(const fs::path& dir) {
             });
           });
         }
+  // The depth format, native wire only.
+  for (int e = 0; e < static_cast<int>(kEncodings.size()); ++e)
+    for (int c = 0; c < static_cast<int>(kRegionCases.size()); ++c) {
+      const RegionCase& rc = kRegionCases[static_cast<std::size_t>(c)];
+      const std::string name = std::to_string(e) + "-depth-" + std::to_string(c);
+      using P = sortlast::RGBAZ32;
+      const auto image = sparse_image<P>(rc.width, rc.height, static_cast<unsigned>(c * 16 + 5));
+      const auto head = depth_choice_bytes(e, c % 3, c, false);
+      Bytes input{std::byte{head[0]}, std::byte{head[1]}};
+      sortlast::encode<P>(kEncodings[e], image, rc.region, sortlast::bounding_rect(image), input);
+      if (input.size() <= 65536) {
+        write_file(dir / ("decode-" + name), input);
+        ++written;
+      }
+      const std::size_t n = std::min<std::size_t>(48, image.pixels().size()) * sizeof(P);
+      const auto trip_head = depth_choice_bytes(e, 0, c, true);
+      Bytes trip{std::byte{trip_head[0]}, std::byte{trip_head[1]}};
+      sortlast::put_bytes(trip, image.data(), n);
+      write_file(dir / ("trip-" + name), trip);
+      ++written;
+    }
   std::printf("wire: %d seeds\n", written);
 }
 

@@ -2,7 +2,9 @@
 //
 //   byte 0: bits 0-2 encoding (modulo the number of encodings), bits 3-4 pixel format, bits 5-6 wire format (modulo 3),
 //           bit 7 set for the round-trip mode (the rest is an image to encode, not a message)
-//   byte 1: bits 0-1 combine mode (modulo 3), bits 2-7 region case (modulo the number of cases)
+//   byte 1: bits 0-1 combine mode, bits 2-7 region case (modulo the number of cases); combine
+//           mode 3 chooses the depth format rgbaz32 instead, whose wire is always native: then
+//           byte 0's format bits choose the combine mode (modulo 3) and its wire bits are unused
 //   byte 2..: the message the decoder is promised to fit the region
 #pragma once
 
@@ -70,8 +72,13 @@ struct WireChoice {
 };
 
 inline WireChoice parse_choice(std::uint8_t b0, std::uint8_t b1) {
-  return {kEncodings[(b0 & 7) % kEncodings.size()], kFormats[(b0 >> 3) & 3], kWires[((b0 >> 5) & 3) % 3], kCombines[(b1 & 3) % 3],
-          &kRegionCases[static_cast<std::size_t>(b1 >> 2) % kRegionCases.size()], (b0 & kRoundTripBit) != 0};
+  const bool depth = (b1 & 3) == 3;
+  return {kEncodings[(b0 & 7) % kEncodings.size()],
+          depth ? PixelFormat::rgbaz32 : kFormats[(b0 >> 3) & 3],
+          depth ? WireFormat::native : kWires[((b0 >> 5) & 3) % 3],
+          kCombines[(depth ? (b0 >> 3) & 3 : b1 & 3) % 3],
+          &kRegionCases[static_cast<std::size_t>(b1 >> 2) % kRegionCases.size()],
+          (b0 & kRoundTripBit) != 0};
 }
 
 // The first two bytes of an input for these choices (indices into the tables above).
@@ -79,6 +86,12 @@ inline std::array<std::uint8_t, 2> choice_bytes(int encoding, int format, int wi
                                                 bool round_trip) {
   return {static_cast<std::uint8_t>(encoding | (format << 3) | (wire << 5) | (round_trip ? kRoundTripBit : 0)),
           static_cast<std::uint8_t>(combine | (region << 2))};
+}
+
+// The same for the depth format rgbaz32 (native wire).
+inline std::array<std::uint8_t, 2> depth_choice_bytes(int encoding, int combine, int region, bool round_trip) {
+  return {static_cast<std::uint8_t>(encoding | (combine << 3) | (round_trip ? kRoundTripBit : 0)),
+          static_cast<std::uint8_t>(3 | (region << 2))};
 }
 
 }  // namespace sortlast::fuzz
