@@ -178,6 +178,12 @@ class FrameCompositor {
       return compositor_.composite(std::span<const P>(out, count), order);
     }
   }
+  // The same, handing `rendered` over as the compositor's working image when it needs no
+  // conversion (no copy; `rendered` is left empty), else as composite(rendered, order).
+  const CompositeFrame<P>& composite_adopting(Image<RGBA32>&& rendered, std::span<const int> order) {
+    if constexpr (std::is_same_v<P, RGBA32>) return compositor_.composite(std::move(rendered), order);
+    else return composite(rendered, order);
+  }
 
  private:
   Compositor<P> compositor_;
@@ -338,7 +344,9 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
     const CompositeFrame<P>* composited = nullptr;
     for (int i = 0; i < args.repeat; ++i) {
       const double start = now();
-      composited = &compositor.composite(rendered, order);
+      // The last repetition hands the subimage over instead of copying it.
+      composited = i + 1 == args.repeat ? &compositor.composite_adopting(std::move(rendered), order)
+                                        : &compositor.composite(rendered, order);
       if (one_frame) t_composite = comm.max(now() - start);
       runs.push_back(composited->summary);
     }
