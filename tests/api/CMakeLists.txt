@@ -27,6 +27,8 @@ foreach(mode install subdirectory)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_embed.cmake)
   set_tests_properties(api.embed_${mode} PROPERTIES TIMEOUT 900 LABELS mpi)
 endforeach()
+# Each builds a project of its own, so ctest -j starts them first (see tests/cli/CMakeLists.txt).
+set_tests_properties(api.embed_install api.embed_subdirectory PROPERTIES COST 60)
 
 # The Python package (pip install . into a venv here, then pytest under mpirun), when the Python
 # of SORTLAST_PYTHON has venv, NumPy, mpi4py and pytest (Debian's python3-venv, python3-numpy,
@@ -40,7 +42,7 @@ if(_python_ready EQUAL 0)
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python_test.sh ${SORTLAST_PYTHON} ${PROJECT_SOURCE_DIR}
                      ${CMAKE_CURRENT_BINARY_DIR}/python ${p} ${SORTLAST_MPIRUN})
     set_tests_properties(api.python.np${p} PROPERTIES TIMEOUT 900 LABELS mpi SKIP_RETURN_CODE 77
-                         RESOURCE_LOCK sortlast_python_venv)
+                         RESOURCE_LOCK sortlast_python_venv COST 60)
   endforeach()
 else()
   message(STATUS "Python tests not registered: ${SORTLAST_PYTHON} lacks one of venv, ensurepip, numpy, mpi4py, pytest")

@@ -17,3 +17,6 @@ add_test(NAME cli.render_frames
          COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_render_frames_cli.py
                  --sortlast $<TARGET_FILE:sortlast> --mpirun "${_mpirun}")
 set_tests_properties(cli.render_frames PROPERTIES TIMEOUT 600 LABELS mpi)
+# The longest tests of this folder (about a minute each, more under the sanitizers): a clean build
+# has no timings yet, so ctest -j starts them first only when told their cost.
+set_tests_properties(cli.composite cli.depth cli.render_frames PROPERTIES COST 60)

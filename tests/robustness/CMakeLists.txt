@@ -39,3 +39,5 @@ add_test(NAME robustness.cli
          COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_robustness_cli.py
                  --sortlast $<TARGET_FILE:sortlast> --mpirun "${_mpirun}")
 set_tests_properties(robustness.cli PROPERTIES TIMEOUT 900 LABELS "mpi;mpi_small")
+# One of the longest tests (about a minute; see tests/cli/CMakeLists.txt for why COST is set).
+set_tests_properties(robustness.cli PROPERTIES COST 60)
