@@ -53,6 +53,27 @@ sortlast::Image<P> sparse_image(std::int64_t width, std::int64_t height, unsigne
   return image;
 }
 
+// The two seeds of one choice: "decode-NAME", the selector `head` and `image`'s region encoded
+// with wire pixels W (left out above 64 KiB), and "trip-NAME", the selector `trip_head` and the
+// first pixels of the image, 48 of them at most. Returns how many it wrote.
+template <class P, class W>
+int write_wire_seeds(const fs::path& dir, const std::string& name, sortlast::EncodingKind kind,
+                     const sortlast::fuzz::RegionCase& rc, const sortlast::Image<P>& image,
+                     std::array<std::uint8_t, 2> head, std::array<std::uint8_t, 2> trip_head) {
+  int written = 0;
+  Bytes input{std::byte{head[0]}, std::byte{head[1]}};
+  sortlast::encode<W>(kind, image, rc.region, sortlast::bounding_rect(image), input);
+  if (input.size() <= 65536) {
+    write_file(dir / ("decode-" + name), input);
+    ++written;
+  }
+  const std::size_t n = std::min<std::size_t>(48, image.pixels().size()) * sizeof(P);
+  Bytes trip{std::byte{trip_head[0]}, std::byte{trip_head[1]}};
+  sortlast::put_bytes(trip, image.data(), n);
+  write_file(dir / ("trip-" + name), trip);
+  return written + 1;
+}
+
 void wire_seeds(const fs::path& dir) {
   using namespace sortlast::fuzz;
   int written = 0;
@@ -67,22 +88,10 @@ void wire_seeds(const fs::path& dir) {
           sortlast::visit_format(kFormats[f], [&](auto pixel) {
             using P = decltype(pixel);
             sortlast::visit_wire<P>(kWires[w], [&](auto wire_pixel) {
-              using W = decltype(wire_pixel);
               const auto image = sparse_image<P>(rc.width, rc.height, static_cast<unsigned>(c * 16 + f));
-              const auto head = choice_bytes(e, f, w, c % 3, c, false);
-              Bytes input{std::byte{head[0]}, std::byte{head[1]}};
-              sortlast::encode<W>(kEncodings[e], image, rc.region, sortlast::bounding_rect(image), input);
-              if (input.size() <= 65536) {
-                write_file(dir / ("decode-" + name), input);
-                ++written;
-              }
-              // Round trip: the first pixels of the same image, 48 of them at most.
-              const std::size_t n = std::min<std::size_t>(48, image.pixels().size()) * sizeof(P);
-              const auto trip_head = choice_bytes(e, f, w, 0, c, true);
-              Bytes trip{std::byte{trip_head[0]}, std::byte{trip_head[1]}};
-              sortlast::put_bytes(trip, image.data(), n);
-              write_file(dir / ("trip-" + name), trip);
-              ++written;
+              written += write_wire_seeds<P, decltype(wire_pixel)>(dir, name, kEncodings[e], rc, image,
+                                                                   choice_bytes(e, f, w, c % 3, c, false),
+                                                                   choice_bytes(e, f, w, 0, c, true));
             });
           });
         }
@@ -90,22 +99,10 @@ void wire_seeds(const fs::path& dir) {
   for (int e = 0; e < static_cast<int>(kEncodings.size()); ++e)
     for (int c = 0; c < static_cast<int>(kRegionCases.size()); ++c) {
       const RegionCase& rc = kRegionCases[static_cast<std::size_t>(c)];
-      const std::string name = std::to_string(e) + "-depth-" + std::to_string(c);
       using P = sortlast::RGBAZ32;
       const auto image = sparse_image<P>(rc.width, rc.height, static_cast<unsigned>(c * 16 + 5));
-      const auto head = depth_choice_bytes(e, c % 3, c, false);
-      Bytes input{std::byte{head[0]}, std::byte{head[1]}};
-      sortlast::encode<P>(kEncodings[e], image, rc.region, sortlast::bounding_rect(image), input);
-      if (input.size() <= 65536) {
-        write_file(dir / ("decode-" + name), input);
-        ++written;
-      }
-      const std::size_t n = std::min<std::size_t>(48, image.pixels().size()) * sizeof(P);
-      const auto trip_head = depth_choice_bytes(e, 0, c, true);
-      Bytes trip{std::byte{trip_head[0]}, std::byte{trip_head[1]}};
-      sortlast::put_bytes(trip, image.data(), n);
-      write_file(dir / ("trip-" + name), trip);
-      ++written;
+      written += write_wire_seeds<P, P>(dir, std::to_string(e) + "-depth-" + std::to_string(c), kEncodings[e], rc,
+                                        image, depth_choice_bytes(e, c % 3, c, false), depth_choice_bytes(e, 0, c, true));
     }
   std::printf("wire: %d seeds\n", written);
 }

@@ -399,21 +399,44 @@ class WireEngine final : public FrameEngine<P> {
   // themselves (a narrow wire format would round the final image once more), to `root`, which decodes each
   // straight from its receive buffer into the working image (its own piece is already there).
   // `dirty` grows by what the root writes.
-  void gather(int root, Rect& dirty) {
+  void gather(int root, Rect& dirty) { gather_pieces(root, image_, plan_.pieces, dirty); }
+
+  // The gather of a reordered plan: the pieces travel as ranges of the reordered row, which the
+  // root decodes into its own row and then puts back into image order once (one pass over the
+  // image instead of a strided encode and decode of every piece). `dirty` becomes what of the
+  // working image may be non-blank.
+  void gather_reordered(int root, Rect& dirty) {
+    row_dirty_ = rank_->dirty();
+    gather_pieces(root, row_, row_pieces_, row_dirty_);
+    if (comm_.rank() != root) {
+      dirty = dirty_;  // the working image is not touched
+      return;
+    }
+    // The row now holds the final image, blank pixels included: restoring all of it leaves the
+    // working image exactly that image, whatever an earlier frame left there.
+    const auto [lo, hi] = layout_.restore(row_, 0, layout_.pixels(), image_);
+    dirty = hi > lo ? Rect{0, lo / width_, width_, (hi - 1) / width_ + 1} : Rect{};
+  }
+
+  // The gather on `image` (the working image or the reordered row), whose ranks' final pieces
+  // are `pieces`: every rank but `root` sends its piece, and the root receives each into
+  // gather_buffer_ and decodes it from there into `image`. On the root, `dirty` (what of `image`
+  // may be non-blank) is first cleared in the other pieces, then grows by what is decoded.
+  void gather_pieces(int root, Image<P>& image, const std::vector<Region>& pieces, Rect& dirty) {
     const EncodingKind kind = options_.method.encoding;
     const int ranks = comm_.size(), me = comm_.rank();
-    RankCompositor<P, W>& rank = *rank_;
+    const std::int64_t w = image.width();
     if (me != root) {
-      const Region& piece = plan_.plan.result;
+      const Region& piece = pieces[static_cast<std::size_t>(me)];
       std::span<const std::byte> message;
       if (kind == EncodingKind::full && piece.stride == 1 &&
-          ((piece.rect.x0 == 0 && piece.rect.x1 == width_) || piece.rect.height() <= 1)) {
+          ((piece.rect.x0 == 0 && piece.rect.x1 == w) || piece.rect.height() <= 1)) {
         // The piece is one run of memory: it travels from the image itself.
-        const P* first = image_.data() + piece.rect.y0 * width_ + piece.rect.x0;
+        const P* first = image.data() + piece.rect.y0 * w + piece.rect.x0;
         message = std::as_bytes(std::span(first, static_cast<std::size_t>(piece.rect.area())));
       } else {
         piece_message_.clear();
-        encode<P>(kind, image_, piece, reordered_ ? image_.bounds() : rank.bounds(), piece_message_);
+        encode<P>(kind, image, piece, rank_->bounds(), piece_message_);
         message = piece_message_;
       }
       RequestHandle h = comm_.post_send(root, message, kGatherTag);
@@ -431,77 +454,19 @@ class WireEngine final : public FrameEngine<P> {
     if (kind != EncodingKind::full && !dirty.empty())
       for (int r = 0; r < ranks; ++r)
         if (r != root)
-          for_each_span(plan_.pieces[static_cast<std::size_t>(r)], dirty, width_,
-                        [&](const Span& s) { clear_span(image_.data(), s); });
-    for (;;) {
-      const Communicator::Completion c = comm_.wait_any(gather_handles_);
-      if (c.index == Communicator::kNoneCompleted) break;
-      const auto r = static_cast<int>(c.index);
-      const std::span<const std::byte> message(gather_buffer_.data() + gather_offsets_[c.index], c.bytes);
-      Decoded d;
-      try {
-        d = decode<P>(kind, message, image_, plan_.pieces[c.index], Combine::replace);
-      } catch (const WireError& e) {
-        throw WireError("gather: piece from rank " + std::to_string(r) + ": " + e.what());
-      }
-      dirty = unite(dirty, d.bounds);
-    }
-  }
-
-  // The gather of a reordered plan: every other rank sends its piece as a range of the reordered
-  // row, which the root decodes into its own row; the root then puts the whole row back into
-  // image order once (one pass over the image instead of a strided encode and decode of every
-  // piece). `dirty` becomes what of the working image is non-blank.
-  void gather_reordered(int root, Rect& dirty) {
-    const EncodingKind kind = options_.method.encoding;
-    const int ranks = comm_.size(), me = comm_.rank();
-    RankCompositor<P, W>& rank = *rank_;
-    row_dirty_ = rank.dirty();
-    if (me != root) {
-      dirty = dirty_;  // the working image is not touched here
-      const Region& piece = row_pieces_[static_cast<std::size_t>(me)];
-      std::span<const std::byte> message;
-      if (kind == EncodingKind::full && !is_empty(piece)) {  // one run of the row: sent from it
-        const P* first = row_.data() + piece.rect.x0;
-        message = std::as_bytes(std::span(first, static_cast<std::size_t>(piece.rect.width())));
-      } else {
-        piece_message_.clear();
-        encode<P>(kind, row_, piece, row_.bounds(), piece_message_);
-        message = piece_message_;
-      }
-      RequestHandle h = comm_.post_send(root, message, kGatherTag);
-      comm_.wait_all(std::span(&h, 1));
-      return;
-    }
-    for (int r = 0; r < ranks; ++r) {
-      if (r == root) continue;
-      const auto at = gather_offsets_[static_cast<std::size_t>(r)];
-      const auto n = gather_offsets_[static_cast<std::size_t>(r) + 1] - at;
-      gather_handles_[static_cast<std::size_t>(r)] = comm_.post_receive(r, std::span(gather_buffer_.data() + at, n), kGatherTag);
-    }
-    // The sparse encodings leave blank pixels unwritten: clear, while the pieces travel, what the
-    // root's rounds may have left in the other pieces' ranges.
-    const std::int64_t n = layout_.pixels();
-    if (kind != EncodingKind::full && !row_dirty_.empty())
-      for (int r = 0; r < ranks; ++r)
-        if (r != root)
-          for_each_span(row_pieces_[static_cast<std::size_t>(r)], row_dirty_, n, [&](const Span& sp) { clear_span(row_.data(), sp); });
+          for_each_span(pieces[static_cast<std::size_t>(r)], dirty, w, [&](const Span& s) { clear_span(image.data(), s); });
     for (;;) {
       const Communicator::Completion c = comm_.wait_any(gather_handles_);
       if (c.index == Communicator::kNoneCompleted) break;
       const std::span<const std::byte> message(gather_buffer_.data() + gather_offsets_[c.index], c.bytes);
       Decoded d;
       try {
-        d = decode<P>(kind, message, row_, row_pieces_[c.index], Combine::replace);
+        d = decode<P>(kind, message, image, pieces[c.index], Combine::replace);
       } catch (const WireError& e) {
         throw WireError("gather: piece from rank " + std::to_string(c.index) + ": " + e.what());
       }
-      row_dirty_ = unite(row_dirty_, d.bounds);
+      dirty = unite(dirty, d.bounds);
     }
-    // The row now holds the final image, blank pixels included: restoring all of it leaves the
-    // working image exactly that image, whatever an earlier frame left there.
-    const auto [lo, hi] = layout_.restore(row_, 0, n, image_);
-    dirty = hi > lo ? Rect{0, lo / width_, width_, (hi - 1) / width_ + 1} : Rect{};
   }
 
   // Every rank's statistics to the root, into reused records.
