@@ -222,7 +222,6 @@ class WireEngine final : public FrameEngine<P> {
     arrived_.assign(std::max(arrived_.size(), most_receives), 0);
     lengths_.assign(std::max(lengths_.size(), most_receives), 0);
 
-
     const std::size_t record = serialized_length(plan_.plan.rounds.size());
     my_record_.assign(record, 0.0);
     all_records_.assign(record * static_cast<std::size_t>(ranks), 0.0);
@@ -316,6 +315,11 @@ class WireEngine final : public FrameEngine<P> {
     rank_->start_frame(held_last > held_first ? Rect{held_first, 0, held_last, 1} : Rect{}, 0);
   }
 
+  // The whole rows of the image holding the linear pixel indices [lo, hi) (empty when hi <= lo).
+  Rect rows_of(std::int64_t lo, std::int64_t hi) const {
+    return hi > lo ? Rect{0, lo / width_, width_, (hi - 1) / width_ + 1} : Rect{};
+  }
+
   // After the rounds of a reordered plan: puts this rank's final piece back into the working
   // image in image order (timed as compositing of the last round), so that the gather, the kept
   // piece and the final image are as without reordering. Returns what of the working image may
@@ -328,7 +332,7 @@ class WireEngine final : public FrameEngine<P> {
     Stopwatch clock;
     const Rect& range = rank.result().rect;
     const auto [lo, hi] = layout_.restore(row_, range.x0, range.x1, image_);
-    if (hi > lo) dirty = unite(dirty, Rect{0, lo / width_, width_, (hi - 1) / width_ + 1});
+    dirty = unite(dirty, rows_of(lo, hi));
     if (rank.rounds() > 0) rank.stats().stages.back().t_composite += clock.lap();
     return dirty;
   }
@@ -415,7 +419,7 @@ class WireEngine final : public FrameEngine<P> {
     // The row now holds the final image, blank pixels included: restoring all of it leaves the
     // working image exactly that image, whatever an earlier frame left there.
     const auto [lo, hi] = layout_.restore(row_, 0, layout_.pixels(), image_);
-    dirty = hi > lo ? Rect{0, lo / width_, width_, (hi - 1) / width_ + 1} : Rect{};
+    dirty = rows_of(lo, hi);
   }
 
   // The gather on `image` (the working image or the reordered row), whose ranks' final pieces

@@ -135,12 +135,10 @@ inline bool runs_reordered(const Plan& plan, EncodingKind encoding) {
   return plan.interleave_classes > 1 && !uses_rect(encoding);
 }
 
-// `plan` (of a width x height image) with every region turned into the range of `layout`'s
-// reordered row (layout.pixels() x 1) that holds the same pixels. Throws std::logic_error for a
-// region that is not a class of the whole image, std::invalid_argument (from the layout) for a
-// stride that does not divide layout.classes().
-// `region` (a class of the width x height image, or empty) as the range of the reordered row that
-// holds its pixels; throws as reordered_plan does.
+// `region` (a class of the width x height image, or empty) as the range of `layout`'s reordered
+// row (layout.pixels() x 1) that holds the same pixels. Throws std::logic_error for a region that
+// is not a class of the whole image, std::invalid_argument (from the layout) for a stride that
+// does not divide layout.classes().
 inline Region reordered_region(const Region& region, const InterleavedLayout& layout, std::int64_t width,
                                std::int64_t height) {
   if (is_empty(region)) return region;
@@ -150,6 +148,7 @@ inline Region reordered_region(const Region& region, const InterleavedLayout& la
   return last > first ? Region{{first, 0, last, 1}, 0, 1} : Region{};
 }
 
+// `plan` with every region turned into its range of the reordered row, as reordered_region does.
 inline Plan reordered_plan(const Plan& plan, const InterleavedLayout& layout, std::int64_t width, std::int64_t height) {
   const auto to_range = [&](Region& region) { region = reordered_region(region, layout, width, height); };
   Plan out = plan;
