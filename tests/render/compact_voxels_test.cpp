@@ -68,9 +68,7 @@ void check_decoding(VoxelType type) {
       VoxelLayout layout;
       layout.type = type;
       layout.endian = big ? Endian::big : Endian::little;
-      layout.scaled = !scaling.identity();
-      layout.slope = scaling.slope;
-      layout.intercept = scaling.intercept;
+      layout.scaling = scaling;
       const auto bytes = file_bytes<T>(count, big);
       std::vector<float> floats(static_cast<std::size_t>(count));
       decode_layout_voxels(layout, bytes, floats.data());

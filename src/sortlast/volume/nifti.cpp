@@ -156,8 +156,8 @@ VoxelLayout nifti_layout(const std::filesystem::path& path) {
   const std::int64_t count = dims[0] * dims[1] * dims[2];
   const std::int64_t need = count * static_cast<std::int64_t>(voxel_bytes(type));
   const bool scaled = std::isfinite(slope) && slope != 0.0f && std::isfinite(inter) && (slope != 1.0f || inter != 0.0f);
-  VoxelLayout layout{.dims = dims, .spacing = spacing, .type = type, .endian = endian, .scaled = scaled,
-                     .slope = scaled ? slope : 1.0, .intercept = scaled ? inter : 0.0, .data_path = path, .what = what};
+  VoxelLayout layout{.dims = dims, .spacing = spacing, .type = type, .endian = endian,
+                     .scaling = scaled ? VoxelScaling{slope, inter} : VoxelScaling{}, .data_path = path, .what = what};
   if (file.direct()) {
     const std::int64_t size = detail::file_size_checked(path);
     if (size - offset < need)

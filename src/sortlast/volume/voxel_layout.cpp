@@ -57,16 +57,16 @@ class ReadOnlyFile {
 
 void decode_layout_voxels(const VoxelLayout& layout, std::span<const std::byte> bytes, float* out) {
   decode_voxels_into(bytes, layout.type, layout.endian, out);
-  scale_in_place(std::span(out, bytes.size() / voxel_bytes(layout.type)), layout.scaling());
+  scale_in_place(std::span(out, bytes.size() / voxel_bytes(layout.type)), layout.scaling);
 }
 
 void decode_layout_voxels(const VoxelLayout& layout, std::span<const std::byte> bytes, VoxelArray& out,
                           std::int64_t first) {
-  decode_voxels_into(bytes, layout.type, layout.endian, layout.scaling(), out, first);
+  decode_voxels_into(bytes, layout.type, layout.endian, layout.scaling, out, first);
 }
 
 VoxelArray layout_voxel_array(const VoxelLayout& layout, std::int64_t count) {
-  return VoxelArray::zeros(layout.type, count, layout.scaling());
+  return VoxelArray::zeros(layout.type, count, layout.scaling);
 }
 
 VoxelArray read_layout_box(const VoxelLayout& layout, const Dims3& lo, const Dims3& size) {

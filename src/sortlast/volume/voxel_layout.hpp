@@ -21,8 +21,7 @@ struct VoxelLayout {
   Vec3d spacing{1, 1, 1};
   VoxelType type = VoxelType::uint8;
   Endian endian = Endian::little;
-  bool scaled = false;               // values are x * slope + intercept (NIfTI scl_*)
-  double slope = 1, intercept = 0;
+  VoxelScaling scaling{};            // values are x * slope + intercept (NIfTI scl_*)
   std::filesystem::path data_path;   // the file holding the voxels
   std::string what;                  // data_path as messages name it
   bool gzip = false;                 // the data is a gzip/zlib stream starting at data_offset
@@ -32,8 +31,6 @@ struct VoxelLayout {
   // The number of voxels and of data bytes they take.
   std::int64_t voxel_count() const { return dims[0] * dims[1] * dims[2]; }
   std::int64_t data_bytes() const { return voxel_count() * static_cast<std::int64_t>(voxel_bytes(type)); }
-  // The scaling of the values (the identity unless `scaled`).
-  VoxelScaling scaling() const { return scaled ? VoxelScaling{slope, intercept} : VoxelScaling{}; }
 };
 
 // The layouts of each format (see readers.hpp for what each accepts). Each throws
