@@ -79,25 +79,6 @@ void decode(const std::byte* src, std::int64_t count, bool swap, float* out) {
 
 }  // namespace
 
-std::vector<float> decode_voxels(std::span<const std::byte> bytes, VoxelType type, Endian endian,
-                                 std::int64_t count, const std::string& what) {
-  const auto size = static_cast<std::int64_t>(voxel_bytes(type));
-  if (count < 0 || count > INT64_MAX / size)
-    throw std::runtime_error(what + ": voxel count " + std::to_string(count) + " is absurd");
-  const std::int64_t need = count * size;
-  const auto have = static_cast<std::int64_t>(bytes.size());
-  if (have < need)
-    throw std::runtime_error(what + ": truncated data: " + std::to_string(have) + " bytes where " +
-                             std::to_string(need) + " are needed");
-  if (have > need)
-    throw std::runtime_error(what + ": data size " + std::to_string(have) +
-                             " bytes does not match the dimensions (" + std::to_string(need) +
-                             " bytes)");
-  std::vector<float> out(static_cast<std::size_t>(count));
-  decode_voxels_into(bytes, type, endian, out.data());
-  return out;
-}
-
 void decode_voxels_into(std::span<const std::byte> bytes, VoxelType type, Endian endian, float* out) {
   const auto count = static_cast<std::int64_t>(bytes.size() / voxel_bytes(type));
   const bool swap = (endian == Endian::big) != (std::endian::native == std::endian::big);

@@ -20,15 +20,10 @@ std::size_t voxel_bytes(VoxelType type);
 std::string_view voxel_type_name(VoxelType type);
 VoxelType parse_voxel_type(std::string_view name);
 
-// Decodes `count` voxels of `type` and byte order `endian` from `bytes` into float32, after
-// checking that bytes.size() == count * voxel_bytes(type) (else throws std::runtime_error naming
-// `what`). NaN stays NaN, an infinity stays infinite and so does a double beyond the float range
-// (the readers count such voxels and the renderer treats them as transparent).
-std::vector<float> decode_voxels(std::span<const std::byte> bytes, VoxelType type, Endian endian,
-                                 std::int64_t count, const std::string& what);
-
-// Decodes bytes.size() / voxel_bytes(type) voxels into out[0..], as decode_voxels does; assumes
-// `out` has room for them.
+// Decodes bytes.size() / voxel_bytes(type) voxels of `type` and byte order `endian` into float32
+// at out[0..], which must have room for them. NaN stays NaN, an infinity stays infinite and so
+// does a double beyond the float range (the readers count such voxels and the renderer treats
+// them as transparent).
 void decode_voxels_into(std::span<const std::byte> bytes, VoxelType type, Endian endian, float* out);
 
 }  // namespace sortlast
