@@ -171,10 +171,9 @@ Partition read_partition(Communicator& comm, const VolumeRequest& request, const
   });
   if (const std::string agreed = agreed_error(comm, error); !agreed.empty()) throw std::runtime_error(agreed);
 
-  // Whole-volume facts: the range over the stored voxels (every voxel is stored by some brick),
-  // the non-finite counts over the counted ones (every voxel is counted by exactly one).
-  VoxelCensus range, counts;
-  range.add(b.voxels, 0, b.voxels.size());
+  // Whole-volume facts, over the voxels this rank counts (every voxel is counted by exactly one
+  // rank): the range of the finite ones and the non-finite counts.
+  VoxelCensus counts;
   const Box3 c = counted_voxels(b.owned, part.info.dims);
   const Dims3 cs = box_size(c);
   for (std::int64_t z = c.lo[2]; z < c.hi[2]; ++z)
@@ -184,7 +183,7 @@ Partition read_partition(Communicator& comm, const VolumeRequest& request, const
     }
   mask_infinite(b.voxels);
   part.read.counted_voxels = cs[0] * cs[1] * cs[2];
-  const double lo = comm.min(range.min_value), hi = comm.max(range.max_value);
+  const double lo = comm.min(counts.min_value), hi = comm.max(counts.max_value);
   part.info.min_value = lo <= hi ? static_cast<float>(lo) : 0.0f;
   part.info.max_value = lo <= hi ? static_cast<float>(hi) : 0.0f;
   part.info.nan_voxels = comm.sum(counts.nan_voxels);
