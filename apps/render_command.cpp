@@ -86,7 +86,7 @@ struct SubimageStats {
   double nonblank_fraction = 0;  // non-blank pixels / all pixels
   double rect_fraction = 0;      // bounding rectangle of the non-blank pixels / all pixels
   double rect_density = 0;       // non-blank pixels / bounding rectangle (0 when empty)
-  double t_partition = 0, t_render = 0;
+  double t_read = 0, t_partition = 0, t_render = 0;
   double rays = 0, samples = 0;
   double t_render_cpu = 0, t_prepare = 0, threads = 1, shaded = 0, skipped_empty = 0, skipped_terminated = 0;
   double brick_bytes = 0, brick_voxels = 0;
@@ -232,6 +232,7 @@ SubimageStats subimage_stats(const Image<RGBA32>& rendered, const Partition& par
   mine.nonblank_fraction = static_cast<double>(nonblank) / all;
   mine.rect_fraction = static_cast<double>(rect.area()) / all;
   mine.rect_density = rect.area() > 0 ? static_cast<double>(nonblank) / static_cast<double>(rect.area()) : 0.0;
+  mine.t_read = part.read_seconds;
   mine.t_partition = part.seconds;
   mine.t_render = rstats.seconds;
   mine.rays = static_cast<double>(rstats.rays);
@@ -412,6 +413,7 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
                        {"nonblank_fraction", s.nonblank_fraction},
                        {"rect_fraction", s.rect_fraction},
                        {"rect_density", s.rect_density},
+                       {"t_read", s.t_read},
                        {"t_partition", s.t_partition},
                        {"t_render", s.t_render},
                        {"rays", static_cast<std::int64_t>(s.rays)},
@@ -432,6 +434,7 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
           json["per_rank"][r]["nonblank_fraction"] = s.nonblank_fraction;
           json["per_rank"][r]["rect_fraction"] = s.rect_fraction;
           json["per_rank"][r]["t_render"] = s.t_render;
+          json["per_rank"][r]["t_read"] = s.t_read;
           json["per_rank"][r]["t_partition"] = s.t_partition;
           json["per_rank"][r]["peak_rss_bytes"] = static_cast<std::int64_t>(s.peak_rss_bytes);
           json["per_rank"][r]["brick_voxels"] = static_cast<std::int64_t>(s.brick_voxels);
@@ -553,7 +556,7 @@ int run(Communicator& comm, const RenderArgs& args) {
                                std::to_string(part.info.infinite_voxels) + " infinite voxels (refused by --strict)");
   });
   if (any_rank_failed(comm, error)) return 1;
-  const double t_read = comm.max(part.seconds);
+  const double t_read = comm.max(part.read_seconds);
   const std::int64_t most_voxels = comm.max(part.brick.voxel_count()), fewest_voxels = comm.min(part.brick.voxel_count());
   progress.line("read %s: %s voxels, spacing %g %g %g, values %g..%g, %lld NaN and %lld infinite voxels "
                 "(rendered transparent), in %.3f s",
@@ -561,10 +564,11 @@ int run(Communicator& comm, const RenderArgs& args) {
                 part.info.spacing[1], part.info.spacing[2], static_cast<double>(part.info.min_value),
                 static_cast<double>(part.info.max_value), static_cast<long long>(part.info.nan_voxels),
                 static_cast<long long>(part.info.infinite_voxels), t_read);
-  progress.line("partition: %d k-d bricks (%s), %lld..%lld voxels per brick with ghosts, kept as %s (%zu B a voxel)",
+  progress.line("partition: %d k-d bricks (%s), %lld..%lld voxels per brick with ghosts, kept as %s (%zu B a voxel), "
+                "in %.3f s",
                 comm.size(), part.read.how.c_str(), static_cast<long long>(fewest_voxels),
                 static_cast<long long>(most_voxels), std::string(voxel_type_name(part.brick.voxels.stored_type())).c_str(),
-                part.brick.voxels.bytes_per_voxel());
+                part.brick.voxels.bytes_per_voxel(), comm.max(part.seconds));
 
   // Rendering phase, then compositing and output, for every frame.
   const VolumeFrame frame{part.info.dims, part.info.spacing};

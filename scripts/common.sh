@@ -4,14 +4,19 @@
 SORTLAST_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 SORTLAST_BUILD="${SORTLAST_BUILD:-$SORTLAST_ROOT/build}"
 
-# What building and testing need, all from Debian.
-SORTLAST_BUILD_PACKAGES=(cmake ninja-build g++ pkg-config libopenmpi-dev openmpi-bin libpng-dev zlib1g-dev
-  libcli11-dev nlohmann-json3-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev python3-numpy
-  python3-dev python3-venv python3-pip python3-mpi4py python3-pytest)
+# What building the sortlast command needs (scripts/demo), all from Debian.
+SORTLAST_RUN_PACKAGES=(cmake ninja-build g++ pkg-config libopenmpi-dev openmpi-bin libpng-dev zlib1g-dev
+  libcli11-dev nlohmann-json3-dev libfmt-dev)
+# What building and running every test needs on top (scripts/test): GoogleTest, Google Benchmark,
+# Python with NumPy, mpi4py and pytest for the command-line and Python tests, ccache for the
+# objects the release, asan and embed builds share.
+SORTLAST_BUILD_PACKAGES=("${SORTLAST_RUN_PACKAGES[@]}" libgtest-dev libgmock-dev libbenchmark-dev
+  python3-numpy python3-dev python3-venv python3-pip python3-mpi4py python3-pytest ccache)
 
-# What scripts/fuzz needs on top: clang with libFuzzer and the sanitizer runtimes, and
-# llvm-symbolizer for readable stack traces.
-SORTLAST_FUZZ_PACKAGES=(clang-14 libclang-rt-14-dev llvm-14)
+# What scripts/fuzz needs on top: clang with libFuzzer and the sanitizer runtimes, clang's OpenMP
+# runtime (find_package(OpenMP) under clang finds libomp, not GCC's libgomp), and llvm-symbolizer
+# for readable stack traces.
+SORTLAST_FUZZ_PACKAGES=(clang-14 libclang-rt-14-dev libomp-14-dev llvm-14)
 
 # Installs the named Debian packages that are not installed yet (as root, or through sudo).
 need_packages() {
@@ -27,10 +32,27 @@ need_packages() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 }
 
-# Configures (once) and builds the tree in $SORTLAST_BUILD; extra arguments go to CMake.
+# Configures the release tree in $SORTLAST_BUILD with the given CMake arguments, compiling through
+# ccache when it is installed.
+configure_sortlast() {
+  local launcher=()
+  command -v ccache >/dev/null && launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  cmake -S "$SORTLAST_ROOT" -B "$SORTLAST_BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" "$@" >/dev/null
+}
+
+# Configures the release tree (configure_sortlast) and builds it:
+#   build_sortlast [--target T] [-DVAR=VALUE ...]
+# --target builds only T (and what it needs); without it, everything.
 build_sortlast() {
-  cmake -S "$SORTLAST_ROOT" -B "$SORTLAST_BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
-  cmake --build "$SORTLAST_BUILD"
+  local targets=() defines=()
+  while [ $# -gt 0 ]; do
+    case "$1" in
+      --target) targets+=(--target "$2"); shift 2 ;;
+      *) defines+=("$1"); shift ;;
+    esac
+  done
+  configure_sortlast "${defines[@]}"
+  cmake --build "$SORTLAST_BUILD" "${targets[@]}"
 }
 
 # mpirun as this machine needs it: oversubscribed (more ranks than cores), as root when root.

@@ -75,7 +75,15 @@ expect_error threads-absurd "--threads must be in 1..1024, not 100000" --volume 
 if timeout 120 "${mpirun[@]}" -n "$ranks" "$sortlast" render --quiet --volume cube:24 --transfer cube --size 32 --threads 2 \
      --out "$tmp/good.png" --stats "$tmp/good.json" 2> "$tmp/err" && [[ -s $tmp/good.png ]] &&
    grep -q '"t_render"' "$tmp/good.json" && grep -q '"nonblank_fraction"' "$tmp/good.json" &&
-   grep -q '"threads": 2' "$tmp/good.json" && grep -q '"brick_bytes_per_voxel"' "$tmp/good.json"; then
+   grep -q '"threads": 2' "$tmp/good.json" && grep -q '"brick_bytes_per_voxel"' "$tmp/good.json" &&
+   python3 - "$tmp/good.json" <<'PY'; then
+# t_read (the brick's voxels) is a part of t_partition (the whole phase), on every rank.
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert 0 < s["t_read"] <= s["t_partition"], (s["t_read"], s["t_partition"])
+for r in s["per_rank"]:
+    assert 0 < r["t_read"] <= r["t_partition"], r
+PY
   echo "ok   good-render"; passes=$((passes + 1))
 else
   echo "FAIL good-render:"; cat "$tmp/err"; failures=$((failures + 1))

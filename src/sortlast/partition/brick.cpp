@@ -102,6 +102,7 @@ Partition distribute_volume(Communicator& comm, const Volume* volume_on_root, in
   part.info.source.assign(reinterpret_cast<const char*>(desc.data()) + pos, desc.size() - pos);
 
   part.tree = KdTree::build(part.info.dims, comm.size(), part.info.spacing);
+  const double read_start = now();
   if (root) {
     for (int r = 1; r < comm.size(); ++r) {
       const Brick b = extract_brick(*volume_on_root, part.tree.brick(r), ghost);
@@ -126,6 +127,7 @@ Partition distribute_volume(Communicator& comm, const Volume* volume_on_root, in
     b.voxels = VoxelArray(std::vector<float>(static_cast<std::size_t>(b.voxel_count())));
     if (!data.empty()) std::memcpy(b.voxels.values<float>().data(), data.data(), data.size());
   }
+  part.read_seconds = now() - read_start;
   part.seconds = now() - start;
   return part;
 }

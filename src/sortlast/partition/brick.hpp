@@ -61,7 +61,8 @@ struct Partition {
   VolumeInfo info;
   KdTree tree;       // the same on every rank; brick r belongs to rank r
   Brick brick;       // this rank's brick
-  double seconds = 0;  // the partitioning phase's wall time on this rank
+  double seconds = 0;       // the partitioning phase's wall time on this rank (all of it)
+  double read_seconds = 0;  // of `seconds`, reading, generating or receiving the brick's voxels
   BrickReadReport read;
 };
 

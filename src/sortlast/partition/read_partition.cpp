@@ -153,6 +153,7 @@ Partition read_partition(Communicator& comm, const VolumeRequest& request, const
   const Box3 s = stored_voxels(b.owned, part.info.dims, options.ghost);
   b.origin = s.lo;
   b.dims = box_size(s);
+  const double read_start = now();
   error = attempt([&] {
     if (source.synthetic) {
       part.read.how = "generated per brick";
@@ -169,6 +170,7 @@ Partition read_partition(Communicator& comm, const VolumeRequest& request, const
       else receive_slabs(comm, source.layout, options, b, part.read);
     }
   });
+  part.read_seconds = now() - read_start;
   if (const std::string agreed = agreed_error(comm, error); !agreed.empty()) throw std::runtime_error(agreed);
 
   // Whole-volume facts, over the voxels this rank counts (every voxel is counted by exactly one

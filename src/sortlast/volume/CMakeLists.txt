@@ -1,4 +1,6 @@
-# Volumes: the Volume type, file readers (raw, NRRD, NIfTI-1, VolPack .den) and synthetic volumes.
+# Volumes: file headers (VoxelLayout) from which a rank reads its brick in the file's compact voxel
+# type (VoxelArray), whole-volume readers for the serial path (raw, NRRD, NIfTI-1, VolPack .den),
+# and synthetic volumes.
 add_library(sortlast_volume
   volume.cpp
   voxel_type.cpp

@@ -1,4 +1,7 @@
-// Volume readers. Each reads one file format into a Volume (float32 values in the file's units),
+// Whole-volume readers, the serial path (the P = 1 reference, tests, distribute_volume): each reads
+// one file format into a Volume of float32 values in the file's units. The ranks of `sortlast
+// render` never call them: each reads only its brick, in the file's compact voxel type, through
+// the header's VoxelLayout (voxel_layout.hpp, partition/read_partition.hpp). Each reader
 // validates everything it reads and throws std::runtime_error with a one-line message that names
 // the file and the problem: missing or unreadable file, bad header, unknown voxel type,
 // dimensions zero, absurd or not matching the data size, truncated or excess data.
