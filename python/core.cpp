@@ -29,41 +29,81 @@ py::dtype channel_dtype(sl::PixelFormat format) {
   throw sl::Error("unknown pixel format");
 }
 
+// What `value` is, for a message: "a list", "an array of shape (16, 25, 4) and dtype float64".
+std::string what_is(const py::handle& value) {
+  if (!py::isinstance<py::array>(value)) {
+    const std::string type = py::str(py::type::handle_of(value).attr("__name__"));
+    const bool vowel = !type.empty() && std::string("aeiouAEIOU").find(type[0]) != std::string::npos;
+    return std::string(vowel ? "an " : "a ") + type;
+  }
+  const auto a = py::reinterpret_borrow<py::array>(value);
+  std::string shape = "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) shape += (i ? ", " : "") + std::to_string(a.shape(i));
+  shape += a.ndim() == 1 ? ",)" : ")";
+  return "an array of shape " + shape + " and dtype " + std::string(py::str(a.dtype()));
+}
+
 class PyCompositor {
  public:
-  // A compositor on the communicator whose Fortran handle is `comm_f`; collective.
-  PyCompositor(std::int64_t comm_f, std::int64_t width, std::int64_t height, const std::string& format,
+  // A compositor on the communicator whose Fortran handle is `comm_f`; collective. A rank whose
+  // arguments are unusable refuses it, so that every rank raises the same Error.
+  PyCompositor(std::int64_t comm_f, const py::object& width, const py::object& height, const std::string& format,
                const std::string& method, std::optional<std::vector<double>> background)
-      : compositor_(MPI_Comm_f2c(static_cast<MPI_Fint>(comm_f)), width, height, sl::parse_pixel_format(format),
-                    sl::Options{method, background.value_or(std::vector<double>{})}) {}
+      : compositor_(make(MPI_Comm_f2c(static_cast<MPI_Fint>(comm_f)), width, height, format, method,
+                         background.value_or(std::vector<double>{}))) {}
+
+  // Takes this rank's part in making a compositor with the others while refusing it for `reason`.
+  [[noreturn]] static void refuse_creation(std::int64_t comm_f, const std::string& reason) {
+    sl::Compositor::refuse_creation(MPI_Comm_f2c(static_cast<MPI_Fint>(comm_f)), reason);
+  }
 
   // Composites `image` (H, W, C) collectively; returns the result as a new array on `root`, None
-  // elsewhere (or each rank's full-size buffer with only its piece valid, when kept distributed).
-  py::object composite(const py::array& image, std::optional<std::vector<int>> order, int root) {
+  // elsewhere. An image, order or root that this rank cannot use is refused on every rank alike.
+  py::object composite(const py::object& image, const py::object& order, const py::object& root_object) {
     const sl::PixelFormat format = compositor_.format();
     const int channels = sl::channels(format);
-    if (image.ndim() != 3 || image.shape(0) != compositor_.height() || image.shape(1) != compositor_.width() ||
-        image.shape(2) != channels)
-      throw sl::Error("image has shape " + shape_of(image) + " but the compositor takes (" +
-                      std::to_string(compositor_.height()) + ", " + std::to_string(compositor_.width()) + ", " +
-                      std::to_string(channels) + ") " + std::string(sl::format_name(format)) + " images");
-    if (!image.dtype().is(channel_dtype(format)))
-      throw sl::Error("image has dtype " + std::string(py::str(image.dtype())) + " but " +
-                      std::string(sl::format_name(format)) + " pixels are " +
-                      std::string(py::str(channel_dtype(format))));
+    const py::dtype dtype = channel_dtype(format);
+    const std::string wanted = "composite() takes a NumPy array of shape (" + std::to_string(compositor_.height()) +
+                               ", " + std::to_string(compositor_.width()) + ", " + std::to_string(channels) +
+                               ") and dtype " + std::string(py::str(dtype)) + " (" +
+                               std::string(sl::format_name(format)) + " images), got ";
+    std::string problem;
+    if (!py::isinstance<py::array>(image)) {
+      problem = wanted + what_is(image);
+    } else {
+      const auto a = py::reinterpret_borrow<py::array>(image);
+      if (a.ndim() != 3 || a.shape(0) != compositor_.height() || a.shape(1) != compositor_.width() ||
+          a.shape(2) != channels || !a.dtype().is(dtype))
+        problem = wanted + what_is(image);
+    }
+    std::vector<int> ranks;
+    int root = 0;
+    try {
+      if (!order.is_none()) ranks = order.cast<std::vector<int>>();
+    } catch (const py::cast_error&) {
+      if (problem.empty()) problem = "the order must be a sequence of ranks (ints) or None, got " + what_is(order);
+    }
+    try {
+      root = root_object.cast<int>();
+    } catch (const py::cast_error&) {
+      if (problem.empty()) problem = "the root must be a rank (an int), got " + what_is(root_object);
+    }
+    if (!problem.empty()) {
+      py::gil_scoped_release unlocked;
+      compositor_.refuse(problem);
+    }
     // A C-contiguous array is read where it is; any other is copied once into a contiguous one.
-    py::array pixels = image;
-    input_copied_ = !(image.flags() & py::array::c_style);
-    if (input_copied_) pixels = py::array::ensure(image, py::array::c_style);
-    const std::vector<int> ranks = order.value_or(std::vector<int>{});
+    auto pixels = py::reinterpret_borrow<py::array>(image);
+    input_copied_ = !(pixels.flags() & py::array::c_style);
+    if (input_copied_) pixels = py::array::ensure(pixels, py::array::c_style);
     sl::Frame frame;
     {
       py::gil_scoped_release unlocked;
       frame = compositor_.composite(pixels.data(), ranks, {root, false});
     }
-    if (frame.pixels.empty()) return py::none();
-    py::array out(channel_dtype(format), std::vector<py::ssize_t>{compositor_.height(), compositor_.width(), channels});
-    std::memcpy(out.mutable_data(), frame.pixels.data(), frame.pixels.size());
+    if (compositor_.rank() != root) return py::none();
+    py::array out(dtype, std::vector<py::ssize_t>{compositor_.height(), compositor_.width(), channels});
+    if (!frame.pixels.empty()) std::memcpy(out.mutable_data(), frame.pixels.data(), frame.pixels.size());
     return std::move(out);
   }
 
@@ -90,10 +130,23 @@ class PyCompositor {
   const sl::Compositor& get() const { return compositor_; }
 
  private:
-  static std::string shape_of(const py::array& a) {
-    std::string s = "(";
-    for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
-    return s + (a.ndim() == 1 ? ",)" : ")");
+  static sl::Compositor make(MPI_Comm comm, const py::object& width, const py::object& height,
+                             const std::string& format, const std::string& method, std::vector<double> background) {
+    std::int64_t w = 0, h = 0;
+    try {
+      w = width.cast<std::int64_t>();
+      h = height.cast<std::int64_t>();
+    } catch (const py::cast_error&) {
+      sl::Compositor::refuse_creation(comm, "the width and height must be ints, got " + what_is(width) + " and " +
+                                                what_is(height));
+    }
+    sl::PixelFormat f{};
+    try {
+      f = sl::parse_pixel_format(format);
+    } catch (const sl::Error& e) {
+      sl::Compositor::refuse_creation(comm, e.what());
+    }
+    return sl::Compositor(comm, w, h, f, sl::Options{method, std::move(background)});
   }
 
   sl::Compositor compositor_;
@@ -106,10 +159,11 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "sortlast's compositing library (use the sortlast package, not this module)";
   py::register_exception<sl::Error>(m, "Error", PyExc_ValueError);
   py::class_<PyCompositor>(m, "Compositor")
-      .def(py::init<std::int64_t, std::int64_t, std::int64_t, const std::string&, const std::string&,
+      .def(py::init<std::int64_t, const py::object&, const py::object&, const std::string&, const std::string&,
                     std::optional<std::vector<double>>>(),
            py::arg("comm_f"), py::arg("width"), py::arg("height"), py::arg("format"), py::arg("method"),
            py::arg("background") = py::none())
+      .def_static("refuse_creation", &PyCompositor::refuse_creation, py::arg("comm_f"), py::arg("reason"))
       .def("composite", &PyCompositor::composite, py::arg("image"), py::arg("order") = py::none(),
            py::arg("root") = 0)
       .def_property_readonly("stats", &PyCompositor::stats)

@@ -108,26 +108,40 @@ struct Stats {
 
 // A compositor for width x height images of one pixel format on a communicator: collective over
 // `comm` (every rank makes it with the same arguments). It duplicates `comm`, so its messages
-// never meet the caller's, and it owns every buffer a frame needs. Throws Error for a method the
-// process count or image does not allow, a bad size or a background of the wrong length.
+// never meet the caller's, and it owns every buffer a frame needs.
+//
+// Every collective call starts with one small reduction in which the ranks check that they agree
+// on what must match (size, format, method and options; root, order) and that each rank's own
+// input is usable. If not, every rank throws the same Error, naming the ranks and the field at
+// fault, before any pixel is sent: nothing hangs, and the compositor stays usable.
 class Compositor {
  public:
+  // Throws Error (on every rank) for ranks that disagree on the arguments, a method the process
+  // count or image does not allow, an image whose bytes overflow 64 bits or exceed this machine's
+  // memory (checked before allocating), a negative size or a background of the wrong length.
   Compositor(MPI_Comm comm, std::int64_t width, std::int64_t height, PixelFormat format = PixelFormat::rgba32,
              Options options = {});
+  // Takes a rank's part in making a compositor that it cannot make (its arguments are unusable,
+  // for `reason`): the other ranks' constructors and this call throw the same Error. Collective.
+  [[noreturn]] static void refuse_creation(MPI_Comm comm, std::string_view reason);
   ~Compositor();
   Compositor(Compositor&&) noexcept;
   Compositor& operator=(Compositor&&) noexcept;
 
   // Composites one frame, collectively. `pixels` points at width x height premultiplied pixels of
   // the compositor's format, row-major, which are only read. `order` lists the ranks front to
-  // back (order[0] nearest the viewer); empty means rank order. Throws Error for an order that is
-  // not a permutation of the ranks or a root that is not a rank.
+  // back (order[0] nearest the viewer); empty means rank order. Throws Error (on every rank) for
+  // null pixels, an order that is not a permutation of the ranks, a root that is not a rank, or
+  // ranks that pass different roots, orders or targets.
   Frame composite(const void* pixels, std::span<const int> order = {}, Target target = {});
   // The same, with the pixels as channel values (width x height x channels of them, checked),
   // whose type must be the format's: float (rgba32, ga32), double (ga64), std::uint8_t (rgba8).
   Frame composite(std::span<const float> pixels, std::span<const int> order = {}, Target target = {});
   Frame composite(std::span<const double> pixels, std::span<const int> order = {}, Target target = {});
   Frame composite(std::span<const std::uint8_t> pixels, std::span<const int> order = {}, Target target = {});
+  // Takes this rank's part in a frame whose input it cannot give (for `reason`, such as a render
+  // that failed): the other ranks' composite() and this call throw the same Error. Collective.
+  [[noreturn]] void refuse(std::string_view reason);
 
   const Stats& stats() const;  // of the last frame
   int rank() const;            // this rank in the communicator
@@ -140,6 +154,7 @@ class Compositor {
   class Impl;
 
  private:
+  Frame composite_checked(const void* pixels, std::span<const int> order, Target target, std::string_view problem);
   std::unique_ptr<Impl> impl_;
 };
 

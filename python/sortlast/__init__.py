@@ -61,17 +61,17 @@ class Compositor:
     """
 
     def __init__(self, comm, width, height, format="rgba32", method="bsbrc", background=None):
-        if format not in FORMATS:
-            raise ValueError(f"unknown pixel format '{format}' (expected {', '.join(FORMATS)})")
-        self._core = _CoreCompositor(_handle(comm), int(width), int(height), format, method, background)
+        self._core = _CoreCompositor(_handle(comm), width, height, str(format), str(method), background)
 
     def composite(self, image, order=None, root=0):
         """Composites this rank's (H, W, C) array with every other rank's, collectively.
 
         `order` lists the ranks front to back (None: rank order). Returns a new array on `root`
-        and None elsewhere. A C-contiguous array of the format's dtype is read without a copy.
+        (of shape (0, 0, C) for a 0 x 0 compositor) and None elsewhere. A C-contiguous array of
+        the format's dtype is read without a copy. A bad image, order or root on any rank raises
+        the same Error on every rank.
         """
-        return self._core.composite(image, None if order is None else [int(r) for r in order], int(root))
+        return self._core.composite(image, order, root)
 
     @property
     def stats(self):
@@ -98,10 +98,18 @@ def composite(image, order=None, method="bsbrc", comm=None, root=0):
     """
     import numpy as np
 
+    if not isinstance(image, np.ndarray) or image.ndim != 3:
+        what = f"a {type(image).__name__}" if not isinstance(image, np.ndarray) else f"an array of shape {image.shape}"
+        _CoreCompositor.refuse_creation(
+            _handle(comm), f"composite() takes a NumPy array of shape (H, W, C), got {what}")
     height, width = image.shape[0], image.shape[1]
-    key = (image.shape[2], str(image.dtype)) if image.ndim == 3 else None
+    key = (image.shape[2], str(image.dtype))
     if key in _WIDENED:
         out = Compositor(comm, width, height, _WIDENED[key], method).composite(
             np.ascontiguousarray(image, dtype=np.float32), order, root)
         return None if out is None else out.astype(image.dtype)
-    return Compositor(comm, width, height, format_of(image), method).composite(image, order, root)
+    try:
+        format = format_of(image)
+    except ValueError as e:
+        _CoreCompositor.refuse_creation(_handle(comm), str(e))
+    return Compositor(comm, width, height, format, method).composite(image, order, root)

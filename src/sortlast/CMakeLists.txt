@@ -31,7 +31,7 @@ add_library(sortlast_composite ALIAS sortlast_compositing)
 target_sources(sortlast_compositing PRIVATE image/pixel.cpp)
 
 # comm
-target_sources(sortlast_compositing PRIVATE comm/communicator.cpp comm/mpi_communicator.cpp)
+target_sources(sortlast_compositing PRIVATE comm/agreement.cpp comm/communicator.cpp comm/mpi_communicator.cpp)
 
 # composite and schedule
 target_sources(sortlast_compositing PRIVATE

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <exception>
 #include <new>
+#include <optional>
 #include <string>
 
 #include "sortlast/sortlast.h"
@@ -16,7 +17,8 @@ struct sl_compositor {
 
 namespace {
 
-sortlast::api::PixelFormat from_c(sl_format format) {
+// The C++ format of `format`, or none for a value that is no sl_format.
+std::optional<sortlast::api::PixelFormat> from_c(sl_format format) {
   switch (format) {
     case SL_RGBA32: return sortlast::api::PixelFormat::rgba32;
     case SL_GA64: return sortlast::api::PixelFormat::ga64;
@@ -24,7 +26,7 @@ sortlast::api::PixelFormat from_c(sl_format format) {
     case SL_RGBA8: return sortlast::api::PixelFormat::rgba8;
     case SL_RGBAZ32: return sortlast::api::PixelFormat::rgbaz32;
   }
-  throw sortlast::api::Error("unknown sl_format " + std::to_string(static_cast<int>(format)));
+  return std::nullopt;
 }
 
 }  // namespace
@@ -35,7 +37,9 @@ sl_compositor* sl_compositor_create(MPI_Comm comm, int width, int height, sl_for
   try {
     sortlast::api::Options options;
     if (method != nullptr) options.method = method;
-    return new sl_compositor{sortlast::api::Compositor(comm, width, height, from_c(format), options), {}};
+    const std::optional<sortlast::api::PixelFormat> f = from_c(format);
+    if (!f) sortlast::api::Compositor::refuse_creation(comm, "unknown sl_format " + std::to_string(static_cast<int>(format)));
+    return new sl_compositor{sortlast::api::Compositor(comm, width, height, *f, options), {}};
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sortlast: error: %s\n", e.what());
   } catch (...) {
@@ -50,11 +54,10 @@ int sl_composite(sl_compositor* c, const void* pixels, const int* order, int roo
     c->error.clear();
     std::span<const int> ranks;
     if (order != nullptr) ranks = {order, static_cast<std::size_t>(c->compositor.size())};
+    if (out == nullptr && root == c->compositor.rank() && c->compositor.width() * c->compositor.height() > 0)
+      c->compositor.refuse("the output `out` of root rank " + std::to_string(root) + " is a null pointer");
     const sortlast::api::Frame frame = c->compositor.composite(pixels, ranks, {root, false});
-    if (!frame.pixels.empty()) {
-      if (out == nullptr) throw sortlast::api::Error("the output of the root rank is a null pointer");
-      std::memcpy(out, frame.pixels.data(), frame.pixels.size());
-    }
+    if (!frame.pixels.empty()) std::memcpy(out, frame.pixels.data(), frame.pixels.size());
     return 0;
   } catch (const std::bad_alloc&) {
     c->error = "out of memory";

@@ -1,13 +1,22 @@
 // The public C++ API (include/sortlast/sortlast.hpp): a thin shell over the internal Compositor
 // of composite/. It maps the public names onto the internal ones, turns every internal exception
-// into api::Error, and composites the optional background behind the result.
+// into api::Error, and composites the optional background behind the result. Every collective
+// call opens with the ranks' agreement (comm/agreement.hpp): a call that cannot go well on every
+// rank fails on every rank, with one message, before any pixel is sent.
+#include <unistd.h>
+
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <limits>
+#include <new>
 #include <numeric>
 #include <optional>
 #include <type_traits>
 
+#include "sortlast/comm/agreement.hpp"
 #include "sortlast/comm/mpi_comm.hpp"
 #include "sortlast/composite/compositor.hpp"
 #include "sortlast/sortlast.hpp"
@@ -54,6 +63,79 @@ T background_channel(double value) {
   else return static_cast<T>(std::lround(std::clamp(value, 0.0, 1.0) * 255.0));
 }
 
+// "image of 100000 x 100000 rgba32 pixels needs 149 GiB", the start of every size refusal.
+std::string size_text(std::int64_t width, std::int64_t height, std::string_view format, double bytes) {
+  char gib[32];
+  std::snprintf(gib, sizeof gib, "%.3g", bytes / double(std::int64_t{1} << 30));
+  return "image of " + std::to_string(width) + " x " + std::to_string(height) + " " + std::string(format) +
+         " pixels needs " + gib + " GiB";
+}
+
+// This machine's memory in bytes, or 0 when the system does not say.
+double machine_memory() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  return pages > 0 && page > 0 ? double(pages) * double(page) : 0.0;
+}
+
+// Why a width x height image of `pixel` bytes a pixel cannot be held here ("" when it can): its
+// size must be non-negative, its bytes must fit in 63 bits and in this machine's memory. Checked
+// before anything is allocated.
+std::string size_problem(std::int64_t width, std::int64_t height, std::string_view format, std::size_t pixel) {
+  if (width < 0 || height < 0)
+    return "image size " + std::to_string(width) + "x" + std::to_string(height) + " is negative";
+  const double bytes = double(width) * double(height) * double(pixel);
+  constexpr std::int64_t most = std::numeric_limits<std::int64_t>::max();
+  if (width > 0 && (height > most / width || width * height > most / static_cast<std::int64_t>(pixel)))
+    return size_text(width, height, format, bytes) + ", more than 64-bit sizes can address";
+  const double memory = machine_memory();
+  if (memory > 0 && bytes > memory) {
+    char gib[32];
+    std::snprintf(gib, sizeof gib, "%.3g", memory / double(std::int64_t{1} << 30));
+    return size_text(width, height, format, bytes) + ", more than the " + gib + " GiB of memory of this machine";
+  }
+  return {};
+}
+
+std::string describe_format(std::int64_t value) {
+  for (PixelFormat f : kFormats)
+    if (static_cast<std::int64_t>(f) == value) return std::string(format_name(f));
+  return "format " + std::to_string(value);
+}
+
+std::string describe_distribution(std::int64_t kept) { return kept ? "kept distributed" : "gathered"; }
+
+// The fields every rank must share when a compositor is made, with this rank's values (none on a
+// rank that refuses to make it).
+struct Creation {
+  std::optional<std::int64_t> width, height, format, method;
+};
+
+std::array<AgreedField, 4> creation_fields(const Creation& c) {
+  return {{{"the image width", c.width},
+           {"the image height", c.height},
+           {"the pixel format", c.format, describe_format},
+           {"the method and options", c.method, nullptr, true}}};
+}
+
+// The hash of a compositor's method (canonical, so that aliases agree) and background.
+std::int64_t options_hash(const Options& options) {
+  std::string method;
+  try {
+    method = method_name(parse_method(options.method));
+  } catch (const std::exception&) {
+    method = options.method;
+  }
+  const std::string_view background(reinterpret_cast<const char*>(options.background.data()),
+                                    options.background.size() * sizeof(double));
+  return agreement_hash(background, agreement_hash(method));
+}
+
+// Throws the agreed Error on every rank when `fields` or the ranks' errors do not agree.
+void agree(Communicator& comm, std::span<const AgreedField> fields, std::string_view error) {
+  const std::string message = disagreement(comm, fields, error);
+  if (!message.empty()) throw Error(message);
+}
+
 }  // namespace
 
 int channels(PixelFormat format) { return format_channels(internal_format(format)); }
@@ -66,14 +148,41 @@ PixelFormat parse_pixel_format(std::string_view name) {
   throw Error("unknown pixel format '" + std::string(name) + "' (expected rgba32, ga64, ga32, rgba8 or rgbaz32)");
 }
 
-// The format-independent face of a compositor; Typed<P> is the one for pixels P.
+// The format-independent face of a compositor; Typed<P> is the one for pixels P. It is made on
+// a communicator that it owns only once the ranks have agreed to it (adopt), so that a compositor
+// refused on some ranks is never freed there alone.
 class Compositor::Impl {
  public:
-  Impl(std::unique_ptr<Communicator> comm, std::int64_t width, std::int64_t height, PixelFormat format)
-      : comm_(std::move(comm)), width_(width), height_(height), format_(format) {}
+  Impl(Communicator& comm, std::int64_t width, std::int64_t height, PixelFormat format, std::int64_t options_hash)
+      : comm_(&comm), width_(width), height_(height), format_(format), options_hash_(options_hash),
+        seen_(static_cast<std::size_t>(comm.size())) {}
   virtual ~Impl() = default;
+  // One frame, once the ranks have agreed to it.
   virtual Frame composite(const void* pixels, std::span<const int> order, Target target) = 0;
   virtual std::string method() const = 0;
+
+  void adopt(std::unique_ptr<Communicator> comm) { owned_ = std::move(comm); }
+
+  // The check that opens every frame: this rank's `pixels`, `order` and `target` (none on a rank
+  // that refuses the frame with `error`) against every other rank's. Throws the agreed Error.
+  void agree_on_frame(const void* pixels, std::span<const int> order, std::optional<Target> target,
+                      std::string_view error) {
+    std::string problem(error);
+    std::optional<std::int64_t> root, kept, order_hash;
+    if (target) {
+      if (problem.empty()) problem = frame_problem(pixels, order, *target);
+      root = target->root;
+      kept = target->keep_distributed ? 1 : 0;
+      order_hash = hash_of(order);
+    }
+    const Creation c{width_, height_, static_cast<std::int64_t>(format_), options_hash_};
+    const std::array<AgreedField, 4> made = creation_fields(c);
+    const std::array<AgreedField, 7> fields{{made[0], made[1], made[2], made[3],
+                                             {"the root", root},
+                                             {"where the result goes", kept, describe_distribution},
+                                             {"the visibility order", order_hash, nullptr, true}}};
+    agree(*comm_, fields, problem);
+  }
 
   Communicator& comm() { return *comm_; }
   std::int64_t width() const { return width_; }
@@ -82,10 +191,47 @@ class Compositor::Impl {
   const Stats& stats() const { return stats_; }
 
  protected:
-  std::unique_ptr<Communicator> comm_;
+  Communicator* comm_;
   std::int64_t width_, height_;
   PixelFormat format_;
   Stats stats_;
+
+ private:
+  // Why this rank cannot composite `pixels` in `order` to `target` ("" when it can), without
+  // allocating.
+  std::string frame_problem(const void* pixels, std::span<const int> order, Target target) {
+    const int ranks = comm_->size();
+    if (pixels == nullptr && width_ * height_ > 0) return "the pixels to composite are a null pointer";
+    if (target.root < 0 || target.root >= ranks)
+      return "root " + std::to_string(target.root) + " is not a rank of " + std::to_string(ranks);
+    if (order.empty()) return {};
+    if (order.size() != seen_.size())
+      return "visibility order lists " + std::to_string(order.size()) + " ranks but there are " + std::to_string(ranks);
+    std::fill(seen_.begin(), seen_.end(), false);
+    for (std::size_t j = 0; j < order.size(); ++j) {
+      const int r = order[j];
+      if (r < 0 || r >= ranks || seen_[static_cast<std::size_t>(r)])
+        return "visibility order is not a permutation of the ranks (at entry " + std::to_string(j) + ": " +
+               std::to_string(r) + ")";
+      seen_[static_cast<std::size_t>(r)] = true;
+    }
+    return {};
+  }
+
+  // The hash of `order` as the ranks front to back (empty: rank order, so that it agrees with an
+  // explicit 0, 1, ..., P-1).
+  std::int64_t hash_of(std::span<const int> order) const {
+    std::int64_t h = agreement_hash({}, static_cast<std::int64_t>(order.empty() ? seen_.size() : order.size()));
+    for (std::size_t j = 0; j < (order.empty() ? seen_.size() : order.size()); ++j) {
+      const int r = order.empty() ? static_cast<int>(j) : order[j];
+      h = agreement_hash(std::string_view(reinterpret_cast<const char*>(&r), sizeof r), h);
+    }
+    return h;
+  }
+
+  std::int64_t options_hash_;
+  std::vector<bool> seen_;  // scratch of the order check, one per rank
+  std::unique_ptr<Communicator> owned_;
 };
 
 namespace {
@@ -93,9 +239,8 @@ namespace {
 template <class P>
 class Typed final : public Compositor::Impl {
  public:
-  Typed(std::unique_ptr<Communicator> comm, std::int64_t width, std::int64_t height, PixelFormat format,
-        const Options& options)
-      : Impl(std::move(comm), width, height, format),
+  Typed(Communicator& comm, std::int64_t width, std::int64_t height, PixelFormat format, const Options& options)
+      : Impl(comm, width, height, format, options_hash(options)),
         compositor_(*comm_, width, height, internal_options(options)),
         method_(method_name(parse_method(options.method))) {
     if constexpr (operator_of<P> == Operator::depth) {
@@ -125,7 +270,6 @@ class Typed final : public Compositor::Impl {
   }
 
   Frame composite(const void* pixels, std::span<const int> order, Target target) override {
-    if (pixels == nullptr && width_ * height_ > 0) throw Error("the pixels to composite are a null pointer");
     const std::span<const P> mine(static_cast<const P*>(pixels), static_cast<std::size_t>(width_ * height_));
     const CompositeFrame<P>& frame = compositor_.composite(mine, order, FrameTarget{target.root, target.keep_distributed});
     record_stats(frame);
@@ -190,22 +334,55 @@ class Typed final : public Compositor::Impl {
 
 }  // namespace
 
-Compositor::Compositor(MPI_Comm comm, std::int64_t width, std::int64_t height, PixelFormat format, Options options) {
-  translating([&] {
-    if (width < 0 || height < 0)
-      throw Error("image size " + std::to_string(width) + "x" + std::to_string(height) + " is negative");
-    std::unique_ptr<Communicator> c = make_communicator(comm);
+namespace {
+
+// This rank's compositor for `format`, or why it cannot be made: a bad size or method, or no
+// memory for its buffers.
+std::unique_ptr<Compositor::Impl> make_typed(Communicator& c, std::int64_t width, std::int64_t height,
+                                             PixelFormat format, const Options& options, std::string& error) {
+  const bool known = std::find(std::begin(kFormats), std::end(kFormats), format) != std::end(kFormats);
+  if (!known) {
+    error = "unknown pixel format " + std::to_string(static_cast<int>(format));
+    return nullptr;
+  }
+  const std::string_view name = format_name(format);
+  error = size_problem(width, height, name, pixel_bytes(format));
+  if (!error.empty()) return nullptr;
+  try {
     // One case per public format (the hook for a new one, such as depth's rgbaz32: its case here,
     // in internal_format and in the C and Python tables).
     switch (format) {
-      case PixelFormat::rgba32: impl_ = std::make_unique<Typed<RGBA32>>(std::move(c), width, height, format, options); break;
-      case PixelFormat::ga64: impl_ = std::make_unique<Typed<GA64>>(std::move(c), width, height, format, options); break;
-      case PixelFormat::ga32: impl_ = std::make_unique<Typed<GA32>>(std::move(c), width, height, format, options); break;
-      case PixelFormat::rgba8: impl_ = std::make_unique<Typed<RGBA8>>(std::move(c), width, height, format, options); break;
-      case PixelFormat::rgbaz32: impl_ = std::make_unique<Typed<RGBAZ32>>(std::move(c), width, height, format, options); break;
-      default: throw Error("unknown pixel format " + std::to_string(static_cast<int>(format)));
+      case PixelFormat::rgba32: return std::make_unique<Typed<RGBA32>>(c, width, height, format, options);
+      case PixelFormat::ga64: return std::make_unique<Typed<GA64>>(c, width, height, format, options);
+      case PixelFormat::ga32: return std::make_unique<Typed<GA32>>(c, width, height, format, options);
+      case PixelFormat::rgba8: return std::make_unique<Typed<RGBA8>>(c, width, height, format, options);
+      case PixelFormat::rgbaz32: return std::make_unique<Typed<RGBAZ32>>(c, width, height, format, options);
     }
-  });
+  } catch (const std::bad_alloc&) {
+    error = size_text(width, height, name, double(width) * double(height) * double(pixel_bytes(format))) +
+            " and more for the compositor's buffers, which this rank could not allocate";
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+Compositor::Compositor(MPI_Comm comm, std::int64_t width, std::int64_t height, PixelFormat format, Options options) {
+  std::unique_ptr<Communicator> c = translating([&] { return make_communicator(comm); });
+  std::string error;
+  std::unique_ptr<Impl> impl = make_typed(*c, width, height, format, options, error);
+  const Creation mine{width, height, static_cast<std::int64_t>(format), options_hash(options)};
+  agree(*c, creation_fields(mine), error);
+  impl->adopt(std::move(c));
+  impl_ = std::move(impl);
+}
+
+void Compositor::refuse_creation(MPI_Comm comm, std::string_view reason) {
+  std::unique_ptr<Communicator> c = translating([&] { return make_communicator(comm); });
+  agree(*c, creation_fields({}), reason.empty() ? "a rank refused to make the compositor" : reason);
+  throw Error(std::string(reason));  // not reached: agree() throws on a refusing rank
 }
 
 Compositor::~Compositor() = default;
@@ -213,7 +390,12 @@ Compositor::Compositor(Compositor&&) noexcept = default;
 Compositor& Compositor::operator=(Compositor&&) noexcept = default;
 
 Frame Compositor::composite(const void* pixels, std::span<const int> order, Target target) {
-  return translating([&] { return impl_->composite(pixels, order, target); });
+  return composite_checked(pixels, order, target, {});
+}
+
+void Compositor::refuse(std::string_view reason) {
+  impl_->agree_on_frame(nullptr, {}, std::nullopt, reason.empty() ? "a rank refused the frame" : reason);
+  throw Error(std::string(reason));  // not reached: agree() throws on a refusing rank
 }
 
 namespace {
@@ -227,31 +409,36 @@ bool holds(PixelFormat format) {
   else return format == PixelFormat::rgba8;
 }
 
+// Why `pixels` are not an image of `c` ("" when they are).
 template <class T>
-void check_channels(const Compositor& c, std::span<const T> pixels, const char* type) {
+std::string channels_problem(const Compositor& c, std::span<const T> pixels, const char* type) {
   if (!holds<T>(c.format()))
-    throw Error(std::string("pixels of ") + type + " given to a compositor of " + std::string(format_name(c.format())) +
-                " pixels");
+    return std::string("pixels of ") + type + " given to a compositor of " + std::string(format_name(c.format())) +
+           " pixels";
   const auto expected = static_cast<std::size_t>(c.width() * c.height() * channels(c.format()));
   if (pixels.size() != expected)
-    throw Error("the image has " + std::to_string(pixels.size()) + " values but a " + std::to_string(c.width()) + "x" +
-                std::to_string(c.height()) + " " + std::string(format_name(c.format())) + " image has " +
-                std::to_string(expected));
+    return "the image has " + std::to_string(pixels.size()) + " values but a " + std::to_string(c.width()) + "x" +
+           std::to_string(c.height()) + " " + std::string(format_name(c.format())) + " image has " +
+           std::to_string(expected);
+  return {};
 }
 
 }  // namespace
 
+Frame Compositor::composite_checked(const void* pixels, std::span<const int> order, Target target,
+                                    std::string_view problem) {
+  impl_->agree_on_frame(pixels, order, target, problem);
+  return translating([&] { return impl_->composite(pixels, order, target); });
+}
+
 Frame Compositor::composite(std::span<const float> pixels, std::span<const int> order, Target target) {
-  check_channels(*this, pixels, "float");
-  return composite(static_cast<const void*>(pixels.data()), order, target);
+  return composite_checked(pixels.data(), order, target, channels_problem(*this, pixels, "float"));
 }
 Frame Compositor::composite(std::span<const double> pixels, std::span<const int> order, Target target) {
-  check_channels(*this, pixels, "double");
-  return composite(static_cast<const void*>(pixels.data()), order, target);
+  return composite_checked(pixels.data(), order, target, channels_problem(*this, pixels, "double"));
 }
 Frame Compositor::composite(std::span<const std::uint8_t> pixels, std::span<const int> order, Target target) {
-  check_channels(*this, pixels, "uint8_t");
-  return composite(static_cast<const void*>(pixels.data()), order, target);
+  return composite_checked(pixels.data(), order, target, channels_problem(*this, pixels, "uint8_t"));
 }
 
 const Stats& Compositor::stats() const { return impl_->stats(); }

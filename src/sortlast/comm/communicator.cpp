@@ -5,6 +5,10 @@
 
 namespace sortlast {
 
+void Communicator::reduce_all(std::span<std::int64_t> values, Reduction op) {
+  for (std::int64_t& v : values) v = op == Reduction::min ? min(v) : sum(v);
+}
+
 bool any_rank_failed(Communicator& comm, const std::string& error) {
   const std::int64_t none = std::numeric_limits<std::int64_t>::max();
   const std::int64_t first = comm.min(error.empty() ? none : std::int64_t{comm.rank()});

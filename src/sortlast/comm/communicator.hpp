@@ -53,6 +53,10 @@ class Communicator {
   // minimum or the sum of all ranks' `value`.
   virtual double min(double value) = 0;
   virtual std::int64_t sum(std::int64_t value) = 0;
+  // Every rank's `values` combined element by element, in place: all ranks pass as many. One
+  // reduction for the lot (the default makes one per element, for communicators that lack it).
+  enum class Reduction { min, sum };
+  virtual void reduce_all(std::span<std::int64_t> values, Reduction op);
   virtual void barrier() = 0;
 
   // Ends the whole job at once with `code`, from any rank, after printing `message` to stderr.

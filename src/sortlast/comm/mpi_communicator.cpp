@@ -152,6 +152,11 @@ class MpiCommunicator final : public Communicator {
   std::int64_t min(std::int64_t value) override { return all_reduced(value, MPI_INT64_T, MPI_MIN); }
   double min(double value) override { return all_reduced(value, MPI_DOUBLE, MPI_MIN); }
   std::int64_t sum(std::int64_t value) override { return all_reduced(value, MPI_INT64_T, MPI_SUM); }
+  void reduce_all(std::span<std::int64_t> values, Reduction op) override {
+    check(MPI_Allreduce(MPI_IN_PLACE, values.data(), static_cast<int>(values.size()), MPI_INT64_T,
+                        op == Reduction::min ? MPI_MIN : MPI_SUM, comm_),
+          "MPI_Allreduce");
+  }
   void barrier() override { check(MPI_Barrier(comm_), "MPI_Barrier"); }
 
   void reserve_requests(std::size_t count) override {
