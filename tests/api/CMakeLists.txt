@@ -15,6 +15,19 @@ foreach(p 2 3 4 5)
   endforeach()
 endforeach()
 
+# Calls on which the ranks disagree, or one rank's input is bad: refused on every rank alike.
+add_executable(api_agreement_c ${CMAKE_CURRENT_SOURCE_DIR}/agreement_c.c)
+set_target_properties(api_agreement_c PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_link_libraries(api_agreement_c PRIVATE sortlast::sortlast sortlast_warnings)
+add_executable(api_agreement_cpp ${CMAKE_CURRENT_SOURCE_DIR}/agreement_test.cpp)
+target_link_libraries(api_agreement_cpp PRIVATE sortlast::sortlast sortlast_warnings)
+foreach(p 2 3 4 5)
+  foreach(lang c cpp)
+    add_test(NAME api.agreement_${lang}.np${p} COMMAND ${SORTLAST_MPIRUN} -n ${p} $<TARGET_FILE:api_agreement_${lang}>)
+    set_tests_properties(api.agreement_${lang}.np${p} PROPERTIES TIMEOUT 60 LABELS "mpi;mpi_small")
+  endforeach()
+endforeach()
+
 # examples/embed as a project of its own: against `cmake --install` into a prefix in this build
 # tree (find_package), and with sortlast's sources (add_subdirectory). Each configures, builds and
 # runs both programs under mpirun.
