@@ -57,6 +57,15 @@ if(_python_ready EQUAL 0)
     set_tests_properties(api.python.np${p} PROPERTIES TIMEOUT 900 LABELS mpi SKIP_RETURN_CODE 77
                          RESOURCE_LOCK sortlast_python_venv COST 60)
   endforeach()
+  # The calls on which the ranks disagree (python/tests/test_agreement.py), at each process count.
+  foreach(p 2 3 4 5)
+    add_test(NAME api.python_agreement.np${p}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python_test.sh ${SORTLAST_PYTHON} ${PROJECT_SOURCE_DIR}
+                     ${CMAKE_CURRENT_BINARY_DIR}/python ${p} ${SORTLAST_MPIRUN})
+    set_tests_properties(api.python_agreement.np${p} PROPERTIES TIMEOUT 900 LABELS "mpi;mpi_small" SKIP_RETURN_CODE 77
+                         ENVIRONMENT SORTLAST_PYTESTS=python/tests/test_agreement.py
+                         RESOURCE_LOCK sortlast_python_venv COST 60)
+  endforeach()
 else()
   message(STATUS "Python tests not registered: ${SORTLAST_PYTHON} lacks one of venv, ensurepip, numpy, mpi4py, pytest")
 endif()
@@ -81,3 +90,7 @@ add_test(NAME api.docs_examples
 add_test(NAME api.readme_example
          COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_examples.py ${PROJECT_SOURCE_DIR}/README.md
                  ${PROJECT_SOURCE_DIR} 1)
+
+# What the agreement check costs a frame (run by hand: mpirun -n 2 api_agreement_cost 1000 8).
+add_executable(api_agreement_cost ${CMAKE_CURRENT_SOURCE_DIR}/agreement_cost.cpp)
+target_link_libraries(api_agreement_cost PRIVATE sortlast::sortlast sortlast_warnings)

@@ -2,17 +2,35 @@
 // sortlast::api::Error on every rank with the same message naming the field or the rank at fault
 // (checked on every rank, and that all ranks got the same text), and nothing may hang (ctest's
 // timeout). After a refused frame the compositor must composite correctly again. Exits non-zero
-// on every rank if any rank saw a case go wrong.
+// on every rank if any rank saw a case go wrong. And the check allocates nothing: later frames of
+// the public API allocate nothing (counted by replacing the global operator new).
 #include <mpi.h>
 #include <sys/resource.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <new>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include <sortlast/sortlast.hpp>
+
+std::atomic<bool> counting{false};
+std::atomic<long> allocations{0};
+
+void* operator new(std::size_t n) {
+  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -83,10 +101,19 @@ void good_frame(sl::Compositor& c, const std::vector<float>& mine, const std::st
 void frames() {
   const int last = ranks - 1;
   const std::string others = rank_list(1, last), differ = ranks == 2 ? " differs" : " differ";
+  counting = true;
   sl::Compositor c(MPI_COMM_WORLD, kWidth, kHeight);
+  counting = false;
+  if (allocations.load() == 0) fail("the count sees the compositor's own buffers", "0 allocations");
   const std::vector<float> mine = image();
   const void* pixels = mine.data();
   good_frame(c, mine, "nothing");
+  good_frame(c, mine, "one frame");
+  allocations = 0;
+  counting = true;
+  for (int k = 0; k < 3; ++k) c.composite(std::span<const float>(mine));
+  counting = false;
+  if (allocations.load() != 0) fail("later frames allocate nothing", std::to_string(allocations.load()) + " allocations");
 
   refused("null pixels on one rank", [&] { c.composite(rank == last ? nullptr : pixels); },
           "rank " + std::to_string(last) + ": the pixels to composite are a null pointer");

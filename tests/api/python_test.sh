@@ -3,6 +3,7 @@
 # with --system-site-packages, so Debian's numpy, mpi4py and pytest are seen), then runs pytest on
 # P ranks. Exits 77 (skipped) when pip cannot reach the package index for the build requirements.
 #   python_test.sh PYTHON SOURCE_DIR WORK_DIR P MPIRUN...
+# SORTLAST_PYTESTS names the tests to run, relative to SOURCE_DIR (default: all of python/tests).
 set -uo pipefail
 python=$1 source=$2 work=$3 ranks=$4
 shift 4
@@ -26,4 +27,4 @@ if ! "$venv/bin/python" -m pip install --disable-pip-version-check --no-deps "${
 fi
 echo "installed: $("$venv/bin/python" -c 'import sortlast, os; print(os.path.dirname(sortlast.__file__))')"
 # Run from outside the source tree, so that `import sortlast` is the installed package.
-cd "$work" && exec "$@" -n "$ranks" "$venv/bin/python" -m pytest -p no:cacheprovider --color=no -q "$source/python/tests"
+cd "$work" && exec "$@" -n "$ranks" "$venv/bin/python" -m pytest -p no:cacheprovider --color=no -q "$source/${SORTLAST_PYTESTS:-python/tests}"
