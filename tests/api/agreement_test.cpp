@@ -192,6 +192,10 @@ void creation() {
       "ranks disagree on the image height: 16 on " + rank_list(0, last - 1) + ", 17 on rank " + std::to_string(last) +
           "; ranks disagree on the pixel format: rgba32 on " + rank_list(0, last - 1) + ", ga64 on rank " +
           std::to_string(last));
+  if (ranks >= 4)
+    refused("a different height on rank 3 alone", [&] { make(kWidth, rank == 3 ? 17 : kHeight); },
+            std::string("ranks disagree on the image height: 16 on ") + (ranks == 4 ? "ranks 0-2" : "ranks 0-2 and 4") +
+                ", 17 on rank 3");
   refused("different methods", [&] { make(kWidth, kHeight, sl::PixelFormat::rgba32, {.method = rank == 0 ? "bs" : "bsbrc"}); },
           "ranks disagree on the method and options: " + others + differ + " from rank 0");
   refused("different backgrounds", [&] {

@@ -23,13 +23,12 @@ struct AgreedField {
   bool hashed = false;
 };
 
-// Collective over `comm`: every rank passes the same fields, by name and number, with its own
-// values, and `error`, why its own input is unusable ("" when it is fine). Returns "" on every
-// rank when the known values of each field are equal and no rank has an error; otherwise one line,
-// the same on every rank, naming the ranks whose input is refused (with the first one's reason)
-// and each field that differs with the ranks on each side. One reduction of 2 x fields + 1
-// values when all agree; a second one, of ranks x (2 x differing fields + 1), and a broadcast of
-// the first refusing rank's reason when not.
+// Collective over `comm`: every rank passes the same fields, with its own values, and `error`, why
+// its own input is unusable ("" if it is fine). Returns "" on every rank when the known values of
+// each field are equal and no rank has an error; otherwise the same one line on every rank, naming
+// the refusing ranks (with the first one's reason) and each differing field with the ranks on each
+// side. One reduction of 2 x fields + 1 values; on the error path, a second one of a row per rank
+// and a broadcast of the first refusing rank's reason.
 std::string disagreement(Communicator& comm, std::span<const AgreedField> fields, std::string_view error);
 
 // A 64-bit hash of `bytes` (FNV-1a), non-negative, for text fields such as a method name.
