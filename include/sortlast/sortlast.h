@@ -22,14 +22,16 @@ typedef enum { SL_RGBA32, SL_GA64, SL_GA32, SL_RGBA8, SL_RGBAZ32 } sl_format;
 
 /* Makes a compositor of width x height images of `format` with `method` ("bsbrc", "bs", "bsbr",
  * "bslc", "radixk", "direct", "<schedule>-<encoding>", "serial"; NULL means "bsbrc") over a
- * duplicate of `comm`. Collective over `comm`, after MPI_Init. Returns NULL on error, having
- * printed the message on stderr. */
+ * duplicate of `comm`. Collective over `comm`, after MPI_Init. Returns NULL on error, on every
+ * rank alike (also when the ranks' arguments differ), having printed the message on stderr. */
 sl_compositor* sl_compositor_create(MPI_Comm comm, int width, int height, sl_format format, const char* method);
 
 /* Composites one frame, collectively. `pixels`: this rank's width x height pixels, row-major,
  * only read. `order`: the communicator's ranks front to back (order[0] nearest the viewer), or
  * NULL for rank order. `out`: room for width x height pixels, written on rank `root` only (may be
- * NULL elsewhere). Returns 0 on success, non-zero on error with the message in sl_error. */
+ * NULL elsewhere). Returns 0 on success, non-zero on error with the message in sl_error: on every
+ * rank alike, before anything is sent, when any rank's arguments are bad or differ from the
+ * others' (root, order); `c` stays usable. */
 int sl_composite(sl_compositor* c, const void* pixels, const int* order, int root, void* out);
 
 /* The message of the last failed call on `c` ("" if none); valid until the next call on `c`. */
