@@ -50,21 +50,20 @@ set(SORTLAST_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with NumPy for the c
 execute_process(COMMAND ${SORTLAST_PYTHON} -c "import venv, ensurepip, numpy, mpi4py, pytest"
                 RESULT_VARIABLE _python_ready OUTPUT_QUIET ERROR_QUIET)
 if(_python_ready EQUAL 0)
-  foreach(p 4)
-    add_test(NAME api.python.np${p}
-             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python_test.sh ${SORTLAST_PYTHON} ${PROJECT_SOURCE_DIR}
-                     ${CMAKE_CURRENT_BINARY_DIR}/python ${p} ${SORTLAST_MPIRUN})
-    set_tests_properties(api.python.np${p} PROPERTIES TIMEOUT 900 LABELS mpi SKIP_RETURN_CODE 77
-                         RESOURCE_LOCK sortlast_python_venv COST 60)
-  endforeach()
+  # One pip install (the fixture), then pytest runs on the installed package.
+  set(_py ${CMAKE_CURRENT_SOURCE_DIR}/python_test.sh)
+  set(_py_work ${CMAKE_CURRENT_BINARY_DIR}/python)
+  add_test(NAME api.python_install COMMAND ${_py} install ${SORTLAST_PYTHON} ${PROJECT_SOURCE_DIR} ${_py_work})
+  set_tests_properties(api.python_install PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77 FIXTURES_SETUP sortlast_python
+                       RESOURCE_LOCK sortlast_python_venv COST 60)
+  add_test(NAME api.python.np4 COMMAND ${_py} run ${PROJECT_SOURCE_DIR} ${_py_work} 4 python/tests ${SORTLAST_MPIRUN})
+  set_tests_properties(api.python.np4 PROPERTIES TIMEOUT 300 LABELS mpi FIXTURES_REQUIRED sortlast_python)
   # The calls on which the ranks disagree (python/tests/test_agreement.py), at each process count.
-  foreach(p 2 3 4 5)
+  foreach(p 2 3 5)
     add_test(NAME api.python_agreement.np${p}
-             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python_test.sh ${SORTLAST_PYTHON} ${PROJECT_SOURCE_DIR}
-                     ${CMAKE_CURRENT_BINARY_DIR}/python ${p} ${SORTLAST_MPIRUN})
-    set_tests_properties(api.python_agreement.np${p} PROPERTIES TIMEOUT 900 LABELS "mpi;mpi_small" SKIP_RETURN_CODE 77
-                         ENVIRONMENT SORTLAST_PYTESTS=python/tests/test_agreement.py
-                         RESOURCE_LOCK sortlast_python_venv COST 60)
+             COMMAND ${_py} run ${PROJECT_SOURCE_DIR} ${_py_work} ${p} python/tests/test_agreement.py ${SORTLAST_MPIRUN})
+    set_tests_properties(api.python_agreement.np${p} PROPERTIES TIMEOUT 300 LABELS "mpi;mpi_small"
+                         FIXTURES_REQUIRED sortlast_python)
   endforeach()
 else()
   message(STATUS "Python tests not registered: ${SORTLAST_PYTHON} lacks one of venv, ensurepip, numpy, mpi4py, pytest")

@@ -101,11 +101,12 @@ else
   echo "FAIL non-finite-counted:"; cat "$tmp/out" "$tmp/err"; failures=$((failures + 1))
 fi
 
-# A uint8 file is kept as uint8: one byte a voxel, said on the progress line and in the statistics.
+# A uint8 file is kept as uint8: one byte a voxel, said on the progress line and in the statistics;
+# the render line counts one thread in the singular.
 head -c 4096 /dev/urandom > "$tmp/u8.raw"
 if timeout 120 "${mpirun[@]}" -n "$ranks" "$sortlast" render --volume "$tmp/u8.raw" --raw-dims 16 --raw-type uint8 \
-     --size 16 --transfer cube --out "$tmp/u8.png" --stats "$tmp/u8.json" > "$tmp/out" 2> "$tmp/err" &&
-   grep -qF "kept as uint8 (1 B a voxel)" "$tmp/out" &&
+     --size 16 --transfer cube --threads 1 --out "$tmp/u8.png" --stats "$tmp/u8.json" > "$tmp/out" 2> "$tmp/err" &&
+   grep -qF "kept as uint8 (1 B a voxel)" "$tmp/out" && grep -qF "(slowest rank, 1 thread each)" "$tmp/out" &&
    grep -q '"stored_voxel_type": "uint8"' "$tmp/u8.json" && grep -q '"stored_bytes_per_voxel": 1' "$tmp/u8.json"; then
   echo "ok   compact-voxels"; passes=$((passes + 1))
 else
