@@ -5,7 +5,7 @@ SORTLAST_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 SORTLAST_BUILD="${SORTLAST_BUILD:-$SORTLAST_ROOT/build}"
 
 # What building and testing need, all from Debian.
-SORTLAST_BUILD_PACKAGES=(cmake ninja-build g++ pkg-config libopenmpi-dev openmpi-bin libpng-dev zlib1g-dev
+SORTLAST_BUILD_PACKAGES=(cmake ninja-build g++ pkg-config libopenmpi-dev openmpi-bin libpng-dev zlib1g-dev libhwy-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev python3-numpy
   python3-dev python3-venv python3-pip python3-mpi4py python3-pytest)
 

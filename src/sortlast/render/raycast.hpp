@@ -20,6 +20,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 
 #include "sortlast/image/image.hpp"
 #include "sortlast/partition/brick.hpp"
@@ -28,6 +29,14 @@
 
 namespace sortlast {
 
+// How the samples are computed: one at a time (the oracle), or in SIMD packets of samples along
+// a ray, on the widest instruction set the CPU has (chosen at run time). Both give the same
+// image within 1/255.
+enum class Renderer { scalar, simd };
+
+// "scalar" or "simd"; throws std::invalid_argument naming `text` otherwise.
+Renderer parse_renderer(const std::string& text);
+
 struct RenderOptions {
   double step = 0.5;             // sample distance, as a fraction of the smallest voxel spacing
   float termination = 0.999f;    // a ray stops once its opacity in this brick reaches this
@@ -35,6 +44,7 @@ struct RenderOptions {
   bool skip_empty_space = true;  // skip blocks of 4^3 cells that are wholly transparent (the
                                  // image is the same either way, only faster)
   int threads = 1;               // OpenMP threads casting rays (1..kMaxRenderThreads)
+  Renderer renderer = Renderer::simd;
 };
 
 inline constexpr int kMaxRenderThreads = 1024;
@@ -45,6 +55,9 @@ struct RenderStats {
   std::int64_t shaded = 0;    // of those, samples with non-zero opacity (coloured and shaded)
   std::int64_t skipped_empty = 0;       // owned lattice samples jumped over in transparent blocks
   std::int64_t skipped_terminated = 0;  // owned lattice samples after early ray termination
+  std::int64_t lanes = 0;     // SIMD lanes computed: samples plus lanes idle at the end of a run
+                              // or past early termination (0 for the scalar renderer)
+  const char* renderer = "scalar";  // "scalar", or the SIMD target that cast the rays ("AVX2")
   Rect rect;                  // the pixels rays were cast for
   int threads = 1;            // threads that cast them
   std::int64_t brick_bytes = 0;  // the brick's voxels and the renderer's per-brick structures

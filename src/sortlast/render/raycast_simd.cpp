@@ -1,0 +1,471 @@
+// The SIMD renderer: the scalar renderer's ray interval, block skipper and accumulation
+// (raycast_steps.hpp), with the sample and shade steps on packets of consecutive lattice
+// samples of one ray, one sample a lane. Compiled once per instruction set (Highway's
+// foreach_target); the best one the CPU has is chosen at run time.
+//
+// Positions are floats, relative to the brick's owned box: the ray's first owned sample placed
+// in double as the scalar renderer does, plus (k - k_begin) float steps; the lattice index k
+// stays an exact integer, so ownership (the ray interval) is the scalar renderer's.
+// Gathers read the 8 corner values, and for shaded packets the 24 further voxels that central
+// differences at the corners need, as 32-bit words of two voxels for 8- and 16-bit types.
+#include "sortlast/render/raycast_simd.hpp"
+
+#include <atomic>
+#include <bit>
+#include <cstring>
+#include <stdexcept>
+#include <type_traits>
+
+#include "sortlast/render/raycast_steps.hpp"
+
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "sortlast/render/raycast_simd.cpp"
+#include "hwy/foreach_target.h"  // IWYU pragma: keep
+#include "hwy/highway.h"
+
+static_assert(std::endian::native == std::endian::little, "the voxel pair gathers assume little-endian words");
+
+HWY_BEFORE_NAMESPACE();
+namespace sortlast::raycast {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+using DF = hn::ScalableTag<float>;
+using DI = hn::RebindToSigned<DF>;
+using DU = hn::RebindToUnsigned<DF>;
+using VF = hn::Vec<DF>;
+using VI = hn::Vec<DI>;
+using MF = hn::Mask<DF>;
+using MI = hn::Mask<DI>;
+
+// Voxels i and i + 1 of every lane as floats (i + 1 must be a stored voxel): one 32-bit gather
+// for 8- and 16-bit voxels, two for floats. `last4` is the voxel count minus 4, where the
+// 4-byte words of 8-bit voxels start at the latest.
+template <StoredVoxel T>
+HWY_INLINE void load_pair(const T* vox, VI i, VI last4, VF& lo, VF& hi) {
+  const DF df;
+  const DI di;
+  const DU du;
+  if constexpr (std::is_same_v<T, float>) {
+    (void)last4;
+    lo = hn::GatherIndex(df, vox, i);
+    hi = hn::GatherIndex(df, vox + 1, i);
+  } else if constexpr (sizeof(T) == 2) {
+    (void)last4;
+    const VI w = hn::GatherOffset(di, reinterpret_cast<const std::int32_t*>(vox), hn::ShiftLeft<1>(i));
+    if constexpr (std::is_signed_v<T>) {
+      lo = hn::ConvertTo(df, hn::ShiftRight<16>(hn::ShiftLeft<16>(w)));
+      hi = hn::ConvertTo(df, hn::ShiftRight<16>(w));
+    } else {
+      lo = hn::ConvertTo(df, hn::And(w, hn::Set(di, 0xFFFF)));
+      hi = hn::ConvertTo(df, hn::BitCast(di, hn::ShiftRight<16>(hn::BitCast(du, w))));
+    }
+  } else {
+    const VI at = hn::Min(i, last4);
+    const VI w = hn::GatherOffset(di, reinterpret_cast<const std::int32_t*>(vox), at);
+    const VI x = hn::BitCast(di, hn::BitCast(du, w) >> hn::BitCast(du, hn::ShiftLeft<3>(hn::Sub(i, at))));
+    if constexpr (std::is_signed_v<T>) {
+      lo = hn::ConvertTo(df, hn::ShiftRight<24>(hn::ShiftLeft<24>(x)));
+      hi = hn::ConvertTo(df, hn::ShiftRight<24>(hn::ShiftLeft<16>(x)));
+    } else {
+      lo = hn::ConvertTo(df, hn::And(x, hn::Set(di, 0xFF)));
+      hi = hn::ConvertTo(df, hn::And(hn::ShiftRight<8>(x), hn::Set(di, 0xFF)));
+    }
+  }
+}
+
+// What the lanes of one brick share: its strides and cell bounds as lane values.
+struct BrickLanes {
+  std::int32_t nx = 0, nxy = 0;
+  VI last4, max_cell[3];
+  VI below_interior[3], interior_end[3];  // cells in (below, end) have central differences
+
+  explicit BrickLanes(const View& view) {
+    const DI di;
+    const Brick& b = *view.brick;
+    nx = static_cast<std::int32_t>(b.dims[0]);
+    nxy = static_cast<std::int32_t>(b.dims[0] * b.dims[1]);
+    last4 = hn::Set(di, static_cast<std::int32_t>(b.voxel_count() - 4));
+    for (int a = 0; a < 3; ++a) {
+      max_cell[a] = hn::Set(di, static_cast<std::int32_t>(b.dims[a] - 2));
+      // cell >= 1, cell + 2 < dims, and the same in volume coordinates (see cell_gradients).
+      below_interior[a] = hn::Set(di, static_cast<std::int32_t>(std::max<std::int64_t>(1, 1 - b.origin[a]) - 1));
+      interior_end[a] =
+          hn::Set(di, static_cast<std::int32_t>(std::min(b.dims[a] - 2, view.volume_dims[a] - 2 - b.origin[a])));
+    }
+  }
+};
+
+// One packet's samples after the sample step: cells, fractions and corner values.
+struct Packet {
+  VI cell[3], base;  // stored cell coordinates and the index of its voxel (0, 0, 0)
+  VF f[3];           // fractions within the cell
+  VF c[8];           // corner values, corner j at offset (j & 1, j >> 1 & 1, j >> 2 & 1)
+  VF value;          // the trilinear value
+};
+
+// The sample step: the cells and trilinear values at positions q (stored voxel coordinates).
+// Cells are clamped to the stored voxels, so lanes past a run's end read valid voxels too.
+template <StoredVoxel T>
+HWY_INLINE void sample_lanes(const BrickLanes& bl, const T* vox, const VF q[3], Packet& p) {
+  const DF df;
+  const DI di;
+  for (int a = 0; a < 3; ++a) {
+    p.cell[a] = hn::Min(hn::Max(hn::ConvertTo(di, q[a]), hn::Zero(di)), bl.max_cell[a]);
+    p.f[a] = hn::Sub(q[a], hn::ConvertTo(df, p.cell[a]));
+  }
+  p.base = hn::Add(p.cell[0], hn::Add(hn::Mul(p.cell[1], hn::Set(di, bl.nx)), hn::Mul(p.cell[2], hn::Set(di, bl.nxy))));
+  const std::int32_t row[4] = {0, bl.nx, bl.nxy, bl.nxy + bl.nx};
+  for (int r = 0; r < 4; ++r)
+    load_pair(vox, hn::Add(p.base, hn::Set(di, row[r])), bl.last4, p.c[2 * r], p.c[2 * r + 1]);
+  const VF fx = p.f[0], fy = p.f[1], fz = p.f[2];
+  const VF c00 = hn::Add(p.c[0], hn::Mul(fx, hn::Sub(p.c[1], p.c[0])));
+  const VF c10 = hn::Add(p.c[2], hn::Mul(fx, hn::Sub(p.c[3], p.c[2])));
+  const VF c01 = hn::Add(p.c[4], hn::Mul(fx, hn::Sub(p.c[5], p.c[4])));
+  const VF c11 = hn::Add(p.c[6], hn::Mul(fx, hn::Sub(p.c[7], p.c[6])));
+  const VF c0 = hn::Add(c00, hn::Mul(fy, hn::Sub(c10, c00))), c1 = hn::Add(c01, hn::Mul(fy, hn::Sub(c11, c01)));
+  p.value = hn::Add(c0, hn::Mul(fz, hn::Sub(c1, c0)));
+}
+
+// The corner gradients of every lane's cell, g[corner][axis], in stored units per voxel:
+// central differences where the cell is interior, else the scalar renderer's one-sided rule
+// (cell_gradients) for the lanes of `wanted` that need it.
+template <StoredVoxel T>
+HWY_INLINE void corner_gradients(const View& view, const BrickLanes& bl, const T* vox, const Packet& p, MF wanted,
+                                 VF g[8][3]) {
+  const DF df;
+  const DI di;
+  MI inside = hn::And(hn::Gt(p.cell[0], bl.below_interior[0]), hn::Lt(p.cell[0], bl.interior_end[0]));
+  for (int a = 1; a < 3; ++a)
+    inside = hn::And(inside, hn::And(hn::Gt(p.cell[a], bl.below_interior[a]), hn::Lt(p.cell[a], bl.interior_end[a])));
+  // Lanes outside read their own corner voxels instead, which are always stored.
+  const auto pair_at = [&](std::int32_t delta, VF& lo, VF& hi) {
+    load_pair(vox, hn::IfThenElse(inside, hn::Add(p.base, hn::Set(di, delta)), p.base), bl.last4, lo, hi);
+  };
+  const VF half = hn::Set(df, 0.5f);
+  const std::int32_t nx = bl.nx, nxy = bl.nxy;
+  VF lo, hi;
+  // Along x: the rows of the cell's four x-pairs, one voxel further each way.
+  for (int r = 0; r < 4; ++r) {
+    const std::int32_t row = (r & 1 ? nx : 0) + (r & 2 ? nxy : 0);
+    pair_at(row - 1, lo, hi);
+    g[2 * r][0] = hn::Mul(half, hn::Sub(p.c[2 * r + 1], lo));
+    pair_at(row + 1, lo, hi);
+    g[2 * r + 1][0] = hn::Mul(half, hn::Sub(hi, p.c[2 * r]));
+  }
+  // Along y and z: the x-pairs one row or slice before and after the cell.
+  for (int s = 0; s < 2; ++s) {
+    const std::int32_t slice = s ? nxy : 0, row = s ? nx : 0;
+    pair_at(slice - nx, lo, hi);
+    g[4 * s][1] = hn::Mul(half, hn::Sub(p.c[4 * s + 2], lo));
+    g[4 * s + 1][1] = hn::Mul(half, hn::Sub(p.c[4 * s + 3], hi));
+    pair_at(slice + 2 * nx, lo, hi);
+    g[4 * s + 2][1] = hn::Mul(half, hn::Sub(lo, p.c[4 * s]));
+    g[4 * s + 3][1] = hn::Mul(half, hn::Sub(hi, p.c[4 * s + 1]));
+    pair_at(row - nxy, lo, hi);
+    g[2 * s][2] = hn::Mul(half, hn::Sub(p.c[2 * s + 4], lo));
+    g[2 * s + 1][2] = hn::Mul(half, hn::Sub(p.c[2 * s + 5], hi));
+    pair_at(row + 2 * nxy, lo, hi);
+    g[2 * s + 4][2] = hn::Mul(half, hn::Sub(lo, p.c[2 * s]));
+    g[2 * s + 5][2] = hn::Mul(half, hn::Sub(hi, p.c[2 * s + 1]));
+  }
+  const MF edge = hn::AndNot(hn::RebindMask(df, inside), wanted);
+  if (hn::AllFalse(df, edge)) return;
+  constexpr std::size_t kMax = hn::MaxLanes(DF());
+  HWY_ALIGN float lanes[8][3][kMax];
+  HWY_ALIGN std::int32_t cell[3][kMax];
+  HWY_ALIGN std::uint8_t edge_bits[(kMax + 7) / 8] = {};
+  hn::StoreMaskBits(df, edge, edge_bits);
+  for (int j = 0; j < 8; ++j)
+    for (int a = 0; a < 3; ++a) hn::Store(g[j][a], df, lanes[j][a]);
+  for (int a = 0; a < 3; ++a) hn::Store(p.cell[a], di, cell[a]);
+  for (std::size_t l = 0; l < hn::Lanes(df); ++l) {
+    if (!(edge_bits[l / 8] >> (l % 8) & 1)) continue;
+    const std::int64_t at[3] = {cell[0][l], cell[1][l], cell[2][l]};
+    float one[8][3];
+    cell_gradients(*view.brick, vox, view.volume_dims, at, one);
+    for (int j = 0; j < 8; ++j)
+      for (int a = 0; a < 3; ++a) lanes[j][a][l] = one[j][a];
+  }
+  for (int j = 0; j < 8; ++j)
+    for (int a = 0; a < 3; ++a) g[j][a] = hn::Load(df, lanes[j][a]);
+}
+
+// The shade step on a packet: the gradient trilinear in the corner gradients (world units),
+// the headlight `l` and the specular table, applied to the colours r, g, b of the lanes.
+HWY_INLINE void shade_lanes(const View& view, const Packet& p, const VF g[8][3], const VF l[3], VF& r, VF& gr,
+                            VF& b) {
+  const DF df;
+  const DI di;
+  const VF fx = p.f[0], fy = p.f[1], fz = p.f[2];
+  VF gv[3];
+  for (int ch = 0; ch < 3; ++ch) {
+    const VF g00 = hn::Add(g[0][ch], hn::Mul(fx, hn::Sub(g[1][ch], g[0][ch])));
+    const VF g10 = hn::Add(g[2][ch], hn::Mul(fx, hn::Sub(g[3][ch], g[2][ch])));
+    const VF g01 = hn::Add(g[4][ch], hn::Mul(fx, hn::Sub(g[5][ch], g[4][ch])));
+    const VF g11 = hn::Add(g[6][ch], hn::Mul(fx, hn::Sub(g[7][ch], g[6][ch])));
+    const VF h0 = hn::Add(g00, hn::Mul(fy, hn::Sub(g10, g00))), h1 = hn::Add(g01, hn::Mul(fy, hn::Sub(g11, g01)));
+    gv[ch] = hn::Mul(hn::Add(h0, hn::Mul(fz, hn::Sub(h1, h0))), hn::Set(df, view.inv_spacing[ch]));
+  }
+  const Lighting& light = *view.light;
+  const VF len2 = hn::Add(hn::Add(hn::Mul(gv[0], gv[0]), hn::Mul(gv[1], gv[1])), hn::Mul(gv[2], gv[2]));
+  const MF lit = hn::Gt(len2, hn::Set(df, 1e-12f));
+  const VF dot = hn::Add(hn::Add(hn::Mul(gv[0], l[0]), hn::Mul(gv[1], l[1])), hn::Mul(gv[2], l[2]));
+  const VF ndotl = hn::IfThenElseZero(lit, hn::Div(hn::Abs(dot), hn::Sqrt(len2)));
+  const VF one = hn::Set(df, 1.0f);
+  const VF factor = hn::IfThenElse(lit, hn::Add(hn::Set(df, light.ambient), hn::Mul(hn::Set(df, light.diffuse), ndotl)),
+                                   hn::Set(df, light.ambient + light.diffuse));
+  const VI si = hn::ConvertTo(
+      di, hn::Add(hn::Mul(hn::Min(ndotl, one), hn::Set(df, static_cast<float>(Lighting::kSpecularEntries - 1))),
+                  hn::Set(df, 0.5f)));
+  const VF spec = hn::IfThenElseZero(lit, hn::GatherIndex(df, light.specular.data(), si));
+  r = hn::Min(one, hn::Add(hn::Mul(r, factor), spec));
+  gr = hn::Min(one, hn::Add(hn::Mul(gr, factor), spec));
+  b = hn::Min(one, hn::Add(hn::Mul(b, factor), spec));
+}
+
+// One byte of `bytes` per lane (bytes[i]), through 32-bit gathers of the word holding it;
+// `last4` is the array's size minus 4 (the latest start of a word).
+HWY_INLINE VI load_byte(const std::uint8_t* bytes, VI i, VI last4) {
+  const DI di;
+  const DU du;
+  const VI at = hn::Min(i, last4);
+  const VI w = hn::GatherOffset(di, reinterpret_cast<const std::int32_t*>(bytes), at);
+  return hn::And(hn::BitCast(di, hn::BitCast(du, w) >> hn::BitCast(du, hn::ShiftLeft<3>(hn::Sub(i, at)))),
+                 hn::Set(di, 0xFF));
+}
+
+// The block skipper per packet: for positions `own` (relative to the owned box's low corner),
+// the empty-space distance (BlockGrid::distance) of every lane's block, 0 where it is not
+// transparent.
+struct PacketBlocks {
+  const std::uint8_t* distance = nullptr;
+  VI last4, n0, n01, max_block[3];
+
+  explicit PacketBlocks(const BlockGrid& blocks) {
+    const DI di;
+    if (blocks.distance.size() < 4) return;  // too few blocks for word gathers: no skipping
+    distance = blocks.distance.data();
+    last4 = hn::Set(di, static_cast<std::int32_t>(blocks.distance.size() - 4));
+    n0 = hn::Set(di, static_cast<std::int32_t>(blocks.n[0]));
+    n01 = hn::Set(di, static_cast<std::int32_t>(blocks.n[0] * blocks.n[1]));
+    for (int a = 0; a < 3; ++a) max_block[a] = hn::Set(di, static_cast<std::int32_t>(blocks.n[a] - 1));
+  }
+
+  VI reach(const VF own[3]) const {
+    const DF df;
+    const DI di;
+    const VF inv_block = hn::Set(df, 1.0f / static_cast<float>(kBlock));
+    VI b[3];
+    for (int a = 0; a < 3; ++a)
+      b[a] = hn::Min(hn::Max(hn::ConvertTo(di, hn::Mul(own[a], inv_block)), hn::Zero(di)), max_block[a]);
+    const VI index = hn::Add(b[0], hn::Add(hn::Mul(b[1], n0), hn::Mul(b[2], n01)));
+    return load_byte(distance, index, last4);
+  }
+};
+
+// Lanes 0..j of a mask's bits as stored by StoreMaskBits.
+inline bool lane_bit(const std::uint8_t* bits, std::size_t j) { return bits[j / 8] >> (j % 8) & 1; }
+
+// The SIMD renderer's tile loop on voxels of type T. Per ray: the scalar renderer's interval;
+// then packets of Lanes(DF) consecutive lattice samples: the block test of every lane (a
+// packet wholly in transparent blocks is skipped, and where it lies deep in empty space the
+// scalar block skipper jumps the cube around it), the sample step, the transfer lookup, the
+// shade step where a lane is visible, and the accumulate step over the lanes in order, which
+// stops at the scalar renderer's termination sample.
+template <bool Shade, StoredVoxel T>
+void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGBA32>& image, Counts& counts) {
+  const DF df;
+  const DI di;
+  const std::size_t lanes = hn::Lanes(df);
+  constexpr std::size_t kMax = hn::MaxLanes(DF());
+  const Table& table = *view.table;
+  const BrickLanes bl(view);
+  const PacketBlocks blocks(*view.blocks);
+  const bool skipping = blocks.distance != nullptr;
+  const VF iota = hn::Iota(df, 0.0f);
+  const VF zero = hn::Zero(df);
+  const VF vmin = hn::Set(df, table.vmin), scale = hn::Set(df, table.scale), half = hn::Set(df, 0.5f);
+  const VF last_entry = hn::Set(df, static_cast<float>(table.last));
+  VF stored_from_owned[3];  // own_lo - origin: 0, or 1 where a ghost layer is stored below
+  for (int a = 0; a < 3; ++a) stored_from_owned[a] = hn::Set(df, static_cast<float>(view.own_lo[a] - view.org[a]));
+  HWY_ALIGN float a_lane[kMax], r_lane[kMax], g_lane[kMax], b_lane[kMax];
+  HWY_ALIGN std::int32_t entry_lane[kMax], reach_lane[kMax];
+  HWY_ALIGN std::uint8_t taken_bits[(kMax + 7) / 8 + 8] = {};
+  Counts n;
+  for (std::int64_t py = tile.y0; py < tile.y1; ++py) {
+    RGBA32* row = image.data() + py * image.width();
+    for (std::int64_t px = tile.x0; px < tile.x1; ++px) {
+      Ray ray;
+      if (!ray_interval(view, px, py, ray)) continue;
+      ++n.rays;
+      // Sample k at own_begin + (k - k_begin) step, a function of k alone: the packets may
+      // start anywhere and the image is still the same (with skipping or without).
+      VF own_begin[3], step[3], l[3];
+      const double t_begin = ray.t0 + static_cast<double>(ray.k_begin) * view.dt;
+      for (int a = 0; a < 3; ++a) {
+        own_begin[a] = hn::Set(df, static_cast<float>(ray.o[a] + t_begin * ray.d[a] - view.own_lo[a]));
+        step[a] = hn::Set(df, static_cast<float>(ray.d[a] * view.dt));
+        l[a] = hn::Set(df, ray.light[a]);
+      }
+      float cr = 0, cg = 0, cb = 0, ca = 0;
+      for (std::int64_t first = ray.k_begin; first <= ray.k_end;) {
+        const auto live = static_cast<std::size_t>(std::min<std::int64_t>(static_cast<std::int64_t>(lanes), ray.k_end - first + 1));
+        const std::int64_t after = first + static_cast<std::int64_t>(live);
+        n.lanes += static_cast<std::int64_t>(lanes);
+        const VF index = hn::Add(hn::Set(df, static_cast<float>(first - ray.k_begin)), iota);
+        VF own[3], q[3];
+        for (int a = 0; a < 3; ++a) {
+          own[a] = hn::Add(own_begin[a], hn::Mul(index, step[a]));
+          q[a] = hn::Add(own[a], stored_from_owned[a]);
+        }
+        MF taken = hn::FirstN(df, live);  // live lanes outside transparent blocks
+        if (skipping) {
+          const VI reach = blocks.reach(own);
+          taken = hn::And(taken, hn::RebindMask(df, hn::Eq(reach, hn::Zero(di))));
+          if (hn::AllFalse(df, taken)) {
+            n.skipped_empty += static_cast<std::int64_t>(live);
+            hn::Store(reach, di, reach_lane);
+            first = after;
+            // Deep in empty space: the cube of transparent blocks around the last lane.
+            if (reach_lane[live - 1] > 1 && first <= ray.k_end) {
+              std::int64_t jumped = 0;
+              first = jump_transparent(view, ray, after - 1, jumped);
+              n.skipped_empty += jumped - 1;  // the last lane is counted already
+              if (first < after) first = after;
+            }
+            continue;
+          }
+        }
+        Packet p;
+        sample_lanes(bl, vox, q, p);
+        // The transfer lookup: Table::index on every lane, then the opacities.
+        VF at = hn::Add(hn::Mul(hn::Sub(p.value, vmin), scale), half);
+        at = hn::Min(hn::IfThenElseZero(hn::Gt(at, zero), at), last_entry);
+        const VI entry = hn::ConvertTo(di, at);
+        const VF alpha = hn::GatherIndex(df, table.alpha.data(), entry);
+        MF visible = hn::And(hn::FirstN(df, view.simd_fault ? live - 1 : live), hn::Gt(alpha, zero));
+        if constexpr (std::is_floating_point_v<T>) visible = hn::AndNot(hn::IsNaN(p.value), visible);
+        if (hn::AllFalse(df, visible)) {
+          const auto taken_count = static_cast<std::int64_t>(hn::CountTrue(df, taken));
+          n.samples += taken_count;
+          n.skipped_empty += static_cast<std::int64_t>(live) - taken_count;
+          first = after;
+          continue;
+        }
+        const VI rgb_at = hn::Mul(entry, hn::Set(di, 3));
+        VF r = hn::GatherIndex(df, table.rgb.data(), rgb_at);
+        VF g = hn::GatherIndex(df, table.rgb.data() + 1, rgb_at);
+        VF b = hn::GatherIndex(df, table.rgb.data() + 2, rgb_at);
+        if constexpr (Shade) {
+          VF grad[8][3];
+          corner_gradients(view, bl, vox, p, visible, grad);
+          shade_lanes(view, p, grad, l, r, g, b);
+        }
+        hn::Store(hn::IfThenElseZero(visible, alpha), df, a_lane);
+        hn::Store(r, df, r_lane);
+        hn::Store(g, df, g_lane);
+        hn::Store(b, df, b_lane);
+        hn::Store(entry, di, entry_lane);
+        hn::StoreMaskBits(df, taken, taken_bits);
+        // The accumulate step, front to back, sample by sample.
+        std::size_t end = live;  // lanes up to the termination sample
+        bool terminated = false;
+        for (std::size_t j = 0; j < live; ++j) {
+          float a = a_lane[j];
+          if (a <= 0.0f) continue;
+          ++n.shaded;
+          const std::int64_t kj = first + static_cast<std::int64_t>(j);
+          if (kj == ray.k_last)
+            a = partial_step_alpha(table.kappa[static_cast<std::size_t>(entry_lane[j])],
+                                   ray.t_exit - (ray.t0 + static_cast<double>(kj) * view.dt));
+          const float w = (1.0f - ca) * a;
+          cr += w * r_lane[j];
+          cg += w * g_lane[j];
+          cb += w * b_lane[j];
+          ca += w;
+          if (ca >= view.termination) {
+            end = j + 1;
+            terminated = true;
+            break;
+          }
+        }
+        std::int64_t taken_count = 0;
+        for (std::size_t j = 0; j < end; ++j) taken_count += lane_bit(taken_bits, j);
+        n.samples += taken_count;
+        n.skipped_empty += static_cast<std::int64_t>(end) - taken_count;
+        if (terminated) {
+          n.skipped_terminated += ray.k_end - (first + static_cast<std::int64_t>(end) - 1);
+          break;
+        }
+        first = after;
+      }
+      if (ca > 0.0f) row[px] = RGBA32{{cr, cg, cb, ca}};
+    }
+  }
+  counts += n;
+}
+
+// cast_tile_simd for this target.
+void CastTile(const View& view, bool shade, const Rect& tile, Image<RGBA32>& image, Counts& counts) {
+  view.brick->voxels.visit([&](auto voxels) {
+    if (shade) cast_tile_lanes<true>(view, voxels.data(), tile, image, counts);
+    else cast_tile_lanes<false>(view, voxels.data(), tile, image, counts);
+  });
+}
+
+// simd_target_name for this target.
+const char* TargetName() { return hwy::TargetName(HWY_TARGET); }
+
+}  // namespace HWY_NAMESPACE
+}  // namespace sortlast::raycast
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace sortlast {
+namespace raycast {
+
+HWY_EXPORT(CastTile);
+HWY_EXPORT(TargetName);
+
+bool simd_can_cast(const Brick& brick) {
+  for (int a = 0; a < 3; ++a)
+    if (brick.dims[a] < 2) return false;
+  const std::int64_t bytes = brick.voxel_count() * static_cast<std::int64_t>(brick.voxels.bytes_per_voxel());
+  return brick.voxel_count() >= 4 && bytes < (std::int64_t{1} << 31) - 16;
+}
+
+void cast_tile_simd(const View& view, bool shade, const Rect& tile, Image<RGBA32>& image, Counts& counts) {
+  HWY_DYNAMIC_DISPATCH(CastTile)(view, shade, tile, image, counts);
+}
+
+const char* simd_target_name() { return HWY_DYNAMIC_DISPATCH(TargetName)(); }
+
+}  // namespace raycast
+
+namespace {
+std::atomic<bool> simd_fault{false};
+}  // namespace
+
+std::vector<std::string> simd_targets() {
+  std::vector<std::string> names;
+  for (const std::int64_t target : hwy::SupportedAndGeneratedTargets()) names.emplace_back(hwy::TargetName(target));
+  return names;
+}
+
+void force_simd_target_for_testing(const std::string& name) {
+  hwy::SetSupportedTargetsForTest(0);
+  if (name.empty()) return;
+  for (const std::int64_t target : hwy::SupportedAndGeneratedTargets())
+    if (name == hwy::TargetName(target)) {
+      hwy::SetSupportedTargetsForTest(target);
+      return;
+    }
+  throw std::invalid_argument("SIMD target " + name + " is not compiled in or not supported here");
+}
+
+void set_simd_fault_for_testing(bool on) { simd_fault = on; }
+bool simd_fault_for_testing() { return simd_fault; }
+
+}  // namespace sortlast
+#endif  // HWY_ONCE
