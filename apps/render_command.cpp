@@ -44,6 +44,7 @@ namespace {
 struct RenderArgs : CompositingChoice, ViewChoice {
   std::string format = "rgba32";
   double step = 0.5;
+  std::string renderer = "simd";
   std::string out = "sortlast.png";
   std::string npy, stats, data_dir;
   std::string raw_dims, raw_type, raw_endian = "little";
@@ -90,6 +91,7 @@ struct SubimageStats {
   double rays = 0, samples = 0;
   double t_render_cpu = 0, t_prepare = 0, threads = 1, shaded = 0, skipped_empty = 0, skipped_terminated = 0;
   double brick_bytes = 0, brick_voxels = 0;
+  double lanes = 0;  // SIMD lanes computed (RenderStats::lanes)
   double peak_rss_bytes = 0;  // this rank's peak resident memory at the end of the run
 };
 
@@ -242,6 +244,7 @@ SubimageStats subimage_stats(const Image<RGBA32>& rendered, const Partition& par
   mine.shaded = static_cast<double>(rstats.shaded);
   mine.skipped_empty = static_cast<double>(rstats.skipped_empty);
   mine.skipped_terminated = static_cast<double>(rstats.skipped_terminated);
+  mine.lanes = static_cast<double>(rstats.lanes);
   mine.brick_bytes = static_cast<double>(rstats.brick_bytes);
   mine.brick_voxels = static_cast<double>(part.brick.voxel_count());
   return mine;
@@ -419,6 +422,7 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
                        {"shaded", static_cast<std::int64_t>(s.shaded)},
                        {"skipped_empty", static_cast<std::int64_t>(s.skipped_empty)},
                        {"skipped_terminated", static_cast<std::int64_t>(s.skipped_terminated)},
+                       {"lanes", static_cast<std::int64_t>(s.lanes)},
                        {"threads", static_cast<int>(s.threads)},
                        {"t_render_cpu", s.t_render_cpu},
                        {"t_prepare", s.t_prepare},
@@ -444,6 +448,11 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
       json["t_render"] = one_frame ? t_render : frames["frame_summary"]["median_t_render"].get<double>();
       json["t_composite_wall"] = one_frame ? t_composite : frames["frame_summary"]["median_t_frame"].get<double>();
       json["threads"] = static_cast<int>(subimages.front().threads);
+      json["renderer"] = args.renderer;
+      // The last frame's balance between ranks: the slowest rank's render time over the mean.
+      double t_render_sum = 0;
+      for (const SubimageStats& s : subimages) t_render_sum += s.t_render;
+      json["render_slowest_over_mean"] = t_render_sum > 0 ? t_render * static_cast<double>(subimages.size()) / t_render_sum : 1.0;
       // The last frame's: all ranks' samples over the slowest rank's time.
       json["samples_per_second"] = t_render > 0 ? samples_all / t_render : 0.0;
       json["brick_bytes_per_voxel"] = bytes_per_voxel;  // the largest over ranks
@@ -503,6 +512,7 @@ int run(Communicator& comm, const RenderArgs& args) {
       throw std::invalid_argument("--threads must be in 1.." + std::to_string(kMaxRenderThreads) + ", not " +
                                   std::to_string(args.threads));
     raw = raw_spec(args);
+    (void)parse_renderer(args.renderer);
     if (args.frames < 1 || args.frames > 1000000)
       throw std::invalid_argument("--frames must be in 1..1000000, not " + std::to_string(args.frames));
     if (!std::isfinite(args.azimuth)) throw std::invalid_argument("--azimuth must be a finite number of degrees");
@@ -574,6 +584,7 @@ int run(Communicator& comm, const RenderArgs& args) {
   if (any_rank_failed(comm, error)) return 1;
   RenderOptions render_options;
   render_options.step = args.step;
+  render_options.renderer = parse_renderer(args.renderer);
   render_options.threads = args.threads_given ? args.threads : default_render_threads(ranks_on_this_node());
   const FramePlan plan{method, format, options, png_paths, npy_paths, orbit};
   return visit_format(format, [&](auto pixel) {
@@ -591,6 +602,10 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
   sub->add_option("--format", args->format, "pixel format while compositing: ga64, rgba32, ga32, rgba8")
       ->capture_default_str();
   sub->add_option("--step", args->step, "sample distance as a fraction of the smallest voxel spacing")
+      ->capture_default_str();
+  sub->add_option("--renderer", args->renderer,
+                  "simd: packets of samples on the CPU's widest instruction set; scalar: one sample at a time "
+                  "(the reference)")
       ->capture_default_str();
   sub->add_option("--out", args->out, "final image as PNG (over black); empty for none")->capture_default_str();
   sub->add_option("--npy", args->npy, "also write the final image as .npy (H, W, channels)");
