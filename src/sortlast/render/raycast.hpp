@@ -55,8 +55,8 @@ struct RenderStats {
   std::int64_t shaded = 0;    // of those, samples with non-zero opacity (coloured and shaded)
   std::int64_t skipped_empty = 0;       // owned lattice samples jumped over in transparent blocks
   std::int64_t skipped_terminated = 0;  // owned lattice samples after early ray termination
-  std::int64_t lanes = 0;     // SIMD lanes computed: samples plus lanes idle at the end of a run
-                              // or past early termination (0 for the scalar renderer)
+  std::int64_t lanes = 0;     // SIMD lanes of the packets sampled: samples plus the lanes past the
+                              // ray's end, past termination or in transparent blocks (0 for scalar)
   const char* renderer = "scalar";  // "scalar", or the SIMD target that cast the rays ("AVX2")
   Rect rect;                  // the pixels rays were cast for
   int threads = 1;            // threads that cast them

@@ -13,6 +13,7 @@
 #include <atomic>
 #include <bit>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <type_traits>
 
@@ -71,6 +72,54 @@ HWY_INLINE void load_pair(const T* vox, VI i, VI last4, VF& lo, VF& hi) {
       lo = hn::ConvertTo(df, hn::And(x, hn::Set(di, 0xFF)));
       hi = hn::ConvertTo(df, hn::And(hn::ShiftRight<8>(x), hn::Set(di, 0xFF)));
     }
+  }
+}
+
+// Voxels i - 1 and i + 2 of every lane as floats (i - 1 to i + 2 must be stored voxels): the
+// ends of the row of four that central differences along x need around a cell's x-pair. One
+// 32-bit gather for 8-bit voxels, two 64-bit gathers of four voxels for 16-bit ones, two
+// gathers for floats.
+template <StoredVoxel T>
+HWY_INLINE void load_row_ends(const T* vox, VI i, VF& before, VF& after) {
+  const DF df;
+  const DI di;
+  const DU du;
+  const VI first = hn::Sub(i, hn::Set(di, 1));
+  if constexpr (std::is_same_v<T, float>) {
+    before = hn::GatherIndex(df, vox, first);
+    after = hn::GatherIndex(df, vox + 3, first);
+  } else if constexpr (sizeof(T) == 1) {
+    const VI w = hn::GatherOffset(di, reinterpret_cast<const std::int32_t*>(vox), first);
+    if constexpr (std::is_signed_v<T>) {
+      before = hn::ConvertTo(df, hn::ShiftRight<24>(hn::ShiftLeft<24>(w)));
+      after = hn::ConvertTo(df, hn::ShiftRight<24>(w));
+    } else {
+      before = hn::ConvertTo(df, hn::And(w, hn::Set(di, 0xFF)));
+      after = hn::ConvertTo(df, hn::BitCast(di, hn::ShiftRight<24>(hn::BitCast(du, w))));
+    }
+  } else {
+#if HWY_TARGET != HWY_SCALAR
+    // Words of four 16-bit voxels: the low halves hold i - 1, the high halves i + 2.
+    const hn::Half<DI> dh;
+    const hn::Repartition<std::int64_t, DI> d64;
+    const VI bytes = hn::ShiftLeft<1>(first);
+    const auto* base = reinterpret_cast<const std::int64_t*>(vox);
+    const VI lo = hn::BitCast(di, hn::GatherOffset(d64, base, hn::PromoteTo(d64, hn::LowerHalf(dh, bytes))));
+    const VI hi = hn::BitCast(di, hn::GatherOffset(d64, base, hn::PromoteTo(d64, hn::UpperHalf(dh, bytes))));
+    const VI low_words = hn::ConcatEven(di, hi, lo), high_words = hn::ConcatOdd(di, hi, lo);
+    if constexpr (std::is_signed_v<T>) {
+      before = hn::ConvertTo(df, hn::ShiftRight<16>(hn::ShiftLeft<16>(low_words)));
+      after = hn::ConvertTo(df, hn::ShiftRight<16>(high_words));
+    } else {
+      before = hn::ConvertTo(df, hn::And(low_words, hn::Set(di, 0xFFFF)));
+      after = hn::ConvertTo(df, hn::BitCast(di, hn::ShiftRight<16>(hn::BitCast(du, high_words))));
+    }
+#else
+    VF unused;
+    const VI none = hn::Set(di, std::numeric_limits<std::int32_t>::max());
+    load_pair(vox, first, none, before, unused);
+    load_pair(vox, hn::Add(i, hn::Set(di, 1)), none, unused, after);
+#endif
   }
 }
 
@@ -145,12 +194,12 @@ HWY_INLINE void corner_gradients(const View& view, const BrickLanes& bl, const T
   const VF half = hn::Set(df, 0.5f);
   const std::int32_t nx = bl.nx, nxy = bl.nxy;
   VF lo, hi;
-  // Along x: the rows of the cell's four x-pairs, one voxel further each way.
+  // Along x: the rows of the cell's four x-pairs, one voxel further each way (lanes outside
+  // read voxels 0 to 3 instead).
   for (int r = 0; r < 4; ++r) {
     const std::int32_t row = (r & 1 ? nx : 0) + (r & 2 ? nxy : 0);
-    pair_at(row - 1, lo, hi);
+    load_row_ends(vox, hn::IfThenElse(inside, hn::Add(p.base, hn::Set(di, row)), hn::Set(di, 1)), lo, hi);
     g[2 * r][0] = hn::Mul(half, hn::Sub(p.c[2 * r + 1], lo));
-    pair_at(row + 1, lo, hi);
     g[2 * r + 1][0] = hn::Mul(half, hn::Sub(hi, p.c[2 * r]));
   }
   // Along y and z: the x-pairs one row or slice before and after the cell.
@@ -312,7 +361,6 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
       for (std::int64_t first = ray.k_begin; first <= ray.k_end;) {
         const auto live = static_cast<std::size_t>(std::min<std::int64_t>(static_cast<std::int64_t>(lanes), ray.k_end - first + 1));
         const std::int64_t after = first + static_cast<std::int64_t>(live);
-        n.lanes += static_cast<std::int64_t>(lanes);
         const VF index = hn::Add(hn::Set(df, static_cast<float>(first - ray.k_begin)), iota);
         VF own[3], q[3];
         for (int a = 0; a < 3; ++a) {
@@ -337,6 +385,7 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
             continue;
           }
         }
+        n.lanes += static_cast<std::int64_t>(lanes);
         Packet p;
         sample_lanes(bl, vox, q, p);
         // The transfer lookup: Table::index on every lane, then the opacities.

@@ -270,7 +270,7 @@ struct View {
 // What a set of rays counted.
 struct Counts {
   std::int64_t rays = 0, samples = 0, shaded = 0, skipped_empty = 0, skipped_terminated = 0;
-  std::int64_t lanes = 0;  // SIMD lanes computed (samples plus idle and post-termination lanes)
+  std::int64_t lanes = 0;  // SIMD lanes sampled (see RenderStats::lanes)
 
   Counts& operator+=(const Counts& c) {
     rays += c.rays;
