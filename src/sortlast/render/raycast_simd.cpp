@@ -123,6 +123,26 @@ HWY_INLINE void load_row_ends(const T* vox, VI i, VF& before, VF& after) {
   }
 }
 
+// Pairs of floats per lane: (table[2 i], table[2 i + 1]) as (even, odd), through gathers of
+// 8-byte words, half the lanes at a time.
+HWY_INLINE void load_float_pairs(const float* table, VI i, VF& even, VF& odd) {
+  const DF df;
+#if HWY_TARGET != HWY_SCALAR
+  const DI di;
+  const hn::Half<DI> dh;
+  const hn::Repartition<std::int64_t, DI> d64;
+  const auto* base = reinterpret_cast<const std::int64_t*>(table);
+  const VI lo = hn::BitCast(di, hn::GatherIndex(d64, base, hn::PromoteTo(d64, hn::LowerHalf(dh, i))));
+  const VI hi = hn::BitCast(di, hn::GatherIndex(d64, base, hn::PromoteTo(d64, hn::UpperHalf(dh, i))));
+  even = hn::BitCast(df, hn::ConcatEven(di, hi, lo));
+  odd = hn::BitCast(df, hn::ConcatOdd(di, hi, lo));
+#else
+  const VI twice = hn::ShiftLeft<1>(i);
+  even = hn::GatherIndex(df, table, twice);
+  odd = hn::GatherIndex(df, table + 1, twice);
+#endif
+}
+
 // What the lanes of one brick share: its strides and cell bounds as lane values.
 struct BrickLanes {
   std::int32_t nx = 0, nxy = 0;
@@ -392,7 +412,10 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
         VF at = hn::Add(hn::Mul(hn::Sub(p.value, vmin), scale), half);
         at = hn::Min(hn::IfThenElseZero(hn::Gt(at, zero), at), last_entry);
         const VI entry = hn::ConvertTo(di, at);
-        const VF alpha = hn::GatherIndex(df, table.alpha.data(), entry);
+        // Entry e's (alpha, r) is pair 2 e of the table, its (g, b) pair 2 e + 1.
+        const VI pair = hn::ShiftLeft<1>(entry);
+        VF alpha, r;
+        load_float_pairs(table.opacity_rgb.data(), pair, alpha, r);
         MF visible = hn::And(hn::FirstN(df, view.simd_fault ? live - 1 : live), hn::Gt(alpha, zero));
         if constexpr (std::is_floating_point_v<T>) visible = hn::AndNot(hn::IsNaN(p.value), visible);
         if (hn::AllFalse(df, visible)) {
@@ -402,10 +425,8 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
           first = after;
           continue;
         }
-        const VI rgb_at = hn::Mul(entry, hn::Set(di, 3));
-        VF r = hn::GatherIndex(df, table.rgb.data(), rgb_at);
-        VF g = hn::GatherIndex(df, table.rgb.data() + 1, rgb_at);
-        VF b = hn::GatherIndex(df, table.rgb.data() + 2, rgb_at);
+        VF g, b;
+        load_float_pairs(table.opacity_rgb.data(), hn::Add(pair, hn::Set(di, 1)), g, b);
         if constexpr (Shade) {
           VF grad[8][3];
           corner_gradients(view, bl, vox, p, visible, grad);
@@ -417,7 +438,7 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
         hn::Store(b, df, b_lane);
         hn::Store(entry, di, entry_lane);
         hn::StoreMaskBits(df, taken, taken_bits);
-        // The accumulate step, front to back, sample by sample.
+        // The accumulate step, front to back, sample by sample, as the scalar renderer.
         std::size_t end = live;  // lanes up to the termination sample
         bool terminated = false;
         for (std::size_t j = 0; j < live; ++j) {

@@ -56,8 +56,14 @@ struct Table {
     lookup.resize(static_cast<std::size_t>(n));
     for (std::size_t i = 0; i < lookup.size(); ++i)
       lookup[i] = TableEntry{alpha[i], kappa[i], rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]};
+    opacity_rgb.resize(4 * lookup.size());
+    for (std::size_t i = 0; i < lookup.size(); ++i) {
+      opacity_rgb[4 * i] = alpha[i];
+      for (std::size_t ch = 0; ch < 3; ++ch) opacity_rgb[4 * i + 1 + ch] = rgb[3 * i + ch];
+    }
   }
   std::vector<TableEntry> lookup;  // the entries packed for the ray loop
+  std::vector<float> opacity_rgb;  // alpha, r, g, b per entry: two 8-byte pairs for SIMD gathers
 
   // next_opaque[i]: the first entry >= i with a non-zero opacity (n when none).
   std::vector<int> next_opaque;
