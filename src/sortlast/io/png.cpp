@@ -87,40 +87,81 @@ struct FileCloser {
   void operator()(std::FILE* f) const { std::fclose(f); }
 };
 
-}  // namespace
-
-void write_png(const std::filesystem::path& path, std::int64_t width, std::int64_t height, int channels,
-               const std::uint8_t* pixels) {
-  static constexpr int color_types[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB,
-                                        PNG_COLOR_TYPE_RGBA};
+// Checks write_png's arguments; throws naming `what` when they describe no PNG.
+void check_png_arguments(const std::string& what, std::int64_t width, std::int64_t height, int channels,
+                         const std::uint8_t* pixels) {
   if (channels < 1 || channels > 4)
-    fail(path, "cannot write a PNG of " + std::to_string(channels) + " channels (expected 1 to 4)");
+    fail(what, "cannot write a PNG of " + std::to_string(channels) + " channels (expected 1 to 4)");
   constexpr std::int64_t max_side = 0x7fffffff;
   if (width < 1 || height < 1 || width > max_side || height > max_side || width > max_side / channels)
-    fail(path, "cannot write a PNG of " + std::to_string(width) + "x" + std::to_string(height) +
+    fail(what, "cannot write a PNG of " + std::to_string(width) + "x" + std::to_string(height) +
                    " pixels (each side must be between 1 and 2^31 - 1)");
-  if (pixels == nullptr) fail(path, "cannot write a PNG without pixels");
+  if (pixels == nullptr) fail(what, "cannot write a PNG without pixels");
+}
 
-  AtomicFile file(path);
-  PngErrorSink sink;
-  PngWriter writer(sink);
-  if (!writer.ok()) fail(path, "cannot write PNG: libpng could not allocate its state");
+// Writes the PNG's header, rows and end through `png`, whose output is already set up; false
+// when libpng reported an error.
+bool write_png_rows(png_structp png, png_infop info, std::int64_t width, std::int64_t height, int channels,
+                    const std::uint8_t* pixels) noexcept {
+  static constexpr int color_types[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB,
+                                        PNG_COLOR_TYPE_RGBA};
   const auto w = static_cast<png_uint_32>(width), h = static_cast<png_uint_32>(height);
   const std::size_t row_bytes = static_cast<std::size_t>(width) * static_cast<std::size_t>(channels);
-  png_structp png = writer.png();
-  png_infop info = writer.info();
-  std::FILE* out = file.handle();
   const int color_type = color_types[channels - 1];
-  const bool written = png_guarded(png, [&] {
-    png_init_io(png, out);
+  return png_guarded(png, [&] {
     png_set_IHDR(png, info, w, h, 8, color_type, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                  PNG_FILTER_TYPE_DEFAULT);
     png_write_info(png, info);
     for (png_uint_32 y = 0; y < h; ++y) png_write_row(png, pixels + y * row_bytes);
     png_write_end(png, nullptr);
   });
-  if (!written) fail(path, std::string("cannot write PNG: ") + sink.describe());
+}
+
+void append_png_bytes(png_structp png, png_bytep data, png_size_t length) {
+  auto* out = static_cast<std::vector<std::uint8_t>*>(png_get_io_ptr(png));
+  bool appended = true;
+  try {
+    out->insert(out->end(), data, data + length);
+  } catch (...) {
+    appended = false;
+  }
+  if (!appended) png_error(png, "out of memory");
+}
+
+void flush_nothing(png_structp) {}
+
+}  // namespace
+
+void write_png(const std::filesystem::path& path, std::int64_t width, std::int64_t height, int channels,
+               const std::uint8_t* pixels) {
+  check_png_arguments(path.string(), width, height, channels, pixels);
+  AtomicFile file(path);
+  PngErrorSink sink;
+  PngWriter writer(sink);
+  if (!writer.ok()) fail(path, "cannot write PNG: libpng could not allocate its state");
+  png_structp png = writer.png();
+  std::FILE* out = file.handle();
+  if (!png_guarded(png, [&] { png_init_io(png, out); }) ||
+      !write_png_rows(png, writer.info(), width, height, channels, pixels))
+    fail(path, std::string("cannot write PNG: ") + sink.describe());
   file.commit();
+}
+
+std::vector<std::uint8_t> encode_png(std::int64_t width, std::int64_t height, int channels, const std::uint8_t* pixels) {
+  check_png_arguments("PNG in memory", width, height, channels, pixels);
+  std::vector<std::uint8_t> bytes;
+  PngErrorSink sink;
+  PngWriter writer(sink);
+  if (!writer.ok()) fail("PNG in memory", "cannot write PNG: libpng could not allocate its state");
+  png_structp png = writer.png();
+  std::vector<std::uint8_t>* out = &bytes;
+  if (!png_guarded(png, [&] {
+        png_set_write_fn(png, out, append_png_bytes, flush_nothing);
+        png_set_compression_level(png, 1);
+      }) ||
+      !write_png_rows(png, writer.info(), width, height, channels, pixels))
+    fail("PNG in memory", std::string("cannot write PNG: ") + sink.describe());
+  return bytes;
 }
 
 PngImage read_png(const std::filesystem::path& path) {

@@ -16,6 +16,10 @@ namespace sortlast {
 void write_png(const std::filesystem::path& path, std::int64_t width, std::int64_t height, int channels,
                const std::uint8_t* pixels);
 
+// The same PNG as write_png, as bytes in memory (for the viewer's socket), compressed for speed
+// (zlib level 1). Throws std::runtime_error naming the problem on bad arguments.
+std::vector<std::uint8_t> encode_png(std::int64_t width, std::int64_t height, int channels, const std::uint8_t* pixels);
+
 // Writes `image` as an RGB PNG, row 0 at the top, composited over `background` as display_rgb does.
 template <class P>
 void write_png(const std::filesystem::path& path, const Image<P>& image, DisplayColor background = {}) {
