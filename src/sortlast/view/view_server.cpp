@@ -203,11 +203,14 @@ class ViewServer::Core::WebSocketSession : public std::enable_shared_from_this<W
 
   void on_read(beast::error_code ec) {
     if (ec) return;  // closed, timed out or broken: the session ends with its last handler
-    message_bytes_ += buffer_.size();
-    if (message_bytes_ > kMaxClientMessageBytes) buffer_.consume(buffer_.size());  // keep counting, keep nothing
+    const std::size_t message_bytes = discarded_ + buffer_.size();
+    if (message_bytes > kMaxClientMessageBytes) {  // keep counting, keep nothing
+      discarded_ += buffer_.size();
+      buffer_.consume(buffer_.size());
+    }
     if (ws_.is_message_done()) {
-      if (message_bytes_ > kMaxClientMessageBytes) {
-        core_.refused(*this, "message of " + std::to_string(message_bytes_) + " bytes is over the 64 KiB limit");
+      if (message_bytes > kMaxClientMessageBytes) {
+        core_.refused(*this, "message of " + std::to_string(message_bytes) + " bytes is over the 64 KiB limit");
       } else if (!ws_.got_text()) {
         core_.refused(*this, "binary messages are not accepted; send JSON text");
       } else {
@@ -215,7 +218,7 @@ class ViewServer::Core::WebSocketSession : public std::enable_shared_from_this<W
         core_.handle_text(*this, std::string_view(static_cast<const char*>(data.data()), data.size()));
       }
       buffer_.consume(buffer_.size());
-      message_bytes_ = 0;
+      discarded_ = 0;
     }
     read();
   }
@@ -277,7 +280,7 @@ class ViewServer::Core::WebSocketSession : public std::enable_shared_from_this<W
   websocket::stream<beast::tcp_stream> ws_;
   http::request<http::empty_body> upgrade_;
   beast::flat_buffer buffer_;
-  std::size_t message_bytes_ = 0;
+  std::size_t discarded_ = 0;  // bytes of the message being read dropped for being over the limit
   std::deque<Outgoing> queue_;  // the front is being written while writing_
   bool writing_ = false, closing_ = false;
   websocket::close_reason close_reason_;

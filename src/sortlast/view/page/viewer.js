@@ -1,1 +1,481 @@
+// The page of `sortlast view`: sends the camera, transfer function and settings to the server
+// over one WebSocket and draws the frames it answers with. Protocol: docs/viewer.md.
+"use strict";
 
+(() => {
+  const $ = (id) => document.getElementById(id);
+  const token = new URLSearchParams(location.search).get("token") || "";
+  const REST_MS = 150;           // the pointer at rest this long: ask for a full frame
+  const PLOT_SECONDS = 10;
+
+  // What the tests read (tests/view/test_view_browser.py).
+  const probe = { frames: 0, lastFrame: null, sent: [], errors: [], connects: 0, closes: [] };
+  window.sortlastView = probe;
+
+  let hello = null;
+  let ws = null;
+  let camera = { azimuth: 0, elevation: 0, zoom: 1, perspective: false };
+  let transfer = [];             // [[value, r, g, b, opacity], ...], increasing values
+  let nextId = 1;
+  const inputTimes = new Map();  // request id -> performance.now() of the input that caused it
+  let pendingInput = null;       // the time of the first input not yet sent
+  let restTimer = 0;
+  let renderQueued = false;
+  let frameHeader = null;        // the header whose image is the next binary message
+  let lastFull = null;           // {blob, key}: the last full frame, for "save PNG"
+  let saveRequested = false;
+  const requestKeys = new Map();  // request id -> what it asked for (camera, size, quality)
+  let drawnId = 0;
+  const history = [];            // {t, latency, render, bytes}
+  let selected = -1;             // the selected transfer point
+
+  // ---- the connection ----------------------------------------------------------------------
+  function connect() {
+    ws = new WebSocket(`ws://${location.host}/ws?token=${encodeURIComponent(token)}`);
+    ws.binaryType = "blob";
+    ws.onopen = () => { probe.connects++; setStatus("connected", true); };
+    ws.onmessage = (event) => (typeof event.data === "string" ? onText(event.data) : onImage(event.data));
+    ws.onclose = (event) => {
+      probe.closes.push(event.code);
+      frameHeader = null;
+      if (event.code === 4001) {
+        setStatus("another page took over this view; reload to take it back", false);
+        return;
+      }
+      setStatus("disconnected; reconnecting…", false);
+      setTimeout(connect, 1000);
+    };
+  }
+
+  function send(message) {
+    if (!ws || ws.readyState !== WebSocket.OPEN) return false;
+    ws.send(JSON.stringify(message));
+    probe.sent.push(message.type);
+    return true;
+  }
+
+  function onText(text) {
+    const m = JSON.parse(text);
+    if (m.type === "hello") return onHello(m);
+    if (m.type === "frame") { frameHeader = m; return; }
+    if (m.type === "error") {
+      probe.errors.push(m.message);
+      showError(m.message);
+    }
+  }
+
+  function onHello(m) {
+    hello = m;
+    $("volume").textContent = `${m.volume} · ${m.ranks} rank${m.ranks === 1 ? "" : "s"}`;
+    fillSelect($("method"), m.methods, m.method);
+    $("threads").max = m.max_threads;
+    $("threads").value = m.threads;
+    const preset = $("preset");
+    preset.length = 1;
+    for (const p of m.presets) preset.add(new Option(p.name, p.name));
+    if (m.transfer.preset) {
+      preset.value = m.transfer.preset;
+      transfer = presetPoints(m.transfer.preset);
+    } else {
+      preset.value = "";
+      transfer = m.transfer.points.map((p) => p.slice());
+    }
+    if (!fromHash()) camera = Object.assign({}, m.camera);
+    $("perspective").checked = camera.perspective;
+    drawTransfer();
+    requestFrame("full", performance.now());
+  }
+
+  async function onImage(blob) {
+    const header = frameHeader;
+    frameHeader = null;
+    if (!header) return;
+    const bitmap = await createImageBitmap(blob);
+    if (header.id < drawnId) { bitmap.close(); return; }  // a newer frame was decoded first
+    drawnId = header.id;
+    const view = $("view");
+    const ctx = view.getContext("2d");
+    ctx.imageSmoothingEnabled = true;
+    ctx.drawImage(bitmap, 0, 0, view.width, view.height);
+    bitmap.close();
+    const now = performance.now();
+    probe.frames++;
+    probe.lastFrame = { id: header.id, format: header.format, width: header.width, height: header.height };
+    if (header.format === "png") {
+      lastFull = { blob, key: requestKeys.get(header.id) };
+      if (saveRequested) { saveRequested = false; download(blob); }
+    }
+    let latency = null;
+    if (inputTimes.has(header.id)) {
+      latency = now - inputTimes.get(header.id);
+      for (const id of inputTimes.keys()) if (id <= header.id) inputTimes.delete(id);
+      send({ type: "latency", id: header.id, ms: Math.min(latency, 3.6e6) });
+    }
+    history.push({ t: now, latency, render: header.t_render * 1000, bytes: header.bytes });
+    while (history.length && history[0].t < now - PLOT_SECONDS * 1000) history.shift();
+    showStats(header, latency);
+  }
+
+  // ---- frames ------------------------------------------------------------------------------
+  function imageSize() {
+    const choice = $("size").value;
+    if (choice !== "fit") return [Number(choice), Number(choice)];
+    const pane = $("view-pane").getBoundingClientRect();
+    const side = Math.max(16, Math.min(4096, Math.floor(Math.min(pane.width, window.innerHeight - 80))));
+    return [side, side];
+  }
+
+  // Asks for a frame of `quality`; `inputTime` is when the input that caused it happened.
+  function requestFrame(quality, inputTime) {
+    const [w, h] = imageSize();
+    const view = $("view");
+    if (view.width !== w || view.height !== h) { view.width = w; view.height = h; }
+    const id = nextId++;
+    const ok = send({ type: "render", id, camera: Object.assign({}, camera), size: [w, h], quality });
+    if (ok && inputTime !== undefined) inputTimes.set(id, inputTime);
+    requestKeys.set(id, renderKey(w, h, quality));
+    for (const old of requestKeys.keys()) if (old < id - 64) requestKeys.delete(old);
+    writeHash();
+  }
+
+  // Input moved the view: a preview at the next animation frame, a full frame once at rest.
+  function viewChanged(inputTime) {
+    if (pendingInput === null) pendingInput = inputTime;
+    if (!renderQueued) {
+      renderQueued = true;
+      requestAnimationFrame(() => {
+        renderQueued = false;
+        requestFrame("preview", pendingInput);
+        pendingInput = null;
+      });
+    }
+    clearTimeout(restTimer);
+    restTimer = setTimeout(() => requestFrame("full", performance.now()), REST_MS);
+  }
+
+  // ---- the camera and the URL --------------------------------------------------------------
+  function writeHash() {
+    const c = camera;
+    const hash = `#az=${c.azimuth.toFixed(2)}&el=${c.elevation.toFixed(2)}&zoom=${c.zoom.toFixed(4)}` +
+                 `&persp=${c.perspective ? 1 : 0}`;
+    if (location.hash !== hash) window.history.replaceState(null, "", location.pathname + location.search + hash);
+  }
+
+  // Reads the camera from the URL's hash; false when it names none.
+  function fromHash() {
+    const h = new URLSearchParams(location.hash.slice(1));
+    const az = Number(h.get("az")), el = Number(h.get("el")), zoom = Number(h.get("zoom"));
+    if (!h.has("az") || !Number.isFinite(az) || !Number.isFinite(el) || !(zoom > 0 && zoom <= 100)) return false;
+    camera = { azimuth: az, elevation: el, zoom, perspective: h.get("persp") === "1" };
+    return true;
+  }
+
+  function setupCamera() {
+    const view = $("view");
+    let drag = null;
+    view.addEventListener("pointerdown", (e) => {
+      drag = { x: e.clientX, y: e.clientY };
+      view.setPointerCapture(e.pointerId);
+      view.classList.add("dragging");
+    });
+    view.addEventListener("pointermove", (e) => {
+      if (!drag) return;
+      const dx = e.clientX - drag.x, dy = e.clientY - drag.y;
+      drag = { x: e.clientX, y: e.clientY };
+      camera.azimuth = wrapDegrees(camera.azimuth - dx * 0.4);
+      camera.elevation = Math.max(-89.9, Math.min(89.9, camera.elevation + dy * 0.4));
+      viewChanged(e.timeStamp || performance.now());
+    });
+    const end = () => { drag = null; view.classList.remove("dragging"); };
+    view.addEventListener("pointerup", end);
+    view.addEventListener("pointercancel", end);
+    view.addEventListener("wheel", (e) => {
+      e.preventDefault();
+      camera.zoom = Math.max(0.05, Math.min(100, camera.zoom * Math.exp(-e.deltaY * 0.0015)));
+      viewChanged(e.timeStamp || performance.now());
+    }, { passive: false });
+    const reset = () => {
+      if (!hello) return;
+      camera = Object.assign({}, hello.camera, { perspective: $("perspective").checked });
+      requestFrame("full", performance.now());
+    };
+    view.addEventListener("dblclick", reset);
+    $("reset").addEventListener("click", reset);
+    $("perspective").addEventListener("change", (e) => {
+      camera.perspective = e.target.checked;
+      requestFrame("full", e.timeStamp);
+    });
+    $("size").addEventListener("change", (e) => requestFrame("full", e.timeStamp));
+    window.addEventListener("resize", () => { if ($("size").value === "fit") viewChanged(performance.now()); });
+    $("method").addEventListener("change", (e) => {
+      send({ type: "settings", method: e.target.value });
+      requestFrame("full", e.timeStamp);
+    });
+    $("threads").addEventListener("change", (e) => {
+      const max = hello ? hello.max_threads : 1;
+      const n = Math.max(1, Math.min(max, Math.round(Number(e.target.value) || 1)));
+      e.target.value = n;
+      send({ type: "settings", threads: n });
+      requestFrame("full", e.timeStamp);
+    });
+    $("save").addEventListener("click", () => {
+      const [w, h] = imageSize();
+      if (lastFull && lastFull.key === renderKey(w, h, "full")) return download(lastFull.blob);
+      saveRequested = true;
+      requestFrame("full", performance.now());
+    });
+    $("link").addEventListener("click", () => {
+      writeHash();
+      if (navigator.clipboard) navigator.clipboard.writeText(location.href).catch(() => {});
+    });
+  }
+
+  function renderKey(w, h, quality) { return JSON.stringify([camera, w, h, quality]); }
+
+  function wrapDegrees(a) { return ((a + 180) % 360 + 360) % 360 - 180; }
+
+  function download(blob) {
+    const a = document.createElement("a");
+    a.href = URL.createObjectURL(blob);
+    const c = camera;
+    a.download = `sortlast-az${c.azimuth.toFixed(0)}-el${c.elevation.toFixed(0)}-zoom${c.zoom.toFixed(2)}.png`;
+    document.body.appendChild(a);
+    a.click();
+    a.remove();
+    setTimeout(() => URL.revokeObjectURL(a.href), 10000);
+  }
+
+  // ---- the transfer function editor ----------------------------------------------------------
+  function presetPoints(name) {
+    const p = hello.presets.find((q) => q.name === name);
+    return p ? p.points.map((q) => q.slice()) : [];
+  }
+
+  function valueRange() { return hello ? hello.value_range : [0, 1]; }
+
+  // Canvas coordinates of a point, and back.
+  function toCanvas(p, canvas) {
+    const [lo, hi] = valueRange();
+    return [(p[0] - lo) / (hi - lo || 1) * canvas.width, (1 - p[4]) * (canvas.height - 8) + 4];
+  }
+  function fromCanvas(x, y, canvas) {
+    const [lo, hi] = valueRange();
+    const value = lo + Math.max(0, Math.min(1, x / canvas.width)) * (hi - lo);
+    const opacity = Math.max(0, Math.min(1, 1 - (y - 4) / (canvas.height - 8)));
+    return [value, opacity];
+  }
+
+  function hex(p) {
+    const c = (v) => Math.round(v * 255).toString(16).padStart(2, "0");
+    return `#${c(p[1])}${c(p[2])}${c(p[3])}`;
+  }
+
+  function drawTransfer() {
+    const canvas = $("transfer");
+    const ctx = canvas.getContext("2d");
+    ctx.clearRect(0, 0, canvas.width, canvas.height);
+    const bins = hello ? hello.histogram : [];
+    if (bins.length) {
+      const top = Math.log1p(Math.max(...bins));
+      ctx.fillStyle = "#3a4048";
+      const w = canvas.width / bins.length;
+      bins.forEach((count, i) => {
+        const h = top > 0 ? Math.log1p(count) / top * canvas.height : 0;
+        ctx.fillRect(i * w, canvas.height - h, Math.ceil(w), h);
+      });
+    }
+    ctx.strokeStyle = "#e8e8e8";
+    ctx.lineWidth = 1.5;
+    ctx.beginPath();
+    transfer.forEach((p, i) => {
+      const [x, y] = toCanvas(p, canvas);
+      if (i === 0) { ctx.moveTo(0, y); }
+      ctx.lineTo(x, y);
+      if (i === transfer.length - 1) ctx.lineTo(canvas.width, y);
+    });
+    ctx.stroke();
+    transfer.forEach((p, i) => {
+      const [x, y] = toCanvas(p, canvas);
+      ctx.beginPath();
+      ctx.arc(x, y, i === selected ? 6 : 4.5, 0, 2 * Math.PI);
+      ctx.fillStyle = hex(p);
+      ctx.fill();
+      ctx.strokeStyle = i === selected ? "#ffcc33" : "#000";
+      ctx.stroke();
+    });
+    const strip = $("colormap");
+    const sctx = strip.getContext("2d");
+    const gradient = sctx.createLinearGradient(0, 0, strip.width, 0);
+    const [lo, hi] = valueRange();
+    for (const p of transfer) gradient.addColorStop(Math.max(0, Math.min(1, (p[0] - lo) / (hi - lo || 1))), hex(p));
+    sctx.fillStyle = transfer.length ? gradient : "#000";
+    sctx.fillRect(0, 0, strip.width, strip.height);
+    const info = $("point-info");
+    if (selected >= 0 && selected < transfer.length) {
+      const p = transfer[selected];
+      info.textContent = `value ${p[0].toPrecision(4)}, opacity ${p[4].toFixed(3)}`;
+      $("point-color").value = hex(p);
+    } else {
+      info.textContent = `${transfer.length} points`;
+    }
+  }
+
+  function transferChanged(inputTime) {
+    $("preset").value = "";
+    send({ type: "transfer", points: transfer });
+    drawTransfer();
+    viewChanged(inputTime);
+  }
+
+  function setupTransfer() {
+    const canvas = $("transfer");
+    let dragging = -1;
+    const hit = (e) => {
+      const r = canvas.getBoundingClientRect();
+      const x = (e.clientX - r.left) * canvas.width / r.width, y = (e.clientY - r.top) * canvas.height / r.height;
+      const i = transfer.findIndex((p) => {
+        const [px, py] = toCanvas(p, canvas);
+        return Math.hypot(px - x, py - y) < 8;
+      });
+      return { i, x, y };
+    };
+    canvas.addEventListener("pointerdown", (e) => {
+      const h = hit(e);
+      if (h.i < 0) {  // a new point between its neighbours, coloured as the curve is there
+        const [value, opacity] = fromCanvas(h.x, h.y, canvas);
+        if (transfer.length >= 256 || transfer.some((p) => p[0] === value)) return;
+        const after = transfer.findIndex((p) => p[0] > value);
+        const at = after < 0 ? transfer.length : after;
+        const near = transfer[Math.min(at, transfer.length - 1)] || [0, 1, 1, 1, 0];
+        transfer.splice(at, 0, [value, near[1], near[2], near[3], opacity]);
+        h.i = at;
+        transferChanged(e.timeStamp);
+      }
+      selected = dragging = h.i;
+      canvas.setPointerCapture(e.pointerId);
+      drawTransfer();
+    });
+    canvas.addEventListener("pointermove", (e) => {
+      if (dragging < 0) return;
+      const h = hit(e);
+      let [value, opacity] = fromCanvas(h.x, h.y, canvas);
+      const [lo, hi] = valueRange();
+      const gap = (hi - lo) * 1e-4 || 1e-6;
+      const below = dragging > 0 ? transfer[dragging - 1][0] + gap : -Infinity;
+      const above = dragging < transfer.length - 1 ? transfer[dragging + 1][0] - gap : Infinity;
+      value = Math.max(below, Math.min(above, value));
+      transfer[dragging][0] = value;
+      transfer[dragging][4] = opacity;
+      transferChanged(e.timeStamp);
+    });
+    const end = () => { dragging = -1; };
+    canvas.addEventListener("pointerup", end);
+    canvas.addEventListener("pointercancel", end);
+    const remove = (e) => {
+      if (selected < 0 || transfer.length <= 1) return;
+      transfer.splice(selected, 1);
+      selected = -1;
+      transferChanged(e.timeStamp);
+    };
+    canvas.addEventListener("dblclick", (e) => { if (hit(e).i >= 0) remove(e); });
+    $("remove-point").addEventListener("click", remove);
+    $("point-color").addEventListener("input", (e) => {
+      if (selected < 0) return;
+      const v = e.target.value;
+      const p = transfer[selected];
+      [p[1], p[2], p[3]] = [1, 3, 5].map((k) => parseInt(v.slice(k, k + 2), 16) / 255);
+      transferChanged(e.timeStamp);
+    });
+    $("preset").addEventListener("change", (e) => {
+      if (!e.target.value) return;
+      transfer = presetPoints(e.target.value);
+      selected = -1;
+      send({ type: "transfer", preset: e.target.value });
+      drawTransfer();
+      requestFrame("full", e.timeStamp);
+    });
+  }
+
+  // ---- statistics ----------------------------------------------------------------------------
+  function ms(seconds) { return `${(seconds * 1000).toFixed(1)} ms`; }
+  function bytesText(n) { return n >= 1048576 ? `${(n / 1048576).toFixed(2)} MB` : `${(n / 1024).toFixed(1)} kB`; }
+
+  function showStats(header, latency) {
+    $("s-render").textContent = ms(header.t_render);
+    $("s-frame").textContent = ms(header.t_frame);
+    $("s-encode").textContent = ms(header.t_encode || 0);
+    const now = performance.now();
+    const recent = history.filter((h) => h.t > now - 1000);
+    $("s-fps").textContent = recent.length.toString();
+    const perSecond = recent.reduce((s, h) => s + h.bytes, 0);
+    $("s-bytes").textContent = `${bytesText(header.bytes)} · ${bytesText(perSecond)}/s`;
+    if (latency !== null) $("s-latency").textContent = `${latency.toFixed(1)} ms`;
+    $("s-last").textContent = `#${header.id} ${header.format} ${header.width}×${header.height}`;
+    drawPlot();
+  }
+
+  function drawPlot() {
+    const canvas = $("plot");
+    const ctx = canvas.getContext("2d");
+    ctx.clearRect(0, 0, canvas.width, canvas.height);
+    const now = performance.now();
+    const x = (t) => (1 - (now - t) / (PLOT_SECONDS * 1000)) * canvas.width;
+    const top = Math.max(50, ...history.map((h) => Math.max(h.latency || 0, h.render)));
+    const line = (color, value) => {
+      ctx.strokeStyle = color;
+      ctx.beginPath();
+      let started = false;
+      for (const h of history) {
+        const v = value(h);
+        if (v === null) continue;
+        const y = canvas.height - Math.min(1, v / top) * (canvas.height - 4);
+        if (started) ctx.lineTo(x(h.t), y); else { ctx.moveTo(x(h.t), y); started = true; }
+      }
+      ctx.stroke();
+    };
+    line("#e8a040", (h) => h.latency);
+    line("#58a6ff", (h) => h.render);
+    line("#6fcf6f", (h) => {  // frames in the second before h, on the same scale as 1 fps = top/60
+      const n = history.filter((g) => g.t <= h.t && g.t > h.t - 1000).length;
+      return n * top / 60;
+    });
+    ctx.fillStyle = "#80868b";
+    ctx.fillText(`${top.toFixed(0)} ms`, 4, 10);
+  }
+
+  // ---- small helpers -------------------------------------------------------------------------
+  function fillSelect(select, names, chosen) {
+    select.length = 0;
+    for (const n of names) select.add(new Option(n, n));
+    select.value = chosen;
+  }
+
+  function setStatus(text, live) {
+    const s = $("status");
+    s.textContent = text;
+    s.classList.toggle("live", live);
+  }
+
+  let errorTimer = 0;
+  function showError(message) {
+    $("error").textContent = message;
+    clearTimeout(errorTimer);
+    errorTimer = setTimeout(() => { $("error").textContent = ""; }, 6000);
+  }
+
+  // For the browser test: send a raw text or bytes, drop the socket, find a transfer point.
+  probe.sendRaw = (data) => ws.send(data);
+  probe.dropSocket = () => ws.close();
+  probe.transferPointOnPage = (i) => {
+    const canvas = $("transfer");
+    const r = canvas.getBoundingClientRect();
+    const [x, y] = toCanvas(transfer[i], canvas);
+    return [r.left + x * r.width / canvas.width, r.top + y * r.height / canvas.height];
+  };
+  probe.transfer = () => transfer.map((p) => p.slice());
+
+  setupCamera();
+  setupTransfer();
+  drawTransfer();
+  connect();
+})();

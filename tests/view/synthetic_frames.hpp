@@ -1,0 +1,35 @@
+// A stand-in for the ranks: the frame loop rank 0 will run (next_request, render, send_frame),
+// with a synthetic picture in place of ray casting and compositing, for the server's tests and
+// the demo server.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <vector>
+
+#include "sortlast/view/view_server.hpp"
+
+namespace sortlast::view {
+
+// A setup as `sortlast view` would give: a made-up volume of values 0..255, its histogram, and
+// three presets.
+ViewSetup synthetic_setup();
+
+// An RGB picture of `width` x `height` that changes with every camera parameter and with the
+// transfer function's colours (a disc over stripes), rows top first.
+std::vector<std::uint8_t> synthetic_picture(const ViewCamera& camera, const std::vector<TransferPoint>& transfer,
+                                            std::int64_t width, std::int64_t height);
+
+// What the stand-in loop measured.
+struct LoopRecord {
+  std::atomic<std::int64_t> frames{0}, transfers{0}, settings{0};
+  std::atomic<double> longest_send_seconds{0};  // the longest send_frame call
+};
+
+// Serves `server` until it stops: takes each request, applies its settings and transfer
+// function, renders the picture (waiting `render_time` as if the ranks were busy) and sends it.
+void serve_synthetic_frames(ViewServer& server, const ViewSetup& setup, std::chrono::milliseconds render_time,
+                            LoopRecord& record);
+
+}  // namespace sortlast::view
