@@ -82,7 +82,7 @@ def browser():
     from selenium.webdriver.chrome.service import Service
     options = webdriver.ChromeOptions()
     for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
-                "--window-size=1280,860", "--force-device-scale-factor=1"):
+                "--window-size=1280,1000", "--force-device-scale-factor=1"):
         options.add_argument(arg)
     binary = shutil.which("chromium")
     if binary:
@@ -160,9 +160,9 @@ def main():
         moved = js("return sortlastView.transfer()")
         check(len(moved) == len(points) and moved[2] != points[2], "moving a transfer point sends a transfer message")
 
+        frames = js("return sortlastView.frames")
         js("sortlastView.dropSocket()")
         wait_for(lambda: js("return sortlastView.connects") >= 2, "the page to reconnect")
-        frames = js("return sortlastView.frames")
         wait_for(lambda: js("return sortlastView.frames") > frames, "a frame after reconnecting")
         check(True, "the page reconnects after its socket drops and gets frames again")
 
@@ -198,6 +198,7 @@ def main():
 
         if args.screenshot:
             wait_for(lambda: js("return sortlastView.lastFrame.format === 'png'"), "a full frame to show")
+            js("document.getElementById('error').textContent = ''")
             time.sleep(0.5)
             os.makedirs(os.path.dirname(os.path.abspath(args.screenshot)), exist_ok=True)
             driver.save_screenshot(args.screenshot)
