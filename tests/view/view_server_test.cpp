@@ -341,6 +341,8 @@ TEST(ViewServer, StopEndsEverythingQuickly) {
   const auto start = std::chrono::steady_clock::now();
   view->server().stop();
   EXPECT_LT(std::chrono::steady_clock::now() - start, 500ms);
+  page.read_until_closed();  // the page's socket is cut, not left open until the server is destroyed
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 500ms);
   EXPECT_TRUE(view->server().stopped());
   EXPECT_FALSE(view->server().next_request(10s));
   EXPECT_LT(std::chrono::steady_clock::now() - start, 1s);

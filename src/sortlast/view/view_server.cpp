@@ -19,6 +19,7 @@
 #include <stdexcept>
 #include <thread>
 #include <variant>
+#include <vector>
 
 #include "sortlast/view/page_files.hpp"
 #include "sortlast/view/request_mailbox.hpp"
@@ -84,6 +85,13 @@ Target split_target(std::string_view target) {
   return t;
 }
 
+// A socket that stop() cuts.
+class Connection {
+ public:
+  virtual ~Connection() = default;
+  virtual void cut() = 0;
+};
+
 // One queued message (or a frame: header and image, sent back to back).
 struct Outgoing {
   std::string header;                                  // a text message
@@ -126,6 +134,13 @@ class ViewServer::Core {
 
   // The server's thread only.
   std::weak_ptr<WebSocketSession> active;
+  std::vector<std::weak_ptr<Connection>> connections;  // every socket served, for stop()
+
+  // Remembers `connection` for stop(), forgetting those that have ended.
+  void track(const std::shared_ptr<Connection>& connection) {
+    std::erase_if(connections, [](const std::weak_ptr<Connection>& c) { return c.expired(); });
+    connections.push_back(connection);
+  }
 
   void accept();
   bool host_allowed(std::string_view host) const;
@@ -136,7 +151,7 @@ class ViewServer::Core {
 };
 
 // One page's WebSocket: reads messages one at a time, writes a bounded queue.
-class ViewServer::Core::WebSocketSession : public std::enable_shared_from_this<WebSocketSession> {
+class ViewServer::Core::WebSocketSession : public Connection, public std::enable_shared_from_this<WebSocketSession> {
  public:
   WebSocketSession(Core& core, beast::tcp_stream&& stream, http::request<http::empty_body>&& upgrade)
       : core_(core), ws_(std::move(stream)), upgrade_(std::move(upgrade)) {}
@@ -183,12 +198,11 @@ class ViewServer::Core::WebSocketSession : public std::enable_shared_from_this<W
     if (closing_) return;
     closing_ = true;
     close_reason_ = websocket::close_reason(static_cast<websocket::close_code>(code), reason);
-    queue_.clear();
+    drop_unsent();
     if (!writing_) do_close();  // else on_written closes
   }
 
-  // Cuts the connection at once (when the server stops).
-  void cut() {
+  void cut() override {
     beast::error_code ignored;
     beast::get_lowest_layer(ws_).socket().shutdown(tcp::socket::shutdown_both, ignored);
     beast::get_lowest_layer(ws_).socket().close(ignored);
@@ -227,7 +241,7 @@ class ViewServer::Core::WebSocketSession : public std::enable_shared_from_this<W
     if (closing_) return;
     if (queue_.size() >= kMaxQueuedMessages) {  // its writes are stuck: no close handshake can pass
       closing_ = true;
-      queue_.clear();
+      drop_unsent();
       return cut();
     }
     queue_.push_back(std::move(message));
@@ -272,6 +286,9 @@ class ViewServer::Core::WebSocketSession : public std::enable_shared_from_this<W
     queue_.clear();
   }
 
+  // Forgets every queued message but the one being written, whose bytes the write still reads.
+  void drop_unsent() { queue_.erase(queue_.begin() + (writing_ && !queue_.empty() ? 1 : 0), queue_.end()); }
+
   void do_close() {
     ws_.async_close(close_reason_, [self = shared_from_this()](beast::error_code) {});
   }
@@ -287,9 +304,16 @@ class ViewServer::Core::WebSocketSession : public std::enable_shared_from_this<W
 };
 
 // One HTTP connection: serves the page's files, or hands the socket to a WebSocketSession.
-class ViewServer::Core::HttpSession : public std::enable_shared_from_this<HttpSession> {
+class ViewServer::Core::HttpSession : public Connection, public std::enable_shared_from_this<HttpSession> {
  public:
   HttpSession(Core& core, tcp::socket&& socket) : core_(core), stream_(std::move(socket)) {}
+
+  void cut() override {
+    if (upgraded_) return;  // the socket is the WebSocketSession's
+    beast::error_code ignored;
+    stream_.socket().shutdown(tcp::socket::shutdown_both, ignored);
+    stream_.socket().close(ignored);
+  }
 
   void read() {
     parser_.emplace();
@@ -338,7 +362,10 @@ class ViewServer::Core::HttpSession : public std::enable_shared_from_this<HttpSe
     if (!equal_no_case(std::string_view(origin.data(), origin.size()), "http://" + std::string(host)))
       return respond(http::status::forbidden, "text/plain", "forbidden: Origin does not match the page\n", false);
     stream_.expires_never();
-    std::make_shared<WebSocketSession>(core_, std::move(stream_), std::move(req))->start();
+    upgraded_ = true;
+    const auto session = std::make_shared<WebSocketSession>(core_, std::move(stream_), std::move(req));
+    core_.track(session);
+    session->start();
   }
 
   void respond(http::status status, std::string_view content_type, std::string body, bool keep_alive) {
@@ -365,6 +392,7 @@ class ViewServer::Core::HttpSession : public std::enable_shared_from_this<HttpSe
   beast::tcp_stream stream_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::empty_body>> parser_;
+  bool upgraded_ = false;
 };
 
 ViewServer::Core::Core(const ServerOptions& opts, ViewSetup initial) : options(opts), setup(std::move(initial)) {
@@ -406,7 +434,8 @@ void ViewServer::Core::stop() {
   net::post(ioc, [this] {
     beast::error_code ignored;
     acceptor.close(ignored);
-    if (auto session = active.lock()) session->cut();
+    for (const auto& connection : connections)
+      if (const auto c = connection.lock()) c->cut();
     ioc.stop();
   });
   if (thread.joinable()) thread.join();
@@ -415,7 +444,11 @@ void ViewServer::Core::stop() {
 void ViewServer::Core::accept() {
   acceptor.async_accept([this](beast::error_code ec, tcp::socket socket) {
     if (ec == net::error::operation_aborted || !acceptor.is_open()) return;
-    if (!ec) std::make_shared<HttpSession>(*this, std::move(socket))->read();
+    if (!ec) {
+      const auto session = std::make_shared<HttpSession>(*this, std::move(socket));
+      track(session);
+      session->read();
+    }
     accept();
   });
 }
