@@ -36,6 +36,24 @@ TEST(Png, WrittenThenReadBackEqualForEveryChannelCount) {
   EXPECT_EQ(dir.entries(), (std::set<std::string>{"c1.png", "c2.png", "c3.png", "c4.png"}));
 }
 
+TEST(Png, EncodedInMemoryReadsBackEqual) {
+  TestDir dir;
+  std::mt19937 random(5);
+  for (int channels : {3, 4}) {
+    const std::int64_t width = 23, height = 6;
+    std::vector<std::uint8_t> pixels(static_cast<std::size_t>(width * height * channels));
+    for (auto& p : pixels) p = static_cast<std::uint8_t>(random());
+    const std::vector<std::uint8_t> bytes = encode_png(width, height, channels, pixels.data());
+    const auto path = dir / "memory.png";
+    write_bytes(path, bytes_of(std::string(bytes.begin(), bytes.end())));
+    const PngImage back = read_png(path);
+    EXPECT_EQ(back.channels, channels);
+    EXPECT_EQ(back.pixels, pixels) << channels << " channels";
+  }
+  EXPECT_THROW(encode_png(0, 1, 3, nullptr), std::runtime_error);
+  EXPECT_THROW(encode_png(1, 1, 5, nullptr), std::runtime_error);
+}
+
 TEST(Png, OnePixelAndWideImages) {
   TestDir dir;
   const std::vector<std::uint8_t> one = {1, 2, 3};
