@@ -4,15 +4,15 @@
 SORTLAST_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 SORTLAST_BUILD="${SORTLAST_BUILD:-$SORTLAST_ROOT/build}"
 
-# What building the sortlast command needs (scripts/demo), all from Debian; Google Highway for the
-# SIMD ray caster.
+# What building the sortlast command needs (scripts/demo), all from Debian: Google Highway for the
+# SIMD ray caster, Boost.Beast and libjpeg-turbo for the viewer.
 SORTLAST_RUN_PACKAGES=(cmake ninja-build g++ pkg-config libopenmpi-dev openmpi-bin libpng-dev zlib1g-dev
-  libhwy-dev libcli11-dev nlohmann-json3-dev libfmt-dev)
+  libhwy-dev libcli11-dev nlohmann-json3-dev libfmt-dev libboost-dev libturbojpeg0-dev)
 # What building and running every test needs on top (scripts/test): GoogleTest, Google Benchmark,
 # Python with NumPy, mpi4py and pytest for the command-line and Python tests, ccache for the
 # objects the release, asan and embed builds share.
 SORTLAST_BUILD_PACKAGES=("${SORTLAST_RUN_PACKAGES[@]}" libgtest-dev libgmock-dev libbenchmark-dev
-  python3-numpy python3-dev python3-venv python3-pip python3-mpi4py python3-pytest ccache)
+  python3-numpy python3-dev python3-venv python3-pip python3-mpi4py python3-pytest ccache chromium chromium-driver python3-selenium)
 
 # What scripts/fuzz needs on top: clang with libFuzzer and the sanitizer runtimes, clang's OpenMP
 # runtime (find_package(OpenMP) under clang finds libomp, not GCC's libgomp), and llvm-symbolizer
