@@ -10,9 +10,11 @@ SORTLAST_RUN_PACKAGES=(cmake ninja-build g++ pkg-config libopenmpi-dev openmpi-b
   libhwy-dev libcli11-dev nlohmann-json3-dev libfmt-dev libboost-dev libturbojpeg0-dev)
 # What building and running every test needs on top (scripts/test): GoogleTest, Google Benchmark,
 # Python with NumPy, mpi4py and pytest for the command-line and Python tests, ccache for the
-# objects the release, asan and embed builds share.
+# objects the release, asan and embed builds share, and Chromium with its driver and Selenium for
+# the viewer's test in a real browser.
 SORTLAST_BUILD_PACKAGES=("${SORTLAST_RUN_PACKAGES[@]}" libgtest-dev libgmock-dev libbenchmark-dev
-  python3-numpy python3-dev python3-venv python3-pip python3-mpi4py python3-pytest ccache chromium chromium-driver python3-selenium)
+  python3-numpy python3-dev python3-venv python3-pip python3-mpi4py python3-pytest ccache
+  chromium chromium-driver python3-selenium)
 
 # What scripts/fuzz needs on top: clang with libFuzzer and the sanitizer runtimes, clang's OpenMP
 # runtime (find_package(OpenMP) under clang finds libomp, not GCC's libgomp), and llvm-symbolizer
