@@ -1,0 +1,130 @@
+// sortlast's public C++ rendering API: sort-last volume rendering on the caller's MPI
+// communicator, of a named volume or file (each rank reading its own k-d brick) or of the
+// caller's own bricks (each rank's block of a domain decomposition, no ghost layer needed).
+//
+// A Renderer is made collectively, once; every render() is collective and returns the frame on
+// the root rank (or leaves each rank its piece). The caller's bricks must tile the global volume
+// (no overlap, no hole); the library exchanges the voxels each brick's neighbours need with them,
+// so the image has no seams, and orders the bricks for each view from their boxes. Errors are
+// sortlast::api::Error exceptions with one message, the same on every rank.
+#pragma once
+
+#include <mpi.h>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "sortlast/sortlast.hpp"
+
+namespace sortlast::api {
+
+// The voxel types of the caller's bricks.
+enum class VoxelType { uint8, int8, uint16, int16, float32 };
+
+// A box of voxels: [lo, hi) half-open global voxel indices per axis (x, y, z).
+struct Box {
+  std::array<std::int64_t, 3> lo{0, 0, 0}, hi{0, 0, 0};
+};
+
+// This rank's brick of the caller's decomposition. `voxels` points at the voxels of `box` grown
+// by `ghost` layers on every side (clipped to the volume), x fastest, then y, then z; it is read
+// when the Renderer is made and by every update(), never written or kept beyond. A rank that
+// holds nothing gives an empty box (and may give a null pointer).
+struct BrickSource {
+  const void* voxels = nullptr;
+  VoxelType type = VoxelType::float32;
+  Box box;
+  std::array<std::int64_t, 3> global_dims{0, 0, 0};
+  std::array<double, 3> spacing{1, 1, 1};
+  int ghost = 0;
+};
+
+// A named volume (ct-head, mri-head, brainsmall, found in `data_dir`, else $SORTLAST_DATA), a
+// synthetic one (sphere:64, marschner-lobb:64, cube) or a file path, as `sortlast render --volume`.
+struct VolumeSource {
+  std::string volume;
+  std::string data_dir;
+};
+
+// One control point of a transfer function: at `value` (in the volume's units) the colour r, g,
+// b and the opacity per smallest voxel spacing of ray length, each 0..1. Linear in between.
+struct TransferPoint {
+  double value = 0, r = 1, g = 1, b = 1, opacity = 0;
+};
+
+// How a Renderer renders. `transfer_points`, when not empty, replace `transfer`.
+struct RenderSettings {
+  std::int64_t width = 768, height = 768;
+  std::string transfer = "ct-skin";          // a preset (ct-skin, ct-bone, mri, cube), JSON text or a file
+  std::vector<TransferPoint> transfer_points;
+  bool shading = true;                       // headlight shading, for transfer_points
+  std::string method = "bsbrc";              // a compositing method, as in Options
+  int threads = 0;                           // ray-casting threads per rank; 0: the rank's share of its node
+  double step = 0.5;                         // sample distance, fraction of the smallest spacing
+};
+
+// Where the eye is, as `sortlast render --azimuth --elevation --zoom --perspective`: azimuth 0,
+// elevation 0 looks along -y with +z up; zoom 1 fits the volume.
+struct View {
+  double azimuth = 0, elevation = 0, zoom = 1;
+  bool perspective = false;
+};
+
+// What the last frame measured: times are the largest over ranks, on the frame's root (also when
+// kept distributed) and zero elsewhere; the rank_ fields are this rank's.
+struct RenderStats {
+  double t_frame = 0;      // render and composite, from a common start
+  double t_render = 0;     // ray casting
+  double t_composite = 0;  // the compositor's wall time
+  std::int64_t samples = 0;       // over all ranks
+  double rank_t_render = 0;
+  bool rank_rendered = false;     // whether this rank's brick owns samples
+};
+
+// A rendered frame: width x height premultiplied RGBA float pixels (row-major, row 0 at the top),
+// of which those of `region` are the result; a view into the renderer, valid until its next call.
+struct RenderedFrame {
+  std::span<const float> pixels;
+  Region region;
+  std::int64_t width = 0, height = 0;
+};
+
+class Renderer {
+ public:
+  // Collective over `comm` (duplicated, so no message meets the caller's). Throws Error with the
+  // same message on every rank for bricks that overlap, leave a hole, lie outside the volume or
+  // admit no visibility order, a null pointer for a brick, or settings out of range.
+  Renderer(MPI_Comm comm, const BrickSource& brick, RenderSettings settings = {});
+  Renderer(MPI_Comm comm, const VolumeSource& volume, RenderSettings settings = {});
+  ~Renderer();
+  Renderer(Renderer&&) noexcept;
+  Renderer& operator=(Renderer&&) noexcept;
+
+  // Renders and composites one frame, collectively (every rank with the same view and target).
+  // Throws Error for a zoom that is not positive, angles that are not finite or a root that is
+  // not a rank.
+  RenderedFrame render(const View& view = {}, Target target = {});
+  // The caller's voxels changed (the same box, layout and type, at `voxels`, or where they were
+  // when null): reads them again, exchanges the ghost voxels again. Collective.
+  void update(const void* voxels = nullptr);
+  // A new transfer function (as RenderSettings::transfer / transfer_points), collectively.
+  void set_transfer(const std::string& transfer);
+  void set_transfer(std::span<const TransferPoint> points, bool shading = true);
+
+  const RenderStats& stats() const;  // of the last frame
+  int rank() const;
+  int size() const;
+  std::int64_t width() const;
+  std::int64_t height() const;
+
+  class Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sortlast::api

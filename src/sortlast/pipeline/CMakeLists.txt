@@ -1,0 +1,17 @@
+# The frame loop as a library layer (between render/ + composite/ and the APIs): the caller's
+# bricks and their ghost exchange, the frame loop, the statistics of a run.
+add_library(sortlast_pipeline brick_layout.cpp scene_bricks.cpp frame_statistics.cpp)
+set_target_properties(sortlast_pipeline PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(sortlast_pipeline
+  PUBLIC sortlast_render sortlast_composite sortlast_io nlohmann_json::nlohmann_json
+  PRIVATE sortlast_warnings)
+
+# The public rendering API (include/sortlast/render.hpp and the sl_renderer_* functions of
+# sortlast.h) over it: sortlast::renderer.
+add_library(sortlast_renderer ../api/renderer_api.cpp)
+add_library(sortlast::renderer ALIAS sortlast_renderer)
+set_target_properties(sortlast_renderer PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(sortlast_renderer
+  PUBLIC sortlast_compositing
+  PRIVATE sortlast_pipeline sortlast_warnings)
+target_compile_definitions(sortlast_renderer PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)

@@ -1,0 +1,263 @@
+// The public Renderer over the caller's bricks, at any process count: grid decompositions of the
+// caller's (even and uneven, MPI_Dims_create's and fixed ones) render within 1/255 of the
+// single-brick image of the same volume and view; bricks given with a ghost layer render exactly
+// as bricks without one; a named volume renders as the CLI's k-d bricks do; bad layouts get one
+// message on every rank.
+#include <gtest/gtest.h>
+#include <mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "sortlast/render.hpp"
+#include "sortlast/render/camera.hpp"
+#include "sortlast/render/raycast.hpp"
+#include "sortlast/render/transfer_function.hpp"
+#include "sortlast/volume/load.hpp"
+#include "sortlast/volume/synthetic.hpp"
+
+namespace sortlast {
+namespace {
+
+namespace sl = sortlast::api;
+
+int world_rank() {
+  int r = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r;
+}
+int world_size() {
+  int p = 0;
+  MPI_Comm_size(MPI_COMM_WORLD, &p);
+  return p;
+}
+
+Volume test_volume() {
+  Volume v = make_marschner_lobb({33, 31, 29});
+  v.spacing = {1.0, 1.1, 1.3};
+  return v;
+}
+
+// The cuts of n voxels into k parts; `uneven` makes the first part about half the others.
+std::vector<std::int64_t> cuts(std::int64_t n, int k, bool uneven) {
+  std::vector<std::int64_t> c{0};
+  const double weight_first = uneven ? 0.5 : 1.0, total = weight_first + (k - 1);
+  double at = 0;
+  for (int i = 0; i < k; ++i) {
+    at += i == 0 ? weight_first : 1.0;
+    c.push_back(i + 1 == k ? n : static_cast<std::int64_t>(std::lround(static_cast<double>(n) * at / total)));
+  }
+  return c;
+}
+
+// Rank `rank`'s block of a grid of `blocks` (x fastest) over `dims`.
+sl::Box grid_box(const Dims3& dims, const std::array<int, 3>& blocks, int rank, bool uneven) {
+  const int coord[3] = {rank % blocks[0], rank / blocks[0] % blocks[1], rank / (blocks[0] * blocks[1])};
+  sl::Box box;
+  for (std::size_t a = 0; a < 3; ++a) {
+    const std::vector<std::int64_t> c = cuts(dims[a], blocks[a], uneven);
+    box.lo[a] = c[static_cast<std::size_t>(coord[a])];
+    box.hi[a] = c[static_cast<std::size_t>(coord[a]) + 1];
+  }
+  return box;
+}
+
+// The voxels of `box` grown by `ghost` (clipped), x fastest.
+std::vector<float> brick_voxels(const Volume& v, const sl::Box& box, int ghost) {
+  std::vector<float> out;
+  std::int64_t lo[3], hi[3];
+  for (std::size_t a = 0; a < 3; ++a) {
+    lo[a] = std::max<std::int64_t>(0, box.lo[a] - ghost);
+    hi[a] = std::min<std::int64_t>(v.dims[a], box.hi[a] + ghost);
+  }
+  for (std::int64_t z = lo[2]; z < hi[2]; ++z)
+    for (std::int64_t y = lo[1]; y < hi[1]; ++y)
+      for (std::int64_t x = lo[0]; x < hi[0]; ++x) out.push_back(v.at(x, y, z));
+  return out;
+}
+
+sl::RenderSettings settings() {
+  sl::RenderSettings s;
+  s.width = 64;
+  s.height = 56;
+  s.transfer = "mri";
+  s.threads = 1;
+  return s;
+}
+
+sl::BrickSource source_of(const Volume& v, const sl::Box& box, const std::vector<float>& voxels, int ghost) {
+  sl::BrickSource src;
+  src.voxels = voxels.data();
+  src.type = sl::VoxelType::float32;
+  src.box = box;
+  src.global_dims = v.dims;
+  src.spacing = v.spacing;
+  src.ghost = ghost;
+  return src;
+}
+
+// The largest channel difference between the frame on rank 0 and the single-brick image.
+double difference_from_reference(const sl::RenderedFrame& frame, const Volume& v, const sl::View& view) {
+  const TransferFunction tf = parse_transfer_function(transfer_function_text("mri"), "mri");
+  RenderOptions options;
+  const Camera camera = make_camera({view.azimuth, view.elevation, view.zoom, view.perspective},
+                                    VolumeFrame{v.dims, v.spacing}, 64, 56);
+  const Image<RGBA32> reference = render_volume(v, tf, camera, options);
+  EXPECT_EQ(frame.pixels.size(), static_cast<std::size_t>(reference.pixel_count() * 4));
+  double worst = 0;
+  for (std::size_t i = 0; i < frame.pixels.size(); ++i)
+    worst = std::max(worst, static_cast<double>(std::fabs(frame.pixels[i] - reference.data()[i / 4].c[i % 4])));
+  return worst;
+}
+
+void check_grid(const std::array<int, 3>& blocks, bool uneven) {
+  const Volume v = test_volume();
+  const sl::Box box = grid_box(v.dims, blocks, world_rank(), uneven);
+  const std::vector<float> voxels = brick_voxels(v, box, 0);
+  sl::Renderer renderer(MPI_COMM_WORLD, source_of(v, box, voxels, 0), settings());
+  for (const sl::View view : {sl::View{}, sl::View{35, 20, 1, false}, sl::View{200, -40, 1.3, false},
+                              sl::View{120, 30, 1, true}}) {
+    const sl::RenderedFrame frame = renderer.render(view);
+    if (world_rank() == 0) {
+      EXPECT_LE(difference_from_reference(frame, v, view), 1.0 / 255) << "azimuth " << view.azimuth;
+      EXPECT_GT(renderer.stats().t_frame, 0.0);
+    } else {
+      EXPECT_TRUE(frame.pixels.empty());
+    }
+  }
+}
+
+// The blocks of a grid of P ranks: the fixed ones of the issue where they fit, else MPI's.
+std::array<int, 3> blocks_for(int p) {
+  switch (p) {
+    case 2: return {1, 1, 2};
+    case 4: return {1, 2, 2};
+    case 6: return {3, 1, 2};
+    case 8: return {2, 2, 2};
+    default: {
+      int d[3] = {0, 0, 0};
+      MPI_Dims_create(p, 3, d);
+      return {d[0], d[1], d[2]};
+    }
+  }
+}
+
+TEST(Renderer, GridBricksMatchTheWholeVolume) { check_grid(blocks_for(world_size()), false); }
+
+TEST(Renderer, UnevenGridBricksMatchTheWholeVolume) { check_grid(blocks_for(world_size()), true); }
+
+TEST(Renderer, SlabsAlongEachAxisMatchTheWholeVolume) {
+  for (int axis = 0; axis < 3; ++axis) {
+    std::array<int, 3> blocks{1, 1, 1};
+    blocks[static_cast<std::size_t>(axis)] = world_size();
+    check_grid(blocks, true);
+  }
+}
+
+TEST(Renderer, GhostLayersGivenEqualGhostLayersExchanged) {
+  const Volume v = test_volume();
+  const sl::Box box = grid_box(v.dims, blocks_for(world_size()), world_rank(), true);
+  const std::vector<float> bare = brick_voxels(v, box, 0), ghosted = brick_voxels(v, box, 1);
+  sl::Renderer without(MPI_COMM_WORLD, source_of(v, box, bare, 0), settings());
+  sl::Renderer with(MPI_COMM_WORLD, source_of(v, box, ghosted, 1), settings());
+  const sl::View view{30, 25, 1.2, false};
+  const sl::RenderedFrame a = without.render(view);
+  const std::vector<float> first(a.pixels.begin(), a.pixels.end());
+  const sl::RenderedFrame b = with.render(view);
+  EXPECT_EQ(first, std::vector<float>(b.pixels.begin(), b.pixels.end()));
+}
+
+TEST(Renderer, UpdateReadsTheVoxelsAgain) {
+  const Volume v = test_volume();
+  Volume other = make_sphere({33, 31, 29});
+  other.spacing = v.spacing;
+  const sl::Box box = grid_box(v.dims, blocks_for(world_size()), world_rank(), false);
+  std::vector<float> voxels = brick_voxels(other, box, 0);
+  sl::Renderer renderer(MPI_COMM_WORLD, source_of(v, box, voxels, 0), settings());
+  (void)renderer.render();
+  voxels = brick_voxels(v, box, 0);  // the same size, so the same place
+  renderer.update(voxels.data());
+  const sl::RenderedFrame frame = renderer.render();
+  if (world_rank() == 0) {
+    EXPECT_LE(difference_from_reference(frame, v, {}), 1.0 / 255);
+  }
+}
+
+TEST(Renderer, NamedVolumeMatchesTheWholeVolume) {
+  sl::RenderSettings s = settings();
+  sl::Renderer renderer(MPI_COMM_WORLD, sl::VolumeSource{"marschner-lobb:33x31x29", ""}, s);
+  const sl::RenderedFrame frame = renderer.render({40, 10, 1, false});
+  Volume v = make_marschner_lobb({33, 31, 29});
+  if (world_rank() == 0) {
+    EXPECT_LE(difference_from_reference(frame, v, {40, 10, 1, false}), 1.0 / 255);
+  }
+}
+
+TEST(Renderer, RanksWithoutABrickTakePartQuietly) {
+  // Every brick on the ranks of even number; the others hold nothing.
+  const int p = world_size(), holders = (p + 1) / 2;
+  const Volume v = test_volume();
+  sl::Box box;
+  if (world_rank() % 2 == 0) box = grid_box(v.dims, {1, 1, holders}, world_rank() / 2, false);
+  const std::vector<float> voxels = brick_voxels(v, box, 0);
+  sl::Renderer renderer(MPI_COMM_WORLD, source_of(v, box, voxels, 0), settings());
+  const sl::RenderedFrame frame = renderer.render({60, 15, 1, false});
+  EXPECT_EQ(renderer.stats().rank_rendered, world_rank() % 2 == 0);
+  if (world_rank() == 0) {
+    EXPECT_LE(difference_from_reference(frame, v, {60, 15, 1, false}), 1.0 / 255);
+  }
+}
+
+// Making a renderer over `box` (and `type`, `voxels`) fails on every rank with a message
+// containing `expected`.
+void expect_refused(const sl::Box& box, const std::string& expected, sl::VoxelType type = sl::VoxelType::float32,
+                    bool null_voxels = false) {
+  const Volume v = test_volume();
+  const std::vector<float> voxels(static_cast<std::size_t>(v.voxel_count()));
+  sl::BrickSource src = source_of(v, box, voxels, 0);
+  src.type = type;
+  if (null_voxels) src.voxels = nullptr;
+  try {
+    sl::Renderer renderer(MPI_COMM_WORLD, src, settings());
+    ADD_FAILURE() << "rank " << world_rank() << ": no error, expected one containing '" << expected << "'";
+  } catch (const sl::Error& e) {
+    EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << "rank " << world_rank() << ": " << e.what();
+  }
+}
+
+TEST(Renderer, RefusesBadLayoutsOnEveryRank) {
+  const Volume v = test_volume();
+  const int rank = world_rank(), p = world_size();
+  const sl::Box mine = grid_box(v.dims, {1, 1, p}, rank, false);
+  sl::Box grown = mine;
+  if (rank == 0) grown.hi[2] += 1;
+  if (p > 1) expect_refused(grown, "overlap");
+  sl::Box shrunk = mine;
+  if (rank == p - 1) shrunk.hi[2] -= 1;
+  expect_refused(shrunk, "leave a hole");
+  sl::Box outside = mine;
+  if (rank == p - 1) outside.hi[2] += 2;
+  expect_refused(outside, "outside the volume");
+  expect_refused(mine, "null pointer", sl::VoxelType::float32, rank == p - 1);
+  expect_refused(mine, "unknown voxel type", rank == 0 ? static_cast<sl::VoxelType>(17) : sl::VoxelType::float32);
+  if (p > 1) expect_refused(mine, "int16 voxels, rank 0 float32", rank == 1 ? sl::VoxelType::int16 : sl::VoxelType::float32);
+}
+
+TEST(Renderer, RefusesBadSettingsOnEveryRank) {
+  const Volume v = test_volume();
+  const sl::Box box = grid_box(v.dims, {1, 1, world_size()}, world_rank(), false);
+  const std::vector<float> voxels = brick_voxels(v, box, 0);
+  sl::RenderSettings s = settings();
+  s.method = "no-such-method";
+  EXPECT_THROW(sl::Renderer(MPI_COMM_WORLD, source_of(v, box, voxels, 0), s), sl::Error);
+  s = settings();
+  s.transfer = "no-such-preset";
+  EXPECT_THROW(sl::Renderer(MPI_COMM_WORLD, source_of(v, box, voxels, 0), s), sl::Error);
+  s = settings();
+  s.transfer_points = {{0.5, 1, 1, 1, 0.1}, {0.2, 1, 1, 1, 0.5}};  // not increasing
+  EXPECT_THROW(sl::Renderer(MPI_COMM_WORLD, source_of(v, box, voxels, 0), s), sl::Error);
+}
+
+}  // namespace
+}  // namespace sortlast
