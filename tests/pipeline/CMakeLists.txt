@@ -4,3 +4,13 @@ target_link_libraries(brick_layout_test PRIVATE sortlast_pipeline)
 
 sortlast_add_mpi_test(renderer_mpi_test RANKS 1 2 3 4 5 6 7 8 SOURCES renderer_mpi_test.cpp)
 target_link_libraries(renderer_mpi_test PRIVATE sortlast_renderer sortlast_render)
+
+# The C API from C, at several process counts.
+add_executable(renderer_c_test renderer_c_test.c)
+set_target_properties(renderer_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
+                      LINKER_LANGUAGE CXX)
+target_link_libraries(renderer_c_test PRIVATE sortlast_renderer m sortlast_warnings)
+foreach(p 1 2 3 4 8)
+  add_test(NAME renderer_c_test.np${p} COMMAND ${SORTLAST_MPIRUN} -n ${p} $<TARGET_FILE:renderer_c_test>)
+  set_tests_properties(renderer_c_test.np${p} PROPERTIES TIMEOUT 120 LABELS "mpi")
+endforeach()

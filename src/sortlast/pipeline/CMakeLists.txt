@@ -8,7 +8,7 @@ target_link_libraries(sortlast_pipeline
 
 # The public rendering API (include/sortlast/render.hpp and the sl_renderer_* functions of
 # sortlast.h) over it: sortlast::renderer.
-add_library(sortlast_renderer ../api/renderer_api.cpp)
+add_library(sortlast_renderer ../api/renderer_api.cpp ../api/c_renderer.cpp)
 add_library(sortlast::renderer ALIAS sortlast_renderer)
 set_target_properties(sortlast_renderer PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(sortlast_renderer

@@ -66,8 +66,7 @@ SceneBricks::SceneBricks(Communicator& comm, const CallerBrickSpec& spec, const 
   const double start = now();
   std::string error;
   if (voxels == nullptr && !spec.voxels.empty())
-    error = "rank " + std::to_string(comm.rank()) + " gives a brick of " +
-            std::to_string(box_voxels(spec.voxels)) + " voxels but no voxels (a null pointer)";
+    error = "rank " + std::to_string(comm.rank()) + " gives its brick's voxels as a null pointer";
   if (const std::string agreed = agreed_error(comm, error); !agreed.empty()) throw std::invalid_argument(agreed);
   layout_ = std::make_unique<BrickLayout>(BrickLayout::agree(comm, spec));
   exchange_ = std::make_unique<GhostExchange>(*layout_, rank_);

@@ -1,0 +1,114 @@
+// The C rendering API (the sl_renderer_* functions of include/sortlast/sortlast.h) over the C++
+// Renderer of sortlast/render.hpp: every call catches whatever the C++ side throws and turns it
+// into a return code and a message.
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <new>
+#include <string>
+
+#include "sortlast/render.hpp"
+#include "sortlast/sortlast.h"
+
+struct sl_renderer {
+  sortlast::api::Renderer renderer;
+  std::string error;
+};
+
+namespace {
+
+namespace sl = sortlast::api;
+
+sl::VoxelType from_c(sl_voxel_type type) {
+  switch (type) {
+    case SL_UINT8: return sl::VoxelType::uint8;
+    case SL_INT8: return sl::VoxelType::int8;
+    case SL_UINT16: return sl::VoxelType::uint16;
+    case SL_INT16: return sl::VoxelType::int16;
+    case SL_FLOAT32: return sl::VoxelType::float32;
+  }
+  // Left to the Renderer, which refuses it on every rank alike.
+  return static_cast<sl::VoxelType>(type);
+}
+
+// Runs `call`, turning an exception into r->error; returns 0 on success.
+template <class F>
+int guarded(sl_renderer* r, F&& call) {
+  if (r == nullptr) return 1;
+  try {
+    r->error.clear();
+    call();
+    return 0;
+  } catch (const std::bad_alloc&) {
+    r->error = "out of memory";
+  } catch (const std::exception& e) {
+    r->error = e.what();
+  } catch (...) {
+    r->error = "unknown failure while rendering";
+  }
+  return 1;
+}
+
+}  // namespace
+
+extern "C" {
+
+sl_renderer* sl_renderer_create(MPI_Comm comm, const sl_brick* brick, int width, int height, const char* transfer,
+                                const char* method, int threads) {
+  try {
+    sl::BrickSource source;
+    const sl_brick none{};
+    const sl_brick& b = brick != nullptr ? *brick : none;
+    source.voxels = b.voxels;
+    source.type = from_c(b.type);
+    bool unit_spacing = true;
+    for (int a = 0; a < 3; ++a) {
+      source.box.lo[static_cast<std::size_t>(a)] = b.lo[a];
+      source.box.hi[static_cast<std::size_t>(a)] = b.hi[a];
+      source.global_dims[static_cast<std::size_t>(a)] = b.global_dims[a];
+      unit_spacing = unit_spacing && b.spacing[a] == 0;
+    }
+    for (int a = 0; a < 3; ++a) source.spacing[static_cast<std::size_t>(a)] = unit_spacing ? 1.0 : b.spacing[a];
+    source.ghost = b.ghost;
+    sl::RenderSettings settings;
+    settings.width = width;
+    settings.height = height;
+    if (transfer != nullptr) settings.transfer = transfer;
+    if (method != nullptr) settings.method = method;
+    settings.threads = threads;
+    if (brick == nullptr) {
+      // A brick without voxels, which the Renderer refuses on every rank alike.
+      source.box.hi = {1, 1, 1};
+    }
+    return new sl_renderer{sl::Renderer(comm, source, settings), {}};
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sortlast: error: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "sortlast: error: unknown failure making a renderer\n");
+  }
+  return nullptr;
+}
+
+int sl_render(sl_renderer* r, double azimuth, double elevation, double zoom, int perspective, int root, float* out) {
+  return guarded(r, [&] {
+    const sl::RenderedFrame frame = r->renderer.render({azimuth, elevation, zoom, perspective != 0}, {root, false});
+    if (!frame.pixels.empty()) {
+      if (out == nullptr) throw sl::Error("the output of the root rank is a null pointer");
+      std::memcpy(out, frame.pixels.data(), frame.pixels.size_bytes());
+    }
+  });
+}
+
+int sl_renderer_update(sl_renderer* r, const void* voxels) {
+  return guarded(r, [&] { r->renderer.update(voxels); });
+}
+
+double sl_renderer_frame_seconds(const sl_renderer* r) { return r == nullptr ? 0.0 : r->renderer.stats().t_frame; }
+
+const char* sl_renderer_error(const sl_renderer* r) {
+  return r == nullptr ? "no renderer (it is NULL)" : r->error.c_str();
+}
+
+void sl_renderer_destroy(sl_renderer* r) { delete r; }
+
+}  // extern "C"
