@@ -1,3 +1,3 @@
 add_executable(sortlast main.cpp composite_command.cpp render_command.cpp simulate_command.cpp)
-target_link_libraries(sortlast PRIVATE sortlast_composite sortlast_io sortlast_render CLI11::CLI11
+target_link_libraries(sortlast PRIVATE sortlast_composite sortlast_io sortlast_render sortlast_pipeline CLI11::CLI11
                                        fmt::fmt nlohmann_json::nlohmann_json sortlast_warnings)

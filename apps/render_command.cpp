@@ -1,9 +1,10 @@
-// `sortlast render`: the whole sort-last pipeline of the paper's Figure 1. In the partitioning
-// phase every rank reads (or generates) only its own k-d brick; each rank ray-casts its brick into
-// a full-size subimage; the subimages are composited in visibility order; rank 0 writes the PNG,
-// optionally the .npy and the statistics. With --frames N the volume is read and distributed
-// once, then each frame (the azimuth turned by --orbit degrees) is rendered, composited by one
-// compositor and written as a numbered PNG and optionally a movie frame.
+// `sortlast render`: the whole sort-last pipeline of the paper's Figure 1, as a shell over the
+// frame loop of pipeline/. In the partitioning phase every rank reads (or generates) only its own
+// k-d brick; the frame loop ray-casts each rank's brick and composites the subimages in
+// visibility order; this file keeps the options, rank 0's output files (PNG, .npy, statistics),
+// the progress lines and bar and the movie. With --frames N the volume is read once, then each
+// frame (the azimuth turned by --orbit degrees) is rendered and written as a numbered PNG and
+// optionally a movie frame.
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -31,6 +32,8 @@
 #include "sortlast/io/stats_json.hpp"
 #include "sortlast/partition/brick.hpp"
 #include "sortlast/partition/read_partition.hpp"
+#include "sortlast/pipeline/frame_loop.hpp"
+#include "sortlast/pipeline/frame_statistics.hpp"
 #include "sortlast/render/camera.hpp"
 #include "sortlast/render/pixel_convert.hpp"
 #include "sortlast/render/raycast.hpp"
@@ -80,31 +83,6 @@ class Progress {
  private:
   bool on_;
 };
-
-// What each rank measured about its subimage, gathered to rank 0 for the statistics.
-struct SubimageStats {
-  double nonblank_fraction = 0;  // non-blank pixels / all pixels
-  double rect_fraction = 0;      // bounding rectangle of the non-blank pixels / all pixels
-  double rect_density = 0;       // non-blank pixels / bounding rectangle (0 when empty)
-  double t_partition = 0, t_render = 0;
-  double rays = 0, samples = 0;
-  double t_render_cpu = 0, t_prepare = 0, threads = 1, shaded = 0, skipped_empty = 0, skipped_terminated = 0;
-  double brick_bytes = 0, brick_voxels = 0;
-  double peak_rss_bytes = 0;  // this rank's peak resident memory at the end of the run
-};
-
-std::vector<SubimageStats> gather_subimage_stats(Communicator& comm, const SubimageStats& mine) {
-  std::vector<Bytes> all;
-  comm.gather(std::as_bytes(std::span(&mine, 1)), all, 0);
-  std::vector<SubimageStats> out;
-  for (const Bytes& b : all) {
-    SubimageStats s;
-    if (b.size() != sizeof s) throw std::runtime_error("malformed subimage statistics message");
-    std::memcpy(&s, b.data(), sizeof s);
-    out.push_back(s);
-  }
-  return out;
-}
 
 std::optional<RawSpec> raw_spec(const RenderArgs& args) {
   if (args.raw_dims.empty() && args.raw_type.empty()) return std::nullopt;
@@ -158,38 +136,6 @@ class FrameProgressBar {
   std::int64_t frames_;
 };
 
-// One compositor for every frame of a run: composite() hands it this rank's rendered subimage
-// of a frame (converted to P, in a buffer kept across frames, unless P is RGBA32) and the ranks'
-// visibility order (front to back), and returns what the compositor left on this rank.
-template <class P>
-class FrameCompositor {
- public:
-  FrameCompositor(Communicator& comm, std::int64_t width, std::int64_t height, const CompositeOptions& options)
-      : compositor_(comm, width, height, options) {}
-  const CompositeFrame<P>& composite(const Image<RGBA32>& rendered, std::span<const int> order) {
-    const auto count = static_cast<std::size_t>(rendered.pixel_count());
-    if constexpr (std::is_same_v<P, RGBA32>) {
-      return compositor_.composite(std::span<const P>(rendered.data(), count), order);
-    } else {
-      if (converted_.width() != rendered.width() || converted_.height() != rendered.height())
-        converted_ = Image<P>(rendered.width(), rendered.height());
-      P* out = converted_.data();
-      for (std::size_t i = 0; i < count; ++i) out[i] = convert_pixel<P>(rendered.data()[i]);
-      return compositor_.composite(std::span<const P>(out, count), order);
-    }
-  }
-  // The same, handing `rendered` over as the compositor's working image when it needs no
-  // conversion (no copy; `rendered` is left empty), else as composite(rendered, order).
-  const CompositeFrame<P>& composite_adopting(Image<RGBA32>&& rendered, std::span<const int> order) {
-    if constexpr (std::is_same_v<P, RGBA32>) return compositor_.composite(std::move(rendered), order);
-    else return composite(rendered, order);
-  }
-
- private:
-  Compositor<P> compositor_;
-  Image<P> converted_;
-};
-
 // What is decided once for all frames, before the volume is read.
 struct FramePlan {
   Method method;
@@ -197,16 +143,6 @@ struct FramePlan {
   CompositeOptions options;
   FramePaths png, npy;  // the names of each frame's --out and --npy
   double orbit = 0;     // degrees of azimuth from one frame to the next
-};
-
-// What one frame took: t_render on each rank its own until the end of the run, then the largest
-// over ranks; t_wall rank 0's, from the camera until the frame is handed to the writer thread;
-// summary the compositor's totals on rank 0 (of the last call when --repeat), its t_frame the
-// compositing wall time.
-struct FrameTimes {
-  double azimuth = 0;
-  double t_render = 0, t_wall = 0;
-  Summary summary;
 };
 
 // The median over frames of what `field` reads from each.
@@ -223,67 +159,21 @@ std::string frame_range(const FramePaths& paths, std::int64_t frames) {
   return paths.path(0) + " ... " + paths.path(frames - 1);
 }
 
-// What this rank measured about its subimage `rendered` and how it was rendered.
-SubimageStats subimage_stats(const Image<RGBA32>& rendered, const Partition& part, const RenderStats& rstats) {
-  SubimageStats mine;
-  const double all = static_cast<double>(rendered.pixel_count());
-  const std::int64_t nonblank = count_nonblank(rendered);
-  const Rect rect = bounding_rect(rendered);
-  mine.nonblank_fraction = static_cast<double>(nonblank) / all;
-  mine.rect_fraction = static_cast<double>(rect.area()) / all;
-  mine.rect_density = rect.area() > 0 ? static_cast<double>(nonblank) / static_cast<double>(rect.area()) : 0.0;
-  mine.t_partition = part.seconds;
-  mine.t_render = rstats.seconds;
-  mine.rays = static_cast<double>(rstats.rays);
-  mine.samples = static_cast<double>(rstats.samples);
-  mine.t_render_cpu = rstats.cpu_seconds;
-  mine.t_prepare = rstats.prepare_seconds;
-  mine.threads = rstats.threads;
-  mine.shaded = static_cast<double>(rstats.shaded);
-  mine.skipped_empty = static_cast<double>(rstats.skipped_empty);
-  mine.skipped_terminated = static_cast<double>(rstats.skipped_terminated);
-  mine.brick_bytes = static_cast<double>(rstats.brick_bytes);
-  mine.brick_voxels = static_cast<double>(part.brick.voxel_count());
-  return mine;
-}
-
-// The statistics' "frames" (one entry per frame) and "frame_summary" (medians, frames per second).
-nlohmann::json frames_json(const std::vector<FrameTimes>& times, double orbit, double t_loop) {
-  nlohmann::json list = nlohmann::json::array();
-  std::vector<double> render, frame, wall;
-  for (std::size_t f = 0; f < times.size(); ++f) {
-    const FrameTimes& t = times[f];
-    list.push_back({{"frame", f}, {"azimuth", t.azimuth}, {"t_render", t.t_render}, {"t_frame", t.summary.t_frame},
-                    {"t_wall", t.t_wall}, {"t_comp", t.summary.t_comp}, {"t_comm", t.summary.t_comm},
-                    {"t_total", t.summary.t_total}, {"m_max", t.summary.m_max}});
-    render.push_back(t.t_render);
-    frame.push_back(t.summary.t_frame);
-    wall.push_back(t.t_wall);
-  }
-  const double count = static_cast<double>(times.size());
-  return {{"frames", list},
-          {"frame_summary",
-           {{"count", times.size()}, {"orbit", orbit}, {"t_loop", t_loop},
-            {"frames_per_second", t_loop > 0 ? count / t_loop : 0.0}, {"median_t_render", median(render)},
-            {"median_t_frame", median(frame)}, {"median_t_wall", median(wall)}}}};
-}
-
 // Renders, composites and writes every frame (the azimuth turning by plan.orbit), then the
 // statistics. Collective; returns the exit code, the same on every rank.
 template <class P>
-int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& plan, const Partition& part,
+int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& plan, const SceneBricks& bricks,
                   const TransferFunction& tf, const RenderOptions& render_options, double t_read,
                   const Progress& progress) {
   const bool one_frame = args.frames == 1;
   const std::int64_t width = args.size, height = args.size;
-  const VolumeFrame frame{part.info.dims, part.info.spacing};
-  FrameCompositor<P> compositor(comm, width, height, plan.options);
-  // One renderer for all frames: its tables and empty-space blocks are built once, and frame 0's
-  // t_render includes that preparation (as render_brick's does). Rank 0's movie is started before
-  // the first frame, so that a failing ffmpeg costs no rendering.
-  std::optional<BrickRenderer> renderer;
+  const Partition& part = bricks.partition();
+  // One frame loop for all frames: its renderer's tables and empty-space blocks are built once,
+  // and frame 0's t_render includes that preparation (as render_brick's does). Rank 0's movie is
+  // started before the first frame, so that a failing ffmpeg costs no rendering.
+  std::optional<FrameLoop<P>> loop;
   std::unique_ptr<MovieWriter> movie;
-  std::string error = attempt([&] { renderer.emplace(part.brick, part.info, tf, render_options); });
+  std::string error = attempt([&] { loop.emplace(comm, bricks, tf, FrameSettings{width, height, plan.options, render_options}); });
   if (comm.rank() == 0 && !args.movie.empty() && error.empty())
     error = attempt([&] { movie = std::make_unique<MovieWriter>(args.movie, width, height, args.movie_fps); });
   if (any_rank_failed(comm, error)) return 1;
@@ -292,33 +182,28 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
   if (comm.rank() == 0) writer.emplace();
 
   const FrameProgressBar bar(comm.rank() == 0 && !args.quiet && !one_frame, args.frames);
-  std::vector<FrameTimes> times(static_cast<std::size_t>(args.frames));
-  std::vector<Summary> runs;        // every compositing run: the repeats of one frame, or one per frame
-  std::vector<RankStats> last_all;  // the last frame's per-rank compositing statistics (rank 0)
-  std::vector<int> last_order;
-  SubimageStats mine;               // this rank's subimage of the last frame
-  double t_composite = 0;
+  RunRecord run;
+  run.method = plan.method;
+  run.format = plan.format;
+  run.width = width;
+  run.height = height;
+  run.part = &part;
+  run.times.resize(static_cast<std::size_t>(args.frames));
+  SubimageStats mine;  // this rank's subimage of the last frame
   const double loop_start = now();
   for (std::int64_t f = 0; f < args.frames; ++f) {
-    FrameTimes& t = times[static_cast<std::size_t>(f)];
+    FrameTimes& t = run.times[static_cast<std::size_t>(f)];
     const double frame_start = now();
     t.azimuth = args.azimuth + static_cast<double>(f) * plan.orbit;
-    const Camera camera = make_camera({t.azimuth, args.elevation, args.zoom, args.perspective}, frame, width, height);
-    std::vector<int> order = visibility_order(part.tree, camera, frame);
-    RenderStats rstats;
-    Image<RGBA32> rendered = renderer->render(camera, &rstats);
-    if (f == 0) {
-      rstats.prepare_seconds = renderer->prepare_seconds();
-      rstats.seconds += rstats.prepare_seconds;
-      rstats.cpu_seconds += renderer->prepare_cpu_seconds();
-    }
-    t.t_render = rstats.seconds;
+    Subimage& sub = loop->render({t.azimuth, args.elevation, args.zoom, args.perspective});
+    const std::vector<int>& order = sub.order;
+    t.t_render = sub.stats.seconds;
     if (f + 1 == args.frames) {
-      mine = subimage_stats(rendered, part, rstats);
-      last_order = order;
+      mine = subimage_stats(sub.image, part, sub.stats);
+      run.last_order = order;
     }
     if (one_frame) {
-      const double t_render = comm.max(rstats.seconds);
+      const double t_render = comm.max(sub.stats.seconds);
       progress.line("render: %lldx%lld %s in %.3f s (slowest rank, %d thread%s each)", static_cast<long long>(width),
                     static_cast<long long>(height), std::string(format_name(plan.format)).c_str(), t_render,
                     render_options.threads, render_options.threads == 1 ? "" : "s");
@@ -331,7 +216,7 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
             static_cast<std::size_t>(std::find(order.begin(), order.end(), comm.rank()) - order.begin());
         char name[32];
         std::snprintf(name, sizeof name, "sub_%03zu.npy", position);
-        write_npy(std::filesystem::path(args.save_subimages) / name, npy_from_image(rendered, NpyType::float32));
+        write_npy(std::filesystem::path(args.save_subimages) / name, npy_from_image(sub.image, NpyType::float32));
       });
       if (any_rank_failed(comm, error)) return 1;
       progress.line("wrote %d subimages (front to back) to %s", comm.size(), args.save_subimages.c_str());
@@ -345,16 +230,15 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
     for (int i = 0; i < args.repeat; ++i) {
       const double start = now();
       // The last repetition hands the subimage over instead of copying it.
-      composited = i + 1 == args.repeat ? &compositor.composite_adopting(std::move(rendered), order)
-                                        : &compositor.composite(rendered, order);
-      if (one_frame) t_composite = comm.max(now() - start);
-      runs.push_back(composited->summary);
+      composited = &loop->composite({}, i + 1 == args.repeat);
+      if (one_frame) run.t_composite = comm.max(now() - start);
+      run.runs.push_back(composited->summary);
     }
     t.summary = composited->summary;
-    if (f + 1 == args.frames) last_all = composited->all;
+    if (f + 1 == args.frames) run.last_all = composited->all;
     if (one_frame)
       progress.line("composite: %s over %d ranks in %.3f s", method_name(plan.method).c_str(), comm.size(),
-                    t_composite);
+                    run.t_composite);
 
     // Output of the frame: rank 0 converts it for display and hands it to its writer thread,
     // which compresses, writes and syncs the files while the next frame is rendered.
@@ -387,9 +271,10 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
   if (any_rank_failed(comm, error)) return 1;
 
   // Statistics: every frame's times as the largest over ranks, the last frame's subimages.
-  for (FrameTimes& t : times) t.t_render = comm.max(t.t_render);
+  for (FrameTimes& t : run.times) t.t_render = comm.max(t.t_render);
   mine.peak_rss_bytes = static_cast<double>(peak_resident_bytes());
-  const std::vector<SubimageStats> subimages = gather_subimage_stats(comm, mine);
+  run.subimages = gather_subimage_stats(comm, mine);
+  const std::vector<SubimageStats>& subimages = run.subimages;
   if (!subimages.empty()) {
     const auto [lo, hi] = std::minmax_element(subimages.begin(), subimages.end(), [](const auto& a, const auto& b) {
       return a.peak_rss_bytes < b.peak_rss_bytes;
@@ -401,78 +286,20 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
   }
   if (comm.rank() == 0 && !args.stats.empty())
     error = attempt([&] {
-      nlohmann::json json = stats_to_json(plan.method, plan.format, width, height, last_all, runs);
-      double t_partition = 0, t_render = 0, samples_all = 0, bytes_per_voxel = 0;
-      nlohmann::json sub = nlohmann::json::array();
-      for (std::size_t r = 0; r < subimages.size(); ++r) {
-        const SubimageStats& s = subimages[r];
-        t_partition = std::max(t_partition, s.t_partition);
-        t_render = std::max(t_render, s.t_render);
-        sub.push_back({{"rank", r},
-                       {"nonblank_fraction", s.nonblank_fraction},
-                       {"rect_fraction", s.rect_fraction},
-                       {"rect_density", s.rect_density},
-                       {"t_partition", s.t_partition},
-                       {"t_render", s.t_render},
-                       {"rays", static_cast<std::int64_t>(s.rays)},
-                       {"samples", static_cast<std::int64_t>(s.samples)},
-                       {"shaded", static_cast<std::int64_t>(s.shaded)},
-                       {"skipped_empty", static_cast<std::int64_t>(s.skipped_empty)},
-                       {"skipped_terminated", static_cast<std::int64_t>(s.skipped_terminated)},
-                       {"threads", static_cast<int>(s.threads)},
-                       {"t_render_cpu", s.t_render_cpu},
-                       {"t_prepare", s.t_prepare},
-                       {"samples_per_second", s.t_render > 0 ? s.samples / s.t_render : 0.0},
-                       {"brick_bytes_per_voxel", s.brick_voxels > 0 ? s.brick_bytes / s.brick_voxels : 0.0},
-                       {"peak_rss_bytes", static_cast<std::int64_t>(s.peak_rss_bytes)},
-                       {"brick_voxels", static_cast<std::int64_t>(s.brick_voxels)}});
-        samples_all += s.samples;
-        bytes_per_voxel = std::max(bytes_per_voxel, s.brick_voxels > 0 ? s.brick_bytes / s.brick_voxels : 0.0);
-        if (json.contains("per_rank") && r < json["per_rank"].size()) {
-          json["per_rank"][r]["nonblank_fraction"] = s.nonblank_fraction;
-          json["per_rank"][r]["rect_fraction"] = s.rect_fraction;
-          json["per_rank"][r]["t_render"] = s.t_render;
-          json["per_rank"][r]["t_partition"] = s.t_partition;
-          json["per_rank"][r]["peak_rss_bytes"] = static_cast<std::int64_t>(s.peak_rss_bytes);
-          json["per_rank"][r]["brick_voxels"] = static_cast<std::int64_t>(s.brick_voxels);
-        }
-      }
-      const nlohmann::json frames = frames_json(times, plan.orbit, t_loop);
-      json["t_read"] = t_read;
-      json["t_partition"] = t_partition;
-      // One frame: its slowest rank's times; several: the medians over frames.
-      json["t_render"] = one_frame ? t_render : frames["frame_summary"]["median_t_render"].get<double>();
-      json["t_composite_wall"] = one_frame ? t_composite : frames["frame_summary"]["median_t_frame"].get<double>();
-      json["threads"] = static_cast<int>(subimages.front().threads);
-      // The last frame's: all ranks' samples over the slowest rank's time.
-      json["samples_per_second"] = t_render > 0 ? samples_all / t_render : 0.0;
-      json["brick_bytes_per_voxel"] = bytes_per_voxel;  // the largest over ranks
-      json["subimages"] = sub;
-      json["volume"] = {{"source", part.info.source},
-                        {"dims", part.info.dims},
-                        {"spacing", part.info.spacing},
-                        {"min", part.info.min_value},
-                        {"max", part.info.max_value},
-                        {"nan_voxels", part.info.nan_voxels},
-                        {"infinite_voxels", part.info.infinite_voxels},
-                        {"non_finite_treatment", "transparent"},
-                        {"read", part.read.how},
-                        {"stored_voxel_type", voxel_type_name(part.brick.voxels.stored_type())},
-                        {"stored_bytes_per_voxel", part.brick.voxels.bytes_per_voxel()}};
-      json["view"] = {{"transfer", args.transfer}, {"azimuth", args.azimuth}, {"elevation", args.elevation},
-                      {"zoom", args.zoom}, {"perspective", args.perspective}, {"step", args.step}};
-      json["order"] = last_order;
-      json["frames"] = frames["frames"];
-      json["frame_summary"] = frames["frame_summary"];
-      const std::string text = json.dump(2) + "\n";
+      run.view = {{"transfer", args.transfer}, {"azimuth", args.azimuth}, {"elevation", args.elevation},
+                  {"zoom", args.zoom}, {"perspective", args.perspective}, {"step", args.step}};
+      run.orbit = plan.orbit;
+      run.t_loop = t_loop;
+      run.t_read = t_read;
+      const std::string text = render_statistics_json(run).dump(2) + "\n";
       write_file_atomically(args.stats, std::as_bytes(std::span(text)));
     });
   if (any_rank_failed(comm, error)) return 1;
   if (!one_frame)
     progress.line("%lld frames in %.3f s, %.2f frames per second (median render %.3f s, composite %.3f s)",
                   static_cast<long long>(args.frames), t_loop, static_cast<double>(args.frames) / t_loop,
-                  median_of(times, [](const FrameTimes& t) { return t.t_render; }),
-                  median_of(times, [](const FrameTimes& t) { return t.summary.t_frame; }));
+                  median_of(run.times, [](const FrameTimes& t) { return t.t_render; }),
+                  median_of(run.times, [](const FrameTimes& t) { return t.summary.t_frame; }));
   if (!args.out.empty()) progress.line("wrote %s", frame_range(plan.png, args.frames).c_str());
   if (!args.npy.empty()) progress.line("wrote %s", frame_range(plan.npy, args.frames).c_str());
   if (!args.movie.empty()) progress.line("wrote %s", args.movie.c_str());
@@ -576,8 +403,9 @@ int run(Communicator& comm, const RenderArgs& args) {
   render_options.step = args.step;
   render_options.threads = args.threads_given ? args.threads : default_render_threads(ranks_on_this_node());
   const FramePlan plan{method, format, options, png_paths, npy_paths, orbit};
+  const SceneBricks bricks(std::move(part));
   return visit_format(format, [&](auto pixel) {
-    return render_frames<decltype(pixel)>(comm, args, plan, part, tf, render_options, t_read, progress);
+    return render_frames<decltype(pixel)>(comm, args, plan, bricks, tf, render_options, t_read, progress);
   });
 }
 
