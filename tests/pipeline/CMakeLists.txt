@@ -14,3 +14,16 @@ foreach(p 1 2 3 4 8)
   add_test(NAME renderer_c_test.np${p} COMMAND ${SORTLAST_MPIRUN} -n ${p} $<TARGET_FILE:renderer_c_test>)
   set_tests_properties(renderer_c_test.np${p} PROPERTIES TIMEOUT 120 LABELS "mpi")
 endforeach()
+
+# The in-situ example (examples/insitu/heat.cpp): a heat equation on an MPI_Cart grid rendering
+# its own blocks; the test runs it and checks that the numbered PNGs were written.
+find_package(ZLIB REQUIRED)
+add_executable(insitu_heat ${PROJECT_SOURCE_DIR}/examples/insitu/heat.cpp)
+target_link_libraries(insitu_heat PRIVATE sortlast_renderer ZLIB::ZLIB sortlast_warnings)
+string(REPLACE ";" " " _mpirun "${SORTLAST_MPIRUN}")
+foreach(p 1 4 6)
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/insitu_np${p})
+  add_test(NAME insitu.heat.np${p}
+           COMMAND bash -c "rm -rf ${_dir} && mkdir -p ${_dir} && ${_mpirun} -n ${p} $<TARGET_FILE:insitu_heat> 40 20 ${_dir} && test -s ${_dir}/heat_0020.png && test -s ${_dir}/heat_0040.png")
+  set_tests_properties(insitu.heat.np${p} PROPERTIES TIMEOUT 300 LABELS mpi)
+endforeach()
