@@ -74,6 +74,10 @@ endif()
 # Where named volumes are found when neither --data-dir nor $SORTLAST_DATA is given.
 set(SORTLAST_SOURCE_DATA_DIR "${PROJECT_SOURCE_DIR}/data")
 
+# The Python modules link the static libraries into shared objects.
+if(SORTLAST_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 add_subdirectory(src/sortlast)
 if(SORTLAST_BUILD_APPS)
   add_subdirectory(apps)

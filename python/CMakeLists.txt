@@ -8,3 +8,12 @@ pybind11_add_module(sortlast_python MODULE core.cpp)
 set_target_properties(sortlast_python PROPERTIES OUTPUT_NAME _core)
 target_link_libraries(sortlast_python PRIVATE sortlast::sortlast $<BUILD_INTERFACE:sortlast_warnings>)
 install(TARGETS sortlast_python LIBRARY DESTINATION sortlast)
+
+# sortlast._render (python/renderer.cpp): the renderer, when the render libraries are built
+# (pip install . builds them: pyproject.toml sets SORTLAST_BUILD_RENDER).
+if(SORTLAST_BUILD_RENDER)
+  pybind11_add_module(sortlast_python_render MODULE renderer.cpp)
+  set_target_properties(sortlast_python_render PROPERTIES OUTPUT_NAME _render)
+  target_link_libraries(sortlast_python_render PRIVATE sortlast::renderer $<BUILD_INTERFACE:sortlast_warnings>)
+  install(TARGETS sortlast_python_render LIBRARY DESTINATION sortlast)
+endif()

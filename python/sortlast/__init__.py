@@ -14,7 +14,7 @@ order and returns the result on the root rank.
 from ._core import Error
 from ._core import Compositor as _CoreCompositor
 
-__all__ = ["Compositor", "composite", "Error", "FORMATS", "format_of"]
+__all__ = ["Compositor", "composite", "Error", "FORMATS", "format_of", "Renderer", "render"]
 
 # Pixel formats: name -> (channels, NumPy dtype name).
 FORMATS = {
@@ -105,3 +105,6 @@ def composite(image, order=None, method="bsbrc", comm=None, root=0):
             np.ascontiguousarray(image, dtype=np.float32), order, root)
         return None if out is None else out.astype(image.dtype)
     return Compositor(comm, width, height, format_of(image), method).composite(image, order, root)
+
+
+from .renderer import Renderer, render  # noqa: E402  (volume rendering, sortlast/renderer.py)

@@ -1,0 +1,146 @@
+"""sortlast.Renderer: sort-last volume rendering on an MPI communicator (mpi4py), of a named
+volume or file (every rank reading its own k-d brick) or of each rank's own brick of a
+decomposition (a NumPy array, no ghost layer needed).
+
+    from mpi4py import MPI
+    import numpy as np, sortlast
+    # this rank's block [x0, x1) x [y0, y1) x [z0, z1) of an nx x ny x nz field, indexed [z, y, x]
+    r = sortlast.Renderer(block, box=((x0, y0, z0), (x1, y1, z1)), global_shape=(nx, ny, nz),
+                          transfer=[(0.0, 0, 0, 1, 0), (1.0, 1, 1, 0, 0.5)])
+    image = r.render(azimuth=30, elevation=20)    # (H, W, 4) float32 on rank 0, None elsewhere
+"""
+
+_VOXEL_DTYPES = ("uint8", "int8", "uint16", "int16", "float32")
+
+
+def _communicator(comm):
+    from mpi4py import MPI
+
+    if comm is None:
+        comm = MPI.COMM_WORLD
+    if not isinstance(comm, MPI.Comm):
+        raise TypeError(f"comm must be an mpi4py communicator, not {type(comm).__name__}")
+    return comm
+
+
+def _agreed(comm, error):
+    """Raises the first failing rank's `error` (a message or None) on every rank of `comm`."""
+    errors = comm.allgather(error)
+    for rank, message in enumerate(errors):
+        if message is not None:
+            raise ValueError(message if rank == comm.Get_rank() else f"rank {rank}: {message}")
+
+
+def _brick_error(volume, box, global_shape, spacing, ghost):
+    """Why this rank's array cannot be its brick (None when it can): dtype, shape, box."""
+    import numpy as np
+
+    if str(volume.dtype) not in _VOXEL_DTYPES:
+        return f"a brick of dtype {volume.dtype} (expected one of {', '.join(_VOXEL_DTYPES)})"
+    try:
+        lo, hi = (tuple(int(v) for v in corner) for corner in box)
+        dims = tuple(int(v) for v in global_shape)
+        if len(lo) != 3 or len(hi) != 3 or len(dims) != 3 or len(tuple(spacing)) != 3:
+            raise ValueError
+    except (TypeError, ValueError):
+        return "box must be ((x0, y0, z0), (x1, y1, z1)), global_shape (nx, ny, nz) and spacing (sx, sy, sz)"
+    if any(h < l for l, h in zip(lo, hi)):
+        return f"box {box} ends before it begins"
+    if any(h == l for l, h in zip(lo, hi)):
+        return None if volume.size == 0 else f"an empty box {box} with an array of shape {volume.shape}"
+    given = [min(d, h + ghost) - max(0, l - ghost) for l, h, d in zip(lo, hi, dims)]
+    expected = (given[2], given[1], given[0])
+    if volume.ndim != 3 or tuple(volume.shape) != expected:
+        return (f"the brick's array has shape {tuple(volume.shape)} but box {box} with {ghost} ghost layers "
+                f"needs {expected} (indexed [z, y, x])")
+    return None
+
+
+class Renderer:
+    """A renderer made collectively on `comm` (default MPI.COMM_WORLD), reused for every frame.
+
+    `volume`: a name (ct-head, sphere:64, ...) or a file path, every rank reading its own brick;
+    or this rank's NumPy array indexed [z, y, x], shape (z1-z0, y1-y0, x1-x0) for
+    `box=((x0, y0, z0), (x1, y1, z1))` (half-open global voxel indices) of a volume of
+    `global_shape=(nx, ny, nz)` voxels and `spacing` (default 1, 1, 1); with `ghost` layers the
+    array also holds that many layers around the box (clipped to the volume). A C-contiguous
+    array of uint8, int8, uint16, int16 or float32 is read where it is, never copied; keep it
+    unchanged between update() calls. A rank with nothing passes an empty array and an empty box.
+    `size` is (width, height); `transfer` a preset name or a list of (value, r, g, b, opacity) in
+    the volume's units. Errors raise ValueError with the same message on every rank.
+    """
+
+    def __init__(self, volume, comm=None, box=None, global_shape=None, spacing=None, size=(768, 768),
+                 transfer="ct-skin", method="bsbrc", threads=None, ghost=0, data_dir=None):
+        from . import _render
+
+        self._comm = _communicator(comm)
+        width, height = (int(v) for v in size)
+        names, points = (transfer, None) if isinstance(transfer, str) else (None, [tuple(map(float, p)) for p in transfer])
+        threads = 0 if threads is None else int(threads)
+        if isinstance(volume, str):
+            self._core = _render.Renderer(self._comm.py2f(), volume, data_dir or "", width, height, names, points,
+                                          method, threads)
+            return
+        import numpy as np
+
+        array = volume
+        if not isinstance(array, np.ndarray):
+            raise TypeError(f"volume must be a name, a path or a NumPy array, not {type(volume).__name__}")
+        if box is None and global_shape is None:  # the whole volume on this rank
+            box = ((0, 0, 0), tuple(reversed(array.shape)))
+            global_shape = box[1]
+        spacing = (1.0, 1.0, 1.0) if spacing is None else tuple(float(s) for s in spacing)
+        error = None
+        if box is None or global_shape is None:
+            error = "a brick needs both box and global_shape"
+        else:
+            error = _brick_error(array, box, global_shape, spacing, int(ghost))
+        _agreed(self._comm, error)
+        if not array.flags.c_contiguous:
+            array = np.ascontiguousarray(array)
+        self._array = array
+        lo, hi = (tuple(int(v) for v in corner) for corner in box)
+        self._core = _render.Renderer(self._comm.py2f(), array, lo, hi, tuple(int(v) for v in global_shape), spacing,
+                                      int(ghost), width, height, names, points, method, threads)
+
+    def render(self, azimuth=0, elevation=0, zoom=1, perspective=False, root=0):
+        """One frame, collectively: an (H, W, 4) float32 premultiplied RGBA array on `root`, None elsewhere."""
+        return self._core.render(float(azimuth), float(elevation), float(zoom), bool(perspective), int(root))
+
+    def update(self, volume=None):
+        """The brick's voxels changed (in place, or in `volume` of the same shape and dtype): read them again."""
+        if volume is not None:
+            import numpy as np
+
+            error = None
+            if tuple(volume.shape) != tuple(self._array.shape) or volume.dtype != self._array.dtype:
+                error = (f"update() takes an array of shape {tuple(self._array.shape)} and dtype {self._array.dtype}, "
+                         f"not {tuple(volume.shape)} {volume.dtype}")
+            _agreed(self._comm, error)
+            self._array = np.ascontiguousarray(volume)
+            self._core.update(self._array)
+        else:
+            self._core.update(None)
+
+    def set_transfer(self, transfer):
+        """A new transfer function: a preset name or a list of (value, r, g, b, opacity)."""
+        if isinstance(transfer, str):
+            self._core.set_transfer(transfer, None)
+        else:
+            self._core.set_transfer(None, [tuple(map(float, p)) for p in transfer])
+
+    @property
+    def stats(self):
+        """What the last frame measured: t_frame, t_render, t_composite (largest over ranks, on the
+        root), samples, and this rank's rank_t_render and rank_rendered."""
+        return self._core.stats
+
+    rank = property(lambda self: self._core.rank)
+    size = property(lambda self: self._core.size)
+
+
+def render(volume, azimuth=0, elevation=0, zoom=1, perspective=False, **options):
+    """One frame of `volume` (as Renderer takes it, with its keyword options), collectively:
+    an (H, W, 4) float32 array on rank 0, None elsewhere."""
+    return Renderer(volume, **options).render(azimuth, elevation, zoom, perspective)

@@ -1,0 +1,148 @@
+"""sortlast.Renderer under MPI (mpirun -n P python -m pytest python/tests, any P).
+
+Each rank renders its block of a grid decomposition of a field it computes itself, as a NumPy
+array; the frame equals, within 1/255, the frame of the same field read from a NRRD file as k-d
+bricks (what `sortlast render --volume` does). Bad bricks raise ValueError on every rank, each
+test making its collective calls on every rank before asserting.
+"""
+
+import os
+import tempfile
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+import sortlast
+
+WORLD = MPI.COMM_WORLD
+SHAPE = (30, 26, 22)  # (nx, ny, nz)
+SPACING = (1.0, 1.2, 0.9)
+SIZE = (48, 40)
+
+
+def field():
+    """The whole field, indexed [z, y, x]."""
+    z, y, x = np.meshgrid(*(np.arange(n, dtype=np.float64) for n in reversed(SHAPE)), indexing="ij")
+    blob = np.exp(-((x - 14.5) ** 2 + (y - 12.0) ** 2 + (z - 10.5) ** 2) / 60.0)
+    return (blob + 0.3 * np.sin(0.4 * x)).astype(np.float32)
+
+
+def grid_box(rank, size):
+    """This rank's block of MPI's grid of `size` blocks, as ((x0, y0, z0), (x1, y1, z1))."""
+    blocks = MPI.Compute_dims(size, 3)
+    coord = (rank % blocks[0], rank // blocks[0] % blocks[1], rank // (blocks[0] * blocks[1]))
+    lo = tuple(n * c // b for n, c, b in zip(SHAPE, coord, blocks))
+    hi = tuple(n * (c + 1) // b for n, c, b in zip(SHAPE, coord, blocks))
+    return lo, hi
+
+
+def block_of(volume, box):
+    (x0, y0, z0), (x1, y1, z1) = box
+    return np.ascontiguousarray(volume[z0:z1, y0:y1, x0:x1])
+
+
+TRANSFER = [(-0.3, 0.1, 0.2, 0.9, 0.0), (0.4, 0.3, 0.6, 0.9, 0.02), (1.3, 1.0, 0.9, 0.3, 0.5)]
+
+
+@pytest.fixture(scope="module")
+def nrrd_path():
+    """The field as a NRRD file that every rank can read (written by rank 0)."""
+    folder = WORLD.bcast(tempfile.mkdtemp() if WORLD.Get_rank() == 0 else None, root=0)
+    path = os.path.join(folder, "field.nrrd")
+    if WORLD.Get_rank() == 0:
+        header = (f"NRRD0004\ntype: float\ndimension: 3\nsizes: {SHAPE[0]} {SHAPE[1]} {SHAPE[2]}\n"
+                  f"spacings: {SPACING[0]} {SPACING[1]} {SPACING[2]}\nencoding: raw\nendian: little\n\n")
+        with open(path, "wb") as f:
+            f.write(header.encode() + field().astype("<f4").tobytes())
+    WORLD.Barrier()
+    return path
+
+
+@pytest.mark.parametrize("view", [dict(), dict(azimuth=35, elevation=20), dict(azimuth=120, elevation=30, perspective=True)])
+def test_grid_bricks_equal_the_kd_bricks_of_the_file(nrrd_path, view):
+    box = grid_box(WORLD.Get_rank(), WORLD.Get_size())
+    mine = block_of(field(), box)
+    grid = sortlast.Renderer(mine, box=box, global_shape=SHAPE, spacing=SPACING, size=SIZE, transfer=TRANSFER,
+                             threads=1)
+    image = grid.render(**view)
+    reference = sortlast.render(nrrd_path, size=SIZE, transfer=TRANSFER, threads=1, **view)
+    if WORLD.Get_rank() == 0:
+        assert image.shape == (SIZE[1], SIZE[0], 4) and image.dtype == np.float32
+        assert image[..., 3].max() > 0.1
+        assert np.abs(image - reference).max() <= 1 / 255
+        assert grid.stats["t_frame"] > 0
+    else:
+        assert image is None and reference is None
+
+
+def test_the_array_is_read_where_it_is():
+    box = grid_box(WORLD.Get_rank(), WORLD.Get_size())
+    mine = block_of(field(), box)
+    r = sortlast.Renderer(mine, box=box, global_shape=SHAPE, spacing=SPACING, size=SIZE, transfer=TRANSFER, threads=1)
+    first = r.render(azimuth=10)
+    mine *= 0.5  # in place: update() reads the same memory again
+    r.update()
+    second = r.render(azimuth=10)
+    assert r._array is mine
+    if WORLD.Get_rank() == 0:
+        assert not np.array_equal(first, second)
+
+
+def test_ghost_layers_given_equal_ghost_layers_exchanged():
+    box = grid_box(WORLD.Get_rank(), WORLD.Get_size())
+    (x0, y0, z0), (x1, y1, z1) = box
+    whole = field()
+    ghosted = np.ascontiguousarray(whole[max(0, z0 - 1):z1 + 1, max(0, y0 - 1):y1 + 1, max(0, x0 - 1):x1 + 1])
+    a = sortlast.render(block_of(whole, box), box=box, global_shape=SHAPE, spacing=SPACING, size=SIZE,
+                        transfer=TRANSFER, threads=1, azimuth=40)
+    b = sortlast.render(ghosted, box=box, global_shape=SHAPE, spacing=SPACING, size=SIZE, transfer=TRANSFER,
+                        threads=1, ghost=1, azimuth=40)
+    if WORLD.Get_rank() == 0:
+        assert np.array_equal(a, b)
+
+
+def refusal(volume, box, **options):
+    """The message every rank got making a renderer of `volume` over `box` (None: no error)."""
+    try:
+        sortlast.Renderer(volume, box=box, global_shape=SHAPE, size=SIZE, transfer=TRANSFER, threads=1, **options)
+    except ValueError as e:
+        return str(e)
+    return None
+
+
+def test_bad_bricks_are_refused_on_every_rank():
+    rank, size = WORLD.Get_rank(), WORLD.Get_size()
+    box = grid_box(rank, size)
+    whole = field()
+    mine = block_of(whole, box)
+    wrong_shape = refusal(mine[:, :, :-1] if rank == size - 1 else mine, box)
+    wrong_dtype = refusal(mine.astype(np.float64) if rank == 0 else mine, box)
+    lo, hi = box
+    grown = box
+    if rank == 0:  # one more layer along the first axis with a neighbour
+        for axis in range(3):
+            if hi[axis] < SHAPE[axis]:
+                grown = (lo, tuple(h + (a == axis) for a, h in enumerate(hi)))
+                break
+    overlap = refusal(block_of(whole, grown), grown) if size > 1 else "overlap"
+    assert wrong_shape is not None and "needs" in wrong_shape
+    assert wrong_dtype is not None and "float64" in wrong_dtype
+    assert overlap is not None and ("overlap" in overlap or "outside" in overlap)
+
+
+def test_the_insitu_example_writes_its_frames():
+    """examples/insitu/heat.py: the heat equation on a Cartesian grid, rendering its own blocks."""
+    import importlib.util
+
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "examples", "insitu", "heat.py")
+    spec = importlib.util.spec_from_file_location("heat", path)
+    heat = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(heat)
+    folder = WORLD.bcast(tempfile.mkdtemp() if WORLD.Get_rank() == 0 else None, root=0)
+    written = heat.run(steps=20, every=10, folder=folder)
+    if WORLD.Get_rank() == 0:
+        assert [os.path.basename(p) for p in written] == ["heat_0010.png", "heat_0020.png"]
+        assert all(os.path.getsize(p) > 100 for p in written)
+    else:
+        assert written == []
