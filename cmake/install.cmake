@@ -10,8 +10,10 @@ install(TARGETS sortlast_compositing EXPORT sortlastTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   )
+# render.hpp stays behind until the renderer library (sortlast::renderer, with the static render
+# libraries under it) is installed and exported too.
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/sortlast DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-  FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp")
+  FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp" PATTERN "render.hpp" EXCLUDE)
 install(EXPORT sortlastTargets NAMESPACE sortlast:: DESTINATION ${SORTLAST_INSTALL_CMAKEDIR})
 
 # The C++ runtime a C-only consumer of the static library must link (see sortlastConfig.cmake.in).

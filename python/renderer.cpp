@@ -101,6 +101,7 @@ class PyRenderer {
     d["samples"] = s.samples;
     d["rank_t_render"] = s.rank_t_render;
     d["rank_rendered"] = s.rank_rendered;
+    d["ranks_compositing"] = s.ranks_compositing;
     return d;
   }
 

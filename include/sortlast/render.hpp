@@ -65,6 +65,7 @@ struct RenderSettings {
   std::string method = "bsbrc";              // a compositing method, as in Options
   int threads = 0;                           // ray-casting threads per rank; 0: the rank's share of its node
   double step = 0.5;                         // sample distance, fraction of the smallest spacing
+  bool skip_empty_ranks = true;              // ranks with nothing to show sit compositing out
 };
 
 // Where the eye is, as `sortlast render --azimuth --elevation --zoom --perspective`: azimuth 0,
@@ -83,6 +84,7 @@ struct RenderStats {
   std::int64_t samples = 0;       // over all ranks
   double rank_t_render = 0;
   bool rank_rendered = false;     // whether this rank's brick owns samples
+  int ranks_compositing = 0;      // the ranks that took part in compositing (see skip_empty_ranks)
 };
 
 // A rendered frame: width x height premultiplied RGBA float pixels (row-major, row 0 at the top),

@@ -209,6 +209,51 @@ TEST(Renderer, RanksWithoutABrickTakePartQuietly) {
   }
 }
 
+// The volume with 0 (transparent in "mri") in every voxel the odd ranks' renderers read: their
+// blocks, one layer below and two above.
+Volume with_odd_blocks_cleared(const Volume& v, const std::array<int, 3>& blocks) {
+  Volume out = v;
+  for (int r = 1; r < world_size(); r += 2) {
+    const sl::Box b = grid_box(v.dims, blocks, r, false);
+    std::int64_t lo[3], hi[3];
+    for (std::size_t a = 0; a < 3; ++a) {
+      lo[a] = std::max<std::int64_t>(0, b.lo[a] - 1);
+      hi[a] = std::min<std::int64_t>(v.dims[a], b.hi[a] + 2);
+    }
+    for (std::int64_t z = lo[2]; z < hi[2]; ++z)
+      for (std::int64_t y = lo[1]; y < hi[1]; ++y)
+        for (std::int64_t x = lo[0]; x < hi[0]; ++x) out.voxels[static_cast<std::size_t>(out.index(x, y, z))] = 0;
+  }
+  update_value_range(out);
+  return out;
+}
+
+TEST(Renderer, RanksWithNothingToShowSitCompositingOut) {
+  // Frames over the whole field, then with the odd ranks' blocks transparent, then whole again:
+  // the set of ranks compositing changes twice, and every frame equals the single-brick image.
+  const Volume whole = test_volume();
+  const std::array<int, 3> blocks = blocks_for(world_size());
+  const Volume cleared = with_odd_blocks_cleared(whole, blocks);
+  const sl::Box box = grid_box(whole.dims, blocks, world_rank(), false);
+  std::vector<float> voxels = brick_voxels(whole, box, 0);
+  sl::Renderer renderer(MPI_COMM_WORLD, source_of(whole, box, voxels, 0), settings());
+  const sl::View view{50, 20, 1, false};
+  for (const Volume* v : {&whole, &cleared, &whole, &cleared}) {
+    voxels = brick_voxels(*v, box, 0);
+    renderer.update(voxels.data());
+    const sl::RenderedFrame frame = renderer.render(view, {world_size() - 1, false});
+    // The even ranks and the root.
+    const int p = world_size(), expected = v == &whole ? p : (p + 1) / 2 + (p - 1) % 2;
+    if (world_rank() == world_size() - 1) {
+      // The frame's root composites even when its own block is blank.
+      EXPECT_LE(difference_from_reference(frame, *v, view), 1.0 / 255);
+    } else {
+      EXPECT_TRUE(frame.pixels.empty());
+    }
+    EXPECT_EQ(renderer.stats().ranks_compositing, expected);
+  }
+}
+
 // Making a renderer over `box` (and `type`, `voxels`) fails on every rank with a message
 // containing `expected`.
 void expect_refused(const sl::Box& box, const std::string& expected, sl::VoxelType type = sl::VoxelType::float32,

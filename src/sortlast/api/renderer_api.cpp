@@ -101,6 +101,7 @@ class Renderer::Impl {
       fs.height = settings_.height;
       fs.compositing.method = parse_method(settings_.method);
       fs.rendering.step = settings_.step;
+      fs.skip_empty_ranks = settings_.skip_empty_ranks;
       fs.rendering.threads = settings_.threads > 0 ? settings_.threads : default_render_threads(ranks_on_this_node());
       if (!fs.compositing.method.serial)
         (void)plan_for(fs.compositing, comm_->size(), comm_->rank(), fs.width, fs.height, sortlast::PixelFormat::rgba32);
@@ -128,6 +129,7 @@ class Renderer::Impl {
     const std::int64_t samples = s->stats.samples;
     const CompositeFrame<RGBA32>& frame =
         loop_->composite({target.root, target.keep_distributed});
+    stats_.ranks_compositing = loop_->ranks_compositing();
     const double t_frame = comm_->max(now() - start);
     const double t_render = comm_->max(stats_.rank_t_render);
     const std::int64_t samples_all = comm_->sum(samples);

@@ -2,8 +2,13 @@
 
 #include <cstdio>
 #include <limits>
+#include <stdexcept>
 
 namespace sortlast {
+
+std::unique_ptr<Communicator> Communicator::split(bool) {
+  throw std::logic_error("this communicator cannot be split");
+}
 
 bool any_rank_failed(Communicator& comm, const std::string& error) {
   const std::int64_t none = std::numeric_limits<std::int64_t>::max();

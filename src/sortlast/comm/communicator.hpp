@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <exception>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -54,6 +55,11 @@ class Communicator {
   virtual double min(double value) = 0;
   virtual std::int64_t sum(std::int64_t value) = 0;
   virtual void barrier() = 0;
+
+  // The ranks of this communicator that pass `member` true, as a communicator of their own
+  // (ranks in this one's order); nullptr on the others. Collective over this communicator.
+  // Throws std::logic_error where the transport cannot split.
+  virtual std::unique_ptr<Communicator> split(bool member);
 
   // Ends the whole job at once with `code`, from any rank, after printing `message` to stderr.
   [[noreturn]] virtual void abort(const std::string& message, int code) = 0;

@@ -45,6 +45,12 @@ class MpiCommunicator final : public Communicator {
     MPI_Comm_rank(comm_, &rank_);
     MPI_Comm_size(comm_, &size_);
   }
+  // Over `adopted` itself (made by a split), which it frees.
+  struct Adopt {};
+  MpiCommunicator(Adopt, MPI_Comm adopted, std::size_t chunk_bytes) : chunk_(chunk_bytes), comm_(adopted) {
+    MPI_Comm_rank(comm_, &rank_);
+    MPI_Comm_size(comm_, &size_);
+  }
   ~MpiCommunicator() override {
     int finalized = 0;
     MPI_Finalized(&finalized);
@@ -209,6 +215,13 @@ class MpiCommunicator final : public Communicator {
   void wait_all(std::span<RequestHandle> requests) override {
     while (wait_any(requests).index != kNoneCompleted) {
     }
+  }
+
+  std::unique_ptr<Communicator> split(bool member) override {
+    MPI_Comm part = MPI_COMM_NULL;
+    check(MPI_Comm_split(comm_, member ? 0 : MPI_UNDEFINED, rank_, &part), "MPI_Comm_split");
+    if (part == MPI_COMM_NULL) return nullptr;
+    return std::make_unique<MpiCommunicator>(Adopt{}, part, chunk_);
   }
 
   [[noreturn]] void abort(const std::string& message, int code) override {

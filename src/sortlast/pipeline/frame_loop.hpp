@@ -4,6 +4,9 @@
 // the composited frame (files, the caller's buffer) is theirs.
 #pragma once
 
+#include <algorithm>
+#include <exception>
+#include <memory>
 #include <optional>
 #include <span>
 #include <type_traits>
@@ -24,6 +27,10 @@ struct FrameSettings {
   std::int64_t width = 768, height = 768;
   CompositeOptions compositing;
   RenderOptions rendering;
+  // Ranks whose subimage of a frame is blank (no sample with any opacity, or no brick) sit the
+  // compositing out: it runs over the others and the frame's root only, on a communicator of
+  // theirs kept while the set stays the same. The set costs one reduction a frame.
+  bool skip_empty_ranks = false;
 };
 
 // This rank's part of one frame before compositing.
@@ -75,7 +82,7 @@ class FrameLoop {
   // Builds the renderer's tables for `tf` and the compositor. Throws std::invalid_argument for
   // render or compositing options out of range (alike on every rank).
   FrameLoop(Communicator& comm, const SceneBricks& bricks, const TransferFunction& tf, const FrameSettings& settings)
-      : bricks_(&bricks), settings_(settings),
+      : comm_(&comm), bricks_(&bricks), settings_(settings),
         compositor_(comm, settings.width, settings.height, settings.compositing) {
     prepare(tf);
   }
@@ -108,17 +115,93 @@ class FrameLoop {
   }
 
   // Composites the subimage of the last render(), collectively; `adopt` hands it over as the
-  // compositor's working image (no copy; it is then gone).
+  // compositor's working image (no copy; it is then gone). With skip_empty_ranks, a rank left
+  // out gets a frame with nothing in it (no image, no pixels, an empty piece).
   const CompositeFrame<P>& composite(FrameTarget target = {}, bool adopt = true) {
+    compositing_ranks_ = comm_->size();
+    if (settings_.skip_empty_ranks && take_part(target.root)) {
+      target.root = part_rank_[static_cast<std::size_t>(target.root)];
+      part_order_.clear();
+      for (int r : subimage_.order)
+        if (members_[static_cast<std::size_t>(r)]) part_order_.push_back(part_rank_[static_cast<std::size_t>(r)]);
+      if (!part_compositor_) return idle_;
+      if (adopt) return part_compositor_->composite_adopting(std::move(subimage_.image), part_order_, target);
+      return part_compositor_->composite(subimage_.image, part_order_, target);
+    }
     if (adopt) return compositor_.composite_adopting(std::move(subimage_.image), subimage_.order, target);
     return compositor_.composite(subimage_.image, subimage_.order, target);
   }
+
+  // The ranks that took part in the last frame's compositing (all of them unless some sat out).
+  int ranks_compositing() const { return compositing_ranks_; }
 
   Subimage& subimage() { return subimage_; }
   const SceneBricks& bricks() const { return *bricks_; }
   const FrameSettings& settings() const { return settings_; }
 
  private:
+  // Whether this frame composites over part of the ranks (then members_, part_rank_ and the
+  // part's compositor are this frame's), after one reduction of who has something to show.
+  bool take_part(int root) {
+    const int ranks = comm_->size();
+    const bool lit = subimage_.stats.shaded > 0 || comm_->rank() == root;
+    // The members as bits, 62 ranks to a sum.
+    bool changed = members_.size() != static_cast<std::size_t>(ranks);
+    members_.resize(static_cast<std::size_t>(ranks));
+    int count = 0;
+    for (int first = 0; first < ranks; first += 62) {
+      const std::int64_t mine = lit && comm_->rank() - first < 62 && comm_->rank() >= first
+                                    ? std::int64_t{1} << (comm_->rank() - first) : 0;
+      const std::int64_t bits = comm_->sum(mine);
+      for (int r = first; r < std::min(ranks, first + 62); ++r) {
+        const bool in = (bits >> (r - first) & 1) != 0;
+        changed = changed || members_[static_cast<std::size_t>(r)] != in;
+        members_[static_cast<std::size_t>(r)] = in;
+        count += in ? 1 : 0;
+      }
+    }
+    compositing_ranks_ = ranks;
+    // Everyone is in, or the method cannot run on the part's count: the whole communicator.
+    if (count == ranks || (changed && !fits(count))) {
+      if (changed) part_.reset(), part_compositor_.reset(), part_ok_ = false;
+      return false;
+    }
+    if (changed) {
+      part_compositor_.reset();
+      part_ = comm_->split(lit);
+      if (part_) part_compositor_.emplace(*part_, settings_.width, settings_.height, part_options());
+      part_rank_.assign(members_.size(), -1);
+      int next = 0;
+      for (std::size_t i = 0; i < members_.size(); ++i)
+        if (members_[i]) part_rank_[i] = next++;
+      idle_.width = settings_.width;
+      idle_.height = settings_.height;
+      part_ok_ = true;
+    }
+    if (!part_ok_) return false;
+    compositing_ranks_ = count;
+    return true;
+  }
+
+  CompositeOptions part_options() const {
+    CompositeOptions options = settings_.compositing;
+    options.order.clear();
+    options.radix.clear();
+    return options;
+  }
+
+  // Whether the compositing method runs on `ranks` ranks (the same answer on every rank).
+  bool fits(int ranks) const {
+    if (settings_.compositing.method.serial) return true;
+    try {
+      (void)plan_for(part_options(), ranks, 0, settings_.width, settings_.height, FormatOf<P>::value);
+      return true;
+    } catch (const std::exception&) {
+      return false;
+    }
+  }
+
+  Communicator* comm_;
   const SceneBricks* bricks_;
   FrameSettings settings_;
   TransferFunction tf_;
@@ -126,6 +209,14 @@ class FrameLoop {
   std::optional<BrickRenderer> renderer_;
   bool prepared_ = false;
   Subimage subimage_;
+  // Compositing over part of the ranks: who, their ranks in the part, its compositor.
+  std::vector<bool> members_;
+  std::vector<int> part_rank_, part_order_;
+  std::unique_ptr<Communicator> part_;
+  std::optional<FrameCompositor<P>> part_compositor_;
+  bool part_ok_ = false;
+  CompositeFrame<P> idle_;
+  int compositing_ranks_ = 0;
 };
 
 }  // namespace sortlast
