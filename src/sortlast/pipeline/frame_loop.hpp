@@ -163,7 +163,11 @@ class FrameLoop {
     compositing_ranks_ = ranks;
     // Everyone is in, or the method cannot run on the part's count: the whole communicator.
     if (count == ranks || (changed && !fits(count))) {
-      if (changed) part_.reset(), part_compositor_.reset(), part_ok_ = false;
+      if (changed) {
+        part_compositor_.reset();  // before the communicator it runs on
+        part_.reset();
+        part_ok_ = false;
+      }
       return false;
     }
     if (changed) {
