@@ -1,8 +1,8 @@
 // The public Renderer over the caller's bricks, at any process count: grid decompositions of the
 // caller's (even and uneven, MPI_Dims_create's and fixed ones) render within 1/255 of the
-// single-brick image of the same volume and view; bricks given with a ghost layer render exactly
-// as bricks without one; a named volume renders as the CLI's k-d bricks do; bad layouts get one
-// message on every rank.
+// single-brick image and of the k-d bricks of `sortlast render` for the same volume and view;
+// bricks given with a ghost layer render exactly as bricks without one; ranks with nothing to
+// show sit compositing out; bad layouts get one message on every rank.
 #include <gtest/gtest.h>
 #include <mpi.h>
 
@@ -152,6 +152,29 @@ TEST(Renderer, SlabsAlongEachAxisMatchTheWholeVolume) {
     std::array<int, 3> blocks{1, 1, 1};
     blocks[static_cast<std::size_t>(axis)] = world_size();
     check_grid(blocks, true);
+  }
+}
+
+TEST(Renderer, GridBricksMatchTheKdBricksOfSortlastRender) {
+  // The same volume as the caller's grid and as `sortlast render --volume` reads it (k-d bricks).
+  const Volume v = make_marschner_lobb({33, 31, 29});
+  for (const bool uneven : {false, true}) {
+    const sl::Box box = grid_box(v.dims, blocks_for(world_size()), world_rank(), uneven);
+    const std::vector<float> voxels = brick_voxels(v, box, 0);
+    sl::Renderer grid(MPI_COMM_WORLD, source_of(v, box, voxels, 0), settings());
+    sl::Renderer kd(MPI_COMM_WORLD, sl::VolumeSource{"marschner-lobb:33x31x29", ""}, settings());
+    for (const sl::View view : {sl::View{}, sl::View{35, 20, 1, false}, sl::View{120, 30, 1, true}}) {
+      const sl::RenderedFrame a = grid.render(view);
+      const std::vector<float> mine(a.pixels.begin(), a.pixels.end());
+      const sl::RenderedFrame b = kd.render(view);
+      if (world_rank() == 0) {
+        ASSERT_EQ(mine.size(), b.pixels.size());
+        double worst = 0;
+        for (std::size_t i = 0; i < mine.size(); ++i)
+          worst = std::max(worst, static_cast<double>(std::fabs(mine[i] - b.pixels[i])));
+        EXPECT_LE(worst, 1.0 / 255) << "azimuth " << view.azimuth << (uneven ? ", uneven" : "");
+      }
+    }
   }
 }
 
