@@ -14,7 +14,7 @@ order and returns the result on the root rank.
 from ._core import Error
 from ._core import Compositor as _CoreCompositor
 
-__all__ = ["Compositor", "composite", "Error", "FORMATS", "format_of"]
+__all__ = ["Compositor", "composite", "Error", "FORMATS", "format_of", "Renderer", "render"]
 
 # Pixel formats: name -> (channels, NumPy dtype name).
 FORMATS = {
@@ -113,3 +113,6 @@ def composite(image, order=None, method="bsbrc", comm=None, root=0):
     except ValueError as e:
         _CoreCompositor.refuse_creation(_handle(comm), str(e))
     return Compositor(comm, width, height, format, method).composite(image, order, root)
+
+
+from .renderer import Renderer, render  # noqa: E402  (volume rendering, sortlast/renderer.py)

@@ -83,6 +83,12 @@ s = json.load(open(sys.argv[1]))
 assert 0 < s["t_read"] <= s["t_partition"], (s["t_read"], s["t_partition"])
 for r in s["per_rank"]:
     assert 0 < r["t_read"] <= r["t_partition"], r
+# The default ray caster, its lanes counted per rank, and the balance of the render between ranks.
+assert s["renderer"] == "simd", s["renderer"]
+assert all(sub["lanes"] >= sub["samples"] for sub in s["subimages"]), s["subimages"]
+slowest = max(sub["t_render"] for sub in s["subimages"])
+mean = sum(sub["t_render"] for sub in s["subimages"]) / len(s["subimages"])
+assert abs(s["render_slowest_over_mean"] - slowest / mean) < 1e-9, s["render_slowest_over_mean"]
 PY
   echo "ok   good-render"; passes=$((passes + 1))
 else

@@ -2,11 +2,16 @@
 
 #include <cstdio>
 #include <limits>
+#include <stdexcept>
 
 namespace sortlast {
 
 void Communicator::reduce_all(std::span<std::int64_t> values, Reduction op) {
   for (std::int64_t& v : values) v = op == Reduction::min ? min(v) : sum(v);
+}
+
+std::unique_ptr<Communicator> Communicator::split(bool) {
+  throw std::logic_error("this communicator cannot be split");
 }
 
 bool any_rank_failed(Communicator& comm, const std::string& error) {
