@@ -7,6 +7,8 @@
 #define SORTLAST_SORTLAST_H
 
 #include <mpi.h>
+#include <stddef.h>
+#include <stdint.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -33,6 +35,60 @@ sl_compositor* sl_compositor_create(MPI_Comm comm, int width, int height, sl_for
  * rank alike, before anything is sent, when any rank's arguments are bad or differ from the
  * others' (root, order); `c` stays usable. */
 int sl_composite(sl_compositor* c, const void* pixels, const int* order, int root, void* out);
+
+/* How a compositor composites, beyond its method: made with the defaults (method "bsbrc", no
+ * background, remainder "telescope", radix chosen by the library, wire "native"), changed by the
+ * setters, read by sl_compositor_create_with. Opaque, so that a new option is a new setter and no
+ * caller's struct changes size. Not collective. NULL from create means out of memory. */
+typedef struct sl_options sl_options;
+sl_options* sl_options_create(void);
+void sl_options_destroy(sl_options* options);
+
+/* Each sets one option (the meaning of each is that of sortlast::api::Options in sortlast.hpp).
+ * The values are checked by sl_compositor_create_with, on every rank alike. A setter given NULL
+ * where a value is needed, or a negative count, returns non-zero and makes the compositor that
+ * these options create fail with that message; otherwise it returns 0. */
+int sl_options_set_method(sl_options* options, const char* method);
+/* `count` premultiplied values, one per channel (0..1); count 0: no background. */
+int sl_options_set_background(sl_options* options, const double* values, int count);
+/* "telescope" or "fold": how binary-swap runs on a process count that is not a power of two. */
+int sl_options_set_remainder(sl_options* options, const char* remainder);
+/* radixk-*: the k of each of `rounds` rounds, their product the number of ranks; 0: default. */
+int sl_options_set_radix(sl_options* options, const int* radix, int rounds);
+/* "native", "half" or "rgba8": how pixels travel between ranks (compositing is unchanged). */
+int sl_options_set_wire(sl_options* options, const char* wire);
+
+/* sl_compositor_create with all of `options` (NULL: the defaults); the same contract. */
+sl_compositor* sl_compositor_create_with(MPI_Comm comm, int width, int height, sl_format format,
+                                         const sl_options* options);
+
+/* The pixels a rank holds after a frame kept distributed: those of [x0, x1) x [y0, y1) whose
+ * index y * width + x is congruent to `phase` modulo `stride` (1 except for bslc and bsi-*). */
+typedef struct {
+  int64_t x0, y0, x1, y1, phase, stride;
+} sl_region;
+
+/* Composites one frame collectively, as sl_composite, but leaves each rank its own piece of the
+ * result instead of gathering it: `*piece` is set to width x height pixels owned by `c`, valid
+ * until the next call on `c`, of which those of `*region` are this rank's part of the final image
+ * (an empty region on a rank that holds none). Returns 0, or non-zero as sl_composite does. */
+int sl_composite_distributed(sl_compositor* c, const void* pixels, const int* order, const void** piece,
+                             sl_region* region);
+
+/* What the last frame measured (see sortlast::api::Stats): the totals over ranks are known on the
+ * frame's root (rank 0 for sl_composite_distributed) and zero elsewhere; rank_* are this rank's. */
+typedef struct {
+  double t_comp, t_comm, t_total, t_gather, t_frame;
+  int64_t m_max, bytes_sent;
+  int stages;
+  int64_t rank_bytes_sent, rank_bytes_received;
+  double rank_t_comp, rank_t_comm;
+} sl_stats;
+
+/* Writes the last frame's statistics of `c` to `stats`, of which the caller passes the size
+ * (sizeof(sl_stats)), so that later fields added at the end never reach past an older caller's
+ * struct. Returns 0, or non-zero for a NULL argument. */
+int sl_get_stats(const sl_compositor* c, sl_stats* stats, size_t stats_size);
 
 /* The message of the last failed call on `c` ("" if none); valid until the next call on `c`. */
 const char* sl_error(const sl_compositor* c);

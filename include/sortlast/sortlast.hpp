@@ -23,7 +23,9 @@
 
 namespace sortlast::api {
 
-// The pixel formats, named as on the command line. Channels are interleaved per pixel.
+// The pixel formats, named as on the command line. Channels are interleaved per pixel. The
+// library's one list of formats (src/sortlast/image/pixel_format_table.hpp) is checked against
+// this enum when the library is built.
 enum class PixelFormat {
   rgba32,  // red, green, blue, opacity as float
   ga64,    // grey, opacity as double
@@ -40,6 +42,10 @@ std::size_t pixel_bytes(PixelFormat format);
 // "rgba32", "ga64", "ga32", "rgba8", "rgbaz32", and back; parse throws Error on any other name.
 std::string_view format_name(PixelFormat format);
 PixelFormat parse_pixel_format(std::string_view name);
+// Every pixel format, in enumerator order, and the NumPy name of a format's channel type
+// ("float32", "float64" or "uint8"), for bindings that derive their tables from these.
+std::span<const PixelFormat> pixel_formats();
+std::string_view channel_type(PixelFormat format);
 
 // What every failure of this API throws: a one-line message naming the input at fault.
 class Error : public std::runtime_error {
@@ -70,6 +76,18 @@ struct Options {
   // Empty: none (the result stays transparent where nothing was drawn). Otherwise one
   // premultiplied value per channel (0..1, also for rgba8), composited behind the result.
   std::vector<double> background = {};
+  // How the binary-swap schedules (bs*, bsi-*) run on a process count that is not a power of
+  // two: "telescope" (the rest composites apart, then joins) or "fold" (the rest first hands its
+  // images to neighbours). Other schedules take either and ignore it.
+  std::string remainder = "telescope";
+  // radixk-*: the k of each round, whose product must be the number of ranks (4, 2 for 8 ranks);
+  // empty: factors of at most 8. Refused with any other schedule.
+  std::vector<int> radix = {};
+  // How pixels travel between ranks: "native" (as they are), "half" (16-bit floats per channel)
+  // or "rgba8" (8 bits per channel). Compositing stays in the pixel format; only what is sent is
+  // rounded. rgbaz32 takes native only; rgba8 pixels take native or rgba8.
+  std::string wire = "native";
+  // The operator is not an option: "over" for the colour formats, depth for rgbaz32.
 };
 
 // The result of one frame: views into the compositor's own buffer (on a single rank without a
@@ -116,9 +134,10 @@ struct Stats {
 // fault, before any pixel is sent: nothing hangs, and the compositor stays usable.
 class Compositor {
  public:
-  // Throws Error (on every rank) for ranks that disagree on the arguments, a method the process
-  // count or image does not allow, an image whose bytes overflow 64 bits or exceed this machine's
-  // memory (checked before allocating), a negative size or a background of the wrong length.
+  // Throws Error (on every rank) for ranks that disagree on the arguments, a method, remainder,
+  // radix or wire format that is unknown or that the process count, format or image does not
+  // allow, an image whose bytes overflow 64 bits or exceed this machine's memory (checked before
+  // allocating), a negative size or a background of the wrong length.
   Compositor(MPI_Comm comm, std::int64_t width, std::int64_t height, PixelFormat format = PixelFormat::rgba32,
              Options options = {});
   // Takes a rank's part in making a compositor that it cannot make (its arguments are unusable,

@@ -24,20 +24,26 @@
 namespace sortlast::api {
 namespace {
 
-// The internal format of each public one (the two enums order their members differently).
-sortlast::PixelFormat internal_format(PixelFormat format) {
-  switch (format) {
-    case PixelFormat::rgba32: return sortlast::PixelFormat::rgba32;
-    case PixelFormat::ga64: return sortlast::PixelFormat::ga64;
-    case PixelFormat::ga32: return sortlast::PixelFormat::ga32;
-    case PixelFormat::rgba8: return sortlast::PixelFormat::rgba8;
-    case PixelFormat::rgbaz32: return sortlast::PixelFormat::rgbaz32;
-  }
-  throw Error("unknown pixel format " + std::to_string(static_cast<int>(format)));
+// The public enum is the library's table (image/pixel_format_table.hpp), value for value.
+#define SORTLAST_SAME_FORMAT(name, Type)                                                              \
+  static_assert(static_cast<int>(PixelFormat::name) == static_cast<int>(sortlast::PixelFormat::name), \
+                "api::PixelFormat::" #name " differs from the pixel format table");
+SORTLAST_PIXEL_FORMATS(SORTLAST_SAME_FORMAT)
+#undef SORTLAST_SAME_FORMAT
+
+#define SORTLAST_PUBLIC_FORMAT(name, Type) PixelFormat::name,
+constexpr PixelFormat kFormats[] = {SORTLAST_PIXEL_FORMATS(SORTLAST_PUBLIC_FORMAT)};
+#undef SORTLAST_PUBLIC_FORMAT
+
+bool known_format(PixelFormat format) {
+  return static_cast<int>(format) >= 0 && static_cast<int>(format) < kPixelFormatCount;
 }
 
-constexpr PixelFormat kFormats[] = {PixelFormat::rgba32, PixelFormat::ga64, PixelFormat::ga32, PixelFormat::rgba8,
-                                     PixelFormat::rgbaz32};
+// The internal format of a public one; throws Error for a value that is no format.
+sortlast::PixelFormat internal_format(PixelFormat format) {
+  if (!known_format(format)) throw Error("unknown pixel format " + std::to_string(static_cast<int>(format)));
+  return static_cast<sortlast::PixelFormat>(format);
+}
 
 // Runs `f`, turning any exception other than Error into an Error with the same message.
 template <class F>
@@ -117,17 +123,32 @@ std::array<AgreedField, 4> creation_fields(const Creation& c) {
            {"the method and options", c.method, nullptr, true}}};
 }
 
-// The hash of a compositor's method (canonical, so that aliases agree) and background.
-std::int64_t options_hash(const Options& options) {
-  std::string method;
+// `name` in canonical form by `parse` and `print` (so that aliases agree), or as given when it
+// does not parse (the rank then refuses, and its hash only has to differ).
+template <class Parse, class Print>
+std::string canonical(const std::string& name, Parse parse, Print print) {
   try {
-    method = method_name(parse_method(options.method));
+    return std::string(print(parse(name)));
   } catch (const std::exception&) {
-    method = options.method;
+    return name;
   }
-  const std::string_view background(reinterpret_cast<const char*>(options.background.data()),
-                                    options.background.size() * sizeof(double));
-  return agreement_hash(background, agreement_hash(method));
+}
+
+template <class T>
+std::string_view bytes_of(const std::vector<T>& values) {
+  return {reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T)};
+}
+
+// The hash of a compositor's options: method, remainder and wire format in canonical form, the
+// background and the radix. Text fields end in a zero byte, so that no two lists hash alike by
+// moving bytes between fields.
+std::int64_t options_hash(const Options& options) {
+  const std::string text =
+      canonical(options.method, parse_method, method_name) + '\0' +
+      canonical(options.remainder, parse_remainder, remainder_name) + '\0' +
+      canonical(options.wire, parse_wire_format, wire_format_name) + '\0' + std::to_string(options.radix.size()) +
+      '\0' + std::to_string(options.background.size()) + '\0';
+  return agreement_hash(bytes_of(options.background), agreement_hash(bytes_of(options.radix), agreement_hash(text)));
 }
 
 // Throws the agreed Error on every rank when `fields` or the ranks' errors do not agree.
@@ -145,8 +166,11 @@ std::string_view format_name(PixelFormat format) { return sortlast::format_name(
 PixelFormat parse_pixel_format(std::string_view name) {
   for (PixelFormat f : kFormats)
     if (format_name(f) == name) return f;
-  throw Error("unknown pixel format '" + std::string(name) + "' (expected rgba32, ga64, ga32, rgba8 or rgbaz32)");
+  throw Error("unknown pixel format '" + std::string(name) + "' (expected " + format_names() + ")");
 }
+
+std::span<const PixelFormat> pixel_formats() { return kFormats; }
+std::string_view channel_type(PixelFormat format) { return channel_type_name(internal_format(format)); }
 
 // The format-independent face of a compositor; Typed<P> is the one for pixels P. It is made on
 // a communicator that it owns only once the ranks have agreed to it (adopt), so that a compositor
@@ -262,9 +286,15 @@ class Typed final : public Compositor::Impl {
 
   std::string method() const override { return method_; }
 
-  // The internal options: the method, and the operator the pixel type takes (depth for rgbaz32).
+  // The internal options: the method, remainder, radix and wire format, and the operator the
+  // pixel type takes (depth for rgbaz32). Throws for an unknown name or a radix without radixk.
   static CompositeOptions internal_options(const Options& options) {
     CompositeOptions o{parse_method(options.method)};
+    o.remainder = parse_remainder(options.remainder);
+    o.wire = parse_wire_format(options.wire);
+    if (!options.radix.empty() && (o.method.serial || o.method.schedule != ScheduleKind::radix_k))
+      throw Error("a radix is for the radixk methods, not for method '" + method_name(o.method) + "'");
+    o.radix = options.radix;
     o.op = operator_of<P>;
     return o;
   }
@@ -340,8 +370,7 @@ namespace {
 // memory for its buffers.
 std::unique_ptr<Compositor::Impl> make_typed(Communicator& c, std::int64_t width, std::int64_t height,
                                              PixelFormat format, const Options& options, std::string& error) {
-  const bool known = std::find(std::begin(kFormats), std::end(kFormats), format) != std::end(kFormats);
-  if (!known) {
+  if (!known_format(format)) {
     error = "unknown pixel format " + std::to_string(static_cast<int>(format));
     return nullptr;
   }
@@ -349,15 +378,9 @@ std::unique_ptr<Compositor::Impl> make_typed(Communicator& c, std::int64_t width
   error = size_problem(width, height, name, pixel_bytes(format));
   if (!error.empty()) return nullptr;
   try {
-    // One case per public format (the hook for a new one, such as depth's rgbaz32: its case here,
-    // in internal_format and in the C and Python tables).
-    switch (format) {
-      case PixelFormat::rgba32: return std::make_unique<Typed<RGBA32>>(c, width, height, format, options);
-      case PixelFormat::ga64: return std::make_unique<Typed<GA64>>(c, width, height, format, options);
-      case PixelFormat::ga32: return std::make_unique<Typed<GA32>>(c, width, height, format, options);
-      case PixelFormat::rgba8: return std::make_unique<Typed<RGBA8>>(c, width, height, format, options);
-      case PixelFormat::rgbaz32: return std::make_unique<Typed<RGBAZ32>>(c, width, height, format, options);
-    }
+    return visit_format(internal_format(format), [&](auto pixel) -> std::unique_ptr<Compositor::Impl> {
+      return std::make_unique<Typed<decltype(pixel)>>(c, width, height, format, options);
+    });
   } catch (const std::bad_alloc&) {
     error = size_text(width, height, name, double(width) * double(height) * double(pixel_bytes(format))) +
             " and more for the compositor's buffers, which this rank could not allocate";
@@ -400,13 +423,11 @@ void Compositor::refuse(std::string_view reason) {
 
 namespace {
 
-// The channel type of each format, for the typed overloads' checks.
+// Whether T is the channel type of `format`, for the typed overloads' checks.
 template <class T>
 bool holds(PixelFormat format) {
-  if constexpr (std::is_same_v<T, float>)
-    return format == PixelFormat::rgba32 || format == PixelFormat::ga32 || format == PixelFormat::rgbaz32;
-  else if constexpr (std::is_same_v<T, double>) return format == PixelFormat::ga64;
-  else return format == PixelFormat::rgba8;
+  return visit_format(internal_format(format),
+                      [](auto pixel) { return std::is_same_v<typename decltype(pixel)::channel_type, T>; });
 }
 
 // Why `pixels` are not an image of `c` ("" when they are).

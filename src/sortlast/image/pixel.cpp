@@ -5,22 +5,26 @@
 namespace sortlast {
 
 std::string_view format_name(PixelFormat format) {
-  switch (format) {
-    case PixelFormat::ga64: return "ga64";
-    case PixelFormat::rgba32: return "rgba32";
-    case PixelFormat::ga32: return "ga32";
-    case PixelFormat::rgba8: return "rgba8";
-    case PixelFormat::rgbaz32: return "rgbaz32";
-  }
+#define SORTLAST_FORMAT_NAME(name, Type) \
+  case PixelFormat::name: return #name;
+  switch (format) { SORTLAST_PIXEL_FORMATS(SORTLAST_FORMAT_NAME) }
+#undef SORTLAST_FORMAT_NAME
   return "?";
 }
 
+std::string format_names() {
+  std::string names;
+  for (int i = 0; i < kPixelFormatCount; ++i) {
+    if (i > 0) names += i + 1 == kPixelFormatCount ? " or " : ", ";
+    names += format_name(kPixelFormats[i]);
+  }
+  return names;
+}
+
 PixelFormat parse_format(std::string_view name) {
-  for (PixelFormat f : {PixelFormat::ga64, PixelFormat::rgba32, PixelFormat::ga32, PixelFormat::rgba8,
-                        PixelFormat::rgbaz32})
+  for (PixelFormat f : kPixelFormats)
     if (format_name(f) == name) return f;
-  throw std::invalid_argument("unknown pixel format '" + std::string(name) +
-                              "' (expected ga64, rgba32, ga32, rgba8 or rgbaz32)");
+  throw std::invalid_argument("unknown pixel format '" + std::string(name) + "' (expected " + format_names() + ")");
 }
 
 std::size_t format_bytes(PixelFormat format) {
@@ -29,6 +33,15 @@ std::size_t format_bytes(PixelFormat format) {
 
 int format_channels(PixelFormat format) {
   return visit_format(format, [](auto p) { return decltype(p)::channels; });
+}
+
+std::string_view channel_type_name(PixelFormat format) {
+  return visit_format(format, [](auto p) -> std::string_view {
+    using T = typename decltype(p)::channel_type;
+    if constexpr (std::is_same_v<T, double>) return "float64";
+    else if constexpr (std::is_same_v<T, float>) return "float32";
+    else return "uint8";
+  });
 }
 
 std::string_view operator_name(Operator op) {

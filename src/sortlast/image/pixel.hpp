@@ -16,6 +16,8 @@
 #include <string_view>
 #include <type_traits>
 
+#include "sortlast/image/pixel_format_table.hpp"
+
 namespace sortlast {
 
 // A pixel of N channels of type T; channel N-1 is the opacity.
@@ -53,20 +55,37 @@ struct RGBAZ32 {
 };
 static_assert(sizeof(RGBAZ32) == 20);
 
-enum class PixelFormat { ga64, rgba32, ga32, rgba8, rgbaz32 };
+#define SORTLAST_FORMAT_ENUMERATOR(name, Type) name,
+enum class PixelFormat { SORTLAST_PIXEL_FORMATS(SORTLAST_FORMAT_ENUMERATOR) };
+#undef SORTLAST_FORMAT_ENUMERATOR
+
+#define SORTLAST_FORMAT_ONE(name, Type) +1
+inline constexpr int kPixelFormatCount = 0 SORTLAST_PIXEL_FORMATS(SORTLAST_FORMAT_ONE);
+#undef SORTLAST_FORMAT_ONE
+
+// Every format, in enumerator order.
+#define SORTLAST_FORMAT_VALUE(name, Type) PixelFormat::name,
+inline constexpr PixelFormat kPixelFormats[] = {SORTLAST_PIXEL_FORMATS(SORTLAST_FORMAT_VALUE)};
+#undef SORTLAST_FORMAT_VALUE
 
 // The user-facing name of a format ("ga64", ...), and the reverse; parse throws on an unknown name.
 std::string_view format_name(PixelFormat format);
 PixelFormat parse_format(std::string_view name);
+// Every format's name in enumerator order, for messages: "rgba32, ga64, ga32, rgba8 or rgbaz32".
+std::string format_names();
 std::size_t format_bytes(PixelFormat format);
 int format_channels(PixelFormat format);
+// The NumPy name of a format's channel type: "float32", "float64" or "uint8".
+std::string_view channel_type_name(PixelFormat format);
 
 template <class P> struct FormatOf;
-template <> struct FormatOf<GA64> { static constexpr PixelFormat value = PixelFormat::ga64; };
-template <> struct FormatOf<RGBA32> { static constexpr PixelFormat value = PixelFormat::rgba32; };
-template <> struct FormatOf<GA32> { static constexpr PixelFormat value = PixelFormat::ga32; };
-template <> struct FormatOf<RGBA8> { static constexpr PixelFormat value = PixelFormat::rgba8; };
-template <> struct FormatOf<RGBAZ32> { static constexpr PixelFormat value = PixelFormat::rgbaz32; };
+#define SORTLAST_FORMAT_OF(name, Type) \
+  template <>                          \
+  struct FormatOf<Type> {              \
+    static constexpr PixelFormat value = PixelFormat::name; \
+  };
+SORTLAST_PIXEL_FORMATS(SORTLAST_FORMAT_OF)
+#undef SORTLAST_FORMAT_OF
 
 // How two pixels combine: `over` in visibility order (the colour formats), or `depth`, where the
 // nearer fragment wins and the order only breaks ties (rgbaz32). Each format has exactly one.
@@ -91,14 +110,11 @@ void check_operator(Operator op, PixelFormat format);
 // run-time format choice.
 template <class F>
 decltype(auto) visit_format(PixelFormat format, F&& f) {
-  switch (format) {
-    case PixelFormat::ga64: return f(GA64{});
-    case PixelFormat::rgba32: return f(RGBA32{});
-    case PixelFormat::ga32: return f(GA32{});
-    case PixelFormat::rgba8: return f(RGBA8{});
-    case PixelFormat::rgbaz32: return f(RGBAZ32{});
-  }
-  return f(GA64{});
+#define SORTLAST_FORMAT_CASE(name, Type) \
+  case PixelFormat::name: return f(Type{});
+  switch (format) { SORTLAST_PIXEL_FORMATS(SORTLAST_FORMAT_CASE) }
+#undef SORTLAST_FORMAT_CASE
+  return f(RGBA32{});
 }
 
 namespace detail {
