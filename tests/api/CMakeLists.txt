@@ -28,6 +28,20 @@ foreach(p 2 3 4 5)
   endforeach()
 endforeach()
 
+# The options beyond the method (radix, remainder, wire, kept distributed) and the statistics, in
+# C++ and C: each changes what it should; bad values are refused on every rank alike.
+add_executable(api_options_cpp ${CMAKE_CURRENT_SOURCE_DIR}/options_test.cpp)
+target_link_libraries(api_options_cpp PRIVATE sortlast::sortlast sortlast_warnings)
+add_executable(api_options_c ${CMAKE_CURRENT_SOURCE_DIR}/options_c.c)
+set_target_properties(api_options_c PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_link_libraries(api_options_c PRIVATE sortlast::sortlast m sortlast_warnings)
+foreach(p 2 3 4 5)
+  foreach(lang c cpp)
+    add_test(NAME api.options_${lang}.np${p} COMMAND ${SORTLAST_MPIRUN} -n ${p} $<TARGET_FILE:api_options_${lang}>)
+    set_tests_properties(api.options_${lang}.np${p} PROPERTIES TIMEOUT 120 LABELS "mpi;mpi_small")
+  endforeach()
+endforeach()
+
 # examples/embed as a project of its own: against `cmake --install` into a prefix in this build
 # tree (find_package), and with sortlast's sources (add_subdirectory). Each configures, builds and
 # runs both programs under mpirun.
