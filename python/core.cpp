@@ -18,15 +18,14 @@ namespace sl = sortlast::api;
 namespace {
 
 // NumPy's dtype for the channels of `format`.
-py::dtype channel_dtype(sl::PixelFormat format) {
-  switch (format) {
-    case sl::PixelFormat::rgba32:
-    case sl::PixelFormat::rgbaz32:
-    case sl::PixelFormat::ga32: return py::dtype::of<float>();
-    case sl::PixelFormat::ga64: return py::dtype::of<double>();
-    case sl::PixelFormat::rgba8: return py::dtype::of<std::uint8_t>();
-  }
-  throw sl::Error("unknown pixel format");
+py::dtype channel_dtype(sl::PixelFormat format) { return py::dtype(std::string(sl::channel_type(format))); }
+
+// Every pixel format as the library lists them: name -> (channels, NumPy dtype name).
+py::dict formats() {
+  py::dict table;
+  for (sl::PixelFormat f : sl::pixel_formats())
+    table[py::str(std::string(sl::format_name(f)))] = py::make_tuple(sl::channels(f), std::string(sl::channel_type(f)));
+  return table;
 }
 
 // What `value` is, for a message: "a list", "an array of shape (16, 25, 4) and dtype float64".
@@ -48,9 +47,10 @@ class PyCompositor {
   // A compositor on the communicator whose Fortran handle is `comm_f`; collective. A rank whose
   // arguments are unusable refuses it, so that every rank raises the same Error.
   PyCompositor(std::int64_t comm_f, const py::object& width, const py::object& height, const std::string& format,
-               const std::string& method, std::optional<std::vector<double>> background)
+               const std::string& method, std::optional<std::vector<double>> background, const py::object& remainder,
+               const py::object& radix, const py::object& wire)
       : compositor_(make(MPI_Comm_f2c(static_cast<MPI_Fint>(comm_f)), width, height, format, method,
-                         background.value_or(std::vector<double>{}))) {}
+                         background.value_or(std::vector<double>{}), remainder, radix, wire)) {}
 
   // Takes this rank's part in making a compositor with the others while refusing it for `reason`.
   [[noreturn]] static void refuse_creation(std::int64_t comm_f, const std::string& reason) {
@@ -58,8 +58,10 @@ class PyCompositor {
   }
 
   // Composites `image` (H, W, C) collectively; returns the result as a new array on `root`, None
-  // elsewhere. An image, order or root that this rank cannot use is refused on every rank alike.
-  py::object composite(const py::object& image, const py::object& order, const py::object& root_object) {
+  // elsewhere; or, kept distributed, (piece, region) on every rank. An image, order, root or
+  // keep_distributed that this rank cannot use is refused on every rank alike.
+  py::object composite(const py::object& image, const py::object& order, const py::object& root_object,
+                       const py::object& keep_object) {
     const sl::PixelFormat format = compositor_.format();
     const int channels = sl::channels(format);
     const py::dtype dtype = channel_dtype(format);
@@ -88,6 +90,9 @@ class PyCompositor {
     } catch (const py::cast_error&) {
       if (problem.empty()) problem = "the root must be a rank (an int), got " + what_is(root_object);
     }
+    bool keep = false;
+    if (py::isinstance<py::bool_>(keep_object)) keep = keep_object.cast<bool>();
+    else if (problem.empty()) problem = "keep_distributed must be True or False, got " + what_is(keep_object);
     if (!problem.empty()) {
       py::gil_scoped_release unlocked;
       compositor_.refuse(problem);
@@ -99,8 +104,9 @@ class PyCompositor {
     sl::Frame frame;
     {
       py::gil_scoped_release unlocked;
-      frame = compositor_.composite(pixels.data(), ranks, {root, false});
+      frame = compositor_.composite(pixels.data(), ranks, {root, keep});
     }
+    if (keep) return distributed(frame, dtype, channels);
     if (compositor_.rank() != root) return py::none();
     py::array out(dtype, std::vector<py::ssize_t>{compositor_.height(), compositor_.width(), channels});
     if (!frame.pixels.empty()) std::memcpy(out.mutable_data(), frame.pixels.data(), frame.pixels.size());
@@ -116,6 +122,7 @@ class PyCompositor {
     d["t_comm"] = s.t_comm;
     d["t_total"] = s.t_total;
     d["t_gather"] = s.t_gather;
+    d["t_frame"] = s.t_frame;
     d["m_max"] = s.m_max;
     d["bytes_sent"] = s.bytes_sent;
     d["stages"] = s.stages;
@@ -130,8 +137,40 @@ class PyCompositor {
   const sl::Compositor& get() const { return compositor_; }
 
  private:
+  // (piece, region) of a frame kept distributed: the pixels of the region's rectangle as a new
+  // (y1 - y0, x1 - x0, C) array, those outside this rank's piece (stride > 1) zero, and the
+  // region as a dict of x0, y0, x1, y1, phase, stride.
+  static py::tuple distributed(const sl::Frame& frame, const py::dtype& dtype, int channels) {
+    const sl::Region& r = frame.region;
+    const py::ssize_t rows = r.y1 - r.y0, columns = r.x1 - r.x0;
+    py::array piece(dtype, std::vector<py::ssize_t>{rows, columns, channels});
+    const std::size_t pixel = static_cast<std::size_t>(dtype.itemsize()) * static_cast<std::size_t>(channels);
+    auto* out = static_cast<std::byte*>(piece.mutable_data());
+    std::memset(out, 0, static_cast<std::size_t>(rows * columns) * pixel);
+    for (std::int64_t y = r.y0; y < r.y1; ++y) {
+      const std::byte* row = frame.pixels.data() + static_cast<std::size_t>(y * frame.width) * pixel;
+      std::byte* to = out + static_cast<std::size_t>((y - r.y0) * columns) * pixel;
+      if (r.stride == 1) {
+        std::memcpy(to, row + static_cast<std::size_t>(r.x0) * pixel, static_cast<std::size_t>(columns) * pixel);
+        continue;
+      }
+      for (std::int64_t x = r.x0; x < r.x1; ++x)
+        if ((y * frame.width + x) % r.stride == r.phase)
+          std::memcpy(to + static_cast<std::size_t>(x - r.x0) * pixel, row + static_cast<std::size_t>(x) * pixel, pixel);
+    }
+    py::dict region;
+    region["x0"] = r.x0;
+    region["y0"] = r.y0;
+    region["x1"] = r.x1;
+    region["y1"] = r.y1;
+    region["phase"] = r.phase;
+    region["stride"] = r.stride;
+    return py::make_tuple(std::move(piece), std::move(region));
+  }
+
   static sl::Compositor make(MPI_Comm comm, const py::object& width, const py::object& height,
-                             const std::string& format, const std::string& method, std::vector<double> background) {
+                             const std::string& format, const std::string& method, std::vector<double> background,
+                             const py::object& remainder, const py::object& radix, const py::object& wire) {
     std::int64_t w = 0, h = 0;
     try {
       w = width.cast<std::int64_t>();
@@ -146,7 +185,19 @@ class PyCompositor {
     } catch (const sl::Error& e) {
       sl::Compositor::refuse_creation(comm, e.what());
     }
-    return sl::Compositor(comm, w, h, f, sl::Options{method, std::move(background)});
+    sl::Options options{method, std::move(background)};
+    if (!py::isinstance<py::str>(remainder))
+      sl::Compositor::refuse_creation(comm, "remainder must be a str (\"telescope\" or \"fold\"), got " + what_is(remainder));
+    if (!py::isinstance<py::str>(wire))
+      sl::Compositor::refuse_creation(comm, "wire must be a str (\"native\", \"half\" or \"rgba8\"), got " + what_is(wire));
+    options.remainder = remainder.cast<std::string>();
+    options.wire = wire.cast<std::string>();
+    try {
+      if (!radix.is_none()) options.radix = radix.cast<std::vector<int>>();
+    } catch (const py::cast_error&) {
+      sl::Compositor::refuse_creation(comm, "radix must be a sequence of ints or None, got " + what_is(radix));
+    }
+    return sl::Compositor(comm, w, h, f, std::move(options));
   }
 
   sl::Compositor compositor_;
@@ -158,14 +209,16 @@ class PyCompositor {
 PYBIND11_MODULE(_core, m) {
   m.doc() = "sortlast's compositing library (use the sortlast package, not this module)";
   py::register_exception<sl::Error>(m, "Error", PyExc_ValueError);
+  m.def("formats", &formats, "Every pixel format: name -> (channels, NumPy dtype name)");
   py::class_<PyCompositor>(m, "Compositor")
       .def(py::init<std::int64_t, const py::object&, const py::object&, const std::string&, const std::string&,
-                    std::optional<std::vector<double>>>(),
+                    std::optional<std::vector<double>>, const py::object&, const py::object&, const py::object&>(),
            py::arg("comm_f"), py::arg("width"), py::arg("height"), py::arg("format"), py::arg("method"),
-           py::arg("background") = py::none())
+           py::arg("background") = py::none(), py::arg("remainder") = "telescope", py::arg("radix") = py::none(),
+           py::arg("wire") = "native")
       .def_static("refuse_creation", &PyCompositor::refuse_creation, py::arg("comm_f"), py::arg("reason"))
       .def("composite", &PyCompositor::composite, py::arg("image"), py::arg("order") = py::none(),
-           py::arg("root") = 0)
+           py::arg("root") = 0, py::arg("keep_distributed") = false)
       .def_property_readonly("stats", &PyCompositor::stats)
       .def_property_readonly("width", [](const PyCompositor& c) { return c.get().width(); })
       .def_property_readonly("height", [](const PyCompositor& c) { return c.get().height(); })

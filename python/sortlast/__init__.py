@@ -13,17 +13,13 @@ order and returns the result on the root rank.
 
 from ._core import Error
 from ._core import Compositor as _CoreCompositor
+from ._core import formats as _formats
 
 __all__ = ["Compositor", "composite", "Error", "FORMATS", "format_of"]
 
-# Pixel formats: name -> (channels, NumPy dtype name).
-FORMATS = {
-    "rgba32": (4, "float32"),
-    "ga64": (2, "float64"),
-    "ga32": (2, "float32"),
-    "rgba8": (4, "uint8"),
-    "rgbaz32": (5, "float32"),  # RGBA + depth, composited by depth (nearest wins; no order needed)
-}
+# Pixel formats: name -> (channels, NumPy dtype name), from the library's one table. rgbaz32 is
+# RGBA + depth, composited by depth (the nearest fragment wins; no order needed).
+FORMATS = _formats()
 
 # Arrays with no format of their own, composited through the float32 format of as many channels
 # (one conversion each way; the result has the input's dtype).
@@ -36,10 +32,11 @@ def format_of(image):
     for name, (channels, type_name) in FORMATS.items():
         if len(shape) == 3 and shape[2] == channels and dtype == type_name:
             return name
-    raise ValueError(
-        f"image of shape {tuple(shape)} and dtype {dtype} is no pixel format: expected (H, W, 4) float32 "
-        "or uint8, (H, W, 2) float32 or float64, or (H, W, 5) float32 (RGBA + depth)"
-    )
+    kinds = {}
+    for channels, type_name in FORMATS.values():
+        kinds.setdefault(channels, []).append(type_name)
+    expected = ", ".join(f"(H, W, {c}) {' or '.join(types)}" for c, types in sorted(kinds.items()))
+    raise ValueError(f"image of shape {tuple(shape)} and dtype {dtype} is no pixel format: expected {expected}")
 
 
 def _handle(comm):
@@ -57,21 +54,31 @@ class Compositor:
     """A compositor of width x height images of one format on `comm`, reused across frames.
 
     Made collectively (every rank with the same arguments). `background`, if given, is one
-    premultiplied value per channel composited behind the result.
+    premultiplied value per channel composited behind the result. `remainder` ("telescope" or
+    "fold") is how binary-swap runs on a process count that is not a power of two; `radix`, for
+    the radixk methods, the k of each round (their product the number of ranks; None: a
+    default); `wire` ("native", "half" or "rgba8") how pixels travel between ranks, compositing
+    staying in `format`. A bad or differing value on any rank raises the same Error on every rank.
     """
 
-    def __init__(self, comm, width, height, format="rgba32", method="bsbrc", background=None):
-        self._core = _CoreCompositor(_handle(comm), width, height, str(format), str(method), background)
+    def __init__(self, comm, width, height, format="rgba32", method="bsbrc", background=None,
+                 remainder="telescope", radix=None, wire="native"):
+        self._core = _CoreCompositor(_handle(comm), width, height, str(format), str(method), background,
+                                     remainder, radix, wire)
 
-    def composite(self, image, order=None, root=0):
+    def composite(self, image, order=None, root=0, keep_distributed=False):
         """Composites this rank's (H, W, C) array with every other rank's, collectively.
 
         `order` lists the ranks front to back (None: rank order). Returns a new array on `root`
-        (of shape (0, 0, C) for a 0 x 0 compositor) and None elsewhere. A C-contiguous array of
-        the format's dtype is read without a copy. A bad image, order or root on any rank raises
-        the same Error on every rank.
+        (of shape (0, 0, C) for a 0 x 0 compositor) and None elsewhere. With keep_distributed,
+        nothing is gathered: every rank gets (piece, region), region a dict of x0, y0, x1, y1,
+        phase, stride and piece the (y1 - y0, x1 - x0, C) pixels of its rectangle, of which those
+        whose index y * width + x is congruent to phase modulo stride are this rank's part of the
+        result (the others are zero). A C-contiguous array of the format's dtype is read without
+        a copy. A bad image, order, root or keep_distributed on any rank raises the same Error on
+        every rank.
         """
-        return self._core.composite(image, order, root)
+        return self._core.composite(image, order, root, keep_distributed)
 
     @property
     def stats(self):

@@ -80,6 +80,15 @@ if(_python_ready EQUAL 0)
                          ENVIRONMENT SORTLAST_PYTESTS=python/tests/test_agreement.py
                          RESOURCE_LOCK sortlast_python_venv COST 60)
   endforeach()
+  # The options, kept-distributed pieces and statistics (python/tests/test_options.py).
+  foreach(p 2 3 4 5)
+    add_test(NAME api.python_options.np${p}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python_test.sh ${SORTLAST_PYTHON} ${PROJECT_SOURCE_DIR}
+                     ${CMAKE_CURRENT_BINARY_DIR}/python ${p} ${SORTLAST_MPIRUN})
+    set_tests_properties(api.python_options.np${p} PROPERTIES TIMEOUT 900 LABELS "mpi;mpi_small" SKIP_RETURN_CODE 77
+                         ENVIRONMENT SORTLAST_PYTESTS=python/tests/test_options.py
+                         RESOURCE_LOCK sortlast_python_venv COST 60)
+  endforeach()
 else()
   message(STATUS "Python tests not registered: ${SORTLAST_PYTHON} lacks one of venv, ensurepip, numpy, mpi4py, pytest")
 endif()
