@@ -23,6 +23,15 @@ struct Outgoing {
   std::span<const std::byte> data;
 };
 
+// Bytes laid out in memory as `count` blocks of `block_bytes`, block i starting `stride_bytes`
+// after block i - 1 (the rows of a rectangle of an image, or every stride-th pixel).
+struct StridedBytes {
+  std::size_t block_bytes = 0;
+  std::size_t stride_bytes = 0;
+  std::size_t count = 0;
+  std::size_t bytes() const { return block_bytes * count; }
+};
+
 class Communicator {
  public:
   virtual ~Communicator() = default;
@@ -80,6 +89,12 @@ class Communicator {
   // Starts receiving one message of at most buffer.size() bytes from `peer` into `buffer`. A
   // longer message is an error of the sender (MPI ends the job rather than truncate).
   virtual RequestHandle post_receive(int peer, std::span<std::byte> buffer, int tag) = 0;
+  // As post_send and post_receive for a message laid out as `layout` from `first` on, moved in
+  // place (the sender packs nothing, the receiver unpacks nothing). A strided send must be
+  // received by a strided receive of the same total length; the receive completes with the
+  // bytes that arrived, fewer than layout.bytes() when the sender sent fewer.
+  virtual RequestHandle post_send_strided(int peer, const std::byte* first, const StridedBytes& layout, int tag) = 0;
+  virtual RequestHandle post_receive_strided(int peer, std::byte* first, const StridedBytes& layout, int tag) = 0;
   // Blocks until one of `requests` (entries kNoRequest are skipped) completes; returns which, and
   // sets that entry to kNoRequest. Returns index kNoneCompleted when no entry is pending.
   virtual Completion wait_any(std::span<RequestHandle> requests) = 0;

@@ -48,7 +48,9 @@ class MpiCommunicator final : public Communicator {
   ~MpiCommunicator() override {
     int finalized = 0;
     MPI_Finalized(&finalized);
-    if (!finalized) MPI_Comm_free(&comm_);
+    if (finalized) return;
+    for (CachedType& t : types_) MPI_Type_free(&t.type);
+    MPI_Comm_free(&comm_);
   }
 
   int rank() const override { return rank_; }
@@ -174,6 +176,26 @@ class MpiCommunicator final : public Communicator {
     return h;
   }
 
+  RequestHandle post_send_strided(int peer, const std::byte* first, const StridedBytes& layout, int tag) override {
+    const RequestHandle h = new_operation(false, peer, tag, layout.bytes());
+    Operation& op = ops_[static_cast<std::size_t>(h)];
+    op.send_data = first;
+    op.strided = true;
+    op.layout = layout;
+    post_piece(h);
+    return h;
+  }
+
+  RequestHandle post_receive_strided(int peer, std::byte* first, const StridedBytes& layout, int tag) override {
+    const RequestHandle h = new_operation(true, peer, tag, layout.bytes());
+    Operation& op = ops_[static_cast<std::size_t>(h)];
+    op.receive_data = first;
+    op.strided = true;
+    op.layout = layout;
+    post_piece(h);
+    return h;
+  }
+
   Completion wait_any(std::span<RequestHandle> requests) override { return complete_any(requests, true); }
   Completion test_any(std::span<RequestHandle> requests) override { return complete_any(requests, false); }
 
@@ -250,7 +272,74 @@ class MpiCommunicator final : public Communicator {
     std::size_t size = 0;   // a send's length; a receive's capacity
     std::size_t done = 0;   // bytes moved by completed pieces
     std::size_t piece = 0;  // the length of the piece in flight (sends)
+    // A strided message moves in pieces of whole blocks, as many as fit the chunk (or, for a
+    // block longer than the chunk, one block in pieces of the chunk): both sides know the layout,
+    // so they cut it alike, and it ends after its last block (or a piece that came short).
+    bool strided = false;
+    StridedBytes layout;
+    std::size_t block = 0;         // the first block of the piece in flight
+    std::size_t block_offset = 0;  // where in that block the piece starts (blocks beyond the chunk)
+    std::size_t piece_blocks = 0;  // whole blocks in the piece in flight (0: part of one block)
   };
+
+  // A committed type of `blocks` blocks of layout `l`, made once and kept for the next frames.
+  struct CachedType {
+    std::size_t block_bytes, stride_bytes, blocks;
+    MPI_Datatype type;
+  };
+  MPI_Datatype strided_type(const StridedBytes& l, std::size_t blocks) {
+    for (const CachedType& t : types_)
+      if (t.block_bytes == l.block_bytes && t.stride_bytes == l.stride_bytes && t.blocks == blocks) return t.type;
+    MPI_Datatype type = MPI_DATATYPE_NULL;
+    check(MPI_Type_create_hvector(as_int(blocks), as_int(l.block_bytes), static_cast<MPI_Aint>(l.stride_bytes), MPI_BYTE,
+                                  &type),
+          "MPI_Type_create_hvector");
+    check(MPI_Type_commit(&type), "MPI_Type_commit");
+    types_.push_back({l.block_bytes, l.stride_bytes, blocks, type});
+    return type;
+  }
+
+  void post_strided_piece(RequestHandle h) {
+    Operation& op = ops_[static_cast<std::size_t>(h)];
+    const StridedBytes& l = op.layout;
+    std::size_t offset = op.block * l.stride_bytes + op.block_offset;
+    MPI_Datatype type = MPI_BYTE;
+    int count = 0;
+    op.piece_blocks = 0;
+    if (op.block < l.count && l.block_bytes > chunk_) {
+      op.piece = std::min(chunk_, l.block_bytes - op.block_offset);
+      count = as_int(op.piece);
+    } else if (op.block < l.count) {
+      op.piece_blocks = std::min(chunk_ / std::max<std::size_t>(l.block_bytes, 1), l.count - op.block);
+      op.piece = op.piece_blocks * l.block_bytes;
+      if (l.stride_bytes == l.block_bytes || op.piece_blocks == 1) {
+        count = as_int(op.piece);
+      } else {
+        type = strided_type(l, op.piece_blocks);
+        count = 1;
+      }
+    } else {
+      op.piece = 0;  // an empty message still travels, as one empty piece
+      offset = 0;
+    }
+    MPI_Request* request = &active_[static_cast<std::size_t>(h)];
+    if (op.receive)
+      check(MPI_Irecv(op.receive_data + offset, count, type, op.peer, op.tag, comm_, request), "MPI_Irecv");
+    else
+      check(MPI_Isend(op.send_data + offset, count, type, op.peer, op.tag, comm_, request), "MPI_Isend");
+  }
+
+  // After a strided piece of `moved` bytes: whether the message is complete.
+  bool strided_piece_done(Operation& op, std::size_t moved) {
+    if (moved < op.piece || op.block >= op.layout.count) return true;
+    if (op.piece_blocks > 0) {
+      op.block += op.piece_blocks;
+    } else if ((op.block_offset += moved) == op.layout.block_bytes) {
+      op.block_offset = 0;
+      ++op.block;
+    }
+    return op.block >= op.layout.count;
+  }
 
   RequestHandle new_operation(bool receive, int peer, int tag, std::size_t size) {
     RequestHandle h;
@@ -274,6 +363,7 @@ class MpiCommunicator final : public Communicator {
 
   void post_piece(RequestHandle h) {
     Operation& op = ops_[static_cast<std::size_t>(h)];
+    if (op.strided) return post_strided_piece(h);
     op.piece = std::min(chunk_, op.size - op.done);
     MPI_Request* request = &active_[static_cast<std::size_t>(h)];
     if (op.receive)
@@ -312,7 +402,7 @@ class MpiCommunicator final : public Communicator {
       moved = static_cast<std::size_t>(count);
     }
     op.done += moved;
-    if (moved < chunk_) op.complete = true;
+    if (op.strided ? strided_piece_done(op, moved) : moved < chunk_) op.complete = true;
     else post_piece(h);
   }
 
@@ -323,6 +413,7 @@ class MpiCommunicator final : public Communicator {
   std::vector<Operation> ops_;       // indexed by handle
   std::vector<MPI_Request> active_;  // active_[h]: the piece in flight of ops_[h], or null
   std::vector<RequestHandle> free_ops_;
+  std::vector<CachedType> types_;
 };
 
 }  // namespace

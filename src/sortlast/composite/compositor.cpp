@@ -1,7 +1,6 @@
-// The MPI driver: a compositor that lives across frames. Each frame carries out this rank's plan
-// with a RankCompositor, overlapping each round's messages with the pixel work (receives posted
-// at once, sends encoded and posted one by one, each received message combined as soon as it
-// and those before it in plan order have arrived), then gathers the pieces, sparse, on the root.
+// The MPI driver: a compositor that lives across frames. Each frame starts this rank's
+// RankCompositor on the caller's pixels where they lie, runs the rounds (RoundDriver), moves the
+// pieces in place to the root (PieceGatherer) and gathers the statistics (StatisticsGather).
 #include "sortlast/composite/compositor.hpp"
 
 #include <algorithm>
@@ -10,10 +9,11 @@
 #include <optional>
 #include <stdexcept>
 
-#include "sortlast/composite/fault_injection.hpp"
-#include "sortlast/composite/gather.hpp"
+#include "sortlast/composite/piece_gatherer.hpp"
 #include "sortlast/composite/rank_compositor.hpp"
+#include "sortlast/composite/round_driver.hpp"
 #include "sortlast/composite/serial_reference.hpp"
+#include "sortlast/composite/statistics_gather.hpp"
 #include "sortlast/composite/wire_pixel.hpp"
 
 namespace sortlast {
@@ -31,14 +31,6 @@ class FrameEngine {
 };
 
 namespace {
-
-constexpr int kRoundTagBase = 1000;
-constexpr int kGatherTag = 900;
-constexpr int kStatsTag = 901;
-using RequestHandle = Communicator::RequestHandle;
-
-// Receive storage that is not written when it grows: the pages are touched first by MPI.
-using ReceiveBuffer = std::vector<std::byte, ZeroedAllocator<std::byte>>;
 
 void check_order(std::span<const int> order, int ranks) { positions_of(order, ranks); }
 
@@ -83,13 +75,6 @@ Rect bounds_of(const P* pixels, std::int64_t width, std::int64_t height) {
   }
   const Rect r{x0, y0, x1, y1};
   return r.empty() ? Rect{} : r;
-}
-
-template <class P>
-void clear_span(P* pixels, const Span& s) {
-  if (s.step == 1) std::fill(pixels + s.start, pixels + s.start + s.count, P{});
-  else
-    for (std::int64_t i = 0; i < s.count; ++i) pixels[s.start + i * s.step] = P{};
 }
 
 // Makes `image` equal to `pixels` (whose non-blank pixels lie in `bounds`) writing only the
@@ -147,20 +132,24 @@ class WireEngine final : public FrameEngine<P> {
     const bool alone = ranks == 1 && adopted == nullptr && operator_of<P> != Operator::depth;
     if (alone) rank_->start_frame(image_.bounds(), 0);
     else load(adopted, pixels);
-    run_rounds();
+    rounds_.run(comm_, *rank_);
+    rank_->finish_frame();
     RankStats& stats = rank_->stats();
-    Rect final_dirty = rank_->dirty();
+    PixelPasses& passes = rank_->passes();
+    passes.bounds_scanned += bounds_scanned_;
+    passes.copied_in += loaded_;
+    passes.cleared += cleared_;
+    // A reordered plan's piece goes back to image order on its own rank, all ranks at once, so
+    // that the gather and a piece kept where it is are as without reordering.
+    Rect final_dirty = reordered_ ? restore_piece() : rank_->dirty();
     const bool gathering = !target.keep_distributed && ranks > 1;
-    // A reordered plan gathers the pieces as ranges of the reordered row and restores the image
-    // order once, on the root; a piece kept where it is is restored by its rank.
-    if (reordered_ && !gathering) final_dirty = restore_piece();
     Stopwatch gather_clock;
-    if (gathering && reordered_) gather_reordered(target.root, final_dirty);
-    else if (gathering) gather(target.root, final_dirty);
+    if (gathering) gatherer_.gather(comm_, target.root, image_, reordered_ ? image_.bounds() : rank_->bounds(), final_dirty,
+                                    passes);
     stats.t_gather = gathering ? gather_clock.lap() : 0.0;
     stats.t_frame = frame_clock.lap();
     dirty_ = final_dirty;
-    gather_stats(target.root);
+    statistics_.gather(comm_, target.root, stats);
 
     frame_.width = width_;
     frame_.height = height_;
@@ -168,9 +157,10 @@ class WireEngine final : public FrameEngine<P> {
     frame_.image = !target.keep_distributed && me == target.root ? frame_.pixels : std::span<const P>();
     frame_.piece = target.keep_distributed || me != target.root ? plan_.plan.result : whole_image(width_, height_);
     frame_.stats = stats;
+    frame_.passes = passes;
     if (me == target.root) {
-      frame_.all = all_;
-      frame_.summary = summarize(all_);
+      frame_.all = statistics_.all();
+      frame_.summary = summarize(frame_.all);
       frame_.t_frame = frame_.summary.t_frame;
     } else {
       frame_.all.clear();
@@ -199,35 +189,6 @@ class WireEngine final : public FrameEngine<P> {
     plan_ = plan_for_rank(options_, ranks, me, width_, height_, FormatOf<P>::value, order);
     order_ = order;
     const EncodingKind kind = options_.method.encoding;
-    std::size_t most_receives = 0, most_sends = 0;
-    for (const Round& r : plan_.plan.rounds) {
-      most_receives = std::max(most_receives, r.receives.size());
-      most_sends = std::max(most_sends, r.sends.size());
-    }
-    if (receive_slots_.size() < most_receives) receive_slots_.resize(most_receives);
-    if (send_messages_.size() < most_sends) send_messages_.resize(most_sends);
-    for (const Round& r : plan_.plan.rounds) {
-      for (std::size_t i = 0; i < r.receives.size(); ++i) {
-        const std::size_t need = max_message_bytes(kind, r.receives[i].region, width_, sizeof(W));
-        if (receive_slots_[i].size() < need) receive_slots_[i].resize(need);
-      }
-      for (std::size_t i = 0; i < r.sends.size(); ++i)
-        send_messages_[i].reserve(max_message_bytes(kind, r.sends[i].region, width_, sizeof(W)));
-    }
-    std::size_t most_in_flight = static_cast<std::size_t>(ranks);  // the gathers' receives on the root
-    for (const Round& r : plan_.plan.rounds) most_in_flight = std::max(most_in_flight, r.receives.size() + r.sends.size());
-    comm_.reserve_requests(most_in_flight);
-    receive_handles_.assign(std::max(receive_handles_.size(), most_receives), Communicator::kNoRequest);
-    send_handles_.assign(std::max(send_handles_.size(), most_sends), Communicator::kNoRequest);
-    arrived_.assign(std::max(arrived_.size(), most_receives), 0);
-    lengths_.assign(std::max(lengths_.size(), most_receives), 0);
-
-    const std::size_t record = serialized_length(plan_.plan.rounds.size());
-    my_record_.assign(record, 0.0);
-    all_records_.assign(record * static_cast<std::size_t>(ranks), 0.0);
-    all_.resize(static_cast<std::size_t>(ranks));
-    stats_handles_.assign(static_cast<std::size_t>(ranks), Communicator::kNoRequest);
-
     reordered_ = runs_reordered(plan_.plan, kind);
     if (reordered_) {
       // The layout depends on P and the image size alone, so the row and what it may still hold
@@ -238,52 +199,54 @@ class WireEngine final : public FrameEngine<P> {
         row_dirty_ = Rect{};
       }
       row_plan_ = reordered_plan(plan_.plan, layout_, width_, height_);
-      row_pieces_.resize(plan_.pieces.size());
-      for (std::size_t r = 0; r < plan_.pieces.size(); ++r)
-        row_pieces_[r] = reordered_region(plan_.pieces[r], layout_, width_, height_);
       rank_.emplace(row_, row_plan_, kind, me);
     } else {
       rank_.emplace(image_, plan_.plan, kind, me);
     }
-
-    // The gather: every other rank's piece into one buffer on any root (the root may change
-    // between frames), this rank's piece into one message; a reordered plan's pieces are ranges
-    // of the reordered row.
-    const std::vector<Region>& pieces = reordered_ ? row_pieces_ : plan_.pieces;
-    const std::int64_t piece_width = reordered_ ? layout_.pixels() : width_;
-    gather_offsets_.assign(static_cast<std::size_t>(ranks) + 1, 0);
-    for (int r = 0; r < ranks; ++r)
-      gather_offsets_[static_cast<std::size_t>(r) + 1] =
-          gather_offsets_[static_cast<std::size_t>(r)] + max_message_bytes(kind, pieces[static_cast<std::size_t>(r)], piece_width, sizeof(P));
-    if (ranks > 1 && gather_buffer_.size() < gather_offsets_.back()) gather_buffer_.resize(gather_offsets_.back());
-    piece_message_.reserve(max_message_bytes(kind, pieces[static_cast<std::size_t>(me)], piece_width, sizeof(P)));
-    gather_handles_.assign(static_cast<std::size_t>(ranks), Communicator::kNoRequest);
+    const Plan& rounds_plan = reordered_ ? row_plan_ : plan_.plan;
+    gatherer_.size_for(plan_.pieces, width_, height_, uses_rect(kind));
+    rounds_.size_for(rounds_plan, kind, reordered_ ? layout_.pixels() : width_, comm_, gatherer_.most_in_flight());
+    statistics_.size_for(ranks, plan_.plan.rounds.size());
   }
 
-  // Puts this frame's subimage into the working image and starts the rank's frame.
+  // Starts the rank's frame on this frame's subimage: the caller's pixels where they are (the
+  // rounds encode from them and combine the first message with them), or, for depth pixels,
+  // whose blank ones must first take their one all-zero form, copied into the working image.
   void load(Image<P>* adopted, std::span<const P> pixels) {
+    bounds_scanned_ = loaded_ = cleared_ = 0;
     if (reordered_) return load_reordered(adopted, pixels);
     const bool rect = uses_rect(options_.method.encoding);
+    const std::int64_t n = width_ * height_;
     Stopwatch clock;
-    Rect bounds;
     if (adopted) {
       image_ = std::move(*adopted);
-      if constexpr (operator_of<P> == Operator::depth) clear_blank_pixels(image_.data(), image_.pixel_count());
-      bounds = rect ? bounding_rect(image_) : image_.bounds();
-    } else {
-      if (image_.width() != width_ || image_.height() != height_) {
-        image_ = Image<P>(width_, height_);
-        dirty_ = Rect{};
+      if constexpr (operator_of<P> == Operator::depth) {
+        clear_blank_pixels(image_.data(), n);
+        cleared_ = n;
       }
-      bounds = bounds_of(pixels.data(), width_, height_);
-      const double bounds_seconds = clock.lap();
-      load_sparse(image_, pixels.data(), bounds, dirty_);
-      if constexpr (operator_of<P> == Operator::depth)
-        for (std::int64_t y = bounds.y0; y < bounds.y1; ++y) clear_blank_pixels(&image_.at(bounds.x0, y), bounds.width());
-      rank_->start_frame(bounds, bounds_seconds);
+      bounds_scanned_ = rect ? n : 0;
+      const Rect bounds = rect ? bounding_rect(image_) : image_.bounds();
+      rank_->start_frame(bounds, clock.lap());
       return;
     }
-    rank_->start_frame(bounds, clock.lap());
+    if (image_.width() != width_ || image_.height() != height_) {
+      image_ = Image<P>(width_, height_);
+      dirty_ = Rect{};
+    }
+    if constexpr (operator_of<P> == Operator::depth) {
+      const Rect bounds = bounds_of(pixels.data(), width_, height_);
+      const double bounds_seconds = clock.lap();
+      load_sparse(image_, pixels.data(), bounds, dirty_);
+      for (std::int64_t y = bounds.y0; y < bounds.y1; ++y) clear_blank_pixels(&image_.at(bounds.x0, y), bounds.width());
+      bounds_scanned_ = n;
+      loaded_ = unite(bounds, dirty_).height() * width_;
+      rank_->start_frame(bounds, bounds_seconds);
+    } else {
+      // Only the rectangle encodings look at the bounds: the others skip the pass that finds them.
+      const Rect bounds = rect ? bounds_of(pixels.data(), width_, height_) : image_.bounds();
+      bounds_scanned_ = rect ? n : 0;
+      rank_->start_frame_from(pixels.data(), bounds, clock.lap(), dirty_);
+    }
   }
 
   // The reordered plan's load: the rows of the subimage's bounding rectangle go straight from
@@ -293,9 +256,15 @@ class WireEngine final : public FrameEngine<P> {
   void load_reordered(Image<P>* adopted, std::span<const P> pixels) {
     const P* from = nullptr;
     Rect bounds;
+    const std::int64_t n = width_ * height_;
     if (adopted) {
       image_ = std::move(*adopted);
-      if constexpr (operator_of<P> == Operator::depth) clear_blank_pixels(image_.data(), image_.pixel_count());
+      // Depth pixels: every blank one in its one all-zero form before the reorder, which then
+      // carries them so into the row.
+      if constexpr (operator_of<P> == Operator::depth) {
+        clear_blank_pixels(image_.data(), n);
+        cleared_ = n;
+      }
       from = image_.data();
       bounds = bounds_of(from, width_, height_);
       dirty_ = bounds;  // the adopted pixels stay in the working image, outside this rank's piece
@@ -307,11 +276,18 @@ class WireEngine final : public FrameEngine<P> {
       from = pixels.data();
       bounds = bounds_of(from, width_, height_);
     }
+    bounds_scanned_ = n;
     const auto [held_first, held_last] = layout_.reorder_range(from, bounds.y0 * width_, bounds.y1 * width_, row_dirty_.x0,
                                                                row_dirty_.x1, row_.data());
-    // Depth pixels: every blank one of the row in its one all-zero form (the positions the reorder
-    // wrote are spread over the whole row; a depth image reordered this way pays one pass more).
-    if constexpr (operator_of<P> == Operator::depth) clear_blank_pixels(row_.data(), row_.pixel_count());
+    loaded_ = bounds.height() * width_;
+    // Depth pixels from the caller: every blank one of the row in its one all-zero form (the
+    // positions the reorder wrote are spread over the whole row; this costs one pass more).
+    if constexpr (operator_of<P> == Operator::depth) {
+      if (!adopted) {
+        clear_blank_pixels(row_.data(), row_.pixel_count());
+        cleared_ = n;
+      }
+    }
     rank_->start_frame(held_last > held_first ? Rect{held_first, 0, held_last, 1} : Rect{}, 0);
   }
 
@@ -332,168 +308,10 @@ class WireEngine final : public FrameEngine<P> {
     Stopwatch clock;
     const Rect& range = rank.result().rect;
     const auto [lo, hi] = layout_.restore(row_, range.x0, range.x1, image_);
+    rank.passes().reordered += range.width();
     dirty = unite(dirty, rows_of(lo, hi));
     if (rank.rounds() > 0) rank.stats().stages.back().t_composite += clock.lap();
     return dirty;
-  }
-
-  void run_rounds() {
-    const EncodingKind kind = options_.method.encoding;
-    RankCompositor<P, W>& rank = *rank_;
-    for (std::size_t k = 0; k < rank.rounds(); ++k) {
-      inject_fault_if_asked(comm_.rank(), static_cast<int>(k) + 1);
-      const Round& round = rank.round(k);
-      const int tag = kRoundTagBase + static_cast<int>(k);
-      const std::size_t receives = round.receives.size(), sends = round.sends.size();
-      rank.begin_round(k);
-      double t_comm = 0;
-      Stopwatch clock;
-      for (std::size_t i = 0; i < receives; ++i) {
-        ReceiveBuffer& slot = receive_slots_[i];
-        receive_handles_[i] = comm_.post_receive(round.receives[i].peer, std::span(slot.data(), slot.size()), tag);
-        arrived_[i] = 0;
-      }
-      t_comm += clock.lap();
-      // Combines in plan order ("over" is not commutative) each message as soon as it and all
-      // before it have arrived; later ones wait in their buffers. Returns false when a look
-      // without blocking found nothing.
-      std::size_t next = 0;
-      const auto combine_arrived = [&](bool block) {
-        clock.lap();
-        const std::span<RequestHandle> pending(receive_handles_.data(), receives);
-        const Communicator::Completion c = block ? comm_.wait_any(pending) : comm_.test_any(pending);
-        t_comm += clock.lap();
-        if (c.index == Communicator::kNoneCompleted) {
-          if (block) throw std::logic_error("round lost a receive");
-          return false;
-        }
-        arrived_[c.index] = 1;
-        lengths_[c.index] = c.bytes;
-        for (; next < receives && arrived_[next]; ++next)
-          rank.composite_receive(k, next, std::span<const std::byte>(receive_slots_[next].data(), lengths_[next]));
-        return true;
-      };
-      // Each send is posted as soon as it is encoded; between encodings, what has arrived is
-      // combined (several sends: radix-k and direct-send).
-      for (std::size_t i = 0; i < sends; ++i) {
-        rank.encode_send(k, i, send_messages_[i]);
-        check_length(send_messages_[i].size(), max_message_bytes(kind, round.sends[i].region, width_, sizeof(W)));
-        clock.lap();
-        send_handles_[i] = comm_.post_send(round.sends[i].peer, send_messages_[i], tag);
-        t_comm += clock.lap();
-        if (i + 1 < sends)
-          while (next < receives && combine_arrived(false)) {
-          }
-      }
-      while (next < receives) combine_arrived(true);
-      clock.lap();
-      comm_.wait_all(std::span(send_handles_.data(), sends));
-      t_comm += clock.lap();
-      rank.add_comm_time(k, t_comm);
-    }
-  }
-
-  static void check_length(std::size_t length, std::size_t bound) {
-    if (length > bound)
-      throw std::logic_error("an encoded message of " + std::to_string(length) + " bytes exceeds the bound of " +
-                             std::to_string(bound) + " bytes that receive buffers are sized for");
-  }
-
-  // Every other rank sends its piece, in the method's encoding with the compositing pixels
-  // themselves (a narrow wire format would round the final image once more), to `root`, which decodes each
-  // straight from its receive buffer into the working image (its own piece is already there).
-  // `dirty` grows by what the root writes.
-  void gather(int root, Rect& dirty) { gather_pieces(root, image_, plan_.pieces, dirty); }
-
-  // The gather of a reordered plan: the pieces travel as ranges of the reordered row, which the
-  // root decodes into its own row and then puts back into image order once (one pass over the
-  // image instead of a strided encode and decode of every piece). `dirty` becomes what of the
-  // working image may be non-blank.
-  void gather_reordered(int root, Rect& dirty) {
-    row_dirty_ = rank_->dirty();
-    gather_pieces(root, row_, row_pieces_, row_dirty_);
-    if (comm_.rank() != root) {
-      dirty = dirty_;  // the working image is not touched
-      return;
-    }
-    // The row now holds the final image, blank pixels included: restoring all of it leaves the
-    // working image exactly that image, whatever an earlier frame left there.
-    const auto [lo, hi] = layout_.restore(row_, 0, layout_.pixels(), image_);
-    dirty = rows_of(lo, hi);
-  }
-
-  // The gather on `image` (the working image or the reordered row), whose ranks' final pieces
-  // are `pieces`: every rank but `root` sends its piece, and the root receives each into
-  // gather_buffer_ and decodes it from there into `image`. On the root, `dirty` (what of `image`
-  // may be non-blank) is first cleared in the other pieces, then grows by what is decoded.
-  void gather_pieces(int root, Image<P>& image, const std::vector<Region>& pieces, Rect& dirty) {
-    const EncodingKind kind = options_.method.encoding;
-    const int ranks = comm_.size(), me = comm_.rank();
-    const std::int64_t w = image.width();
-    if (me != root) {
-      const Region& piece = pieces[static_cast<std::size_t>(me)];
-      std::span<const std::byte> message;
-      if (kind == EncodingKind::full && piece.stride == 1 &&
-          ((piece.rect.x0 == 0 && piece.rect.x1 == w) || piece.rect.height() <= 1)) {
-        // The piece is one run of memory: it travels from the image itself.
-        const P* first = image.data() + piece.rect.y0 * w + piece.rect.x0;
-        message = std::as_bytes(std::span(first, static_cast<std::size_t>(piece.rect.area())));
-      } else {
-        piece_message_.clear();
-        encode<P>(kind, image, piece, rank_->bounds(), piece_message_);
-        message = piece_message_;
-      }
-      RequestHandle h = comm_.post_send(root, message, kGatherTag);
-      comm_.wait_all(std::span(&h, 1));
-      return;
-    }
-    for (int r = 0; r < ranks; ++r) {
-      if (r == root) continue;
-      const auto at = gather_offsets_[static_cast<std::size_t>(r)];
-      const auto n = gather_offsets_[static_cast<std::size_t>(r) + 1] - at;
-      gather_handles_[static_cast<std::size_t>(r)] = comm_.post_receive(r, std::span(gather_buffer_.data() + at, n), kGatherTag);
-    }
-    // The sparse encodings leave blank pixels unwritten: clear, while the pieces travel, what the
-    // root's own work may have left non-blank in the other pieces.
-    if (kind != EncodingKind::full && !dirty.empty())
-      for (int r = 0; r < ranks; ++r)
-        if (r != root)
-          for_each_span(pieces[static_cast<std::size_t>(r)], dirty, w, [&](const Span& s) { clear_span(image.data(), s); });
-    for (;;) {
-      const Communicator::Completion c = comm_.wait_any(gather_handles_);
-      if (c.index == Communicator::kNoneCompleted) break;
-      const std::span<const std::byte> message(gather_buffer_.data() + gather_offsets_[c.index], c.bytes);
-      Decoded d;
-      try {
-        d = decode<P>(kind, message, image, pieces[c.index], Combine::replace);
-      } catch (const WireError& e) {
-        throw WireError("gather: piece from rank " + std::to_string(c.index) + ": " + e.what());
-      }
-      dirty = unite(dirty, d.bounds);
-    }
-  }
-
-  // Every rank's statistics to the root, into reused records.
-  void gather_stats(int root) {
-    const int ranks = comm_.size(), me = comm_.rank();
-    serialize_into(rank_->stats(), my_record_);
-    const std::size_t n = my_record_.size();
-    if (me != root) {
-      RequestHandle h = comm_.post_send(root, std::as_bytes(std::span(my_record_)), kStatsTag);
-      comm_.wait_all(std::span(&h, 1));
-      return;
-    }
-    for (int r = 0; r < ranks; ++r) {
-      double* record = all_records_.data() + static_cast<std::size_t>(r) * n;
-      if (r == me) std::copy(my_record_.begin(), my_record_.end(), record);
-      else
-        stats_handles_[static_cast<std::size_t>(r)] =
-            comm_.post_receive(r, std::as_writable_bytes(std::span(record, n)), kStatsTag);
-    }
-    comm_.wait_all(stats_handles_);
-    for (int r = 0; r < ranks; ++r)
-      deserialize_into(std::span<const double>(all_records_.data() + static_cast<std::size_t>(r) * n, n),
-                       all_[static_cast<std::size_t>(r)]);
   }
 
   Communicator& comm_;
@@ -510,23 +328,12 @@ class WireEngine final : public FrameEngine<P> {
   InterleavedLayout layout_;
   Image<P> row_;
   Plan row_plan_;
-  std::vector<Region> row_pieces_;  // every rank's final piece as a range of row_
   Rect row_dirty_;  // holds every pixel of row_ that may be non-blank
 
-  std::vector<ReceiveBuffer> receive_slots_;  // receive i of a round lands in slot i
-  std::vector<Bytes> send_messages_;          // send i of a round is encoded into message i
-  std::vector<RequestHandle> receive_handles_, send_handles_;
-  std::vector<char> arrived_;
-  std::vector<std::size_t> lengths_;
-
-  ReceiveBuffer gather_buffer_;             // root: every other rank's piece
-  std::vector<std::size_t> gather_offsets_;  // rank r's piece at [offsets[r], offsets[r + 1])
-  std::vector<RequestHandle> gather_handles_;
-  Bytes piece_message_;
-
-  std::vector<double> my_record_, all_records_;
-  std::vector<RequestHandle> stats_handles_;
-  std::vector<RankStats> all_;
+  RoundDriver<P, W> rounds_;
+  PieceGatherer<P> gatherer_;
+  StatisticsGather statistics_;
+  std::int64_t bounds_scanned_ = 0, loaded_ = 0, cleared_ = 0;  // this frame's load, in pixels
   CompositeFrame<P> frame_;
 };
 
@@ -622,32 +429,15 @@ std::vector<Plan> plans_for(const CompositeOptions& options, int ranks, std::int
   return make_plans(schedule_options(options), width, height, checked_order(options, ranks, format));
 }
 
-std::size_t max_message_bytes(EncodingKind encoding, const Region& region, std::int64_t image_width,
-                              std::size_t wire_pixel_bytes) {
-  constexpr std::size_t kHeaderRoom = 64;
-  const auto n = static_cast<std::size_t>(pixel_count(region, image_width));
-  const std::size_t pixels = n * wire_pixel_bytes;
-  switch (encoding) {
-    case EncodingKind::full: return pixels;
-    case EncodingKind::rect: return kHeaderRoom + pixels;
-    case EncodingKind::run_length:
-    case EncodingKind::rect_run_length:
-    case EncodingKind::adaptive:
-      // At most n + 1 runs of 2 bytes, and 4 bytes more for each run split at 65535.
-      return kHeaderRoom + pixels + 2 * (n + 1) + 4 * (n / 65535 + 1);
-    case EncodingKind::count: break;
-  }
-  return kHeaderRoom + pixels;
-}
-
 template <class P>
 Compositor<P>::Compositor(Communicator& comm, std::int64_t width, std::int64_t height, CompositeOptions options) {
   if (width < 0 || height < 0) throw std::invalid_argument("image size must not be negative");
+  check_operator(options.op, FormatOf<P>::value);
   if (options.method.serial) {
     engine_ = std::make_unique<SerialEngine<P>>(comm, width, height, std::move(options));
     return;
   }
-  plan_for(options, comm.size(), comm.rank(), width, height, FormatOf<P>::value);  // the checks, before any buffer
+  // The engine plans once, and refuses options before it sizes any buffer.
   engine_ = visit_wire<P>(options.wire, [&](auto wire) -> std::unique_ptr<FrameEngine<P>> {
     return std::make_unique<WireEngine<P, decltype(wire)>>(comm, width, height, options);
   });
@@ -680,7 +470,6 @@ template <class P>
 CompositeResult<P> composite(Communicator& comm, Image<P> local, const CompositeOptions& options) {
   check_operator(options.op, FormatOf<P>::value);
   if (options.method.serial) {
-    if constexpr (operator_of<P> == Operator::depth) clear_blank_pixels(local.data(), local.pixel_count());
     std::vector<int> order;
     resolve_order_into(options.order, comm.size(), order);
     check_order(order, comm.size());

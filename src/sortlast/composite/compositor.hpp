@@ -8,6 +8,7 @@
 #include "sortlast/comm/communicator.hpp"
 #include "sortlast/composite/method.hpp"
 #include "sortlast/composite/statistics.hpp"
+#include "sortlast/encode/encoding.hpp"  // max_message_bytes, which callers reached through here
 #include "sortlast/image/image.hpp"
 #include "sortlast/schedule/schedule.hpp"
 
@@ -78,6 +79,7 @@ struct CompositeFrame {
   std::span<const P> pixels;
   Region piece;                // this rank's part of the final image
   RankStats stats;             // this rank's measurements (stats.t_frame: its own)
+  PixelPasses passes;          // the pixels this rank's call moved through memory, by pass
   std::vector<RankStats> all;  // every rank's, on the root only
   Summary summary;             // totals over ranks, on the root only
   double t_frame = 0;          // on the root: summary.t_frame, the call's wall time as the user sees it
@@ -117,11 +119,5 @@ class Compositor {
  private:
   std::unique_ptr<FrameEngine<P>> engine_;
 };
-
-// The longest message `encoding` can make for the pixels of `region` in an image `image_width`
-// wide with wire pixels of `wire_pixel_bytes`: what a receive buffer must hold. Includes room
-// for a rectangle header of up to 64 bytes and run codes for alternating runs.
-std::size_t max_message_bytes(EncodingKind encoding, const Region& region, std::int64_t image_width,
-                              std::size_t wire_pixel_bytes);
 
 }  // namespace sortlast

@@ -33,6 +33,26 @@ struct RankStats {
   std::int64_t pixels_composited() const;
 };
 
+// The pixels one call moved through memory on one rank, by pass (a pass over the whole image is
+// width * height pixels). Counted from region sizes as the work is done, not pixel by pixel;
+// not gathered to the root. docs/performance.md compares these counts with IceT's passes.
+struct PixelPasses {
+  std::int64_t bounds_scanned = 0;   // read to find the subimage's bounding rectangle
+  std::int64_t copied_in = 0;        // the caller's pixels copied into the working image
+  std::int64_t cleared = 0;          // stale pixels of an earlier frame set blank
+  std::int64_t reordered = 0;        // written into the interleaved order, or restored from it
+  std::int64_t encoded = 0;          // read by the rounds' encoders
+  std::int64_t combined = 0;         // written by the rounds' decoders
+  std::int64_t gather_moved = 0;     // sent or received in place by the gather (by MPI, no pass of ours)
+  std::int64_t gather_decoded = 0;   // decoded on the root from a staging buffer
+  std::int64_t copied_out = 0;       // copied from the working image into another result buffer
+
+  // Every pass this rank's own code made (gather_moved, done by MPI, left out).
+  std::int64_t cpu() const {
+    return bounds_scanned + copied_in + cleared + reordered + encoded + combined + gather_decoded + copied_out;
+  }
+};
+
 // The paper's figures: the largest over ranks of t_comp, of t_comm and of their sum, and Mmax,
 // the largest over ranks of all bytes received (eq. 8).
 struct Summary {

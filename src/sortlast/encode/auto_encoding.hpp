@@ -14,8 +14,8 @@ namespace sortlast {
 struct AutoEncoding {
   // Appends the message for the pixels of `region` within `bounds` (a rectangle known to hold
   // every non-blank pixel of the region), as wire pixels W.
-  template <class W, class P>
-  static void encode(const Image<P>& image, const Region& region, const Rect& bounds, Bytes& out) {
+  template <class W, class Img>
+  static void encode(const Img& image, const Region& region, const Rect& bounds, Bytes& out) {
     const Rect r = intersect(bounds, region.rect);
     if (r.empty()) return put_rect(out, r, image);
     thread_local Bytes codes, nonblank;
@@ -37,16 +37,16 @@ struct AutoEncoding {
   // pixels combined. Throws WireError as the decoders of `rect` and `rect_run_length` do.
   template <class W, class P>
   static Rect decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode,
-                     std::int64_t& pixels) {
+                     std::int64_t& pixels, const P* base = nullptr) {
     const Rect fields = read_rect_fields(message, image);
     const auto body = message.subspan(rect_header_bytes(image));
     if (fields.x0 > fields.x1 && fields.y0 > fields.y1) {
       const Rect r = check_rect(Rect{fields.x1, fields.y1, fields.x0, fields.y0}, region);
-      pixels = RectEncoding::decode_body<W>(body, r, image, region, mode);
+      pixels = RectEncoding::decode_body<W>(body, r, image, region, mode, base);
       return r;
     }
     const Rect r = check_rect(fields, region);
-    pixels = RectRunLengthEncoding::decode_body<W>(body, r, image, region, mode);
+    pixels = RectRunLengthEncoding::decode_body<W>(body, r, image, region, mode, base);
     return r;
   }
 };

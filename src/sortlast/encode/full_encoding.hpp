@@ -8,20 +8,22 @@ namespace sortlast {
 
 struct FullEncoding {
   // Appends the pixels of `region` of `image` to `out`, as wire pixels W.
-  template <class W, class P>
-  static void encode(const Image<P>& image, const Region& region, Bytes& out) {
+  template <class W, class Img>
+  static void encode(const Img& image, const Region& region, Bytes& out) {
     put_region<W>(out, image, region, region.rect);
   }
 
   // Combines the message into `region` of `image`; returns the number of pixels combined.
   // Throws WireError when the length is not that of the region.
+  // With `base`, as combine_span_from.
   template <class W, class P>
-  static std::int64_t decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode) {
+  static std::int64_t decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode,
+                             const P* base = nullptr) {
     const std::int64_t count = pixel_count(region, image.width());
     if (message.size() != static_cast<std::size_t>(count) * sizeof(W))
       throw WireError("full message of " + std::to_string(message.size()) + " bytes for a region of " +
                       std::to_string(count) + " pixels of " + std::to_string(sizeof(W)) + " bytes");
-    combine_region<P, W>(message.data(), image, region, region.rect, mode);
+    combine_region<P, W>(message.data(), image, region, region.rect, mode, base);
     return count;
   }
 };

@@ -9,8 +9,8 @@ namespace sortlast {
 struct RectEncoding {
   // Appends the message for the pixels of `region` within `bounds` (a rectangle known to hold
   // every non-blank pixel of the region), as wire pixels W.
-  template <class W, class P>
-  static void encode(const Image<P>& image, const Region& region, const Rect& bounds, Bytes& out) {
+  template <class W, class Img>
+  static void encode(const Img& image, const Region& region, const Rect& bounds, Bytes& out) {
     const Rect r = intersect(bounds, region.rect);
     put_rect(out, r, image);
     put_region<W>(out, image, region, r);
@@ -20,12 +20,12 @@ struct RectEncoding {
   // pixels combined. Throws WireError when the length does not match the rectangle.
   template <class W, class P>
   static std::int64_t decode_body(std::span<const std::byte> body, const Rect& r, Image<P>& image, const Region& region,
-                                  Combine mode) {
+                                  Combine mode, const P* base = nullptr) {
     const std::int64_t count = pixel_count(region, r, image.width());
     if (body.size() != static_cast<std::size_t>(count) * sizeof(W))
       throw WireError("rectangle message carries " + std::to_string(body.size()) + " pixel bytes but its rectangle holds " +
                       std::to_string(count) + " pixels of " + std::to_string(sizeof(W)) + " bytes");
-    combine_region<P, W>(body.data(), image, region, r, mode);
+    combine_region<P, W>(body.data(), image, region, r, mode, base);
     return count;
   }
 
@@ -34,9 +34,9 @@ struct RectEncoding {
   // not match it.
   template <class W, class P>
   static Rect decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode,
-                     std::int64_t& pixels) {
+                     std::int64_t& pixels, const P* base = nullptr) {
     const Rect r = get_rect(message, region, image);
-    pixels = decode_body<W>(message.subspan(rect_header_bytes(image)), r, image, region, mode);
+    pixels = decode_body<W>(message.subspan(rect_header_bytes(image)), r, image, region, mode, base);
     return r;
   }
 };

@@ -17,8 +17,8 @@ inline std::size_t rect_field_bytes(std::int64_t width, std::int64_t height) {
 }
 
 // The bytes of the whole header (four fields) for `image`.
-template <class P>
-std::size_t rect_header_bytes(const Image<P>& image) {
+template <class Img>
+std::size_t rect_header_bytes(const Img& image) {
   return 4 * rect_field_bytes(image.width(), image.height());
 }
 
@@ -32,8 +32,8 @@ inline void put_rect_fields(Bytes& out, std::int64_t x0, std::int64_t y0, std::i
 }
 
 // Appends the header for `rect`, a rectangle of `image`.
-template <class P>
-void put_rect(Bytes& out, const Rect& rect, const Image<P>& image) {
+template <class Img>
+void put_rect(Bytes& out, const Rect& rect, const Img& image) {
   const Rect r = rect.empty() ? Rect{} : rect;
   put_rect_fields(out, r.x0, r.y0, r.x1, r.y1, rect_field_bytes(image.width(), image.height()));
 }
@@ -52,8 +52,8 @@ inline Rect check_rect(const Rect& r, const Region& region) {
 
 // The four header fields of a message for `image` as they are, unchecked (a 64-bit field above
 // the largest int64 reads as a negative number, which check_rect refuses).
-template <class P>
-Rect read_rect_fields(std::span<const std::byte> message, const Image<P>& image) {
+template <class Img>
+Rect read_rect_fields(std::span<const std::byte> message, const Img& image) {
   const std::size_t field = rect_field_bytes(image.width(), image.height());
   if (message.size() < 4 * field)
     throw WireError("message of " + std::to_string(message.size()) + " bytes is shorter than the " +
@@ -68,8 +68,8 @@ Rect read_rect_fields(std::span<const std::byte> message, const Image<P>& image)
 }
 
 // Reads the header and checks it against the promised region (see check_rect).
-template <class P>
-Rect get_rect(std::span<const std::byte> message, const Region& region, const Image<P>& image) {
+template <class Img>
+Rect get_rect(std::span<const std::byte> message, const Region& region, const Img& image) {
   return check_rect(read_rect_fields(message, image), region);
 }
 

@@ -11,8 +11,8 @@ namespace sortlast {
 struct RectRunLengthEncoding {
   // Appends the message for the pixels of `region` within `bounds` (a rectangle known to hold
   // every non-blank pixel of the region), as wire pixels W.
-  template <class W, class P>
-  static void encode(const Image<P>& image, const Region& region, const Rect& bounds, Bytes& out) {
+  template <class W, class Img>
+  static void encode(const Img& image, const Region& region, const Rect& bounds, Bytes& out) {
     const Rect r = intersect(bounds, region.rect);
     put_rect(out, r, image);
     if (!r.empty()) detail::encode_runs<W>(image, region, r, out);
@@ -22,11 +22,11 @@ struct RectRunLengthEncoding {
   // non-blank pixels combined. Throws WireError for codes and lengths that do not fit `r`.
   template <class W, class P>
   static std::int64_t decode_body(std::span<const std::byte> body, const Rect& r, Image<P>& image, const Region& region,
-                                  Combine mode) {
+                                  Combine mode, const P* base = nullptr) {
     std::size_t code_bytes = 0;
     std::int64_t pixels = 0;
     detail::check_runs<W>(body, pixel_count(region, r, image.width()), code_bytes, pixels);
-    detail::combine_runs<W>(body, code_bytes, image, region, r, mode);
+    detail::combine_runs<W>(body, code_bytes, image, region, r, mode, base);
     return pixels;
   }
 
@@ -35,9 +35,9 @@ struct RectRunLengthEncoding {
   // lengths that do not fit it.
   template <class W, class P>
   static Rect decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode,
-                     std::int64_t& pixels) {
+                     std::int64_t& pixels, const P* base = nullptr) {
     const Rect r = get_rect(message, region, image);
-    pixels = decode_body<W>(message.subspan(rect_header_bytes(image)), r, image, region, mode);
+    pixels = decode_body<W>(message.subspan(rect_header_bytes(image)), r, image, region, mode, base);
     return r;
   }
 };

@@ -26,18 +26,18 @@ inline void put_run(Bytes& out, std::int64_t length) {
 
 // Appends to `codes` the run lengths of the pixels of `region` inside `clip`, and to
 // `nonblank` their non-blank pixels as wire pixels W; returns the number of non-blank pixels.
-template <class W, class P>
-std::int64_t scan_runs(const Image<P>& image, const Region& region, const Rect& clip, Bytes& codes, Bytes& nonblank) {
+template <class W, class Img>
+std::int64_t scan_runs(const Img& image, const Region& region, const Rect& clip, Bytes& codes, Bytes& nonblank) {
   std::int64_t count = 0;
   bool blank_run = true;
   std::int64_t run = 0;
-  const P* pixels = image.data();
+  const auto* pixels = image.data();
   for_each_span(region, clip, image.width(), [&](const Span& s) {
     // Find where each run ends with the block searches, then append a non-blank run's pixels
     // at once.
-    const P* p = pixels + s.start;
+    const auto* p = pixels + s.start;
     for (std::int64_t i = 0; i < s.count;) {
-      const P* at = p + i * s.step;
+      const auto* at = p + i * s.step;
       const std::int64_t left = s.count - i;
       const std::int64_t n = blank_run ? first_nonblank(at, left, s.step) : first_blank(at, left, s.step);
       if (!blank_run) {
@@ -58,8 +58,8 @@ std::int64_t scan_runs(const Image<P>& image, const Region& region, const Rect& 
 }
 
 // Appends codes then non-blank pixels for the pixels of `region` inside `clip`.
-template <class W, class P>
-void encode_runs(const Image<P>& image, const Region& region, const Rect& clip, Bytes& out) {
+template <class W, class Img>
+void encode_runs(const Img& image, const Region& region, const Rect& clip, Bytes& out) {
   thread_local Bytes nonblank;
   nonblank.clear();
   scan_runs<W>(image, region, clip, out, nonblank);
@@ -94,19 +94,23 @@ void check_runs(std::span<const std::byte> body, std::int64_t count, std::size_t
 }
 
 // Combines the runs of `body` (already checked) into the pixels of `region` inside `clip`.
+// With `base` (not null), the pixels are combined with those of `base` and the blank runs copy
+// them (combine_span_from).
 template <class W, class P>
 void combine_runs(std::span<const std::byte> body, std::size_t code_bytes, Image<P>& image, const Region& region,
-                  const Rect& clip, Combine mode) {
+                  const Rect& clip, Combine mode, const P* base = nullptr) {
   RegionCursor cursor(region, clip, image.width());
   const std::byte* src = body.data() + code_bytes;
   bool blank_run = true;
   for (std::size_t at = 0; at < code_bytes; at += 2, blank_run = !blank_run) {
     const std::int64_t run = get_u16(body.data() + at);
-    if (blank_run) {
+    if (blank_run && !base) {
       cursor.skip(run);
+    } else if (blank_run) {
+      cursor.take(run, [&](const Span& s) { copy_span(image.data(), base, s); });
     } else {
       cursor.take(run, [&](const Span& s) {
-        combine_span<P, W>(image.data(), s, src, mode);
+        combine_span<P, W>(image.data(), s, src, mode, base);
         src += static_cast<std::size_t>(s.count) * sizeof(W);
       });
     }
@@ -117,19 +121,21 @@ void combine_runs(std::span<const std::byte> body, std::size_t code_bytes, Image
 
 struct RunLengthEncoding {
   // Appends the message for all pixels of `region`, as wire pixels W.
-  template <class W, class P>
-  static void encode(const Image<P>& image, const Region& region, Bytes& out) {
+  template <class W, class Img>
+  static void encode(const Img& image, const Region& region, Bytes& out) {
     detail::encode_runs<W>(image, region, region.rect, out);
   }
 
   // Combines the message into `region` of `image`; returns the number of pixels combined (the
   // non-blank ones). Throws WireError when the codes or the length do not fit the region.
+  // With `base`, as combine_span_from: every pixel of the region is written.
   template <class W, class P>
-  static std::int64_t decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode) {
+  static std::int64_t decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode,
+                             const P* base = nullptr) {
     std::size_t code_bytes = 0;
     std::int64_t nonblank = 0;
     detail::check_runs<W>(message, pixel_count(region, image.width()), code_bytes, nonblank);
-    detail::combine_runs<W>(message, code_bytes, image, region, region.rect, mode);
+    detail::combine_runs<W>(message, code_bytes, image, region, region.rect, mode, base);
     return nonblank;
   }
 };

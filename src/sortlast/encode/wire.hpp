@@ -123,13 +123,59 @@ inline void combine_span(P* image, const Span& span, const std::byte* src) {
   }
 }
 
+// As combine_span, but the pixels the message is combined with are read from `base` (another
+// buffer of the image's size, at the same indices) and the image's own pixels of `span`, stale,
+// are overwritten: out of place, the same bits as copying `base` in first and combining there.
+template <class P, class W, Combine mode>
+inline void combine_span_from(P* image, const P* base, const Span& span, const std::byte* src) {
+  P* dst = image + span.start;
+  const P* under = base + span.start;
+  const auto n = static_cast<std::size_t>(span.count);
+  if constexpr (mode == Combine::replace) {
+    return combine_span<P, W, mode>(image, span, src);
+  } else if constexpr (std::is_same_v<P, RGBA8> && std::is_same_v<W, RGBA8>) {
+    if (span.step == 1) {
+      std::copy(under, under + n, dst);
+      return over_rgba8(dst, src, n, mode == Combine::incoming_in_front);
+    }
+  }
+  const auto combined = [](const P& below, const std::byte* at) {
+    const P in = read_wire<P, W>(at);
+    return mode == Combine::incoming_in_front ? composite_pixels(in, below) : composite_pixels(below, in);
+  };
+  if (span.step == 1) {
+    for (std::size_t i = 0; i < n; ++i) dst[i] = combined(under[i], src + i * sizeof(W));
+  } else {
+    for (std::size_t i = 0; i < n; ++i, dst += span.step, under += span.step) *dst = combined(*under, src + i * sizeof(W));
+  }
+}
+
+// Combines the wire pixels at `src` into the pixels of `span`, with the image's own pixels or,
+// when `base` is not null, those of `base` (combine_span_from).
 template <class P, class W>
-inline void combine_span(P* image, const Span& span, const std::byte* src, Combine mode) {
+inline void combine_span(P* image, const Span& span, const std::byte* src, Combine mode, const P* base = nullptr) {
+  if (base) {
+    switch (mode) {
+      case Combine::incoming_in_front: return combine_span_from<P, W, Combine::incoming_in_front>(image, base, span, src);
+      case Combine::incoming_behind: return combine_span_from<P, W, Combine::incoming_behind>(image, base, span, src);
+      case Combine::replace: return combine_span<P, W, Combine::replace>(image, span, src);
+    }
+  }
   switch (mode) {
     case Combine::incoming_in_front: return combine_span<P, W, Combine::incoming_in_front>(image, span, src);
     case Combine::incoming_behind: return combine_span<P, W, Combine::incoming_behind>(image, span, src);
     case Combine::replace: return combine_span<P, W, Combine::replace>(image, span, src);
   }
+}
+
+// Copies the pixels of `span` from `base` (a buffer of the image's size) into `image`.
+template <class P>
+inline void copy_span(P* image, const P* base, const Span& span) {
+  if (span.step == 1) {
+    std::copy(base + span.start, base + span.start + span.count, image + span.start);
+    return;
+  }
+  for (std::int64_t i = 0, at = span.start; i < span.count; ++i, at += span.step) image[at] = base[at];
 }
 
 // Appends one pixel, as W.
@@ -155,17 +201,19 @@ inline void put_span(Bytes& out, const P* image, const Span& span) {
 }
 
 // Appends the pixels of `region` inside `clip`, as W.
-template <class W, class P>
-inline void put_region(Bytes& out, const Image<P>& image, const Region& region, const Rect& clip) {
+template <class W, class Img>
+inline void put_region(Bytes& out, const Img& image, const Region& region, const Rect& clip) {
   out.reserve(out.size() + static_cast<std::size_t>(pixel_count(region, clip, image.width())) * sizeof(W));
   for_each_span(region, clip, image.width(), [&](const Span& s) { put_span<W>(out, image.data(), s); });
 }
 
-// Combines wire pixels, laid out one after the other, into the pixels of `region` inside `clip`.
+// Combines wire pixels, laid out one after the other, into the pixels of `region` inside `clip`
+// (with those of `base` instead of the image's own when not null: combine_span_from).
 template <class P, class W>
-inline void combine_region(const std::byte* src, Image<P>& image, const Region& region, const Rect& clip, Combine mode) {
+inline void combine_region(const std::byte* src, Image<P>& image, const Region& region, const Rect& clip, Combine mode,
+                           const P* base = nullptr) {
   for_each_span(region, clip, image.width(), [&](const Span& s) {
-    combine_span<P, W>(image.data(), s, src, mode);
+    combine_span<P, W>(image.data(), s, src, mode, base);
     src += static_cast<std::size_t>(s.count) * sizeof(W);
   });
 }

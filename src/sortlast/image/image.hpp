@@ -92,6 +92,26 @@ class Image {
   PixelBuffer<P> pixels_;
 };
 
+// Width x height row-major pixels that another owns (an Image, or a caller's buffer), read
+// only: what an encoder reads. Valid while the owner's pixels are.
+template <class P>
+class ImageView {
+ public:
+  using pixel_type = P;
+  ImageView() = default;
+  ImageView(const P* pixels, std::int64_t width, std::int64_t height) : pixels_(pixels), width_(width), height_(height) {}
+  ImageView(const Image<P>& image) : ImageView(image.data(), image.width(), image.height()) {}  // NOLINT: a view of it
+
+  std::int64_t width() const { return width_; }
+  std::int64_t height() const { return height_; }
+  Rect bounds() const { return {0, 0, width_, height_}; }
+  const P* data() const { return pixels_; }
+
+ private:
+  const P* pixels_ = nullptr;
+  std::int64_t width_ = 0, height_ = 0;
+};
+
 // The smallest rectangle inside `area` holding every non-blank pixel of `image` (empty if none).
 template <class P>
 Rect bounding_rect(const Image<P>& image, const Rect& area) {
