@@ -13,7 +13,7 @@ sortlast_add_mpi_test(composite_mpi_test RANKS 1 2 3 4 5 6 7 8 12 16 SOURCES com
 target_link_libraries(composite_mpi_test PRIVATE sortlast_composite)
 target_include_directories(composite_mpi_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 
-sortlast_add_mpi_test(compositor_mpi_test RANKS 1 2 3 4 5 8 SOURCES compositor_mpi_test.cpp)
+sortlast_add_mpi_test(compositor_mpi_test RANKS 1 2 3 4 5 8 12 SOURCES compositor_mpi_test.cpp)
 target_link_libraries(compositor_mpi_test PRIVATE sortlast_composite)
 target_include_directories(compositor_mpi_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 

@@ -5,12 +5,15 @@
 #include <mpi.h>
 
 #include <atomic>
+#include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <new>
 #include <numeric>
 
 #include "sortlast/comm/mpi_communicator.hpp"
 #include "sortlast/composite/compositor.hpp"
+#include "sortlast/composite/simulator.hpp"
 #include "test_images.hpp"
 
 // The replacements pair malloc with free throughout; GCC cannot see that through inlining.
@@ -72,6 +75,11 @@ std::string describe(const CompositeOptions& o) {
 
 Image<RGBA32> serial_of(Communicator& comm, int f, const std::vector<int>& order) {
   return composite(comm, frame_image(comm.rank(), f), {parse_method("serial"), order}).image;
+}
+
+// This rank's plan under method `name` in rank order.
+Plan compositor_plan(Communicator& comm, const char* name) {
+  return plan_for({parse_method(name), {}}, comm.size(), comm.rank(), kWidth, kHeight, PixelFormat::rgba32);
 }
 
 Image<RGBA32> as_image(std::span<const RGBA32> pixels) {
@@ -189,6 +197,83 @@ TEST(Compositor, LaterCallsAllocateNothing) {
       call(a);
       counting = false;
       EXPECT_EQ(allocations.load(), 0) << name << (target.keep_distributed ? " distributed" : " gathered");
+    }
+  }
+}
+
+// The caller's pixels are read where they are and the pieces land in place: frame after frame
+// (so over what earlier frames left), the result equals the simulator's to the bit, and so
+// does a piece kept distributed.
+TEST(Compositor, CallsOnTheCallersPixelsEqualTheSimulatorBitForBit) {
+  auto comm = make_world_communicator();
+  const int p = comm->size(), me = comm->rank();
+  const std::vector<int> order = shuffled(p, 12);
+  for (CompositeOptions options : methods()) {
+    options.order = order;
+    Compositor<RGBA32> compositor(*comm, kWidth, kHeight, options);
+    for (const int f : {0, 1, 2, 0}) {
+      std::vector<Image<RGBA32>> subimages;
+      for (int r = 0; r < p; ++r) subimages.push_back(frame_image(r, f));
+      const Image<RGBA32> expected = simulate(subimages, options).image;
+      for (const bool distributed : {false, true}) {
+        const Image<RGBA32>& mine = subimages[static_cast<std::size_t>(me)];
+        const auto& frame = compositor.composite(std::span<const RGBA32>(mine.data(), mine.pixels().size()), {},
+                                                 FrameTarget{0, distributed});
+        if (distributed) {
+          std::int64_t differing = 0;
+          for_each_span(frame.piece, frame.piece.rect, kWidth, [&](const Span& s) {
+            for (std::int64_t i = 0; i < s.count; ++i) {
+              const auto at = static_cast<std::size_t>(s.start + i * s.step);
+              differing += std::memcmp(&frame.pixels[at], &expected.data()[at], sizeof(RGBA32)) != 0;
+            }
+          });
+          EXPECT_EQ(differing, 0) << describe(options) << " frame " << f << " kept on rank " << me;
+        } else if (me == 0) {
+          ASSERT_EQ(frame.image.size(), expected.pixels().size());
+          EXPECT_EQ(std::memcmp(frame.image.data(), expected.data(), frame.image.size_bytes()), 0)
+              << describe(options) << " frame " << f;
+        }
+      }
+    }
+  }
+}
+
+// The memory a second call moves, counted by pass (CompositeFrame::passes): no copy in or out
+// of the colour pixels, nothing decoded in the gather, and for bs at a power of two nothing but
+// one read (the encoders') of every pixel a rank sends and one write (the decoders') of every
+// pixel it receives.
+// The counts are printed on every rank (docs/performance.md cites them).
+TEST(Compositor, SecondCallMakesNoCopyInOrOutAndDecodesNothingInTheGather) {
+  auto comm = make_world_communicator();
+  const int p = comm->size(), me = comm->rank();
+  const std::int64_t n = kWidth * kHeight;
+  const bool power_of_two = (p & (p - 1)) == 0;
+  const Image<RGBA32> a = frame_image(me, 0), b = frame_image(me, 1);
+  for (const char* name : {"bs", "bsbr", "bsbrc", "bslc", "bsi-full", "radixk-auto", "direct-brc"}) {
+    Compositor<RGBA32> compositor(*comm, kWidth, kHeight, {parse_method(name), {}});
+    compositor.composite(std::span<const RGBA32>(a.data(), a.pixels().size()));
+    allocations = 0;
+    counting = true;
+    const auto& frame = compositor.composite(std::span<const RGBA32>(b.data(), b.pixels().size()));
+    counting = false;
+    EXPECT_EQ(allocations.load(), 0) << name;
+    const PixelPasses& c = frame.passes;
+    std::printf("passes %s P=%d rank %d: bounds %.3f copied_in %.3f cleared %.3f reordered %.3f encoded %.3f "
+                "combined %.3f gather_moved %.3f gather_decoded %.3f copied_out %.3f cpu %.3f\n",
+                name, p, me, double(c.bounds_scanned) / n, double(c.copied_in) / n, double(c.cleared) / n,
+                double(c.reordered) / n, double(c.encoded) / n, double(c.combined) / n, double(c.gather_moved) / n,
+                double(c.gather_decoded) / n, double(c.copied_out) / n, double(c.cpu()) / n);
+    EXPECT_EQ(c.gather_decoded, 0) << name;
+    EXPECT_EQ(c.copied_out, 0) << name;
+    EXPECT_LT(c.copied_in, n) << name;
+    if (std::string(name) == "bs" && power_of_two && p > 1) {
+      const Plan plan = compositor_plan(*comm, name);
+      std::int64_t received = 0;
+      for (const Round& r : plan.rounds)
+        for (const Transfer& t : r.receives) received += pixel_count(t.region, kWidth);
+      EXPECT_EQ(c.copied_in + c.cleared + c.bounds_scanned + c.reordered, 0) << name;
+      EXPECT_EQ(c.encoded, n - pixel_count(plan.result, kWidth)) << name;
+      EXPECT_EQ(c.combined, received) << name;
     }
   }
 }

@@ -129,6 +129,25 @@ TEST(DepthComposite, SimulatorMatchesTheMpiRun) {
   }
 }
 
+// A compositor called frame after frame on the caller's pixels (copied in, their blank ones
+// brought to one form) equals the simulator to the bit.
+TEST(DepthComposite, ReusedCompositorOnTheCallersPixelsMatchesTheSimulator) {
+  auto comm = make_world_communicator();
+  const int p = comm->size();
+  for (const CompositeOptions& options : every_method({})) {
+    Compositor<RGBAZ32> compositor(*comm, 50, 34, options);
+    for (const bool blank_ranks : {true, false, true}) {
+      const auto images = all_subimages(p, 50, 34, blank_ranks);
+      const Image<RGBAZ32>& mine = images[static_cast<std::size_t>(comm->rank())];
+      const auto& frame = compositor.composite(std::span<const RGBAZ32>(mine.data(), mine.pixels().size()));
+      if (comm->rank() != 0) continue;
+      Image<RGBAZ32> got(50, 34);
+      std::copy(frame.image.begin(), frame.image.end(), got.data());
+      EXPECT_EQ(differing_pixels(simulate(images, options).image, got), 0) << describe(options);
+    }
+  }
+}
+
 // A depth pixel travels as its 20 bytes: binary swap with full pixels on P = 2^k ranks receives
 // (1 - 1/P) of the image per rank.
 TEST(DepthComposite, FullPixelsCostTwentyBytesEach) {
@@ -152,6 +171,10 @@ TEST(DepthComposite, MismatchesAreRefusedOnEveryRank) {
   EXPECT_THROW(composite(*comm, Image<RGBAZ32>(8, 8), over), std::invalid_argument);
   over.method = parse_method("serial");
   EXPECT_THROW(composite(*comm, Image<RGBAZ32>(8, 8), over), std::invalid_argument);
+  EXPECT_THROW(Compositor<RGBAZ32>(*comm, 8, 8, over), std::invalid_argument);
+  CompositeOptions serial_depth = depth;
+  serial_depth.method = parse_method("serial");
+  EXPECT_THROW(Compositor<RGBA32>(*comm, 8, 8, serial_depth), std::invalid_argument);
   depth.wire = WireFormat::half;
   EXPECT_THROW(composite(*comm, Image<RGBAZ32>(8, 8), depth), std::invalid_argument);
   EXPECT_THROW(plans_for(depth, comm->size(), 8, 8, PixelFormat::rgbaz32), std::invalid_argument);

@@ -54,6 +54,36 @@ TEST(LargeMessages, ExchangeWithEveryRankInPieces) {
   }
 }
 
+// Strided messages (the gather's pieces) cut into pieces of whole blocks, or a block longer
+// than a piece cut into pieces itself: each lands at its blocks and nowhere between them.
+TEST(LargeMessages, StridedMessagesInPiecesLandInPlace) {
+  auto comm = make_world_communicator(kPiece);
+  const int p = comm->size(), me = comm->rank();
+  const int to = (me + 1) % p, from = (me + p - 1) % p;
+  const StridedBytes layouts[] = {{16, 48, 200}, {1500, 2000, 3}, {kPiece, kPiece, 4}, {7, 7, 0}, {999, 1001, 2}};
+  for (const StridedBytes& l : layouts) {
+    const std::size_t extent = l.count == 0 ? 1 : (l.count - 1) * l.stride_bytes + l.block_bytes;
+    const Bytes out = payload(me, to, extent);
+    Bytes in(extent, std::byte{9});
+    Communicator::RequestHandle h[2] = {comm->post_receive_strided(from, in.data(), l, 81),
+                                        comm->post_send_strided(to, out.data(), l, 81)};
+    std::size_t received = 0;
+    for (;;) {
+      const Communicator::Completion c = comm->wait_any(h);
+      if (c.index == Communicator::kNoneCompleted) break;
+      if (c.index == 0) received = c.bytes;
+    }
+    EXPECT_EQ(received, l.bytes()) << "block " << l.block_bytes;
+    const Bytes sent = payload(from, me, extent);
+    std::size_t wrong = 0;
+    for (std::size_t i = 0; i < extent; ++i) {
+      const bool in_block = l.count > 0 && i % l.stride_bytes < l.block_bytes;
+      wrong += in[i] != (in_block ? sent[i] : std::byte{9});
+    }
+    EXPECT_EQ(wrong, 0u) << "block " << l.block_bytes << " stride " << l.stride_bytes;
+  }
+}
+
 // The non-blocking calls: every rank posts a receive from and a send to every other rank at
 // once, with buffers larger than the messages, and collects them in whatever order they end.
 TEST(LargeMessages, PostedSendsAndReceivesInPiecesCompleteInAnyOrder) {

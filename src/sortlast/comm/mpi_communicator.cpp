@@ -48,9 +48,7 @@ class MpiCommunicator final : public Communicator {
   ~MpiCommunicator() override {
     int finalized = 0;
     MPI_Finalized(&finalized);
-    if (finalized) return;
-    for (CachedType& t : types_) MPI_Type_free(&t.type);
-    MPI_Comm_free(&comm_);
+    if (!finalized) MPI_Comm_free(&comm_);
   }
 
   int rank() const override { return rank_; }
@@ -282,23 +280,6 @@ class MpiCommunicator final : public Communicator {
     std::size_t piece_blocks = 0;  // whole blocks in the piece in flight (0: part of one block)
   };
 
-  // A committed type of `blocks` blocks of layout `l`, made once and kept for the next frames.
-  struct CachedType {
-    std::size_t block_bytes, stride_bytes, blocks;
-    MPI_Datatype type;
-  };
-  MPI_Datatype strided_type(const StridedBytes& l, std::size_t blocks) {
-    for (const CachedType& t : types_)
-      if (t.block_bytes == l.block_bytes && t.stride_bytes == l.stride_bytes && t.blocks == blocks) return t.type;
-    MPI_Datatype type = MPI_DATATYPE_NULL;
-    check(MPI_Type_create_hvector(as_int(blocks), as_int(l.block_bytes), static_cast<MPI_Aint>(l.stride_bytes), MPI_BYTE,
-                                  &type),
-          "MPI_Type_create_hvector");
-    check(MPI_Type_commit(&type), "MPI_Type_commit");
-    types_.push_back({l.block_bytes, l.stride_bytes, blocks, type});
-    return type;
-  }
-
   void post_strided_piece(RequestHandle h) {
     Operation& op = ops_[static_cast<std::size_t>(h)];
     const StridedBytes& l = op.layout;
@@ -315,7 +296,12 @@ class MpiCommunicator final : public Communicator {
       if (l.stride_bytes == l.block_bytes || op.piece_blocks == 1) {
         count = as_int(op.piece);
       } else {
-        type = strided_type(l, op.piece_blocks);
+        // Made for this piece and freed once posted (MPI keeps it while the piece is in flight);
+        // the layouts of cropped pieces change from frame to frame, so none is kept.
+        check(MPI_Type_create_hvector(as_int(op.piece_blocks), as_int(l.block_bytes),
+                                      static_cast<MPI_Aint>(l.stride_bytes), MPI_BYTE, &type),
+              "MPI_Type_create_hvector");
+        check(MPI_Type_commit(&type), "MPI_Type_commit");
         count = 1;
       }
     } else {
@@ -327,6 +313,7 @@ class MpiCommunicator final : public Communicator {
       check(MPI_Irecv(op.receive_data + offset, count, type, op.peer, op.tag, comm_, request), "MPI_Irecv");
     else
       check(MPI_Isend(op.send_data + offset, count, type, op.peer, op.tag, comm_, request), "MPI_Isend");
+    if (type != MPI_BYTE) check(MPI_Type_free(&type), "MPI_Type_free");
   }
 
   // After a strided piece of `moved` bytes: whether the message is complete.
@@ -413,7 +400,6 @@ class MpiCommunicator final : public Communicator {
   std::vector<Operation> ops_;       // indexed by handle
   std::vector<MPI_Request> active_;  // active_[h]: the piece in flight of ops_[h], or null
   std::vector<RequestHandle> free_ops_;
-  std::vector<CachedType> types_;
 };
 
 }  // namespace
