@@ -46,7 +46,6 @@ target_sources(sortlast_compositing PRIVATE
   schedule/halves_schedule.cpp
   schedule/interleaved_schedule.cpp
   schedule/radix_k_schedule.cpp
-  schedule/remainder.cpp
   schedule/rank_plan.cpp
 )
 

@@ -1,4 +1,4 @@
-sortlast_add_unit_test(schedule_test schedule_test.cpp)
+sortlast_add_unit_test(schedule_test schedule_test.cpp schedule_oracle.cpp)
 target_link_libraries(schedule_test PRIVATE sortlast_composite)
 
 sortlast_add_unit_test(simulator_test simulator_test.cpp)

@@ -7,6 +7,7 @@
 
 #include "sortlast/composite/method.hpp"
 #include "sortlast/schedule/schedule.hpp"
+#include "schedule_oracle.hpp"
 
 namespace sortlast {
 namespace {
@@ -202,7 +203,7 @@ TEST(Schedules, EachRanksOwnPlanEqualsItsEntryInTheFullSet) {
       std::reverse(reversed.begin(), reversed.end());
       for (const std::vector<int>& order : {identity(p), reversed, shuffled(p)})
         for (const auto& [w, h] : sizes) {
-          const std::vector<Plan> all = make_plans(o, w, h, order);
+          const std::vector<Plan> all = testing::oracle_plans(o, w, h, order);
           const std::vector<Region> results = final_regions(o, w, h, order);
           ASSERT_EQ(results.size(), all.size());
           for (int r = 0; r < p; ++r) {
@@ -216,8 +217,9 @@ TEST(Schedules, EachRanksOwnPlanEqualsItsEntryInTheFullSet) {
   for (const std::vector<int>& radix : {std::vector<int>{3, 4}, std::vector<int>{2, 1, 6}, std::vector<int>{12}}) {
     const ScheduleOptions o{ScheduleKind::radix_k, Remainder::telescope, radix};
     const std::vector<int> order = shuffled(12);
-    const std::vector<Plan> all = make_plans(o, 50, 21, order);
+    const std::vector<Plan> all = testing::oracle_plans(o, 50, 21, order);
     for (int r = 0; r < 12; ++r) EXPECT_EQ(make_plan(o, 50, 21, order, r), all[static_cast<std::size_t>(r)]);
+    EXPECT_EQ(make_plans(o, 50, 21, order), all);
   }
   EXPECT_THROW(make_plan(kAllSchedules[0], 8, 8, identity(4), 4), std::invalid_argument);
   EXPECT_THROW(make_plan({ScheduleKind::radix_k, Remainder::telescope, {3}}, 8, 8, identity(4), 0),

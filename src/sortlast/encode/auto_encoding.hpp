@@ -6,12 +6,21 @@
 // message is never longer than either of the two it picks from.
 #pragma once
 
+#include <algorithm>
+
 #include "sortlast/encode/rect_encoding.hpp"
 #include "sortlast/encode/rect_run_length_encoding.hpp"
 
 namespace sortlast {
 
 struct AutoEncoding {
+  static constexpr EncodingKind kind = EncodingKind::adaptive;
+
+  // The longest message for `pixels` pixels of `wire_bytes` each: never more than either choice.
+  static constexpr std::size_t max_bytes(std::size_t pixels, std::size_t wire_bytes) {
+    return std::max(RectEncoding::max_bytes(pixels, wire_bytes), RectRunLengthEncoding::max_bytes(pixels, wire_bytes));
+  }
+
   // Appends the message for the pixels of `region` within `bounds` (a rectangle known to hold
   // every non-blank pixel of the region), as wire pixels W.
   template <class W, class Img>
@@ -33,21 +42,18 @@ struct AutoEncoding {
     }
   }
 
-  // Combines the message into `image`; returns the rectangle received and sets `pixels` to the
-  // pixels combined. Throws WireError as the decoders of `rect` and `rect_run_length` do.
+  // Combines the message into `image`; returns the rectangle received and the pixels combined. Throws WireError as the decoders of `rect` and `rect_run_length` do.
   template <class W, class P>
-  static Rect decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode,
-                     std::int64_t& pixels, const P* base = nullptr) {
+  static Decoded decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode,
+                     const P* base = nullptr) {
     const Rect fields = read_rect_fields(message, image);
     const auto body = message.subspan(rect_header_bytes(image));
     if (fields.x0 > fields.x1 && fields.y0 > fields.y1) {
       const Rect r = check_rect(Rect{fields.x1, fields.y1, fields.x0, fields.y0}, region);
-      pixels = RectEncoding::decode_body<W>(body, r, image, region, mode, base);
-      return r;
+      return {r, RectEncoding::decode_body<W>(body, r, image, region, mode, base)};
     }
     const Rect r = check_rect(fields, region);
-    pixels = RectRunLengthEncoding::decode_body<W>(body, r, image, region, mode, base);
-    return r;
+    return {r, RectRunLengthEncoding::decode_body<W>(body, r, image, region, mode, base)};
   }
 };
 

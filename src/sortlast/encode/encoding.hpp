@@ -15,26 +15,44 @@ namespace sortlast {
 template <class W, class P>
 using WireOf = std::conditional_t<std::is_void_v<W>, P, W>;
 
-// Appends to `out` the message carrying the pixels of `region` of `image`. `bounds` must hold
-// every non-blank pixel of the region; only the rectangle encodings look at it.
+// Every encoding, in EncodingKind order: the one list a new encoding joins (beside its row in
+// kEncodingTraits). Each is a struct with `kind`, encode(image, region, bounds, out),
+// decode(message, image, region, mode, base) returning Decoded, and max_bytes(pixels, wire
+// bytes); the static_assert below refuses a list that misses a kind or disorders them.
+template <class... E>
+struct EncodingList {
+  static constexpr std::size_t size = sizeof...(E);
+  static constexpr bool in_kind_order() {
+    std::size_t i = 0;
+    return ((static_cast<std::size_t>(E::kind) == i++) && ...);
+  }
+  // Calls f(E{}) for the encoding of `kind`; throws std::invalid_argument for no encoding.
+  template <class F>
+  static decltype(auto) visit(EncodingKind kind, F&& f) {
+    return visit_at<0, E...>(kind, f);
+  }
+
+ private:
+  template <std::size_t I, class First, class... Rest, class F>
+  static decltype(auto) visit_at(EncodingKind kind, F& f) {
+    if (static_cast<std::size_t>(kind) == I) return f(First{});
+    if constexpr (sizeof...(Rest) > 0) return visit_at<I + 1, Rest...>(kind, f);
+    else throw std::invalid_argument("not an encoding kind");
+  }
+};
+
+using Encodings = EncodingList<FullEncoding, RectEncoding, RunLengthEncoding, RectRunLengthEncoding, AutoEncoding>;
+static_assert(Encodings::size == kEncodingKindCount && Encodings::in_kind_order(),
+              "Encodings needs one encoding per EncodingKind, in enumerator order");
+
+// Appends to `out` the message carrying the pixels of `region` of `image` (an Image or an
+// ImageView). `bounds` must hold every non-blank pixel of the region; only the rectangle
+// encodings look at it.
 template <class W = void, class Img>
 void encode(EncodingKind kind, const Img& image, const Region& region, const Rect& bounds, Bytes& out) {
   using V = WireOf<W, typename Img::pixel_type>;
-  switch (kind) {
-    case EncodingKind::full: return FullEncoding::encode<V>(image, region, out);
-    case EncodingKind::rect: return RectEncoding::encode<V>(image, region, bounds, out);
-    case EncodingKind::run_length: return RunLengthEncoding::encode<V>(image, region, out);
-    case EncodingKind::rect_run_length: return RectRunLengthEncoding::encode<V>(image, region, bounds, out);
-    case EncodingKind::adaptive: return AutoEncoding::encode<V>(image, region, bounds, out);
-    case EncodingKind::count: break;
-  }
-  throw std::invalid_argument("encode: not an encoding kind");
+  Encodings::visit(kind, [&](auto e) { decltype(e)::template encode<V>(image, region, bounds, out); });
 }
-
-struct Decoded {
-  Rect bounds;              // a rectangle holding every non-blank pixel received
-  std::int64_t pixels = 0;  // pixels combined into the image
-};
 
 // Decodes a message promised to carry `region` and combines it into `image`. Throws WireError
 // for a malformed message; never touches pixels outside the region. With `base` (a buffer of
@@ -45,37 +63,15 @@ template <class W = void, class P>
 Decoded decode(EncodingKind kind, std::span<const std::byte> message, Image<P>& image, const Region& region,
                Combine mode, const P* base = nullptr) {
   using V = WireOf<W, P>;
-  Decoded d;
-  switch (kind) {
-    case EncodingKind::full:
-      d.pixels = FullEncoding::decode<V>(message, image, region, mode, base);
-      d.bounds = region.rect;
-      break;
-    case EncodingKind::rect: d.bounds = RectEncoding::decode<V>(message, image, region, mode, d.pixels, base); break;
-    case EncodingKind::run_length:
-      d.pixels = RunLengthEncoding::decode<V>(message, image, region, mode, base);
-      d.bounds = region.rect;
-      break;
-    case EncodingKind::rect_run_length:
-      d.bounds = RectRunLengthEncoding::decode<V>(message, image, region, mode, d.pixels, base);
-      break;
-    case EncodingKind::adaptive: d.bounds = AutoEncoding::decode<V>(message, image, region, mode, d.pixels, base); break;
-    case EncodingKind::count: throw std::invalid_argument("decode: not an encoding kind");
-  }
-  return d;
+  return Encodings::visit(kind, [&](auto e) { return decltype(e)::template decode<V>(message, image, region, mode, base); });
 }
 
 // The longest message `encoding` can make for the pixels of `region` in an image `image_width`
-// wide with wire pixels of `wire_pixel_bytes`: what a receive buffer must hold. Includes room
-// for a rectangle header of up to 64 bytes and run codes for alternating runs.
+// wide with wire pixels of `wire_pixel_bytes`: what a receive buffer must hold.
 inline std::size_t max_message_bytes(EncodingKind encoding, const Region& region, std::int64_t image_width,
                                      std::size_t wire_pixel_bytes) {
-  constexpr std::size_t kHeaderRoom = 64;
   const auto n = static_cast<std::size_t>(pixel_count(region, image_width));
-  const std::size_t pixels = n * wire_pixel_bytes;
-  // Run codes: at most n + 1 runs of 2 bytes, and 4 bytes more for each run split at 65535.
-  const std::size_t codes = 2 * (n + 1) + 4 * (n / 65535 + 1);
-  return (encoding == EncodingKind::full ? 0 : kHeaderRoom) + pixels + (traits(encoding).sends_runs ? codes : 0);
+  return Encodings::visit(encoding, [&](auto e) { return decltype(e)::max_bytes(n, wire_pixel_bytes); });
 }
 
 }  // namespace sortlast

@@ -1,6 +1,7 @@
 // The vocabulary of encode/: the kinds of encoding and of wire pixel, each kind's properties in
-// one table. Adding a kind means one enumerator and one table row; the static_asserts below
-// refuse a table that misses a kind or lists them out of enumerator order.
+// one table. Adding an encoding means one enumerator, one table row here and its struct in the
+// Encodings list (encoding.hpp); static_asserts refuse a table or list that misses a kind or
+// lists them out of enumerator order.
 #pragma once
 
 #include <array>
@@ -23,17 +24,16 @@ struct EncodingTraits {
   std::string_view name;  // as users type it: `<schedule>-<name>`
   bool uses_rect;         // sends a bounding rectangle, so the sender must track one
   bool writes_blank;      // the receiver may write blank pixels (all of a region or a rectangle)
-  bool sends_runs;        // may carry run codes (max_message_bytes leaves room for them)
 };
 
 inline constexpr std::size_t kEncodingKindCount = static_cast<std::size_t>(EncodingKind::count);
 
 inline constexpr std::array<EncodingTraits, kEncodingKindCount> kEncodingTraits{{
-    {EncodingKind::full, "full", false, true, false},
-    {EncodingKind::rect, "br", true, true, false},
-    {EncodingKind::run_length, "rle", false, false, true},
-    {EncodingKind::rect_run_length, "brc", true, false, true},
-    {EncodingKind::adaptive, "auto", true, true, true},
+    {EncodingKind::full, "full", false, true},
+    {EncodingKind::rect, "br", true, true},
+    {EncodingKind::run_length, "rle", false, false},
+    {EncodingKind::rect_run_length, "brc", true, false},
+    {EncodingKind::adaptive, "auto", true, true},
 }};
 
 // How pixels travel: as the compositing format itself, or narrower (compositing stays in the

@@ -2,11 +2,19 @@
 // the sender's bounding rectangle, blank or not.
 #pragma once
 
+#include "sortlast/encode/encoding_kind.hpp"
 #include "sortlast/encode/rect_header.hpp"
 
 namespace sortlast {
 
 struct RectEncoding {
+  static constexpr EncodingKind kind = EncodingKind::rect;
+
+  // The longest message for `pixels` pixels of `wire_bytes` each.
+  static constexpr std::size_t max_bytes(std::size_t pixels, std::size_t wire_bytes) {
+    return kHeaderRoom + pixels * wire_bytes;
+  }
+
   // Appends the message for the pixels of `region` within `bounds` (a rectangle known to hold
   // every non-blank pixel of the region), as wire pixels W.
   template <class W, class Img>
@@ -29,15 +37,13 @@ struct RectEncoding {
     return count;
   }
 
-  // Combines the message into `image`; returns the rectangle received and sets `pixels` to the
-  // pixels combined. Throws WireError when the rectangle leaves the region or the length does
-  // not match it.
+  // Combines the message into `image`; returns the rectangle received and the pixels combined.
+  // Throws WireError when the rectangle leaves the region or the length does not match it.
   template <class W, class P>
-  static Rect decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode,
-                     std::int64_t& pixels, const P* base = nullptr) {
+  static Decoded decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode,
+                     const P* base = nullptr) {
     const Rect r = get_rect(message, region, image);
-    pixels = decode_body<W>(message.subspan(rect_header_bytes(image)), r, image, region, mode, base);
-    return r;
+    return {r, decode_body<W>(message.subspan(rect_header_bytes(image)), r, image, region, mode, base)};
   }
 };
 

@@ -9,6 +9,13 @@
 namespace sortlast {
 
 struct RectRunLengthEncoding {
+  static constexpr EncodingKind kind = EncodingKind::rect_run_length;
+
+  // The longest message for `pixels` pixels of `wire_bytes` each.
+  static constexpr std::size_t max_bytes(std::size_t pixels, std::size_t wire_bytes) {
+    return RunLengthEncoding::max_bytes(pixels, wire_bytes);
+  }
+
   // Appends the message for the pixels of `region` within `bounds` (a rectangle known to hold
   // every non-blank pixel of the region), as wire pixels W.
   template <class W, class Img>
@@ -30,15 +37,14 @@ struct RectRunLengthEncoding {
     return pixels;
   }
 
-  // Combines the message into `image`; returns the rectangle received and sets `pixels` to the
-  // non-blank pixels combined. Throws WireError for a rectangle outside the region or codes and
+  // Combines the message into `image`; returns the rectangle received and the non-blank pixels
+  // combined. Throws WireError for a rectangle outside the region or codes and
   // lengths that do not fit it.
   template <class W, class P>
-  static Rect decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode,
-                     std::int64_t& pixels, const P* base = nullptr) {
+  static Decoded decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode,
+                     const P* base = nullptr) {
     const Rect r = get_rect(message, region, image);
-    pixels = decode_body<W>(message.subspan(rect_header_bytes(image)), r, image, region, mode, base);
-    return r;
+    return {r, decode_body<W>(message.subspan(rect_header_bytes(image)), r, image, region, mode, base)};
   }
 };
 

@@ -9,6 +9,7 @@
 
 #include <vector>
 
+#include "sortlast/encode/encoding_kind.hpp"
 #include "sortlast/encode/wire.hpp"
 
 namespace sortlast {
@@ -120,23 +121,35 @@ void combine_runs(std::span<const std::byte> body, std::size_t code_bytes, Image
 }  // namespace detail
 
 struct RunLengthEncoding {
-  // Appends the message for all pixels of `region`, as wire pixels W.
+  static constexpr EncodingKind kind = EncodingKind::run_length;
+
+  // Appends the message for all pixels of `region`, as wire pixels W (no bounds needed).
   template <class W, class Img>
-  static void encode(const Img& image, const Region& region, Bytes& out) {
+  static void encode(const Img& image, const Region& region, const Rect& /*bounds*/, Bytes& out) {
     detail::encode_runs<W>(image, region, region.rect, out);
   }
+  template <class W, class Img>
+  static void encode(const Img& image, const Region& region, Bytes& out) {
+    encode<W>(image, region, Rect{}, out);
+  }
 
-  // Combines the message into `region` of `image`; returns the number of pixels combined (the
-  // non-blank ones). Throws WireError when the codes or the length do not fit the region.
-  // With `base`, as combine_span_from: every pixel of the region is written.
+  // The longest message for `pixels` pixels of `wire_bytes` each.
+  static constexpr std::size_t max_bytes(std::size_t pixels, std::size_t wire_bytes) {
+    return kHeaderRoom + pixels * wire_bytes + max_run_code_bytes(pixels);
+  }
+
+  // Combines the message into `region` of `image`; returns the region's rectangle and the
+  // number of pixels combined (the non-blank ones). Throws WireError when the codes or the
+  // length do not fit the region. With `base`, as combine_span_from: every pixel of the region
+  // is written.
   template <class W, class P>
-  static std::int64_t decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode,
-                             const P* base = nullptr) {
+  static Decoded decode(std::span<const std::byte> message, Image<P>& image, const Region& region, Combine mode,
+                        const P* base = nullptr) {
     std::size_t code_bytes = 0;
     std::int64_t nonblank = 0;
     detail::check_runs<W>(message, pixel_count(region, image.width()), code_bytes, nonblank);
     detail::combine_runs<W>(message, code_bytes, image, region, region.rect, mode, base);
-    return nonblank;
+    return {region.rect, nonblank};
   }
 };
 

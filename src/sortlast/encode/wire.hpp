@@ -25,6 +25,19 @@ class WireError : public std::runtime_error {
 
 inline constexpr std::int64_t kMaxRunLength = 65535;
 
+// What decoding one message did.
+struct Decoded {
+  Rect bounds;              // a rectangle holding every non-blank pixel received
+  std::int64_t pixels = 0;  // pixels combined into the image
+};
+
+// Room every bound below leaves for a rectangle header (of up to 4 fields of 8 bytes, and more).
+inline constexpr std::size_t kHeaderRoom = 64;
+
+// The most bytes of run codes for `pixels` pixels: at most pixels + 1 runs of 2 bytes, and 4
+// bytes more for each run split at 65535.
+constexpr std::size_t max_run_code_bytes(std::size_t pixels) { return 2 * (pixels + 1) + 4 * (pixels / 65535 + 1); }
+
 inline void put_u16(Bytes& out, std::uint16_t v) {
   out.push_back(static_cast<std::byte>(v & 0xff));
   out.push_back(static_cast<std::byte>(v >> 8));

@@ -39,27 +39,4 @@ void fill_radix_round(Round& r, std::span<const int> group, int base, int digit_
   r.keep = mine;
 }
 
-void add_radix_rounds(std::vector<Plan>& plans, std::span<const int> group, std::span<const int> factors,
-                      SplitFn split, const Region& owned, int first_round) {
-  const int n = static_cast<int>(group.size());
-  std::vector<Region> region(static_cast<std::size_t>(n), owned);
-  int digit_weight = 1;  // product of the factors of earlier rounds
-  for (std::size_t i = 0; i < factors.size(); ++i) {
-    const int k = factors[i];
-    const int round = first_round + static_cast<int>(i);
-    for (int j = 0; j < n; ++j) {
-      const int digit = (j / digit_weight) % k;
-      const int base = j - digit * digit_weight;  // the member of this round with digit 0
-      const std::vector<Region> parts = split(region[static_cast<std::size_t>(j)], k);
-      Plan& plan = plans[static_cast<std::size_t>(group[static_cast<std::size_t>(j)])];
-      Round& r = round_at(plan, round, region[static_cast<std::size_t>(j)]);
-      fill_radix_round(r, group, base, digit_weight, digit, parts);
-    }
-    for (int j = 0; j < n; ++j)
-      region[static_cast<std::size_t>(j)] =
-          plans[static_cast<std::size_t>(group[static_cast<std::size_t>(j)])].rounds[static_cast<std::size_t>(round)].keep;
-    digit_weight *= k;
-  }
-}
-
 }  // namespace sortlast

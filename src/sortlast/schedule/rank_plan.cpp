@@ -1,6 +1,16 @@
-// One rank's plan without the others': the same rounds make_plans builds for that rank, found
-// from the rank's own position. Radix-k rounds need only the rank's own chain of regions; the
-// remainders need the final pieces of a group, found in O(group size) splits without any plan.
+// One rank's plan without the others', found from the rank's own position: the one place each
+// schedule is written. Radix-k rounds need only the rank's own chain of regions; the remainders
+// need the final pieces of a group, found in O(group size) splits without any plan.
+//
+// Binary-swap on any number of ranks. A power-of-two group runs radix-k with every k = 2. For
+// other sizes, with P2 the largest power of two below P:
+//  - fold: in round 0 the ranks at odd positions 1, 3, .., 2 (P - P2) - 1 send their whole image
+//    to the rank just in front of them and drop out; the P2 left run binary-swap from round 1.
+//  - telescope: the first P2 positions swap in rounds 0 .. log2 P2 - 1 while the P - P2 behind
+//    them composite among themselves the same way, recursively; in round log2 P2 each rank
+//    behind sends every rank of the front group the part of its piece that rank owns.
+//    A smaller group always finishes before the round in which it sends, since its own swap
+//    takes fewer rounds.
 #include <bit>
 #include <stdexcept>
 #include <string>

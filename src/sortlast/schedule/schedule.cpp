@@ -1,6 +1,6 @@
 #include "sortlast/schedule/schedule.hpp"
 
-#include <bit>
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -61,36 +61,9 @@ std::vector<int> radix_factors(const ScheduleOptions& options, int ranks) {
 std::vector<Plan> make_plans(const ScheduleOptions& options, std::int64_t width, std::int64_t height,
                              std::span<const int> order) {
   const int ranks = static_cast<int>(order.size());
-  if (ranks < 1) throw std::invalid_argument("need at least one rank");
-  positions_of(order, ranks);
-  const Region whole = whole_image(width, height);
-  std::vector<Plan> plans(static_cast<std::size_t>(ranks));
-
-  switch (options.kind) {
-    case ScheduleKind::halves:
-      add_binary_rounds(plans, order, split_tiles, whole, options.remainder, 0);
-      break;
-    case ScheduleKind::interleaved:
-      add_binary_rounds(plans, order, split_interleaved, whole, options.remainder, 0);
-      break;
-    case ScheduleKind::radix_k:
-      add_radix_rounds(plans, order, radix_factors(options, ranks), split_tiles, whole, 0);
-      break;
-    case ScheduleKind::direct: {
-      const int k = ranks;
-      add_radix_rounds(plans, order, std::span<const int>(&k, 1), split_tiles, whole, 0);
-      break;
-    }
-    case ScheduleKind::count: throw std::invalid_argument("not a schedule kind");
-  }
-
-  std::size_t rounds = 0;
-  for (const Plan& p : plans) rounds = std::max(rounds, p.rounds.size());
-  for (Plan& p : plans) {
-    if (rounds > 0) round_at(p, static_cast<int>(rounds) - 1, whole);
-    p.result = owned_now(p, whole);
-    if (options.kind == ScheduleKind::interleaved) p.interleave_classes = std::bit_floor(static_cast<unsigned>(ranks));
-  }
+  std::vector<Plan> plans;
+  plans.reserve(static_cast<std::size_t>(std::max(ranks, 0)));
+  for (int r = 0; r < std::max(ranks, 1); ++r) plans.push_back(make_plan(options, width, height, order, r));
   return plans;
 }
 

@@ -70,13 +70,14 @@ std::vector<int> positions_of(std::span<const int> order, int ranks);
 std::vector<int> default_radix(int ranks);
 
 // The plans of all ranks (indexed by rank) for compositing a width x height image over the
-// ranks in `order`, front to back. Throws std::invalid_argument naming the problem for options
-// the process count does not allow (a radix whose product is not P, P < 1).
+// ranks in `order`, front to back: make_plan for each rank (only the simulator needs them all).
+// Throws std::invalid_argument naming the problem for options the process count does not allow
+// (a radix whose product is not P, P < 1).
 std::vector<Plan> make_plans(const ScheduleOptions& options, std::int64_t width, std::int64_t height,
                              std::span<const int> order);
 
-// The plan of `rank` alone, equal to make_plans(...)[rank], computed from the rank's own position
-// without building the other plans: O(P + the rank's own transfers) work, not O(P^2) for
+// The plan of `rank` alone: the schedule, written once, per rank, computed from the rank's own
+// position without building the other plans: O(P + the rank's own transfers) work, not O(P^2) for
 // direct-send. Throws as make_plans does, and for a rank outside 0..P-1 (rank_plan.cpp).
 Plan make_plan(const ScheduleOptions& options, std::int64_t width, std::int64_t height, std::span<const int> order,
                int rank);
@@ -108,15 +109,6 @@ std::vector<Region> binary_pieces(int members, SplitFn split, const Region& owne
 // the part it keeps (radix_k_schedule.cpp).
 void fill_radix_round(Round& r, std::span<const int> group, int base, int digit_weight, int digit,
                       std::span<const Region> parts);
-
-// Appends radix-k rounds, from round `first_round` on, to the plans of `group` (ranks front to
-// back, all owning `owned` at the start). The product of `factors` must be group.size().
-void add_radix_rounds(std::vector<Plan>& plans, std::span<const int> group, std::span<const int> factors,
-                      SplitFn split, const Region& owned, int first_round);  // radix_k_schedule.cpp
-
-// Binary-swap of `group` for any size, from round `first_round` on (remainder.cpp).
-void add_binary_rounds(std::vector<Plan>& plans, std::span<const int> group, SplitFn split, const Region& owned,
-                       Remainder remainder, int first_round);
 
 // The round `k` of `plan`, adding empty rounds (keeping what the plan owns) up to it.
 Round& round_at(Plan& plan, int k, const Region& owned_before);
