@@ -259,10 +259,10 @@ TEST(Compositor, SecondCallMakesNoCopyInOrOutAndDecodesNothingInTheGather) {
     EXPECT_EQ(allocations.load(), 0) << name;
     const PixelPasses& c = frame.passes;
     std::printf("passes %s P=%d rank %d: bounds %.3f copied_in %.3f cleared %.3f reordered %.3f encoded %.3f "
-                "combined %.3f gather_moved %.3f gather_decoded %.3f copied_out %.3f cpu %.3f\n",
+                "combined %.3f gather_moved %.3f gather_copied %.3f gather_decoded %.3f copied_out %.3f cpu %.3f\n",
                 name, p, me, double(c.bounds_scanned) / n, double(c.copied_in) / n, double(c.cleared) / n,
                 double(c.reordered) / n, double(c.encoded) / n, double(c.combined) / n, double(c.gather_moved) / n,
-                double(c.gather_decoded) / n, double(c.copied_out) / n, double(c.cpu()) / n);
+                double(c.gather_copied) / n, double(c.gather_decoded) / n, double(c.copied_out) / n, double(c.cpu()) / n);
     EXPECT_EQ(c.gather_decoded, 0) << name;
     EXPECT_EQ(c.copied_out, 0) << name;
     EXPECT_LT(c.copied_in, n) << name;

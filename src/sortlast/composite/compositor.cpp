@@ -139,13 +139,24 @@ class WireEngine final : public FrameEngine<P> {
     passes.bounds_scanned += bounds_scanned_;
     passes.copied_in += loaded_;
     passes.cleared += cleared_;
-    // A reordered plan's piece goes back to image order on its own rank, all ranks at once, so
-    // that the gather and a piece kept where it is are as without reordering.
-    Rect final_dirty = reordered_ ? restore_piece() : rank_->dirty();
     const bool gathering = !target.keep_distributed && ranks > 1;
+    Rect final_dirty = rank_->dirty();
+    if (reordered_) {
+      // A reordered plan's pieces travel as ranges of the reordered row; the root puts each back
+      // in image order as it arrives, and its own first. A piece kept where it is is put back by
+      // its rank.
+      row_dirty_ = rank_->dirty();
+      final_dirty = dirty_;
+      if (!gathering || me == target.root) final_dirty = unite(final_dirty, restore(rank_->result(), true));
+    }
     Stopwatch gather_clock;
-    if (gathering) gatherer_.gather(comm_, target.root, image_, reordered_ ? image_.bounds() : rank_->bounds(), final_dirty,
-                                    passes);
+    if (gathering && reordered_) {
+      gatherer_.gather(comm_, target.root, row_, row_.bounds(), row_dirty_, passes, [&](int r) {
+        final_dirty = unite(final_dirty, restore(row_pieces_[static_cast<std::size_t>(r)], false));
+      });
+    } else if (gathering) {
+      gatherer_.gather(comm_, target.root, image_, rank_->bounds(), final_dirty, passes, [](int) {});
+    }
     stats.t_gather = gathering ? gather_clock.lap() : 0.0;
     stats.t_frame = frame_clock.lap();
     dirty_ = final_dirty;
@@ -204,7 +215,14 @@ class WireEngine final : public FrameEngine<P> {
       rank_.emplace(image_, plan_.plan, kind, me);
     }
     const Plan& rounds_plan = reordered_ ? row_plan_ : plan_.plan;
-    gatherer_.size_for(plan_.pieces, width_, height_, uses_rect(kind));
+    if (reordered_) {
+      row_pieces_.resize(plan_.pieces.size());
+      for (std::size_t r = 0; r < plan_.pieces.size(); ++r)
+        row_pieces_[r] = reordered_region(plan_.pieces[r], layout_, width_, height_);
+      gatherer_.size_for(row_pieces_, layout_.pixels(), 1, false);
+    } else {
+      gatherer_.size_for(plan_.pieces, width_, height_, uses_rect(kind));
+    }
     rounds_.size_for(rounds_plan, kind, reordered_ ? layout_.pixels() : width_, comm_, gatherer_.most_in_flight());
     statistics_.size_for(ranks, plan_.plan.rounds.size());
   }
@@ -252,7 +270,7 @@ class WireEngine final : public FrameEngine<P> {
   // The reordered plan's load: the rows of the subimage's bounding rectangle go straight from
   // the caller's pixels (or the adopted image) into the reordered row, in place of the copy into
   // the working image; what the last frame left in the row is cleared. The working image gets
-  // only this rank's final piece, after the rounds (restore_piece).
+  // only this rank's final piece, after the rounds (restore).
   void load_reordered(Image<P>* adopted, std::span<const P> pixels) {
     const P* from = nullptr;
     Rect bounds;
@@ -296,22 +314,18 @@ class WireEngine final : public FrameEngine<P> {
     return hi > lo ? Rect{0, lo / width_, width_, (hi - 1) / width_ + 1} : Rect{};
   }
 
-  // After the rounds of a reordered plan: puts this rank's final piece back into the working
-  // image in image order (timed as compositing of the last round), so that the gather, the kept
-  // piece and the final image are as without reordering. Returns what of the working image may
-  // be non-blank now.
-  Rect restore_piece() {
+  // After the rounds of a reordered plan: puts `range` of the reordered row (a piece) back into
+  // the working image in image order, so that the gather, the kept piece and the final image are
+  // as without reordering; this rank's own piece (`own`) is timed as compositing of the last
+  // round. Returns the rows of the working image it may have made non-blank.
+  Rect restore(const Region& range, bool own) {
+    if (is_empty(range)) return Rect{};
     RankCompositor<P, W>& rank = *rank_;
-    row_dirty_ = rank.dirty();
-    Rect dirty = dirty_;
-    if (is_empty(rank.result())) return dirty;
     Stopwatch clock;
-    const Rect& range = rank.result().rect;
-    const auto [lo, hi] = layout_.restore(row_, range.x0, range.x1, image_);
-    rank.passes().reordered += range.width();
-    dirty = unite(dirty, rows_of(lo, hi));
-    if (rank.rounds() > 0) rank.stats().stages.back().t_composite += clock.lap();
-    return dirty;
+    const auto [lo, hi] = layout_.restore(row_, range.rect.x0, range.rect.x1, image_);
+    rank.passes().reordered += range.rect.width();
+    if (own && rank.rounds() > 0) rank.stats().stages.back().t_composite += clock.lap();
+    return rows_of(lo, hi);
   }
 
   Communicator& comm_;
@@ -328,6 +342,7 @@ class WireEngine final : public FrameEngine<P> {
   InterleavedLayout layout_;
   Image<P> row_;
   Plan row_plan_;
+  std::vector<Region> row_pieces_;  // every rank's final piece as a range of row_
   Rect row_dirty_;  // holds every pixel of row_ that may be non-blank
 
   RoundDriver<P, W> rounds_;

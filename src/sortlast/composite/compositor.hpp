@@ -74,8 +74,10 @@ struct CompositeFrame {
   // On the root after a gather: the final image, width x height pixels, row-major, premultiplied.
   // Empty on other ranks and when the image is kept distributed.
   std::span<const P> image;
-  // This rank's working image (width x height); its pixels in `piece` are this rank's part of
-  // the final image, the others are scratch. Set on every rank.
+  // This rank's working image (width x height), set on every rank. On the root and in a call
+  // kept distributed, its pixels in `piece` are this rank's part of the final image; the others
+  // are scratch (and on the other ranks after a gather, all of it may be: a reordered plan's
+  // piece is put back in image order on the root only).
   std::span<const P> pixels;
   Region piece;                // this rank's part of the final image
   RankStats stats;             // this rank's measurements (stats.t_frame: its own)

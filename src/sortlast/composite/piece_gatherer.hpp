@@ -1,10 +1,18 @@
-// The gather as data movement: every rank's final piece, already in image order in its own
-// working image, lands straight in the root's image at its place (a strided message: the rows
-// of a rectangle, or every stride-th pixel). The root decodes nothing. A piece can travel
-// cropped to its sender's bounding rectangle: a 32-byte header first, so that the root knows
-// where the pixels go before they arrive.
+// The gather as data movement: every rank's final piece travels from its own working image to
+// its place in the root's image, the root decoding nothing. A piece travels as one contiguous
+// message: received in place when its rows are whole (or it is one row), else its rows packed by
+// the sender and copied into place by the root as soon as the piece has arrived, while the
+// others still travel. A residue class of the image travels as one strided message. A piece can
+// travel cropped to its sender's bounding rectangle: a 32-byte header first, so that the root
+// knows where the pixels go before they arrive.
+//
+// One contiguous message rather than a strided MPI type or a message per row: MPI moves a
+// contiguous message with one copy, the receiver's, as soon as the sender has posted it, while
+// a strided type or many messages move in fragments or handshakes that the two ranks take in
+// turn, which an oversubscribed or busy machine serialises (docs/algorithms.md, "The gather").
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <stdexcept>
@@ -19,21 +27,13 @@
 
 namespace sortlast {
 
-// Where the pixels of `region`, a rectangle (stride 1) or a residue class of the whole
-// width x height image, lie in a row-major image of P: the offset of the first and the layout.
-// Throws std::logic_error for a strided region of part of the image (no schedule makes one).
+// Where the pixels of `region`, a residue class of the whole width x height image (stride > 1),
+// lie in a row-major image of P: the byte offset of the first and the layout. Throws
+// std::logic_error for a strided region of part of the image (no schedule makes one).
 template <class P>
-std::pair<std::size_t, StridedBytes> strided_layout(const Region& region, std::int64_t width, std::int64_t height) {
+std::pair<std::size_t, StridedBytes> class_layout(const Region& region, std::int64_t width, std::int64_t height) {
   constexpr std::size_t px = sizeof(P);
-  const Rect& r = region.rect;
-  if (r.empty()) return {0, StridedBytes{px, px, 0}};
-  if (region.stride == 1) {
-    const auto first = static_cast<std::size_t>(r.y0 * width + r.x0) * px;
-    if (r.x0 == 0 && r.x1 == width) return {first, StridedBytes{static_cast<std::size_t>(r.area()) * px, 0, 1}};
-    return {first, StridedBytes{static_cast<std::size_t>(r.width()) * px, static_cast<std::size_t>(width) * px,
-                                static_cast<std::size_t>(r.height())}};
-  }
-  if (r != Rect{0, 0, width, height})
+  if (region.rect != Rect{0, 0, width, height})
     throw std::logic_error("a strided piece that is not a residue class of the whole image");
   const std::int64_t n = width * height;
   const std::int64_t count = region.phase < n ? (n - 1 - region.phase) / region.stride + 1 : 0;
@@ -44,12 +44,12 @@ std::pair<std::size_t, StridedBytes> strided_layout(const Region& region, std::i
 template <class P>
 class PieceGatherer {
  public:
-  static constexpr int kPieceTag = 900;   // a whole piece, or the header of a cropped one
+  static constexpr int kPieceTag = 900;   // a whole piece's pixels, or the header of a cropped one
   static constexpr int kPixelsTag = 902;  // the pixels of a cropped piece
 
-  // Takes every rank's final piece (`pieces`, indexed by rank, in image order) of a
-  // width x height image; `crop`: pieces of stride 1 travel cropped to the sender's bounds.
-  // Allocates here only.
+  // Takes every rank's final piece (`pieces`, indexed by rank) of a width x height image (a
+  // reordered row is height 1); `crop`: pieces of stride 1 travel cropped to the sender's
+  // bounds. Allocates here only.
   void size_for(std::vector<Region> pieces, std::int64_t width, std::int64_t height, bool crop) {
     pieces_ = std::move(pieces);
     width_ = width;
@@ -59,19 +59,30 @@ class PieceGatherer {
     handles_.assign(2 * ranks, Communicator::kNoRequest);
     headers_.assign(ranks, {});
     expected_.assign(ranks, 0);
+    placed_.assign(ranks, Rect{});
+    staging_at_.assign(ranks + 1, 0);
+    std::size_t largest = 0;
+    for (std::size_t r = 0; r < ranks; ++r) {
+      const std::size_t bytes = in_place(pieces_[r].rect) ? 0 : static_cast<std::size_t>(pieces_[r].rect.area()) * sizeof(P);
+      staging_at_[r + 1] = staging_at_[r] + bytes;
+      largest = std::max(largest, bytes);
+    }
+    // The root stages every piece that cannot land in place; a sender packs its own.
+    if (staging_.size() < std::max(staging_at_.back(), largest)) staging_.resize(std::max(staging_at_.back(), largest));
   }
   // The requests the root has in flight at most.
   std::size_t most_in_flight() const { return handles_.size(); }
 
-  // Brings every piece to `root`'s `image`, where this rank's own already is. Any other rank
-  // sends its piece of `image`, every non-blank pixel of which lies inside `bounds`. On the root,
+  // Brings every piece to `root`'s `image`, where this rank's own already is, calling
+  // arrived(r) on the root as soon as all of rank r's piece is in place. Any other rank sends
+  // its piece of `image`, every non-blank pixel of which lies inside `bounds`. On the root,
   // `dirty` (what of the image may be non-blank) grows by what arrives; pixels of a cropped
   // piece outside its rectangle are cleared inside the old `dirty` while the pieces travel.
   // Throws WireError on the root for a header that does not fit the piece, or a short piece.
-  void gather(Communicator& comm, int root, Image<P>& image, const Rect& bounds, Rect& dirty, PixelPasses& passes) {
-    const int me = comm.rank();
-    if (me != root) return send(comm, root, image, bounds, passes);
-    auto* base = reinterpret_cast<std::byte*>(image.data());
+  template <class Arrived>
+  void gather(Communicator& comm, int root, Image<P>& image, const Rect& bounds, Rect& dirty, PixelPasses& passes,
+              Arrived&& arrived) {
+    if (comm.rank() != root) return send(comm, root, image, bounds, passes);
     const std::size_t ranks = pieces_.size();
     for (std::size_t r = 0; r < ranks; ++r) {
       if (static_cast<int>(r) == root) continue;
@@ -79,56 +90,103 @@ class PieceGatherer {
         handles_[r] = comm.post_receive(static_cast<int>(r), std::as_writable_bytes(std::span(headers_[r])), kPieceTag);
         continue;
       }
-      const auto [at, layout] = strided_layout<P>(pieces_[r], width_, height_);
-      expected_[r] = layout.bytes();
-      handles_[r] = comm.post_receive_strided(static_cast<int>(r), base + at, layout, kPieceTag);
+      post_piece_receive(comm, r, image, pieces_[r], kPieceTag, passes);
       dirty = unite(dirty, pieces_[r].rect);
-      passes.gather_moved += static_cast<std::int64_t>(layout.bytes() / sizeof(P));
     }
     const Rect stale = dirty;
     for (;;) {
       const Communicator::Completion c = comm.wait_any(handles_);
       if (c.index == Communicator::kNoneCompleted) break;
       const std::size_t r = c.index % ranks;
-      if (c.index >= ranks || !cropped(r)) {
-        if (c.bytes != expected_[r])
-          throw WireError("gather: piece from rank " + std::to_string(r) + " of " + std::to_string(c.bytes) +
-                          " bytes, expected " + std::to_string(expected_[r]));
+      if (c.index < ranks && cropped(r)) {  // a header
+        const Rect crop = received_rect(r, c.bytes);
+        clear_around(image, pieces_[r].rect, crop, stale, passes);
+        if (crop.empty()) {
+          arrived(static_cast<int>(r));
+          continue;
+        }
+        post_piece_receive(comm, r, image, Region{crop, 0, 1}, kPixelsTag, passes);
+        dirty = unite(dirty, crop);
         continue;
       }
-      const Rect crop = received_rect(r, c.bytes);
-      if (!crop.empty()) {
-        const auto [at, layout] = strided_layout<P>(Region{crop, 0, 1}, width_, height_);
-        expected_[r] = layout.bytes();
-        handles_[ranks + r] = comm.post_receive_strided(static_cast<int>(r), base + at, layout, kPixelsTag);
-        dirty = unite(dirty, crop);
-        passes.gather_moved += crop.area();
-      }
-      clear_around(image, pieces_[r].rect, crop, stale, passes);
+      if (c.bytes != expected_[r])
+        throw WireError("gather: piece from rank " + std::to_string(r) + " of " + std::to_string(c.bytes) +
+                        " bytes, expected " + std::to_string(expected_[r]));
+      if (!placed_[r].empty()) unstage(r, image, passes);
+      arrived(static_cast<int>(r));
     }
   }
 
  private:
   bool cropped(std::size_t r) const { return crop_ && pieces_[r].stride == 1 && !pieces_[r].rect.empty(); }
 
+  // Whether a rectangle of the image is one run of memory: whole rows, or one row.
+  bool in_place(const Rect& r) const { return r.empty() || (r.x0 == 0 && r.x1 == width_) || r.height() == 1; }
+
+  std::size_t offset_of(const Rect& r) const { return static_cast<std::size_t>(r.y0 * width_ + r.x0) * sizeof(P); }
+
+  // Posts the receive of rank r's `piece` (its pixels, or a cropped rectangle): in place when
+  // it can be, else into r's staging slot, remembered in placed_[r] for unstage().
+  void post_piece_receive(Communicator& comm, std::size_t r, Image<P>& image, const Region& piece, int tag,
+                          PixelPasses& passes) {
+    auto* base = reinterpret_cast<std::byte*>(image.data());
+    const int from = static_cast<int>(r);
+    const std::size_t slot = r + (tag == kPixelsTag ? pieces_.size() : 0);
+    placed_[r] = Rect{};
+    if (piece.stride > 1) {
+      const auto [at, layout] = class_layout<P>(piece, width_, height_);
+      expected_[r] = layout.bytes();
+      handles_[slot] = comm.post_receive_strided(from, base + at, layout, tag);
+    } else if (in_place(piece.rect)) {
+      expected_[r] = static_cast<std::size_t>(piece.rect.area()) * sizeof(P);
+      handles_[slot] = comm.post_receive(from, std::span(base + offset_of(piece.rect), expected_[r]), tag);
+    } else {
+      expected_[r] = static_cast<std::size_t>(piece.rect.area()) * sizeof(P);
+      placed_[r] = piece.rect;
+      handles_[slot] = comm.post_receive(from, std::span(staging_.data() + staging_at_[r], expected_[r]), tag);
+    }
+    passes.gather_moved += static_cast<std::int64_t>(expected_[r] / sizeof(P));
+  }
+
+  // Copies rank r's staged rows to their place.
+  void unstage(std::size_t r, Image<P>& image, PixelPasses& passes) {
+    const Rect& rect = placed_[r];
+    const auto* from = reinterpret_cast<const P*>(staging_.data() + staging_at_[r]);
+    for (std::int64_t y = rect.y0; y < rect.y1; ++y, from += rect.width())
+      std::copy(from, from + rect.width(), image.data() + y * width_ + rect.x0);
+    passes.gather_copied += rect.area();
+  }
+
   void send(Communicator& comm, int root, const Image<P>& image, const Rect& bounds, PixelPasses& passes) {
     const auto me = static_cast<std::size_t>(comm.rank());
-    const Region& piece = pieces_[me];
     const auto* base = reinterpret_cast<const std::byte*>(image.data());
     std::size_t posted = 0;
+    int tag = kPieceTag;
+    Region piece = pieces_[me];
     if (cropped(me)) {
       const Rect crop = intersect(bounds, piece.rect);
       headers_[me] = crop.empty() ? std::array<std::int64_t, 4>{} : std::array{crop.x0, crop.y0, crop.x1, crop.y1};
       handles_[posted++] = comm.post_send(root, std::as_bytes(std::span(headers_[me])), kPieceTag);
-      if (!crop.empty()) {
-        const auto [at, layout] = strided_layout<P>(Region{crop, 0, 1}, width_, height_);
-        handles_[posted++] = comm.post_send_strided(root, base + at, layout, kPixelsTag);
-        passes.gather_moved += crop.area();
-      }
+      if (crop.empty()) return comm.wait_all(std::span(handles_.data(), posted));
+      piece = Region{crop, 0, 1};
+      tag = kPixelsTag;
+    }
+    const Rect& r = piece.rect;
+    const auto bytes = static_cast<std::size_t>(r.area()) * sizeof(P);
+    if (piece.stride > 1) {
+      const auto [at, layout] = class_layout<P>(piece, width_, height_);
+      handles_[posted++] = comm.post_send_strided(root, base + at, layout, tag);
+      passes.gather_moved += static_cast<std::int64_t>(layout.count);
+    } else if (in_place(r)) {
+      handles_[posted++] = comm.post_send(root, std::span(base + (r.empty() ? 0 : offset_of(r)), bytes), tag);
+      passes.gather_moved += r.area();
     } else {
-      const auto [at, layout] = strided_layout<P>(piece, width_, height_);
-      handles_[posted++] = comm.post_send_strided(root, base + at, layout, kPieceTag);
-      passes.gather_moved += static_cast<std::int64_t>(layout.bytes() / sizeof(P));
+      auto* packed = reinterpret_cast<P*>(staging_.data());
+      for (std::int64_t y = r.y0; y < r.y1; ++y, packed += r.width())
+        std::copy(image.data() + y * width_ + r.x0, image.data() + y * width_ + r.x1, packed);
+      passes.gather_copied += r.area();
+      handles_[posted++] = comm.post_send(root, std::span(staging_.data(), bytes), tag);
+      passes.gather_moved += r.area();
     }
     comm.wait_all(std::span(handles_.data(), posted));
   }
@@ -171,7 +229,11 @@ class PieceGatherer {
   // piece. On any other rank: its own sends.
   std::vector<Communicator::RequestHandle> handles_;
   std::vector<std::array<std::int64_t, 4>> headers_;  // rank r's header (the root), or this rank's
-  std::vector<std::size_t> expected_;                 // the bytes rank r's pieces must have
+  std::vector<std::size_t> expected_;                 // the bytes rank r's piece must have
+  std::vector<Rect> placed_;                          // where rank r's staged rows go (empty: in place)
+  // Receive storage that is not written when it grows: the pages are touched first by MPI.
+  std::vector<std::byte, ZeroedAllocator<std::byte>> staging_;
+  std::vector<std::size_t> staging_at_;  // rank r's slot at [staging_at_[r], staging_at_[r + 1])
 };
 
 }  // namespace sortlast

@@ -44,12 +44,14 @@ struct PixelPasses {
   std::int64_t encoded = 0;          // read by the rounds' encoders
   std::int64_t combined = 0;         // written by the rounds' decoders
   std::int64_t gather_moved = 0;     // sent or received in place by the gather (by MPI, no pass of ours)
+  std::int64_t gather_copied = 0;    // rows packed by a sender, or copied into place on the root
   std::int64_t gather_decoded = 0;   // decoded on the root from a staging buffer
   std::int64_t copied_out = 0;       // copied from the working image into another result buffer
 
   // Every pass this rank's own code made (gather_moved, done by MPI, left out).
   std::int64_t cpu() const {
-    return bounds_scanned + copied_in + cleared + reordered + encoded + combined + gather_decoded + copied_out;
+    return bounds_scanned + copied_in + cleared + reordered + encoded + combined + gather_copied + gather_decoded +
+           copied_out;
   }
 };
 
