@@ -1,6 +1,7 @@
 // The vocabulary of encode/: the kinds of encoding and of wire pixel, each kind's properties in
-// one table. Adding a kind means one enumerator and one table row; the static_asserts below
-// refuse a table that misses a kind or lists them out of enumerator order.
+// one table. Adding an encoding means one enumerator, one table row here and its struct in the
+// Encodings list (encoding.hpp); static_asserts refuse a table or list that misses a kind or
+// lists them out of enumerator order.
 #pragma once
 
 #include <array>
