@@ -238,6 +238,26 @@ TEST(Compositor, CallsOnTheCallersPixelsEqualTheSimulatorBitForBit) {
   }
 }
 
+// A tall image splits across rows first: pieces of whole rows land in place, and their cropped
+// rectangles, which are not whole rows, are staged.
+TEST(Compositor, TallImagesGatherWholeRowPiecesAndTheirCrops) {
+  auto comm = make_world_communicator();
+  const int me = comm->rank();
+  const std::vector<int> order = shuffled(comm->size(), 13);
+  for (const char* name : {"bs", "bsbr", "bsbrc", "radixk-auto", "bslc"}) {
+    Compositor<RGBA32> compositor(*comm, 29, 37, {parse_method(name), order});
+    for (const std::uint32_t seed : {1u, 2u}) {
+      const Image<RGBA32> mine = random_sparse_image<RGBA32>(29, 37, 77u * seed + static_cast<std::uint32_t>(me));
+      const Image<RGBA32> expected = composite(*comm, Image<RGBA32>(mine), {parse_method("serial"), order}).image;
+      const auto& frame = compositor.composite(std::span<const RGBA32>(mine.data(), mine.pixels().size()));
+      if (me != 0) continue;
+      Image<RGBA32> got(29, 37);
+      std::copy(frame.image.begin(), frame.image.end(), got.data());
+      EXPECT_LE(max_difference(got, expected), 1e-5) << name << " seed " << seed;
+    }
+  }
+}
+
 // The memory a second call moves, counted by pass (CompositeFrame::passes): no copy in or out
 // of the colour pixels, nothing decoded in the gather, and for bs at a power of two nothing but
 // one read (the encoders') of every pixel a rank sends and one write (the decoders') of every

@@ -63,7 +63,9 @@ class PieceGatherer {
     staging_at_.assign(ranks + 1, 0);
     std::size_t largest = 0;
     for (std::size_t r = 0; r < ranks; ++r) {
-      const std::size_t bytes = in_place(pieces_[r].rect) ? 0 : static_cast<std::size_t>(pieces_[r].rect.area()) * sizeof(P);
+      // A piece of whole rows lands in place, but its cropped rectangle may not.
+      const bool staged = pieces_[r].stride == 1 && (cropped(r) || !in_place(pieces_[r].rect));
+      const std::size_t bytes = staged ? static_cast<std::size_t>(pieces_[r].rect.area()) * sizeof(P) : 0;
       staging_at_[r + 1] = staging_at_[r] + bytes;
       largest = std::max(largest, bytes);
     }
