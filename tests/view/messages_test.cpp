@@ -27,7 +27,8 @@ std::string refusal(const std::string& text) {
 ClientMessage accepted(const std::string& text) {
   ParsedMessage parsed = parse_client_message(text, test_rules());
   EXPECT_TRUE(parsed.message) << text << ": " << parsed.error;
-  return parsed.message.value_or(ClientMessage{LatencyReport{}});
+  if (parsed.message) return std::move(*parsed.message);
+  return LatencyReport{};
 }
 
 // `kRender` with `from` replaced by `to` (which must occur).
