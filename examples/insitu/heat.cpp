@@ -4,7 +4,7 @@
 // made once; rank 0 writes the frame as heat_NNNN.png.
 //   mpirun -n 4 heat [steps=60] [every=20] [folder=.]
 #include <mpi.h>
-#include <zlib.h>
+#include <png.h>
 
 #include <algorithm>
 #include <array>
@@ -20,49 +20,22 @@ namespace {
 
 constexpr std::array<std::int64_t, 3> kGlobal{48, 40, 36};  // the whole field's voxels (x, y, z)
 
-// One PNG chunk: length, type, data, CRC of type and data.
-void put_chunk(std::FILE* f, const char* type, const std::vector<unsigned char>& data) {
-  const auto n = static_cast<unsigned long>(data.size());
-  const unsigned char length[4] = {static_cast<unsigned char>(n >> 24), static_cast<unsigned char>(n >> 16),
-                                   static_cast<unsigned char>(n >> 8), static_cast<unsigned char>(n)};
-  std::fwrite(length, 1, 4, f);
-  std::fwrite(type, 1, 4, f);
-  std::fwrite(data.data(), 1, data.size(), f);
-  uLong crc = crc32(0L, reinterpret_cast<const Bytef*>(type), 4);
-  if (!data.empty()) crc = crc32(crc, data.data(), static_cast<uInt>(data.size()));
-  const unsigned char c[4] = {static_cast<unsigned char>(crc >> 24), static_cast<unsigned char>(crc >> 16),
-                              static_cast<unsigned char>(crc >> 8), static_cast<unsigned char>(crc)};
-  std::fwrite(c, 1, 4, f);
-}
-
-// Writes premultiplied RGBA floats over black as an 8-bit RGB PNG.
+// Writes premultiplied RGBA floats over black as an 8-bit RGB PNG, with libpng.
 void write_png(const std::string& path, const float* rgba, int width, int height) {
-  std::vector<unsigned char> raw;
-  for (int y = 0; y < height; ++y) {
-    raw.push_back(0);  // filter: none
-    for (int x = 0; x < width; ++x)
-      for (int c = 0; c < 3; ++c)
-        raw.push_back(static_cast<unsigned char>(std::lround(std::clamp(rgba[(y * width + x) * 4 + c], 0.0f, 1.0f) * 255)));
-  }
-  uLongf size = compressBound(static_cast<uLong>(raw.size()));
-  std::vector<unsigned char> packed(size);
-  compress(packed.data(), &size, raw.data(), static_cast<uLong>(raw.size()));
-  packed.resize(size);
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (f == nullptr) {
-    std::fprintf(stderr, "heat: cannot write %s\n", path.c_str());
+  std::vector<unsigned char> rgb;
+  rgb.reserve(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 3);
+  for (int i = 0; i < width * height; ++i)
+    for (int c = 0; c < 3; ++c)
+      rgb.push_back(static_cast<unsigned char>(std::lround(std::clamp(rgba[i * 4 + c], 0.0f, 1.0f) * 255)));
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  image.width = static_cast<png_uint_32>(width);
+  image.height = static_cast<png_uint_32>(height);
+  image.format = PNG_FORMAT_RGB;
+  if (png_image_write_to_file(&image, path.c_str(), 0, rgb.data(), 0, nullptr) == 0) {
+    std::fprintf(stderr, "heat: cannot write %s: %s\n", path.c_str(), image.message);
     std::exit(1);
   }
-  const unsigned char signature[8] = {137, 80, 78, 71, 13, 10, 26, 10};
-  std::fwrite(signature, 1, 8, f);
-  const auto w = static_cast<unsigned>(width), h = static_cast<unsigned>(height);
-  put_chunk(f, "IHDR", {static_cast<unsigned char>(w >> 24), static_cast<unsigned char>(w >> 16),
-                        static_cast<unsigned char>(w >> 8), static_cast<unsigned char>(w),
-                        static_cast<unsigned char>(h >> 24), static_cast<unsigned char>(h >> 16),
-                        static_cast<unsigned char>(h >> 8), static_cast<unsigned char>(h), 8, 2, 0, 0, 0});
-  put_chunk(f, "IDAT", packed);
-  put_chunk(f, "IEND", {});
-  std::fclose(f);
 }
 
 // This rank's block of the field: u[(z * ny + y) * nx + x] over [lo, hi), with the faces its
