@@ -16,6 +16,7 @@
 #include <optional>
 #include <type_traits>
 
+#include "sortlast/api/translating.hpp"
 #include "sortlast/comm/agreement.hpp"
 #include "sortlast/comm/mpi_comm.hpp"
 #include "sortlast/composite/compositor.hpp"
@@ -45,17 +46,6 @@ sortlast::PixelFormat internal_format(PixelFormat format) {
   return static_cast<sortlast::PixelFormat>(format);
 }
 
-// Runs `f`, turning any exception other than Error into an Error with the same message.
-template <class F>
-decltype(auto) translating(F&& f) {
-  try {
-    return f();
-  } catch (const Error&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw Error(e.what());
-  }
-}
 
 Region public_region(const sortlast::Region& r) {
   return {r.rect.x0, r.rect.y0, r.rect.x1, r.rect.y1, r.phase, r.stride};

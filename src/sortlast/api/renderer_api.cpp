@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sortlast/api/translating.hpp"
 #include "sortlast/comm/mpi_comm.hpp"
 #include "sortlast/partition/read_partition.hpp"
 #include "sortlast/pipeline/frame_loop.hpp"
@@ -22,16 +23,6 @@ double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-template <class F>
-decltype(auto) translating(F&& f) {
-  try {
-    return f();
-  } catch (const Error&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw Error(e.what());
-  }
-}
 
 sortlast::VoxelType internal_type(VoxelType type) {
   switch (type) {
