@@ -48,6 +48,7 @@ struct RenderArgs : CompositingChoice, ViewChoice {
   std::string format = "rgba32";
   double step = 0.5;
   std::string renderer = "simd";
+  bool compact_memory = false;
   std::string out = "sortlast.png";
   std::string npy, stats, data_dir;
   std::string raw_dims, raw_type, raw_endian = "little";
@@ -406,6 +407,7 @@ int run(Communicator& comm, const RenderArgs& args) {
   RenderOptions render_options;
   render_options.step = args.step;
   render_options.renderer = parse_renderer(args.renderer);
+  render_options.voxel_records = !args.compact_memory;
   render_options.threads = args.threads_given ? args.threads : default_render_threads(ranks_on_this_node());
   const FramePlan plan{method, format, options, png_paths, npy_paths, orbit};
   const SceneBricks bricks(std::move(part));
@@ -429,6 +431,9 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
                   "simd: packets of samples on the CPU's widest instruction set; scalar: one sample at a time "
                   "(the reference)")
       ->capture_default_str();
+  sub->add_flag("--compact-memory", args->compact_memory,
+                "shade from the compact voxels alone: without the SIMD renderer's voxel records (each integer voxel "
+                "with its gradient, 8 bytes a voxel, made once per brick), slower and 8 bytes a voxel smaller");
   sub->add_option("--out", args->out, "final image as PNG (over black); empty for none")->capture_default_str();
   sub->add_option("--npy", args->npy, "also write the final image as .npy (H, W, channels)");
   sub->add_option("--stats", args->stats, "write statistics as JSON");

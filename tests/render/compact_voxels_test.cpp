@@ -188,7 +188,8 @@ TEST(CompactRender, ScaledBricksStayWithinOneLevel) {
     }
 }
 
-// One byte a voxel for uint8 and two for int16, plus one byte per 4^3 block.
+// One byte a voxel for uint8 and two for int16, plus one byte per 4^3 block; the SIMD renderer's
+// voxel records for shading (on unless turned off) add 8 bytes a voxel.
 TEST(CompactRender, BrickBytesPerVoxel) {
   const Dims3 dims{64, 64, 64};
   const TransferFunction tf = parse_transfer_function(transfer_function_text("mri"), "mri");
@@ -199,9 +200,13 @@ TEST(CompactRender, BrickBytesPerVoxel) {
     const KdTree tree = KdTree::build(dims, 1, reference.spacing);
     Brick brick = extract_brick(reference, tree.brick(0));
     brick.voxels = *voxels;
-    const BrickRenderer renderer(brick, volume_info(reference), tf);
+    RenderOptions compact;
+    compact.voxel_records = false;
+    const BrickRenderer renderer(brick, volume_info(reference), tf, compact);
     const std::int64_t blocks = 16 * 16 * 16;  // the owned box [0, 63)^3 in blocks of 4
     EXPECT_EQ(renderer.bytes(), brick.voxel_count() * static_cast<std::int64_t>(voxels->bytes_per_voxel()) + blocks);
+    const BrickRenderer fast(brick, volume_info(reference), tf);
+    EXPECT_EQ(fast.bytes(), renderer.bytes() + 8 * brick.voxel_count());
   }
 }
 

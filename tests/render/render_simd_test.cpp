@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
@@ -169,8 +170,34 @@ TEST(SimdRenderer, SameImageBitForBitForAnyThreadCount) {
   }
 }
 
-// The same counts as the scalar renderer's contract: every owned lattice sample is taken,
-// jumped over or left after termination.
+// Shaded integer bricks sample their voxel records (each voxel with its gradient, made once per
+// brick): the same image bit for bit as gradients computed per sample, on every instruction set,
+// for 8- and 16-bit voxels; the records are 8 bytes a voxel; none are made for floats, or for
+// values that span too much for exact 16-bit gradients.
+TEST(SimdRenderer, VoxelRecordsGiveTheSameImageAsGradientsPerSample) {
+  const Volume v = quantised({41, 35, 29}, -1000, 3000);
+  const Volume wide = quantised({41, 35, 29}, 0, 40000);
+  const KdTree tree = KdTree::build(v.dims, 1, v.spacing);
+  const Camera cam = make_camera(views()[1], VolumeFrame{v.dims, v.spacing}, 71, 67);
+  RenderOptions off = options_for(Renderer::simd);
+  off.voxel_records = false;
+  const auto check = [&](const Brick& brick, const Volume& volume, const char* tf, bool made) {
+    const BrickRenderer with(brick, volume_info(volume), preset(tf), options_for(Renderer::simd));
+    const BrickRenderer without(brick, volume_info(volume), preset(tf), off);
+    EXPECT_EQ(with.bytes() - without.bytes(), made ? 8 * brick.voxel_count() : 0) << tf;
+    on_every_target([&] { EXPECT_EQ(max_difference(with.render(cam), without.render(cam)), 0.0) << tf; });
+  };
+  check(brick_as<std::int16_t>(v, tree.brick(0)), v, "ct-skin", true);
+  check(brick_as<float>(v, tree.brick(0)), v, "ct-skin", false);
+  check(brick_as<std::uint16_t>(wide, tree.brick(0)), wide, "ct-skin", false);
+  const Volume bytes = quantised({41, 35, 29}, 0, 255);
+  check(brick_as<std::uint8_t>(bytes, tree.brick(0)), bytes, "mri", true);
+}
+
+// The scalar renderer's contract for the counts: every owned lattice sample is taken, jumped
+// over or left after termination. The SIMD renderer skips no sample the scalar one takes; it
+// may take some the scalar one skips (the lanes of a packet in a block that is not transparent
+// are all sampled), which the image does not see.
 TEST(SimdRenderer, SampleCountsAddUp) {
   const Volume v = make_cube_frame({40, 36, 30}, 2);
   const Camera cam = make_camera({33, 21, 1, false}, VolumeFrame{v.dims, v.spacing}, 48, 48);
@@ -183,7 +210,9 @@ TEST(SimdRenderer, SampleCountsAddUp) {
   EXPECT_EQ(on_stats.samples + on_stats.skipped_empty + on_stats.skipped_terminated,
             off_stats.samples + off_stats.skipped_terminated);
   EXPECT_EQ(on_stats.rays, scalar_stats.rays);
-  EXPECT_EQ(on_stats.skipped_empty, scalar_stats.skipped_empty);
+  EXPECT_LE(on_stats.skipped_empty, scalar_stats.skipped_empty);
+  EXPECT_GE(on_stats.samples, scalar_stats.samples);
+  EXPECT_GT(on_stats.skipped_empty, 0);
   EXPECT_EQ(scalar_stats.lanes, 0);
   EXPECT_STREQ(scalar_stats.renderer, "scalar");
 }
@@ -209,8 +238,9 @@ TEST(SimdRenderer, RendererNames) {
 // The real volumes, when present: their stored type is what the command keeps (int16 for the
 // CT head, whose values are integers), views of the benchmark at a smaller size.
 TEST(SimdRenderer, RealHeadsMatchTheScalarRenderer) {
-  const char* dir = std::getenv("SORTLAST_DATA");
-  if (!dir || !std::filesystem::exists(std::filesystem::path(dir) / "ct-head")) GTEST_SKIP() << "no $SORTLAST_DATA/ct-head";
+  // $SORTLAST_DATA, else the source tree's data/ (where scripts/get-data puts the heads).
+  const std::filesystem::path dir = resolve_data_dir("", source_data_dir());
+  if (dir.empty() || !std::filesystem::exists(dir / "ct-head")) GTEST_SKIP() << "no ct-head in $SORTLAST_DATA or data/";
   struct Case {
     const char* volume;
     const char* transfer;
@@ -226,6 +256,7 @@ TEST(SimdRenderer, RealHeadsMatchTheScalarRenderer) {
     const double d = integers ? scalar_against_simd<std::int16_t>(v, preset(c.transfer), cam, 2)
                               : scalar_against_simd<float>(v, preset(c.transfer), cam, 2);
     EXPECT_LE(d, kTolerance);
+    std::printf("%s %s: largest difference from the scalar image %.3f / 255\n", c.volume, c.transfer, d * 255);
   }
 }
 

@@ -109,6 +109,11 @@ bool write_png_rows(png_structp png, png_infop info, std::int64_t width, std::in
   const std::size_t row_bytes = static_cast<std::size_t>(width) * static_cast<std::size_t>(channels);
   const int color_type = color_types[channels - 1];
   return png_guarded(png, [&] {
+    // Speed over size, since a frame of an orbit or of the viewer is waited for: zlib's fastest
+    // level and the one filter "sub" instead of libpng's trial of all five on every row (about
+    // four times faster for a 768 x 768 frame, and about a fifth bigger).
+    png_set_compression_level(png, 1);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
     png_set_IHDR(png, info, w, h, 8, color_type, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                  PNG_FILTER_TYPE_DEFAULT);
     png_write_info(png, info);
@@ -157,7 +162,6 @@ std::vector<std::uint8_t> encode_png(std::int64_t width, std::int64_t height, in
   std::vector<std::uint8_t>* out = &bytes;
   if (!png_guarded(png, [&] {
         png_set_write_fn(png, out, append_png_bytes, flush_nothing);
-        png_set_compression_level(png, 1);
       }) ||
       !write_png_rows(png, writer.info(), width, height, channels, pixels))
     fail("PNG in memory", std::string("cannot write PNG: ") + sink.describe());

@@ -177,6 +177,7 @@ struct BrickRenderer::State {
   Table table;
   BlockGrid blocks;
   Lighting light;
+  VoxelRecords records;  // for the SIMD renderer's shading, when they are exact (see raycast_steps.hpp)
   double prepare_seconds = 0, prepare_cpu_seconds = 0;
 
   State(const Brick& b, const VolumeInfo& i, const TransferFunction& tf, const RenderOptions& o, double d,
@@ -189,7 +190,10 @@ struct BrickRenderer::State {
         shade(tf.shading.enabled),
         table(tf, i, d, unit, o.table_entries, b.voxels.scaling()),
         blocks(b, table, o.skip_empty_space && active),
-        light(tf.shading) {}
+        light(tf.shading),
+        records(shade && active && o.renderer == Renderer::simd && o.voxel_records && simd_can_cast(b)
+                    ? VoxelRecords(b, i.dims)
+                    : VoxelRecords()) {}
 };
 
 namespace {
@@ -229,7 +233,8 @@ BrickRenderer& BrickRenderer::operator=(BrickRenderer&&) noexcept = default;
 
 std::int64_t BrickRenderer::bytes() const {
   return state_->brick->voxels.bytes() +
-         static_cast<std::int64_t>(state_->blocks.transparent.size() + state_->blocks.distance.size());
+         static_cast<std::int64_t>(state_->blocks.transparent.size() + state_->blocks.distance.size()) +
+         state_->records.bytes();
 }
 
 double BrickRenderer::prepare_seconds() const { return state_->prepare_seconds; }
@@ -248,6 +253,7 @@ Image<RGBA32> BrickRenderer::render(const Camera& camera, RenderStats* stats) co
     view.table = &s.table;
     view.blocks = &s.blocks;
     view.light = &s.light;
+    view.records = &s.records;
     view.camera = &camera;
     view.frame = VolumeFrame{s.info.dims, s.info.spacing};
     view.volume_dims = s.info.dims;

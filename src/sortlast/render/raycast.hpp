@@ -10,8 +10,9 @@
 // Memory: the brick's voxels in their compact type (1 byte a voxel for uint8 files, 2 for
 // 16-bit ones, 4 for everything else, see VoxelArray) plus one byte per 4^3 block for empty-space
 // skipping. The samples interpolate the stored values and look the transfer function up through
-// the file's scaling, so a scaled file needs no float copy. The gradient is computed on the fly
-// from the voxels and the ghost layers (central differences, one-sided at the volume's faces).
+// the file's scaling, so a scaled file needs no float copy. The gradient is central differences,
+// one-sided at the volume's faces, of the voxels and the ghost layers: computed on the fly, or
+// (the SIMD renderer, shaded, integer voxels) once per brick into 8 bytes a voxel.
 //
 // Threads: the rays of the brick's projected rectangle are cast in 32x32 tiles handed out
 // dynamically to OpenMP threads; every pixel is computed by one thread with the same arithmetic,
@@ -45,6 +46,10 @@ struct RenderOptions {
                                  // image is the same either way, only faster)
   int threads = 1;               // OpenMP threads casting rays (1..kMaxRenderThreads)
   Renderer renderer = Renderer::simd;
+  bool voxel_records = true;     // SIMD, shaded: sample records of each voxel with its gradient,
+                                 // made once per brick (8 bytes a voxel, integer voxels only),
+                                 // instead of computing gradients per sample; the same image
+                                 // either way, only faster and bigger
 };
 
 inline constexpr int kMaxRenderThreads = 1024;

@@ -171,12 +171,12 @@ struct Packet {
   VF f[3];           // fractions within the cell
   VF c[8];           // corner values, corner j at offset (j & 1, j >> 1 & 1, j >> 2 & 1)
   VF value;          // the trilinear value
+  VI low[8], high[8];  // sample_records: each corner's record, its low and high 32-bit halves
 };
 
-// The sample step: the cells and trilinear values at positions q (stored voxel coordinates).
-// Cells are clamped to the stored voxels, so lanes past a run's end read valid voxels too.
-template <StoredVoxel T>
-HWY_INLINE void sample_lanes(const BrickLanes& bl, const T* vox, const VF q[3], Packet& p) {
+// The cells and fractions of positions q (stored voxel coordinates), clamped to the stored
+// voxels so that lanes past a run's end read valid voxels too.
+HWY_INLINE void locate_lanes(const BrickLanes& bl, const VF q[3], Packet& p) {
   const DF df;
   const DI di;
   for (int a = 0; a < 3; ++a) {
@@ -184,9 +184,10 @@ HWY_INLINE void sample_lanes(const BrickLanes& bl, const T* vox, const VF q[3], 
     p.f[a] = hn::Sub(q[a], hn::ConvertTo(df, p.cell[a]));
   }
   p.base = hn::Add(p.cell[0], hn::Add(hn::Mul(p.cell[1], hn::Set(di, bl.nx)), hn::Mul(p.cell[2], hn::Set(di, bl.nxy))));
-  const std::int32_t row[4] = {0, bl.nx, bl.nxy, bl.nxy + bl.nx};
-  for (int r = 0; r < 4; ++r)
-    load_pair(vox, hn::Add(p.base, hn::Set(di, row[r])), bl.last4, p.c[2 * r], p.c[2 * r + 1]);
+}
+
+// The trilinear value from the corner values and fractions.
+HWY_INLINE void interpolate_lanes(Packet& p) {
   const VF fx = p.f[0], fy = p.f[1], fz = p.f[2];
   const VF c00 = hn::Add(p.c[0], hn::Mul(fx, hn::Sub(p.c[1], p.c[0])));
   const VF c10 = hn::Add(p.c[2], hn::Mul(fx, hn::Sub(p.c[3], p.c[2])));
@@ -195,6 +196,109 @@ HWY_INLINE void sample_lanes(const BrickLanes& bl, const T* vox, const VF q[3], 
   const VF c0 = hn::Add(c00, hn::Mul(fy, hn::Sub(c10, c00))), c1 = hn::Add(c01, hn::Mul(fy, hn::Sub(c11, c01)));
   p.value = hn::Add(c0, hn::Mul(fz, hn::Sub(c1, c0)));
 }
+
+// The sample step: the cells and trilinear values at positions q (stored voxel coordinates).
+template <StoredVoxel T>
+HWY_INLINE void sample_lanes(const BrickLanes& bl, const T* vox, const VF q[3], Packet& p) {
+  const DI di;
+  locate_lanes(bl, q, p);
+  const std::int32_t row[4] = {0, bl.nx, bl.nxy, bl.nxy + bl.nx};
+  for (int r = 0; r < 4; ++r)
+    load_pair(vox, hn::Add(p.base, hn::Set(di, row[r])), bl.last4, p.c[2 * r], p.c[2 * r + 1]);
+  interpolate_lanes(p);
+}
+
+// A record's voxel (its low 16 bits, VoxelRecords) as a float: sign-extended, except for
+// uint16 voxels.
+template <StoredVoxel T>
+HWY_INLINE VF record_value(VI low) {
+  const DF df;
+  const DI di;
+  if constexpr (std::is_same_v<T, std::uint16_t>) return hn::ConvertTo(df, hn::And(low, hn::Set(di, 0xFFFF)));
+  else return hn::ConvertTo(df, hn::ShiftRight<16>(hn::ShiftLeft<16>(low)));
+}
+
+// The corner gradients from the corners' records (twice stored units per voxel: shade_lanes
+// takes the factor 1/2).
+HWY_INLINE void record_gradients(const Packet& p, VF g[8][3]) {
+  const DF df;
+  for (int j = 0; j < 8; ++j) {
+    g[j][0] = hn::ConvertTo(df, hn::ShiftRight<16>(p.low[j]));
+    g[j][1] = hn::ConvertTo(df, hn::ShiftRight<16>(hn::ShiftLeft<16>(p.high[j])));
+    g[j][2] = hn::ConvertTo(df, hn::ShiftRight<16>(p.high[j]));
+  }
+}
+
+#if HWY_TARGET == HWY_AVX2
+// The sample step on the brick's VoxelRecords: per lane and row of the cell, one 16-byte load of
+// the records of its two voxels along x; a 4 x 4 transpose of 32-bit words per 128-bit half
+// turns the eight loads of a row into each corner's low and high record halves for every lane.
+// The four 32-bit words at words + stride * index[l], for the 8 lanes l: out[k] holds word k of
+// every lane. Eight 16-byte loads, combined by pairs (lanes l and l + 4) into four vectors, then
+// a 4 x 4 transpose of 32-bit words within each 128-bit half.
+HWY_INLINE void load_quads(const std::int32_t* words, const std::int32_t index[8], std::int32_t stride, VI out[4]) {
+  const DI di;
+  const hn::Half<DI> d4;
+  const hn::Repartition<std::int64_t, DI> d64;
+  VI w[4];
+  for (int l = 0; l < 4; ++l)
+    w[l] = hn::Combine(di, hn::LoadU(d4, words + stride * index[l + 4]), hn::LoadU(d4, words + stride * index[l]));
+  const VI t0 = hn::InterleaveLower(di, w[0], w[1]), t1 = hn::InterleaveLower(di, w[2], w[3]);
+  const VI t2 = hn::InterleaveUpper(di, w[0], w[1]), t3 = hn::InterleaveUpper(di, w[2], w[3]);
+  const auto u0 = hn::BitCast(d64, t0), u1 = hn::BitCast(d64, t1), u2 = hn::BitCast(d64, t2), u3 = hn::BitCast(d64, t3);
+  out[0] = hn::BitCast(di, hn::InterleaveLower(d64, u0, u1));
+  out[1] = hn::BitCast(di, hn::InterleaveUpper(d64, u0, u1));
+  out[2] = hn::BitCast(di, hn::InterleaveLower(d64, u2, u3));
+  out[3] = hn::BitCast(di, hn::InterleaveUpper(d64, u2, u3));
+}
+
+template <StoredVoxel T>
+HWY_INLINE void sample_records(const BrickLanes& bl, const std::uint64_t* records, const VF q[3], Packet& p) {
+  const DI di;
+  locate_lanes(bl, q, p);
+  HWY_ALIGN std::int32_t base[8];
+  hn::Store(p.base, di, base);
+  const std::int32_t row[4] = {0, bl.nx, bl.nxy, bl.nxy + bl.nx};
+  for (int r = 0; r < 4; ++r) {
+    // Per lane: [low, high] of voxel x, then of voxel x + 1.
+    VI w[4];
+    load_quads(reinterpret_cast<const std::int32_t*>(records + row[r]), base, 2, w);
+    p.low[2 * r] = w[0];
+    p.high[2 * r] = w[1];
+    p.low[2 * r + 1] = w[2];
+    p.high[2 * r + 1] = w[3];
+    p.c[2 * r] = record_value<T>(w[0]);
+    p.c[2 * r + 1] = record_value<T>(w[2]);
+  }
+  interpolate_lanes(p);
+}
+#else
+// Other instruction sets gather the corners' records one corner at a time.
+template <StoredVoxel T>
+HWY_INLINE void sample_records(const BrickLanes& bl, const std::uint64_t* records, const VF q[3], Packet& p) {
+  const DI di;
+  locate_lanes(bl, q, p);
+  for (int j = 0; j < 8; ++j) {
+    const std::int32_t offset = (j & 1) + (j & 2 ? bl.nx : 0) + (j & 4 ? bl.nxy : 0);
+    const VI at = hn::Add(p.base, hn::Set(di, offset));
+#if HWY_TARGET != HWY_SCALAR
+    const hn::Half<DI> dh;
+    const hn::Repartition<std::int64_t, DI> d64;
+    const auto* words = reinterpret_cast<const std::int64_t*>(records);
+    const VI lo = hn::BitCast(di, hn::GatherIndex(d64, words, hn::PromoteTo(d64, hn::LowerHalf(dh, at))));
+    const VI hi = hn::BitCast(di, hn::GatherIndex(d64, words, hn::PromoteTo(d64, hn::UpperHalf(dh, at))));
+    p.low[j] = hn::ConcatEven(di, hi, lo);
+    p.high[j] = hn::ConcatOdd(di, hi, lo);
+#else
+    const std::uint64_t word = records[hn::GetLane(at)];
+    p.low[j] = hn::Set(di, static_cast<std::int32_t>(static_cast<std::uint32_t>(word)));
+    p.high[j] = hn::Set(di, static_cast<std::int32_t>(static_cast<std::uint32_t>(word >> 32)));
+#endif
+    p.c[j] = record_value<T>(p.low[j]);
+  }
+  interpolate_lanes(p);
+}
+#endif
 
 // The corner gradients of every lane's cell, g[corner][axis], in stored units per voxel:
 // central differences where the cell is interior, else the scalar renderer's one-sided rule
@@ -262,8 +366,8 @@ HWY_INLINE void corner_gradients(const View& view, const BrickLanes& bl, const T
 
 // The shade step on a packet: the gradient trilinear in the corner gradients (world units),
 // the headlight `l` and the specular table, applied to the colours r, g, b of the lanes.
-HWY_INLINE void shade_lanes(const View& view, const Packet& p, const VF g[8][3], const VF l[3], VF& r, VF& gr,
-                            VF& b) {
+HWY_INLINE void shade_lanes(const View& view, const Packet& p, const VF g[8][3], float units, const VF l[3], VF& r,
+                            VF& gr, VF& b) {
   const DF df;
   const DI di;
   const VF fx = p.f[0], fy = p.f[1], fz = p.f[2];
@@ -274,7 +378,9 @@ HWY_INLINE void shade_lanes(const View& view, const Packet& p, const VF g[8][3],
     const VF g01 = hn::Add(g[4][ch], hn::Mul(fx, hn::Sub(g[5][ch], g[4][ch])));
     const VF g11 = hn::Add(g[6][ch], hn::Mul(fx, hn::Sub(g[7][ch], g[6][ch])));
     const VF h0 = hn::Add(g00, hn::Mul(fy, hn::Sub(g10, g00))), h1 = hn::Add(g01, hn::Mul(fy, hn::Sub(g11, g01)));
-    gv[ch] = hn::Mul(hn::Add(h0, hn::Mul(fz, hn::Sub(h1, h0))), hn::Set(df, view.inv_spacing[ch]));
+    // units is 1 or 1/2: scaling by a power of two changes no rounding, so both give the same
+    // numbers.
+    gv[ch] = hn::Mul(hn::Add(h0, hn::Mul(fz, hn::Sub(h1, h0))), hn::Set(df, units * view.inv_spacing[ch]));
   }
   const Lighting& light = *view.light;
   const VF len2 = hn::Add(hn::Add(hn::Mul(gv[0], gv[0]), hn::Mul(gv[1], gv[1])), hn::Mul(gv[2], gv[2]));
@@ -318,7 +424,12 @@ struct PacketBlocks {
     last4 = hn::Set(di, static_cast<std::int32_t>(blocks.distance.size() - 4));
     n0 = hn::Set(di, static_cast<std::int32_t>(blocks.n[0]));
     n01 = hn::Set(di, static_cast<std::int32_t>(blocks.n[0] * blocks.n[1]));
-    for (int a = 0; a < 3; ++a) max_block[a] = hn::Set(di, static_cast<std::int32_t>(blocks.n[a] - 1));
+    for (int a = 0; a < 3; ++a) {
+      max[a] = static_cast<std::int32_t>(blocks.n[a] - 1);
+      max_block[a] = hn::Set(di, max[a]);
+    }
+    n[0] = static_cast<std::int32_t>(blocks.n[0]);
+    n[1] = static_cast<std::int32_t>(blocks.n[1]);
   }
 
   VI reach(const VF own[3]) const {
@@ -331,10 +442,16 @@ struct PacketBlocks {
     const VI index = hn::Add(b[0], hn::Add(hn::Mul(b[1], n0), hn::Mul(b[2], n01)));
     return load_byte(distance, index, last4);
   }
-};
 
-// Lanes 0..j of a mask's bits as stored by StoreMaskBits.
-inline bool lane_bit(const std::uint8_t* bits, std::size_t j) { return bits[j / 8] >> (j % 8) & 1; }
+  // The distance of the block of one position, as reach() for one lane.
+  int reach_at(const float own[3]) const {
+    std::int32_t b[3];
+    for (int a = 0; a < 3; ++a)
+      b[a] = std::clamp(static_cast<std::int32_t>(own[a] * (1.0f / static_cast<float>(kBlock))), 0, max[a]);
+    return distance[static_cast<std::size_t>(b[0] + b[1] * n[0] + b[2] * n[0] * n[1])];
+  }
+  std::int32_t n[2] = {0, 0}, max[3] = {0, 0, 0};
+};
 
 // The SIMD renderer's tile loop on voxels of type T. Per ray: the scalar renderer's interval;
 // then packets of Lanes(DF) consecutive lattice samples: the block test of every lane (a
@@ -352,15 +469,18 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
   const BrickLanes bl(view);
   const PacketBlocks blocks(*view.blocks);
   const bool skipping = blocks.distance != nullptr;
+  // Shaded integer bricks sample their VoxelRecords (voxels with gradients), when made.
+  const std::uint64_t* records =
+      Shade && view.records && !view.records->empty() ? view.records->records.data() : nullptr;
   const VF iota = hn::Iota(df, 0.0f);
   const VF zero = hn::Zero(df);
   const VF vmin = hn::Set(df, table.vmin), scale = hn::Set(df, table.scale), half = hn::Set(df, 0.5f);
   const VF last_entry = hn::Set(df, static_cast<float>(table.last));
+  const float t_stop = 1.0f - view.termination;  // the transmittance at which a ray stops
   VF stored_from_owned[3];  // own_lo - origin: 0, or 1 where a ghost layer is stored below
   for (int a = 0; a < 3; ++a) stored_from_owned[a] = hn::Set(df, static_cast<float>(view.own_lo[a] - view.org[a]));
   HWY_ALIGN float a_lane[kMax], r_lane[kMax], g_lane[kMax], b_lane[kMax];
   HWY_ALIGN std::int32_t entry_lane[kMax], reach_lane[kMax];
-  HWY_ALIGN std::uint8_t taken_bits[(kMax + 7) / 8 + 8] = {};
   Counts n;
   for (std::int64_t py = tile.y0; py < tile.y1; ++py) {
     RGBA32* row = image.data() + py * image.width();
@@ -371,13 +491,22 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
       // Sample k at own_begin + (k - k_begin) step, a function of k alone: the packets may
       // start anywhere and the image is still the same (with skipping or without).
       VF own_begin[3], step[3], l[3];
+      float own_begin_1[3], step_1[3], span = 0;  // the same for one lane
       const double t_begin = ray.t0 + static_cast<double>(ray.k_begin) * view.dt;
       for (int a = 0; a < 3; ++a) {
-        own_begin[a] = hn::Set(df, static_cast<float>(ray.o[a] + t_begin * ray.d[a] - view.own_lo[a]));
-        step[a] = hn::Set(df, static_cast<float>(ray.d[a] * view.dt));
+        own_begin_1[a] = static_cast<float>(ray.o[a] + t_begin * ray.d[a] - view.own_lo[a]);
+        step_1[a] = static_cast<float>(ray.d[a] * view.dt);
+        own_begin[a] = hn::Set(df, own_begin_1[a]);
+        step[a] = hn::Set(df, step_1[a]);
         l[a] = hn::Set(df, ray.light[a]);
+        span = std::max(span, static_cast<float>(lanes - 1) * std::abs(step_1[a]));
       }
-      float cr = 0, cg = 0, cb = 0, ca = 0;
+      // A packet's lanes lie in blocks at most `crossed` blocks from its first lane's on every
+      // axis (with a margin for the rounding of the positions), so when the first lane's block
+      // is at distance `crossed` + 1 or more from any block that is not transparent, so are
+      // they all: one lookup tests the packet.
+      const int crossed = 1 + static_cast<int>((span + 0.02f) / static_cast<float>(kBlock));
+      float cr = 0, cg = 0, cb = 0, t = 1;  // colour so far and the transmittance left
       for (std::int64_t first = ray.k_begin; first <= ray.k_end;) {
         const auto live = static_cast<std::size_t>(std::min<std::int64_t>(static_cast<std::int64_t>(lanes), ray.k_end - first + 1));
         const std::int64_t after = first + static_cast<std::int64_t>(live);
@@ -387,8 +516,27 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
           own[a] = hn::Add(own_begin[a], hn::Mul(index, step[a]));
           q[a] = hn::Add(own[a], stored_from_owned[a]);
         }
-        MF taken = hn::FirstN(df, live);  // live lanes outside transparent blocks
-        if (skipping) {
+        MF taken = hn::FirstN(df, live);  // live lanes outside transparent blocks (or all of them)
+        // The block test, first on the first lane: far enough into empty space, the packet
+        // (and the cube of transparent blocks around it) is skipped; in a block that is not
+        // transparent, every lane is sampled (a lane in a transparent block then adds nothing,
+        // and counts as a sample); in between, every lane's block is looked up.
+        const int first_reach = [&] {
+          if (!skipping) return 0;
+          const float index_1 = static_cast<float>(first - ray.k_begin);
+          const float at[3] = {own_begin_1[0] + index_1 * step_1[0], own_begin_1[1] + index_1 * step_1[1],
+                               own_begin_1[2] + index_1 * step_1[2]};
+          return blocks.reach_at(at);
+        }();
+        if (first_reach > crossed) {
+          std::int64_t jumped = 0;
+          const std::int64_t resume = first_reach > 1 ? jump_transparent(view, ray, first, jumped) : first + 1;
+          const std::int64_t next = std::max(after, resume);
+          n.skipped_empty += next - first;
+          first = next;
+          continue;
+        }
+        if (first_reach > 0) {
           const VI reach = blocks.reach(own);
           taken = hn::And(taken, hn::RebindMask(df, hn::Eq(reach, hn::Zero(di))));
           if (hn::AllFalse(df, taken)) {
@@ -407,15 +555,30 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
         }
         n.lanes += static_cast<std::int64_t>(lanes);
         Packet p;
-        sample_lanes(bl, vox, q, p);
+        if (records) sample_records<T>(bl, records, q, p);
+        else sample_lanes(bl, vox, q, p);
         // The transfer lookup: Table::index on every lane, then the opacities.
         VF at = hn::Add(hn::Mul(hn::Sub(p.value, vmin), scale), half);
         at = hn::Min(hn::IfThenElseZero(hn::Gt(at, zero), at), last_entry);
         const VI entry = hn::ConvertTo(di, at);
-        // Entry e's (alpha, r) is pair 2 e of the table, its (g, b) pair 2 e + 1.
+        // Entry e is (alpha, r, g, b) at 4 e of the table: on AVX2 one 16-byte load a lane,
+        // elsewhere the pairs (alpha, r) and (g, b) gathered, the second only when a lane shows.
+        VF alpha, r, g, b;
+#if HWY_TARGET == HWY_AVX2
+        {
+          HWY_ALIGN std::int32_t entries[8];
+          hn::Store(entry, di, entries);
+          VI w[4];
+          load_quads(reinterpret_cast<const std::int32_t*>(table.opacity_rgb.data()), entries, 4, w);
+          alpha = hn::BitCast(df, w[0]);
+          r = hn::BitCast(df, w[1]);
+          g = hn::BitCast(df, w[2]);
+          b = hn::BitCast(df, w[3]);
+        }
+#else
         const VI pair = hn::ShiftLeft<1>(entry);
-        VF alpha, r;
         load_float_pairs(table.opacity_rgb.data(), pair, alpha, r);
+#endif
         MF visible = hn::And(hn::FirstN(df, view.simd_fault ? live - 1 : live), hn::Gt(alpha, zero));
         if constexpr (std::is_floating_point_v<T>) visible = hn::AndNot(hn::IsNaN(p.value), visible);
         if (hn::AllFalse(df, visible)) {
@@ -425,43 +588,54 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
           first = after;
           continue;
         }
-        VF g, b;
+#if HWY_TARGET != HWY_AVX2
         load_float_pairs(table.opacity_rgb.data(), hn::Add(pair, hn::Set(di, 1)), g, b);
+#endif
         if constexpr (Shade) {
           VF grad[8][3];
-          corner_gradients(view, bl, vox, p, visible, grad);
-          shade_lanes(view, p, grad, l, r, g, b);
+          if (records) {
+            record_gradients(p, grad);
+            shade_lanes(view, p, grad, 0.5f, l, r, g, b);
+          } else {
+            corner_gradients(view, bl, vox, p, visible, grad);
+            shade_lanes(view, p, grad, 1.0f, l, r, g, b);
+          }
         }
+        // Lanes that are not visible add nothing (their colours are zeroed too: a NaN voxel's
+        // gradient would make them NaN).
         hn::Store(hn::IfThenElseZero(visible, alpha), df, a_lane);
-        hn::Store(r, df, r_lane);
-        hn::Store(g, df, g_lane);
-        hn::Store(b, df, b_lane);
+        hn::Store(hn::IfThenElseZero(visible, r), df, r_lane);
+        hn::Store(hn::IfThenElseZero(visible, g), df, g_lane);
+        hn::Store(hn::IfThenElseZero(visible, b), df, b_lane);
         hn::Store(entry, di, entry_lane);
-        hn::StoreMaskBits(df, taken, taken_bits);
-        // The accumulate step, front to back, sample by sample, as the scalar renderer.
+        // The accumulate step, front to back, lane by lane: the ray's transmittance `t`
+        // carried from sample to sample (one fused multiply-add of latency a sample, no branch
+        // on a lane's opacity: a transparent lane adds nothing), and one test a lane for the
+        // termination sample. Its rounding differs from the scalar renderer's running opacity by
+        // far less than the tolerance of 1/255.
+        if (ray.k_last >= first && ray.k_last < after) {
+          const auto j = static_cast<std::size_t>(ray.k_last - first);
+          if (a_lane[j] > 0.0f)
+            a_lane[j] = partial_step_alpha(table.kappa[static_cast<std::size_t>(entry_lane[j])],
+                                           ray.t_exit - (ray.t0 + static_cast<double>(ray.k_last) * view.dt));
+        }
         std::size_t end = live;  // lanes up to the termination sample
         bool terminated = false;
         for (std::size_t j = 0; j < live; ++j) {
-          float a = a_lane[j];
-          if (a <= 0.0f) continue;
-          ++n.shaded;
-          const std::int64_t kj = first + static_cast<std::int64_t>(j);
-          if (kj == ray.k_last)
-            a = partial_step_alpha(table.kappa[static_cast<std::size_t>(entry_lane[j])],
-                                   ray.t_exit - (ray.t0 + static_cast<double>(kj) * view.dt));
-          const float w = (1.0f - ca) * a;
+          const float w = t * a_lane[j];
           cr += w * r_lane[j];
           cg += w * g_lane[j];
           cb += w * b_lane[j];
-          ca += w;
-          if (ca >= view.termination) {
+          t -= w;
+          if (t <= t_stop) {
             end = j + 1;
             terminated = true;
             break;
           }
         }
-        std::int64_t taken_count = 0;
-        for (std::size_t j = 0; j < end; ++j) taken_count += lane_bit(taken_bits, j);
+        const MF done = hn::FirstN(df, end);
+        n.shaded += static_cast<std::int64_t>(hn::CountTrue(df, hn::And(visible, done)));
+        const auto taken_count = static_cast<std::int64_t>(hn::CountTrue(df, hn::And(taken, done)));
         n.samples += taken_count;
         n.skipped_empty += static_cast<std::int64_t>(end) - taken_count;
         if (terminated) {
@@ -470,7 +644,7 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
         }
         first = after;
       }
-      if (ca > 0.0f) row[px] = RGBA32{{cr, cg, cb, ca}};
+      if (t < 1.0f) row[px] = RGBA32{{cr, cg, cb, 1.0f - t}};
     }
   }
   counts += n;

@@ -112,6 +112,55 @@ inline float axis_gradient(const T* vox, std::int64_t i, std::int64_t stride, st
 }
 
 
+// Every stored voxel with its gradient (axis_gradient on each axis), made once per brick for the
+// SIMD renderer's shaded samples: one 8-byte record a voxel, so that a cell's two voxels along x
+// and their gradients are 16 contiguous bytes, one load a row of the cell instead of 24 further
+// voxels for central differences and a gather a corner. A record holds, as 16-bit fields from
+// the low bits up (little-endian): the voxel (its own bits for 16-bit types, sign- or
+// zero-extended for 8-bit ones), then twice its gradient along x, y and z, which are integers
+// for integer voxels. Made only where that is exact: integer voxels whose values span at most
+// 16383 (twice a one-sided difference then fits in an int16), up to kMaxBytes; otherwise
+// `records` stays empty and the gradients are computed per sample. Either way the gradients are
+// the same numbers, and so is the image.
+struct VoxelRecords {
+  static constexpr std::int64_t kMaxBytes = std::int64_t{2} << 30;
+  std::vector<std::uint64_t> records;
+
+  VoxelRecords() = default;
+  VoxelRecords(const Brick& b, const Dims3& volume_dims) {
+    if (b.voxel_count() * 8 > kMaxBytes) return;
+    b.voxels.visit([&](auto voxels) {
+      using T = std::remove_const_t<typename decltype(voxels)::element_type>;
+      if constexpr (std::is_integral_v<T>) build(b, voxels.data(), volume_dims);
+    });
+  }
+
+  bool empty() const { return records.empty(); }
+  std::int64_t bytes() const { return static_cast<std::int64_t>(records.size() * sizeof(std::uint64_t)); }
+
+  template <StoredVoxel T>
+  void build(const Brick& b, const T* vox, const Dims3& volume_dims) {
+    const std::int64_t n = b.voxel_count();
+    if (n == 0) return;
+    const auto [lo, hi] = std::minmax_element(vox, vox + n);
+    if (static_cast<std::int64_t>(*hi) - static_cast<std::int64_t>(*lo) > 16383) return;
+    records.resize(static_cast<std::size_t>(n));
+    const std::int64_t stride[3] = {1, b.dims[0], b.dims[0] * b.dims[1]};
+    std::int64_t i = 0;
+    for (std::int64_t z = 0; z < b.dims[2]; ++z)
+      for (std::int64_t y = 0; y < b.dims[1]; ++y)
+        for (std::int64_t x = 0; x < b.dims[0]; ++x, ++i) {
+          const std::int64_t local[3] = {x, y, z};
+          std::uint64_t r = static_cast<std::uint16_t>(static_cast<std::int32_t>(vox[i]));
+          for (int a = 0; a < 3; ++a) {
+            const float g = axis_gradient(vox, i, stride[a], local[a], b.origin[a] + local[a], b.dims[a], volume_dims[a]);
+            r |= static_cast<std::uint64_t>(static_cast<std::uint16_t>(static_cast<std::int16_t>(2.0f * g))) << (16 * (a + 1));
+          }
+          records[static_cast<std::size_t>(i)] = r;
+        }
+  }
+};
+
 // Empty-space skipping: the owned cells in blocks of kBlock^3, each flagged when every value
 // interpolation can produce inside it maps to opacity 0. Skipping the samples of such a block
 // leaves the image exactly as it was, since they would add nothing.
@@ -249,6 +298,7 @@ struct View {
   const Table* table = nullptr;
   const BlockGrid* blocks = nullptr;
   const Lighting* light = nullptr;
+  const VoxelRecords* records = nullptr;  // may be empty (then gradients are computed per sample)
   const Camera* camera = nullptr;
   VolumeFrame frame;
   Dims3 volume_dims{0, 0, 0};
