@@ -443,9 +443,8 @@ struct PacketBlocks {
     return load_byte(distance, index, last4);
   }
 
-  // The distance of the block of one position, as reach() for one lane.
-  int reach_at(const float own[3]) const {
-    std::int32_t b[3];
+  // The distance of the block of one position, as reach() for one lane, and the block.
+  int reach_at(const float own[3], std::int32_t b[3]) const {
     for (int a = 0; a < 3; ++a)
       b[a] = std::clamp(static_cast<std::int32_t>(own[a] * (1.0f / static_cast<float>(kBlock))), 0, max[a]);
     return distance[static_cast<std::size_t>(b[0] + b[1] * n[0] + b[2] * n[0] * n[1])];
@@ -506,6 +505,11 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
       // is at distance `crossed` + 1 or more from any block that is not transparent, so are
       // they all: one lookup tests the packet.
       const int crossed = 1 + static_cast<int>((span + 0.02f) / static_cast<float>(kBlock));
+      // Sample k's position on axis a relative to the owned box, as lane k - first of the
+      // packet starting at `first` computes it (index k - k_begin exact as a float).
+      const auto position = [&](int a, std::int64_t k) {
+        return own_begin_1[a] + static_cast<float>(k - ray.k_begin) * step_1[a];
+      };
       float cr = 0, cg = 0, cb = 0, t = 1;  // colour so far and the transmittance left
       for (std::int64_t first = ray.k_begin; first <= ray.k_end;) {
         const auto live = static_cast<std::size_t>(std::min<std::int64_t>(static_cast<std::int64_t>(lanes), ray.k_end - first + 1));
@@ -521,17 +525,35 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
         // (and the cube of transparent blocks around it) is skipped; in a block that is not
         // transparent, every lane is sampled (a lane in a transparent block then adds nothing,
         // and counts as a sample); in between, every lane's block is looked up.
+        std::int32_t first_block[3] = {0, 0, 0};
         const int first_reach = [&] {
           if (!skipping) return 0;
-          const float index_1 = static_cast<float>(first - ray.k_begin);
-          const float at[3] = {own_begin_1[0] + index_1 * step_1[0], own_begin_1[1] + index_1 * step_1[1],
-                               own_begin_1[2] + index_1 * step_1[2]};
-          return blocks.reach_at(at);
+          const float at[3] = {position(0, first), position(1, first), position(2, first)};
+          return blocks.reach_at(at, first_block);
         }();
         if (first_reach > crossed) {
-          std::int64_t jumped = 0;
-          const std::int64_t resume = first_reach > 1 ? jump_transparent(view, ray, first, jumped) : first + 1;
-          const std::int64_t next = std::max(after, resume);
+          // The cube of transparent blocks around the first lane's (its distance less one each
+          // way), left where the first axis reaches its far face. The jump is taken up to the
+          // last sample whose position, as the packets compute it, is still inside the cube by
+          // a margin for rounding; else only this packet is skipped.
+          const float around = static_cast<float>(first_reach - 1);
+          float exit = std::numeric_limits<float>::infinity(), lo[3], hi[3];
+          for (int a = 0; a < 3; ++a) {
+            lo[a] = (static_cast<float>(first_block[a]) - around) * static_cast<float>(kBlock);
+            hi[a] = (static_cast<float>(first_block[a]) + around + 1.0f) * static_cast<float>(kBlock);
+            if (step_1[a] != 0.0f)
+              exit = std::min(exit, ((step_1[a] > 0.0f ? hi[a] : lo[a]) - position(a, first)) / step_1[a]);
+          }
+          std::int64_t next = after;
+          if (exit > static_cast<float>(live) && exit < 1.0e9f) {
+            const std::int64_t resume = std::min(first + static_cast<std::int64_t>(exit), ray.k_end + 1);
+            bool inside = true;
+            for (int a = 0; a < 3; ++a) {
+              const float last = position(a, resume - 1);
+              inside = inside && last >= lo[a] + 1e-3f && last <= hi[a] - 1e-3f;
+            }
+            if (inside) next = std::max(after, resume);
+          }
           n.skipped_empty += next - first;
           first = next;
           continue;
