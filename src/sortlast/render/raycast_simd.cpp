@@ -479,7 +479,7 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
   VF stored_from_owned[3];  // own_lo - origin: 0, or 1 where a ghost layer is stored below
   for (int a = 0; a < 3; ++a) stored_from_owned[a] = hn::Set(df, static_cast<float>(view.own_lo[a] - view.org[a]));
   HWY_ALIGN float a_lane[kMax], r_lane[kMax], g_lane[kMax], b_lane[kMax];
-  HWY_ALIGN std::int32_t entry_lane[kMax], reach_lane[kMax];
+  HWY_ALIGN std::int32_t entry_lane[kMax];
   Counts n;
   for (std::int64_t py = tile.y0; py < tile.y1; ++py) {
     RGBA32* row = image.data() + py * image.width();
@@ -510,6 +510,27 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
       const auto position = [&](int a, std::int64_t k) {
         return own_begin_1[a] + static_cast<float>(k - ray.k_begin) * step_1[a];
       };
+      // From sample k in `block`, at distance `reach` > 1 from any block that is not
+      // transparent: the cube of transparent blocks around it (reach - 1 blocks each way), left
+      // where the first axis reaches its far face. The jump goes up to the last sample whose
+      // position, as the packets compute it, is still inside the cube by a margin for rounding,
+      // and at least to `after` (the end of a packet known to be transparent).
+      const auto jump = [&](std::int64_t k, int reach, const std::int32_t block[3], std::int64_t after_packet) {
+        const float around = static_cast<float>(reach - 1);
+        float exit = std::numeric_limits<float>::infinity(), lo[3], hi[3];
+        for (int a = 0; a < 3; ++a) {
+          lo[a] = (static_cast<float>(block[a]) - around) * static_cast<float>(kBlock);
+          hi[a] = (static_cast<float>(block[a]) + around + 1.0f) * static_cast<float>(kBlock);
+          if (step_1[a] != 0.0f) exit = std::min(exit, ((step_1[a] > 0.0f ? hi[a] : lo[a]) - position(a, k)) / step_1[a]);
+        }
+        if (!(exit > static_cast<float>(after_packet - k) && exit < 1.0e9f)) return after_packet;
+        const std::int64_t resume = std::min(k + static_cast<std::int64_t>(exit), ray.k_end + 1);
+        for (int a = 0; a < 3; ++a) {
+          const float last = position(a, resume - 1);
+          if (!(last >= lo[a] + 1e-3f && last <= hi[a] - 1e-3f)) return after_packet;
+        }
+        return std::max(after_packet, resume);
+      };
       float cr = 0, cg = 0, cb = 0, t = 1;  // colour so far and the transmittance left
       for (std::int64_t first = ray.k_begin; first <= ray.k_end;) {
         const auto live = static_cast<std::size_t>(std::min<std::int64_t>(static_cast<std::int64_t>(lanes), ray.k_end - first + 1));
@@ -532,28 +553,7 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
           return blocks.reach_at(at, first_block);
         }();
         if (first_reach > crossed) {
-          // The cube of transparent blocks around the first lane's (its distance less one each
-          // way), left where the first axis reaches its far face. The jump is taken up to the
-          // last sample whose position, as the packets compute it, is still inside the cube by
-          // a margin for rounding; else only this packet is skipped.
-          const float around = static_cast<float>(first_reach - 1);
-          float exit = std::numeric_limits<float>::infinity(), lo[3], hi[3];
-          for (int a = 0; a < 3; ++a) {
-            lo[a] = (static_cast<float>(first_block[a]) - around) * static_cast<float>(kBlock);
-            hi[a] = (static_cast<float>(first_block[a]) + around + 1.0f) * static_cast<float>(kBlock);
-            if (step_1[a] != 0.0f)
-              exit = std::min(exit, ((step_1[a] > 0.0f ? hi[a] : lo[a]) - position(a, first)) / step_1[a]);
-          }
-          std::int64_t next = after;
-          if (exit > static_cast<float>(live) && exit < 1.0e9f) {
-            const std::int64_t resume = std::min(first + static_cast<std::int64_t>(exit), ray.k_end + 1);
-            bool inside = true;
-            for (int a = 0; a < 3; ++a) {
-              const float last = position(a, resume - 1);
-              inside = inside && last >= lo[a] + 1e-3f && last <= hi[a] - 1e-3f;
-            }
-            if (inside) next = std::max(after, resume);
-          }
+          const std::int64_t next = jump(first, first_reach, first_block, after);
           n.skipped_empty += next - first;
           first = next;
           continue;
@@ -562,16 +562,14 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
           const VI reach = blocks.reach(own);
           taken = hn::And(taken, hn::RebindMask(df, hn::Eq(reach, hn::Zero(di))));
           if (hn::AllFalse(df, taken)) {
-            n.skipped_empty += static_cast<std::int64_t>(live);
-            hn::Store(reach, di, reach_lane);
-            first = after;
             // Deep in empty space: the cube of transparent blocks around the last lane.
-            if (reach_lane[live - 1] > 1 && first <= ray.k_end) {
-              std::int64_t jumped = 0;
-              first = jump_transparent(view, ray, after - 1, jumped);
-              n.skipped_empty += jumped - 1;  // the last lane is counted already
-              if (first < after) first = after;
-            }
+            const std::int64_t last = after - 1;
+            const float at[3] = {position(0, last), position(1, last), position(2, last)};
+            std::int32_t block[3];
+            const int last_reach = blocks.reach_at(at, block);
+            const std::int64_t next = last_reach > 1 ? jump(last, last_reach, block, after) : after;
+            n.skipped_empty += next - first;
+            first = next;
             continue;
           }
         }
