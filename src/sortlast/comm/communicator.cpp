@@ -10,6 +10,11 @@ void Communicator::reduce_all(std::span<std::int64_t> values, Reduction op) {
   for (std::int64_t& v : values) v = op == Reduction::min ? min(v) : sum(v);
 }
 
+void Communicator::broadcast_waiting(Bytes& data, int root, std::chrono::microseconds,
+                                     const std::function<void()>&) {
+  broadcast(data, root);
+}
+
 std::unique_ptr<Communicator> Communicator::split(bool) {
   throw std::logic_error("this communicator cannot be split");
 }

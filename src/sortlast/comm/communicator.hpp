@@ -6,9 +6,11 @@
 // so repeated stages reuse its capacity.
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <exception>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -55,6 +57,11 @@ class Communicator {
 
   // Root's `data` is copied to every rank.
   virtual void broadcast(Bytes& data, int root) = 0;
+  // As broadcast(), for ranks that may wait long for root (a loop driven by a person): the
+  // others test for root's message every `poll`, sleeping in between instead of spinning a core,
+  // and call `idle()` after each test that found nothing. The default is broadcast().
+  virtual void broadcast_waiting(Bytes& data, int root, std::chrono::microseconds poll,
+                                 const std::function<void()>& idle);
 
   virtual double max(double value) = 0;
   virtual std::int64_t max(std::int64_t value) = 0;

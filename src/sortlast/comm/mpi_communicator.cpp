@@ -6,8 +6,12 @@
 
 #include <algorithm>
 #include <climits>
+#include <condition_variable>
+#include <cstdlib>
 #include <cstdio>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
 
 namespace sortlast {
 
@@ -146,6 +150,28 @@ class MpiCommunicator final : public Communicator {
   void broadcast(Bytes& data, int root) override {
     long long n = static_cast<long long>(data.size());
     check(MPI_Bcast(&n, 1, MPI_LONG_LONG, root, comm_), "MPI_Bcast");
+    data.resize(static_cast<std::size_t>(n));
+    for (std::size_t at = 0; at < data.size(); at += chunk_) {
+      const std::size_t piece = std::min(chunk_, data.size() - at);
+      check(MPI_Bcast(data.data() + at, as_int(piece), MPI_BYTE, root, comm_), "MPI_Bcast");
+    }
+  }
+
+  // The length through a non-blocking broadcast that the other ranks test and sleep on (Open
+  // MPI's blocking MPI_Bcast spins), then the bytes as broadcast() sends them.
+  void broadcast_waiting(Bytes& data, int root, std::chrono::microseconds poll,
+                         const std::function<void()>& idle) override {
+    long long n = static_cast<long long>(data.size());
+    MPI_Request request = MPI_REQUEST_NULL;
+    check(MPI_Ibcast(&n, 1, MPI_LONG_LONG, root, comm_, &request), "MPI_Ibcast");
+    if (rank_ == root) check(MPI_Wait(&request, MPI_STATUS_IGNORE), "MPI_Wait");
+    while (request != MPI_REQUEST_NULL) {
+      int done = 0;
+      check(MPI_Test(&request, &done, MPI_STATUS_IGNORE), "MPI_Test");
+      if (done) break;
+      if (idle) idle();
+      std::this_thread::sleep_for(poll);
+    }
     data.resize(static_cast<std::size_t>(n));
     for (std::size_t at = 0; at < data.size(); at += chunk_) {
       const std::size_t piece = std::min(chunk_, data.size() - at);
@@ -431,6 +457,29 @@ MpiSession::~MpiSession() {
   int finalized = 0;
   MPI_Finalized(&finalized);
   if (!finalized) MPI_Finalize();
+}
+
+void finalize_mpi_within(std::chrono::milliseconds grace, int code) {
+  int finalized = 0;
+  MPI_Finalized(&finalized);
+  if (finalized) return;
+  std::mutex mutex;
+  std::condition_variable finished;
+  bool done = false;
+  std::thread watchdog([&] {
+    std::unique_lock lock(mutex);
+    if (finished.wait_for(lock, grace, [&] { return done; })) return;
+    std::fflush(stdout);
+    std::fflush(stderr);
+    std::_Exit(code);
+  });
+  MPI_Finalize();
+  {
+    const std::lock_guard lock(mutex);
+    done = true;
+  }
+  finished.notify_one();
+  watchdog.join();
 }
 
 std::unique_ptr<Communicator> make_world_communicator(std::size_t chunk_bytes) {

@@ -1,6 +1,7 @@
 // Communicator over MPI_COMM_WORLD (or a duplicate of another communicator).
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <memory>
 
@@ -16,6 +17,12 @@ class MpiSession {
   MpiSession(const MpiSession&) = delete;
   MpiSession& operator=(const MpiSession&) = delete;
 };
+
+// Finalizes MPI now (if it is not yet), but ends the process with `code`, stdout and stderr
+// flushed, when that takes longer than `grace`. For a job its launcher is tearing down: Open MPI
+// 4's mpirun, given SIGINT or SIGTERM, sends the ranks SIGTERM and SIGKILL a second later, and
+// MPI_Finalize meanwhile waits about two seconds for it.
+void finalize_mpi_within(std::chrono::milliseconds grace, int code);
 
 // MPI counts are int, so a message travels as pieces of at most this many bytes (1 GiB): full
 // pieces, then one shorter piece, possibly empty, that ends it. Every rank must use the same size.
