@@ -95,6 +95,12 @@ struct RenderedFrame {
   std::int64_t width = 0, height = 0;
 };
 
+// The volume's values: the range of its finite voxels and their counts in equal bins over it.
+struct ValueHistogram {
+  double min = 0, max = 0;
+  std::vector<std::int64_t> counts;
+};
+
 class Renderer {
  public:
   // Collective over `comm` (duplicated, so no message meets the caller's). Throws Error with the
@@ -116,6 +122,10 @@ class Renderer {
   // A new transfer function (as RenderSettings::transfer / transfer_points), collectively.
   void set_transfer(const std::string& transfer);
   void set_transfer(std::span<const TransferPoint> points, bool shading = true);
+
+  // The volume's finite voxels counted in `bins` (1..65536) equal bins over their range, every
+  // voxel once (a reduction over the ranks' bricks); the same on every rank. Collective.
+  ValueHistogram histogram(int bins = 256);
 
   const RenderStats& stats() const;  // of the last frame
   int rank() const;

@@ -312,6 +312,39 @@ TEST(Renderer, RefusesBadLayoutsOnEveryRank) {
   if (p > 1) expect_refused(mine, "int16 voxels, rank 0 float32", rank == 1 ? sl::VoxelType::int16 : sl::VoxelType::float32);
 }
 
+// The histogram of every voxel of `v`, binned as Renderer::histogram bins them.
+std::vector<std::int64_t> whole_volume_histogram(const Volume& v, int bins) {
+  float lo = v.voxels[0], hi = v.voxels[0];
+  for (const float x : v.voxels) lo = std::min(lo, x), hi = std::max(hi, x);
+  std::vector<std::int64_t> counts(static_cast<std::size_t>(bins), 0);
+  const double scale = hi > lo ? bins / (static_cast<double>(hi) - lo) : 0;
+  for (const float x : v.voxels) {
+    const double at = std::floor((x - static_cast<double>(lo)) * scale);
+    ++counts[static_cast<std::size_t>(std::clamp(at, 0.0, bins - 1.0))];
+  }
+  return counts;
+}
+
+TEST(Renderer, HistogramCountsEveryVoxelOnce) {
+  // The k-d bricks of a named volume and the caller's uneven grid alike.
+  const Volume v = make_marschner_lobb({33, 31, 29});
+  const std::vector<std::int64_t> expected = whole_volume_histogram(v, 64);
+  sl::Renderer kd(MPI_COMM_WORLD, sl::VolumeSource{"marschner-lobb:33x31x29", ""}, settings());
+  const sl::Box box = grid_box(v.dims, blocks_for(world_size()), world_rank(), true);
+  const std::vector<float> voxels = brick_voxels(v, box, 0);
+  sl::Renderer grid(MPI_COMM_WORLD, source_of(v, box, voxels, 0), settings());
+  for (sl::Renderer* r : {&kd, &grid}) {
+    const sl::ValueHistogram h = r->histogram(64);
+    EXPECT_EQ(h.counts, expected);
+    EXPECT_FLOAT_EQ(static_cast<float>(h.min), *std::min_element(v.voxels.begin(), v.voxels.end()));
+    EXPECT_FLOAT_EQ(static_cast<float>(h.max), *std::max_element(v.voxels.begin(), v.voxels.end()));
+  }
+  std::int64_t total = 0;
+  for (const std::int64_t c : expected) total += c;
+  EXPECT_EQ(total, v.dims[0] * v.dims[1] * v.dims[2]);
+  EXPECT_THROW((void)kd.histogram(0), sl::Error);
+}
+
 TEST(Renderer, RefusesBadSettingsOnEveryRank) {
   const Volume v = test_volume();
   const sl::Box box = grid_box(v.dims, {1, 1, world_size()}, world_rank(), false);

@@ -12,6 +12,7 @@
 #include "sortlast/comm/mpi_comm.hpp"
 #include "sortlast/partition/read_partition.hpp"
 #include "sortlast/pipeline/frame_loop.hpp"
+#include "sortlast/pipeline/value_histogram.hpp"
 #include "sortlast/render.hpp"
 #include "sortlast/render/threads.hpp"
 #include "sortlast/volume/load.hpp"
@@ -159,6 +160,17 @@ class Renderer::Impl {
     loop_->prepare(current_tf_);
   }
 
+  ValueHistogram histogram(int bins) {
+    ValueHistogram h;
+    agreed(*comm_, [&] {
+      if (bins < 1 || bins > 65536) throw Error("a histogram needs 1..65536 bins, not " + std::to_string(bins));
+    });
+    h.counts = value_histogram(*comm_, *bricks_, bins);
+    h.min = bricks_->info().min_value;
+    h.max = bricks_->info().max_value;
+    return h;
+  }
+
   Communicator& comm() { return *comm_; }
   const RenderStats& stats() const { return stats_; }
   const RenderSettings& settings() const { return settings_; }
@@ -224,6 +236,10 @@ void Renderer::set_transfer(std::span<const TransferPoint> points, bool shading)
     if (const std::string first = agreed_error(impl_->comm(), error); !first.empty()) throw Error(first);
     impl_->set_transfer(transfer_of(points, shading));
   });
+}
+
+ValueHistogram Renderer::histogram(int bins) {
+  return translating([&] { return impl_->histogram(bins); });
 }
 
 const RenderStats& Renderer::stats() const { return impl_->stats(); }

@@ -109,6 +109,11 @@ void SceneBricks::reload(Communicator& comm, const void* voxels) {
   part_.info.infinite_voxels = comm.sum(census.infinite_voxels);
 }
 
+Box3 SceneBricks::counted() const {
+  if (layout_) return layout_->voxels(rank_);
+  return counted_voxels(part_.brick.owned, part_.info.dims);
+}
+
 std::vector<int> SceneBricks::order(const Camera& camera) const {
   if (layout_) return layout_->order(camera, frame());
   return visibility_order(part_.tree, camera, frame());

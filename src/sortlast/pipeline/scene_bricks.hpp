@@ -39,6 +39,9 @@ class SceneBricks {
   bool callers() const { return layout_ != nullptr; }
   // Whether this rank's brick owns samples (else its subimage is always blank).
   bool owns_samples() const { return !part_.brick.owned.empty(); }
+  // The voxels this rank counts for whole-volume tallies (global voxel indices, within the
+  // stored ones): over all ranks, every voxel of the volume exactly once.
+  Box3 counted() const;
 
   // The ranks front to back for `camera`. Throws std::invalid_argument (alike on every rank)
   // when the caller's bricks admit no order for this perspective view.
