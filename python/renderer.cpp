@@ -92,6 +92,40 @@ class PyRenderer {
     }
   }
 
+  // The settings of the frames to come, collectively (see sortlast/render.hpp).
+  void set_size(std::int64_t width, std::int64_t height) {
+    py::gil_scoped_release unlocked;
+    renderer_.set_size(width, height);
+  }
+  void set_method(const std::string& method) {
+    py::gil_scoped_release unlocked;
+    renderer_.set_method(method);
+  }
+  void set_options(const sl::Options& options) {
+    py::gil_scoped_release unlocked;
+    renderer_.set_options(options);
+  }
+  void set_threads(int threads) {
+    py::gil_scoped_release unlocked;
+    renderer_.set_threads(threads);
+  }
+  // This rank's part in a setter of the others that it refuses (its arguments are unusable).
+  void refuse_settings(const std::string& reason) {
+    py::gil_scoped_release unlocked;
+    renderer_.refuse_settings(reason);
+  }
+
+  py::dict options() const {
+    const sl::Options o = renderer_.options();
+    py::dict d;
+    d["method"] = o.method;
+    d["background"] = o.background.empty() ? py::object(py::none()) : py::object(py::tuple(py::cast(o.background)));
+    d["remainder"] = o.remainder;
+    d["radix"] = py::tuple(py::cast(o.radix));
+    d["wire"] = o.wire;
+    return d;
+  }
+
   py::dict stats() const {
     const sl::RenderStats& s = renderer_.stats();
     py::dict d;
@@ -140,6 +174,20 @@ PYBIND11_MODULE(_render, m) {
            py::arg("perspective"), py::arg("root"))
       .def("update", &PyRenderer::update, py::arg("array") = py::none())
       .def("set_transfer", &PyRenderer::set_transfer, py::arg("transfer"), py::arg("points"))
+      .def("set_size", &PyRenderer::set_size, py::arg("width"), py::arg("height"))
+      .def("set_method", &PyRenderer::set_method, py::arg("method"))
+      .def("set_options",
+           [](PyRenderer& r, const std::string& method, std::vector<double> background, const std::string& remainder,
+              std::vector<int> radix, const std::string& wire) {
+             r.set_options(sl::Options{method, std::move(background), remainder, std::move(radix), wire});
+           },
+           py::arg("method"), py::arg("background"), py::arg("remainder"), py::arg("radix"), py::arg("wire"))
+      .def("set_threads", &PyRenderer::set_threads, py::arg("threads"))
+      .def("refuse_settings", &PyRenderer::refuse_settings, py::arg("reason"))
+      .def_property_readonly("options", &PyRenderer::options)
+      .def_property_readonly("width", [](const PyRenderer& r) { return r.get().width(); })
+      .def_property_readonly("height", [](const PyRenderer& r) { return r.get().height(); })
+      .def_property_readonly("threads", [](const PyRenderer& r) { return r.get().threads(); })
       .def_property_readonly("stats", &PyRenderer::stats)
       .def_property_readonly("rank", [](const PyRenderer& r) { return r.get().rank(); })
       .def_property_readonly("size", [](const PyRenderer& r) { return r.get().size(); });

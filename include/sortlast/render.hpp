@@ -16,6 +16,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "sortlast/sortlast.hpp"
@@ -56,16 +57,21 @@ struct TransferPoint {
   double value = 0, r = 1, g = 1, b = 1, opacity = 0;
 };
 
-// How a Renderer renders. `transfer_points`, when not empty, replace `transfer`.
+// How a Renderer renders. `transfer_points`, when not empty, replace `transfer`. The compositing
+// fields (method, background, remainder, radix, wire) mean what those of Options mean.
 struct RenderSettings {
-  std::int64_t width = 768, height = 768;
+  std::int64_t width = 768, height = 768;    // 1..16384 each
   std::string transfer = "ct-skin";          // a preset (ct-skin, ct-bone, mri, cube), JSON text or a file
   std::vector<TransferPoint> transfer_points;
   bool shading = true;                       // headlight shading, for transfer_points
   std::string method = "bsbrc";              // a compositing method, as in Options
-  int threads = 0;                           // ray-casting threads per rank; 0: the rank's share of its node
+  int threads = 0;                           // ray-casting threads per rank (0..1024); 0: the rank's share of its node
   double step = 0.5;                         // sample distance, fraction of the smallest spacing
   bool skip_empty_ranks = true;              // ranks with nothing to show sit compositing out
+  std::vector<double> background = {};       // empty, or premultiplied r, g, b, opacity (0..1) behind the frame
+  std::string remainder = "telescope";       // as in Options
+  std::vector<int> radix = {};               // as in Options (radixk methods only)
+  std::string wire = "native";               // as in Options
 };
 
 // Where the eye is, as `sortlast render --azimuth --elevation --zoom --perspective`: azimuth 0,
@@ -88,7 +94,8 @@ struct RenderStats {
 };
 
 // A rendered frame: width x height premultiplied RGBA float pixels (row-major, row 0 at the top),
-// of which those of `region` are the result; a view into the renderer, valid until its next call.
+// of which those of `region` are the result; a view into the renderer, valid until its next call
+// (render, update or a setter).
 struct RenderedFrame {
   std::span<const float> pixels;
   Region region;
@@ -117,6 +124,28 @@ class Renderer {
   void set_transfer(const std::string& transfer);
   void set_transfer(std::span<const TransferPoint> points, bool shading = true);
 
+  // The settings of the frames to come, each collective (every rank passes the same, except for
+  // threads) and cheap to repeat: calling one with the values in use changes nothing. On an
+  // error every rank throws the same Error, naming the value (or the ranks that disagree), and
+  // the renderer keeps the settings it had.
+  //
+  // The image size, each side 1..16384. The compositor's buffers are made again only when the
+  // size changes; later frames of one size allocate no image.
+  void set_size(std::int64_t width, std::int64_t height);
+  // The compositing method (as RenderSettings::method; a radix given before must still fit it).
+  void set_method(const std::string& method);
+  // Every compositing option: method, background, remainder, radix and wire format.
+  void set_options(const Options& options);
+  // Ray-casting threads of this rank, 1..1024, or 0 for the rank's share of its node; the ranks
+  // may pass different counts. The transfer tables are kept.
+  void set_threads(int threads);
+  // Takes this rank's part in a setter above that it cannot call (its arguments are unusable,
+  // for `reason`): the other ranks' setter and this call throw the same Error. Collective.
+  [[noreturn]] void refuse_settings(std::string_view reason);
+
+  const RenderSettings& settings() const;  // as made and set since
+  Options options() const;                 // the compositing fields of settings()
+  int threads() const;                     // the ray-casting threads in use on this rank
   const RenderStats& stats() const;  // of the last frame
   int rank() const;
   int size() const;

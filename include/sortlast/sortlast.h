@@ -136,6 +136,27 @@ int sl_render(sl_renderer* r, double azimuth, double elevation, double zoom, int
  * the ghost voxels again. Collective; returns 0 or non-zero as sl_render. */
 int sl_renderer_update(sl_renderer* r, const void* voxels);
 
+/* The settings of the frames to come, each collective and cheap to repeat (the values in use
+ * change nothing). Each returns 0, or non-zero with the message in sl_renderer_error, the same on
+ * every rank, the renderer keeping the settings it had: for a value out of range or unknown, or
+ * ranks that pass different sizes or options. */
+/* The image size, each side 1..16384; the buffers are made again only when it changes. */
+int sl_renderer_set_size(sl_renderer* r, int width, int height);
+/* The compositing method, as for sl_renderer_create (NULL is refused). */
+int sl_renderer_set_method(sl_renderer* r, const char* method);
+/* Every compositing option (see sl_options; NULL: the defaults). A background is composited
+ * behind the frame (4 premultiplied values). A setter's refusal recorded in `options` is this
+ * call's error. */
+int sl_renderer_set_options(sl_renderer* r, const sl_options* options);
+/* Ray-casting threads of this rank (1..1024; 0: its share of the node); ranks may differ. */
+int sl_renderer_set_threads(sl_renderer* r, int threads);
+/* A new transfer function: a preset or JSON text, as for sl_renderer_create (NULL: "ct-skin"). */
+int sl_renderer_set_transfer(sl_renderer* r, const char* transfer);
+/* The image size in use; returns 0, or non-zero for a NULL argument. Not collective. */
+int sl_renderer_get_size(const sl_renderer* r, int* width, int* height);
+/* The ray-casting threads in use on this rank (0 for NULL). Not collective. */
+int sl_renderer_get_threads(const sl_renderer* r);
+
 /* The last frame's wall time in seconds on its root (0 elsewhere). */
 double sl_renderer_frame_seconds(const sl_renderer* r);
 

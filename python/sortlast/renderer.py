@@ -67,7 +67,10 @@ class Renderer:
     array of uint8, int8, uint16, int16 or float32 is read where it is, never copied; keep it
     unchanged between update() calls. A rank with nothing passes an empty array and an empty box.
     `size` is (width, height); `transfer` a preset name or a list of (value, r, g, b, opacity) in
-    the volume's units. Errors raise ValueError with the same message on every rank.
+    the volume's units. Errors raise ValueError with the same message on every rank. The image
+    size, transfer function, compositing method and options and threads can be changed between
+    frames (set_size, set_transfer, method, set_options, threads) without making a new Renderer.
+    `size` (the attribute) is the communicator's size; the image's is `image_size`.
     """
 
     def __init__(self, volume, comm=None, box=None, global_shape=None, spacing=None, size=(768, 768),
@@ -104,9 +107,104 @@ class Renderer:
         self._core = _render.Renderer(self._comm.py2f(), array, lo, hi, tuple(int(v) for v in global_shape), spacing,
                                       int(ghost), width, height, names, points, method, threads)
 
-    def render(self, azimuth=0, elevation=0, zoom=1, perspective=False, root=0):
-        """One frame, collectively: an (H, W, 4) float32 premultiplied RGBA array on `root`, None elsewhere."""
+    def render(self, azimuth=0, elevation=0, zoom=1, perspective=False, root=0, size=None):
+        """One frame, collectively: an (H, W, 4) float32 premultiplied RGBA array on `root`, None elsewhere.
+        `size` (width, height), when given, is set first (see set_size)."""
+        if size is not None:
+            self.set_size(size)
         return self._core.render(float(azimuth), float(elevation), float(zoom), bool(perspective), int(root))
+
+    # The settings of the frames to come. Each setter is collective (every rank passes the same,
+    # except for threads) and cheap to repeat; a bad value raises ValueError with the same message
+    # on every rank, and the renderer keeps the settings it had.
+
+    def _set(self, convert, apply):
+        """apply(convert()), collectively: when `convert` refuses this rank's value, this rank takes
+        its part in the other ranks' setter, which then raises the same ValueError on all of them."""
+        try:
+            value = convert()
+        except (TypeError, ValueError) as e:
+            self._core.refuse_settings(str(e))  # raises
+        apply(value)
+
+    def set_size(self, size, height=None):
+        """The image size: set_size((width, height)) or set_size(width, height), each 1..16384.
+        Buffers are made again only when the size changes."""
+
+        def convert():
+            pair = size if height is None else (size, height)
+            try:
+                width_, height_ = pair
+                return int(width_), int(height_)
+            except (TypeError, ValueError):
+                raise ValueError(f"size must be (width, height) in pixels, not {pair!r}") from None
+
+        self._set(convert, lambda wh: self._core.set_size(*wh))
+
+    @property
+    def image_size(self):
+        """(width, height) of the frames; settable, as set_size."""
+        return (self._core.width, self._core.height)
+
+    @image_size.setter
+    def image_size(self, size):
+        self.set_size(size)
+
+    @property
+    def method(self):
+        """The compositing method ("bsbrc", "radixk", ...); settable, collectively."""
+        return self._core.options["method"]
+
+    @method.setter
+    def method(self, method):
+        def convert():
+            if not isinstance(method, str):
+                raise TypeError(f"method must be a name such as 'bsbrc', not {method!r}")
+            return method
+
+        self._set(convert, self._core.set_method)
+
+    @property
+    def threads(self):
+        """The ray-casting threads of this rank; settable (None or 0: the rank's share of its node).
+        The ranks may set different counts."""
+        return self._core.threads
+
+    @threads.setter
+    def threads(self, threads):
+        def convert():
+            if threads is None:
+                return 0
+            if isinstance(threads, bool) or int(threads) != threads:
+                raise ValueError(f"threads must be a whole number, not {threads!r}")
+            return int(threads)
+
+        self._set(convert, self._core.set_threads)
+
+    @property
+    def options(self):
+        """The compositing options: a dict of method, background (None or 4 premultiplied values),
+        remainder, radix and wire, as sortlast.Compositor takes them."""
+        return self._core.options
+
+    def set_options(self, **changes):
+        """Changes the named compositing options (method, background, remainder, radix, wire),
+        keeping the others; background=None composites nothing behind."""
+
+        def convert():
+            o = dict(self._core.options)
+            unknown = sorted(set(changes) - set(o))
+            if unknown:
+                raise ValueError(f"unknown compositing option {unknown[0]!r} (expected one of {', '.join(o)})")
+            o.update(changes)
+            for name in ("method", "remainder", "wire"):
+                if not isinstance(o[name], str):
+                    raise TypeError(f"{name} must be a name, not {o[name]!r}")
+            background = () if o["background"] is None else tuple(float(v) for v in o["background"])
+            radix = () if o["radix"] is None else tuple(int(k) for k in o["radix"])
+            return o["method"], list(background), o["remainder"], list(radix), o["wire"]
+
+        self._set(convert, lambda o: self._core.set_options(*o))
 
     def update(self, volume=None):
         """The brick's voxels changed (in place, or in `volume` of the same shape and dtype): read them again."""

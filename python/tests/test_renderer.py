@@ -146,3 +146,67 @@ def test_the_insitu_example_writes_its_frames():
         assert all(os.path.getsize(p) > 100 for p in written)
     else:
         assert written == []
+
+
+def test_settings_change_between_frames(nrrd_path):
+    """set_size / image_size, method, set_options and threads, without a new Renderer."""
+    box = grid_box(WORLD.Get_rank(), WORLD.Get_size())
+    r = sortlast.Renderer(block_of(field(), box), box=box, global_shape=SHAPE, spacing=SPACING, size=SIZE,
+                          transfer=TRANSFER, threads=1)
+    view = dict(azimuth=35, elevation=20)
+    half = (SIZE[0] // 2, SIZE[1] // 2)
+    r.set_size(half)
+    assert r.image_size == half
+    small = r.render(**view)
+    reference = sortlast.render(nrrd_path, size=half, transfer=TRANSFER, threads=1, **view)
+    full = r.render(size=SIZE, **view)
+    assert r.image_size == SIZE
+    r.method = "bs"
+    r.threads = 2
+    assert r.method == "bs" and r.threads == 2
+    with_bs = r.render(**view)
+    r.set_options(background=(0, 0, 0, 1), wire="half")
+    assert r.options["background"] == (0, 0, 0, 1) and r.options["wire"] == "half" and r.method == "bs"
+    opaque = r.render(**view)
+    r.set_options(background=None, wire="native")
+    r.threads = None
+    assert r.threads >= 1
+    if WORLD.Get_rank() == 0:
+        assert small.shape == (half[1], half[0], 4) and full.shape == (SIZE[1], SIZE[0], 4)
+        assert np.abs(small - reference).max() <= 1 / 255
+        assert np.abs(full - with_bs).max() <= 1e-5
+        assert np.abs(opaque[..., 3] - 1).max() <= 1e-6
+    else:
+        assert small is None and full is None and opaque is None
+
+
+def message_of(call):
+    """The ValueError message `call` raised on this rank (None: no error), checked alike on every rank."""
+    try:
+        call()
+        message = None
+    except ValueError as e:
+        message = str(e)
+    assert len(set(WORLD.allgather(message))) == 1
+    return message
+
+
+def test_bad_settings_are_refused_on_every_rank():
+    rank, size = WORLD.Get_rank(), WORLD.Get_size()
+    box = grid_box(rank, size)
+    r = sortlast.Renderer(block_of(field(), box), box=box, global_shape=SHAPE, spacing=SPACING, size=SIZE,
+                          transfer=TRANSFER, threads=1)
+    assert "image size 0x10" in message_of(lambda: r.set_size((0, 10)))
+    assert "size must be (width, height)" in message_of(lambda: r.set_size("big" if rank == 0 else (20, 20)))
+    bad_method = message_of(lambda: setattr(r, "method", "no-such-method"))
+    assert "unknown method 'no-such-method'" in bad_method
+    assert "method must be a name" in message_of(lambda: setattr(r, "method", 3 if rank == size - 1 else "bs"))
+    assert "threads -2" in message_of(lambda: setattr(r, "threads", -2))
+    assert "unknown compositing option 'colour'" in message_of(lambda: r.set_options(colour=(1, 1, 1, 1)))
+    assert "background has 3 values" in message_of(lambda: r.set_options(background=(0, 0, 1)))
+    if size > 1:
+        assert "disagree on the image width" in message_of(lambda: r.set_size((20 + (rank == 0), 20)))
+    assert r.image_size == SIZE and r.method == "bsbrc"
+    image = r.render()
+    if rank == 0:
+        assert image.shape == (SIZE[1], SIZE[0], 4) and image[..., 3].max() > 0.1

@@ -26,3 +26,8 @@ foreach(p 1 4 6)
            COMMAND bash -c "rm -rf ${_dir} && mkdir -p ${_dir} && ${_mpirun} -n ${p} $<TARGET_FILE:insitu_heat> 40 20 ${_dir} && test -s ${_dir}/heat_0020.png && test -s ${_dir}/heat_0040.png")
   set_tests_properties(insitu.heat.np${p} PROPERTIES TIMEOUT 300 LABELS mpi)
 endforeach()
+
+# A Renderer's later frames of one size allocate no image (operator new and the pixel allocator
+# counted), at several process counts.
+sortlast_add_mpi_test(renderer_alloc_mpi_test RANKS 1 2 3 4 SOURCES renderer_alloc_mpi_test.cpp)
+target_link_libraries(renderer_alloc_mpi_test PRIVATE sortlast_renderer sortlast_render)

@@ -122,6 +122,58 @@ int main(int argc, char** argv) {
   if (rank == 0) check(memcmp(frame, again, sizeof(float) * W * H * 4) == 0, "the same frame after update", rank);
   check(sl_render(r, 35, 20, -1, 0, 0, again) != 0, "a negative zoom is refused", rank);
   check(strstr(sl_renderer_error(r), "zoom") != NULL, "the message names the zoom", rank);
+
+  /* The settings per frame. Half the size: a frame of (W/2) x (H/2) pixels, which rank 0 holds
+   * against the same renderer's own at full size, sampled 2:1 (not equal; both not blank). */
+  int w = 0, h = 0;
+  check(sl_renderer_set_size(r, W / 2, H / 2) == 0, sl_renderer_error(r), rank);
+  check(sl_renderer_get_size(r, &w, &h) == 0 && w == W / 2 && h == H / 2, "the size set", rank);
+  for (int i = 0; i < W * H * 4; ++i) again[i] = -1;
+  check(sl_render(r, 35, 20, 1, 0, 0, again) == 0, sl_renderer_error(r), rank);
+  if (rank == 0) {
+    double total = 0;
+    for (int i = 0; i < (W / 2) * (H / 2) * 4; ++i) total += again[i];
+    check(total > 0.25, "a half-size frame that is not blank", rank);
+    check(again[(W / 2) * (H / 2) * 4] == -1, "a half-size frame writes (W/2) x (H/2) pixels only", rank);
+  }
+  check(sl_renderer_set_size(r, 0, H) != 0, "a zero width is refused", rank);
+  check(strstr(sl_renderer_error(r), "image size 0x40") != NULL, "the message names the size", rank);
+  check(sl_renderer_set_size(r, W, H) == 0, sl_renderer_error(r), rank);
+  /* Another method, then threads: the same frame as before (bsbrc, one thread). */
+  check(sl_renderer_set_method(r, "bs") == 0, sl_renderer_error(r), rank);
+  check(sl_renderer_set_threads(r, 2) == 0, sl_renderer_error(r), rank);
+  check(sl_renderer_get_threads(r) == 2, "the threads set", rank);
+  check(sl_render(r, 35, 20, 1, 0, 0, again) == 0, sl_renderer_error(r), rank);
+  if (rank == 0) {
+    double worst = 0;
+    for (int i = 0; i < W * H * 4; ++i) worst = fmax(worst, fabs((double)frame[i] - (double)again[i]));
+    check(worst <= 1e-5, "bs with 2 threads equals bsbrc with 1", rank);
+  }
+  check(sl_renderer_set_method(r, "no-such-method") != 0, "an unknown method is refused", rank);
+  check(strstr(sl_renderer_error(r), "unknown method 'no-such-method'") != NULL, "the message names the method", rank);
+  check(sl_renderer_set_method(r, rank == size - 1 ? NULL : "bs") != 0, "a NULL method on one rank is refused", rank);
+  check(strstr(sl_renderer_error(r), "NULL method") != NULL, "the message names the NULL method", rank);
+  check(sl_renderer_set_threads(r, -3) != 0 && strstr(sl_renderer_error(r), "threads -3") != NULL,
+        "negative threads are refused", rank);
+  /* Every option through sl_options: an opaque black background. */
+  sl_options* o = sl_options_create();
+  const double black[4] = {0, 0, 0, 1};
+  sl_options_set_method(o, "bsbrc");
+  sl_options_set_background(o, black, 4);
+  check(sl_renderer_set_options(r, o) == 0, sl_renderer_error(r), rank);
+  check(sl_render(r, 35, 20, 1, 0, 0, again) == 0, sl_renderer_error(r), rank);
+  if (rank == 0) {
+    double worst = 0;
+    for (int i = 0; i < W * H; ++i) worst = fmax(worst, fabs((double)again[4 * i + 3] - 1.0));
+    check(worst <= 1e-6, "an opaque background behind every pixel", rank);
+  }
+  sl_options_set_wire(o, rank == 0 ? NULL : "native"); /* a setter's refusal on rank 0 */
+  check(sl_renderer_set_options(r, o) != 0, "options a setter refused are refused", rank);
+  check(strstr(sl_renderer_error(r), "sl_options_set_wire was given a NULL string") != NULL,
+        "the message names the setter", rank);
+  sl_options_destroy(o);
+  check(sl_renderer_set_options(r, NULL) == 0, sl_renderer_error(r), rank); /* the defaults */
+  check(sl_renderer_set_size(NULL, W, H) != 0, "a NULL renderer is refused", rank);
   sl_renderer_destroy(r);
 
   /* Bad bricks: NULL on every rank, none hanging. */

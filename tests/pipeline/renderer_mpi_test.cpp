@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <string>
 #include <vector>
 
 #include "sortlast/render.hpp"
@@ -97,13 +99,19 @@ sl::BrickSource source_of(const Volume& v, const sl::Box& box, const std::vector
   return src;
 }
 
-// The largest channel difference between the frame on rank 0 and the single-brick image.
-double difference_from_reference(const sl::RenderedFrame& frame, const Volume& v, const sl::View& view) {
+// The single-brick image of `v` for `view` at width x height.
+Image<RGBA32> reference_image(const Volume& v, const sl::View& view, std::int64_t width = 64, std::int64_t height = 56) {
   const TransferFunction tf = parse_transfer_function(transfer_function_text("mri"), "mri");
   RenderOptions options;
   const Camera camera = make_camera({view.azimuth, view.elevation, view.zoom, view.perspective},
-                                    VolumeFrame{v.dims, v.spacing}, 64, 56);
-  const Image<RGBA32> reference = render_volume(v, tf, camera, options);
+                                    VolumeFrame{v.dims, v.spacing}, width, height);
+  return render_volume(v, tf, camera, options);
+}
+
+// The largest channel difference between the frame on rank 0 and the single-brick image.
+double difference_from_reference(const sl::RenderedFrame& frame, const Volume& v, const sl::View& view,
+                                 std::int64_t width = 64, std::int64_t height = 56) {
+  const Image<RGBA32> reference = reference_image(v, view, width, height);
   EXPECT_EQ(frame.pixels.size(), static_cast<std::size_t>(reference.pixel_count() * 4));
   double worst = 0;
   for (std::size_t i = 0; i < frame.pixels.size(); ++i)
@@ -325,6 +333,215 @@ TEST(Renderer, RefusesBadSettingsOnEveryRank) {
   s = settings();
   s.transfer_points = {{0.5, 1, 1, 1, 0.1}, {0.2, 1, 1, 1, 0.5}};  // not increasing
   EXPECT_THROW(sl::Renderer(MPI_COMM_WORLD, source_of(v, box, voxels, 0), s), sl::Error);
+}
+
+// Whether every rank holds the same `text`.
+bool same_everywhere(const std::string& text) {
+  const long long h = static_cast<long long>(std::hash<std::string>{}(text) >> 1);
+  long long low = h, high = h;
+  MPI_Allreduce(MPI_IN_PLACE, &low, 1, MPI_LONG_LONG, MPI_MIN, MPI_COMM_WORLD);
+  MPI_Allreduce(MPI_IN_PLACE, &high, 1, MPI_LONG_LONG, MPI_MAX, MPI_COMM_WORLD);
+  return low == high;
+}
+
+// The message `call` throws as sl::Error ("" when it throws nothing), checked to be the same on
+// every rank.
+template <class F>
+std::string error_of(F&& call) {
+  std::string message;
+  try {
+    call();
+  } catch (const sl::Error& e) {
+    message = e.what();
+  }
+  EXPECT_TRUE(same_everywhere(message)) << "rank " << world_rank() << ": " << message;
+  return message;
+}
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+// A renderer over this rank's block of the test volume (the grid of blocks_for).
+struct GridRenderer {
+  Volume v = test_volume();
+  sl::Box box = grid_box(v.dims, blocks_for(world_size()), world_rank(), false);
+  std::vector<float> voxels = brick_voxels(v, box, 0);
+  sl::Renderer renderer{MPI_COMM_WORLD, source_of(v, box, voxels, 0), settings()};
+};
+
+TEST(RendererSettings, SetSizeRendersAtTheNewSize) {
+  GridRenderer g;
+  const sl::View view{35, 20, 1, false};
+  for (const auto& [w, h] : {std::pair<std::int64_t, std::int64_t>{32, 28}, {64, 56}, {80, 41}, {80, 41}, {64, 56}}) {
+    g.renderer.set_size(w, h);
+    EXPECT_EQ(g.renderer.width(), w);
+    EXPECT_EQ(g.renderer.height(), h);
+    EXPECT_EQ(g.renderer.settings().width, w);
+    const sl::RenderedFrame frame = g.renderer.render(view);
+    EXPECT_EQ(frame.width, w);
+    EXPECT_EQ(frame.height, h);
+    if (world_rank() == 0) {
+      EXPECT_LE(difference_from_reference(frame, g.v, view, w, h), 1.0 / 255) << w << "x" << h;
+    } else {
+      EXPECT_TRUE(frame.pixels.empty());
+    }
+  }
+}
+
+TEST(RendererSettings, SetSizeRefusesBadSizesOnEveryRank) {
+  GridRenderer g;
+  EXPECT_TRUE(contains(error_of([&] { g.renderer.set_size(0, 40); }), "image size 0x40 is not in 1..16384"));
+  EXPECT_TRUE(contains(error_of([&] { g.renderer.set_size(30, -2); }), "image size 30x-2"));
+  EXPECT_TRUE(contains(error_of([&] { g.renderer.set_size(20000, 30); }), "image size 20000x30"));
+  // One rank alone passing a bad size: every rank gets its message.
+  const std::string one = error_of([&] { g.renderer.set_size(world_rank() == world_size() - 1 ? 0 : 32, 32); });
+  EXPECT_TRUE(contains(one, "image size 0x32")) << one;
+  if (world_size() > 1) {
+    const std::string differ = error_of([&] { g.renderer.set_size(world_rank() == 0 ? 33 : 32, 32); });
+    EXPECT_TRUE(contains(differ, "ranks disagree on the image width")) << differ;
+  }
+  // A refusal on one rank while the others set a good size.
+  const std::string refused = error_of([&] {
+    if (world_rank() == 0) g.renderer.refuse_settings("rank 0 cannot read its size");
+    g.renderer.set_size(32, 32);
+  });
+  EXPECT_TRUE(contains(refused, "rank 0 cannot read its size")) << refused;
+  // The renderer kept its size and still renders.
+  EXPECT_EQ(g.renderer.width(), 64);
+  EXPECT_EQ(g.renderer.height(), 56);
+  const sl::RenderedFrame frame = g.renderer.render();
+  if (world_rank() == 0) {
+    EXPECT_LE(difference_from_reference(frame, g.v, {}), 1.0 / 255);
+  }
+}
+
+TEST(RendererSettings, SetMethodCompositesWithEachMethod) {
+  GridRenderer g;
+  const sl::View view{120, 30, 1, true};
+  for (const std::string method : {"bs", "bslc", "bsbr", "radixk", "direct-rle", "bsi-brc", "serial", "bsbrc"}) {
+    g.renderer.set_method(method);
+    EXPECT_EQ(g.renderer.settings().method, method);
+    EXPECT_EQ(g.renderer.options().method, method);
+    const sl::RenderedFrame frame = g.renderer.render(view);
+    if (world_rank() == 0) {
+      EXPECT_LE(difference_from_reference(frame, g.v, view), 1.0 / 255) << method;
+    }
+  }
+}
+
+TEST(RendererSettings, BadMethodIsRefusedOnEveryRank) {
+  GridRenderer g;
+  const std::string bad = error_of([&] { g.renderer.set_method("no-such-method"); });
+  EXPECT_TRUE(contains(bad, "unknown method 'no-such-method'")) << bad;
+  const std::string one = error_of([&] { g.renderer.set_method(world_rank() == 0 ? "bs-nothing" : "bs"); });
+  EXPECT_TRUE(contains(one, "bs-nothing")) << one;
+  if (world_size() > 1) {
+    const std::string differ = error_of([&] { g.renderer.set_method(world_rank() == 0 ? "bs" : "bsbr"); });
+    EXPECT_TRUE(contains(differ, "ranks disagree on the compositing options")) << differ;
+  }
+  EXPECT_EQ(g.renderer.settings().method, "bsbrc");
+  const sl::RenderedFrame frame = g.renderer.render();
+  if (world_rank() == 0) {
+    EXPECT_LE(difference_from_reference(frame, g.v, {}), 1.0 / 255);
+  }
+}
+
+TEST(RendererSettings, SetOptionsTakesEveryCompositingOption) {
+  GridRenderer g;
+  const sl::View view{50, 10, 1, false};
+  const Image<RGBA32> reference = reference_image(g.v, view);
+  // An opaque black background: opacity 1 everywhere, the colours unchanged (premultiplied).
+  sl::Options o;
+  o.method = "bs";
+  o.background = {0, 0, 0, 1};
+  o.remainder = "fold";
+  o.wire = "half";
+  g.renderer.set_options(o);
+  EXPECT_EQ(g.renderer.options().background, o.background);
+  EXPECT_EQ(g.renderer.options().wire, "half");
+  for (const bool distributed : {false, true}) {
+    const sl::RenderedFrame frame = g.renderer.render(view, {0, distributed});
+    if (world_rank() != 0 && !distributed) {
+      EXPECT_TRUE(frame.pixels.empty());
+      continue;
+    }
+    ASSERT_EQ(frame.pixels.size(), static_cast<std::size_t>(64 * 56 * 4));
+    double worst = 0;
+    bool opaque = true;
+    const sl::Region& r = frame.region;
+    for (std::int64_t y = r.y0; y < r.y1; ++y)
+      for (std::int64_t x = r.x0; x < r.x1; ++x) {
+        const std::int64_t i = y * 64 + x;
+        if (((i - r.phase) % r.stride + r.stride) % r.stride != 0) continue;
+        for (int c = 0; c < 3; ++c)
+          worst = std::max(worst, static_cast<double>(std::fabs(frame.pixels[static_cast<std::size_t>(i * 4 + c)] -
+                                                                reference.data()[i].c[c])));
+        opaque = opaque && std::fabs(frame.pixels[static_cast<std::size_t>(i * 4 + 3)] - 1.0f) <= 1e-6f;
+      }
+    EXPECT_LE(worst, 2.0 / 255) << (distributed ? "distributed" : "gathered");  // half floats on the wire
+    EXPECT_TRUE(opaque);
+  }
+  // A radix that fits the ranks, then one for a method that takes none, then one that does not fit.
+  o = sl::Options{};
+  o.method = "radixk";
+  if (world_size() > 1) {
+    o.radix = {world_size()};
+    g.renderer.set_options(o);
+    const sl::RenderedFrame frame = g.renderer.render(view);
+    if (world_rank() == 0) {
+      EXPECT_LE(difference_from_reference(frame, g.v, view), 1.0 / 255);
+    }
+    EXPECT_TRUE(contains(error_of([&] { g.renderer.set_method("bsbrc"); }), "a radix is for the radixk methods"));
+    o.radix = {world_size() + 1};
+    EXPECT_FALSE(error_of([&] { g.renderer.set_options(o); }).empty());
+  } else {
+    g.renderer.set_options(o);
+  }
+  o = sl::Options{};
+  o.background = {0, 0, 1};
+  EXPECT_TRUE(contains(error_of([&] { g.renderer.set_options(o); }), "background has 3 values"));
+  o.background = {0, 0, 0, 2};
+  EXPECT_TRUE(contains(error_of([&] { g.renderer.set_options(o); }), "background value 2"));
+  o = sl::Options{};
+  o.wire = "morse";
+  EXPECT_TRUE(contains(error_of([&] { g.renderer.set_options(o); }), "unknown wire format 'morse'"));
+  o = sl::Options{};
+  o.remainder = "drop";
+  EXPECT_TRUE(contains(error_of([&] { g.renderer.set_options(o); }), "drop"));
+  EXPECT_EQ(g.renderer.options().method, "radixk");  // the last good options stay
+}
+
+TEST(RendererSettings, SetThreadsKeepsTheImage) {
+  GridRenderer g;
+  const sl::View view{200, -40, 1.3, false};
+  const sl::RenderedFrame one = g.renderer.render(view);
+  const std::vector<float> first(one.pixels.begin(), one.pixels.end());
+  g.renderer.set_threads(world_rank() % 2 == 0 ? 3 : 2);  // the ranks may differ
+  EXPECT_EQ(g.renderer.threads(), world_rank() % 2 == 0 ? 3 : 2);
+  const sl::RenderedFrame two = g.renderer.render(view);
+  EXPECT_EQ(first, std::vector<float>(two.pixels.begin(), two.pixels.end()));
+  g.renderer.set_threads(0);
+  EXPECT_GE(g.renderer.threads(), 1);
+  EXPECT_EQ(g.renderer.settings().threads, 0);
+  const std::string bad = error_of([&] { g.renderer.set_threads(world_rank() == 0 ? -1 : 1); });
+  EXPECT_TRUE(contains(bad, "threads -1 is not in 0..1024")) << bad;
+  EXPECT_TRUE(contains(error_of([&] { g.renderer.set_threads(5000); }), "threads 5000"));
+  EXPECT_EQ(g.renderer.settings().threads, 0);
+}
+
+TEST(RendererSettings, SettingsSurviveTransferChanges) {
+  GridRenderer g;
+  g.renderer.set_size(40, 30);
+  g.renderer.set_method("bs");
+  g.renderer.set_transfer("ct-bone");
+  EXPECT_EQ(g.renderer.settings().transfer, "ct-bone");
+  g.renderer.set_transfer("mri");
+  g.renderer.set_threads(2);  // keeps the transfer function
+  EXPECT_EQ(g.renderer.settings().transfer, "mri");
+  EXPECT_EQ(g.renderer.settings().method, "bs");
+  const sl::RenderedFrame frame = g.renderer.render();
+  if (world_rank() == 0) {
+    EXPECT_LE(difference_from_reference(frame, g.v, {}, 40, 30), 1.0 / 255);
+  }
 }
 
 }  // namespace

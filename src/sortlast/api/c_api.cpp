@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "sortlast/api/c_options.hpp"
 #include "sortlast/image/pixel_format_table.hpp"
 #include "sortlast/sortlast.h"
 #include "sortlast/sortlast.hpp"
@@ -17,10 +18,6 @@ struct sl_compositor {
   std::string error;
 };
 
-struct sl_options {
-  sortlast::api::Options options;
-  std::string problem;  // the first setter's refusal, given by the compositor these options make
-};
 
 namespace {
 

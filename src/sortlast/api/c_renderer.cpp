@@ -7,6 +7,7 @@
 #include <new>
 #include <string>
 
+#include "sortlast/api/c_options.hpp"
 #include "sortlast/render.hpp"
 #include "sortlast/sortlast.h"
 
@@ -102,6 +103,43 @@ int sl_render(sl_renderer* r, double azimuth, double elevation, double zoom, int
 int sl_renderer_update(sl_renderer* r, const void* voxels) {
   return guarded(r, [&] { r->renderer.update(voxels); });
 }
+
+int sl_renderer_set_size(sl_renderer* r, int width, int height) {
+  return guarded(r, [&] { r->renderer.set_size(width, height); });
+}
+
+int sl_renderer_set_method(sl_renderer* r, const char* method) {
+  return guarded(r, [&] {
+    if (method == nullptr) r->renderer.refuse_settings("sl_renderer_set_method was given a NULL method");
+    r->renderer.set_method(method);
+  });
+}
+
+int sl_renderer_set_options(sl_renderer* r, const sl_options* options) {
+  return guarded(r, [&] {
+    const sl_options defaults{};
+    const sl_options& o = options != nullptr ? *options : defaults;
+    if (!o.problem.empty()) r->renderer.refuse_settings(o.problem);
+    r->renderer.set_options(o.options);
+  });
+}
+
+int sl_renderer_set_threads(sl_renderer* r, int threads) {
+  return guarded(r, [&] { r->renderer.set_threads(threads); });
+}
+
+int sl_renderer_set_transfer(sl_renderer* r, const char* transfer) {
+  return guarded(r, [&] { r->renderer.set_transfer(transfer != nullptr ? transfer : "ct-skin"); });
+}
+
+int sl_renderer_get_size(const sl_renderer* r, int* width, int* height) {
+  if (r == nullptr || width == nullptr || height == nullptr) return 1;
+  *width = static_cast<int>(r->renderer.width());
+  *height = static_cast<int>(r->renderer.height());
+  return 0;
+}
+
+int sl_renderer_get_threads(const sl_renderer* r) { return r == nullptr ? 0 : r->renderer.threads(); }
 
 double sl_renderer_frame_seconds(const sl_renderer* r) { return r == nullptr ? 0.0 : r->renderer.stats().t_frame; }
 

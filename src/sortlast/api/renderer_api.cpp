@@ -9,7 +9,10 @@
 #include <nlohmann/json.hpp>
 
 #include "sortlast/api/translating.hpp"
+#include "sortlast/comm/agreement.hpp"
 #include "sortlast/comm/mpi_comm.hpp"
+#include "sortlast/composite/method.hpp"
+#include "sortlast/image/region.hpp"
 #include "sortlast/partition/read_partition.hpp"
 #include "sortlast/pipeline/frame_loop.hpp"
 #include "sortlast/render.hpp"
@@ -70,6 +73,49 @@ TransferFunction transfer_of(std::span<const TransferPoint> points, bool shading
   return parse_transfer_function(json.dump(), "the transfer function's control points");
 }
 
+// The internal compositing options of `s`: its method, remainder, wire format and radix. Throws
+// for an unknown name or a radix without a radixk method.
+CompositeOptions compositing_of(const RenderSettings& s) {
+  CompositeOptions o{parse_method(s.method)};
+  o.remainder = parse_remainder(s.remainder);
+  o.wire = parse_wire_format(s.wire);
+  if (!s.radix.empty() && (o.method.serial || o.method.schedule != ScheduleKind::radix_k))
+    throw Error("a radix is for the radixk methods, not for method '" + method_name(o.method) + "'");
+  o.radix = s.radix;
+  return o;
+}
+
+// Whether `a` and `b` composite alike (size and compositing options; the background is the
+// Renderer's own, behind the result).
+bool same_compositing(const RenderSettings& a, const RenderSettings& b) {
+  return a.width == b.width && a.height == b.height && a.method == b.method && a.remainder == b.remainder &&
+         a.wire == b.wire && a.radix == b.radix;
+}
+
+template <class T>
+std::string_view bytes_of(const std::vector<T>& values) {
+  return {reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T)};
+}
+
+// The hash of the compositing options of `s`, which every rank must share. Text fields end in a
+// zero byte, so that no two settings hash alike by moving bytes between fields.
+std::int64_t compositing_hash(const RenderSettings& s) {
+  const std::string text = s.method + '\0' + s.remainder + '\0' + s.wire + '\0' + std::to_string(s.radix.size()) +
+                           '\0' + std::to_string(s.background.size()) + '\0';
+  return agreement_hash(bytes_of(s.background), agreement_hash(bytes_of(s.radix), agreement_hash(text)));
+}
+
+// Throws one agreed Error on every rank when the ranks' sizes or compositing options in `s`
+// differ, or when `error` (this rank's) is not empty on some rank.
+// A rank that refuses the call (`s` null) knows none of the values.
+void agree_on(Communicator& comm, const RenderSettings* s, std::string_view error) {
+  using Value = std::optional<std::int64_t>;
+  const AgreedField fields[] = {{"the image width", s ? Value(s->width) : std::nullopt},
+                                {"the image height", s ? Value(s->height) : std::nullopt},
+                                {"the compositing options", s ? Value(compositing_hash(*s)) : std::nullopt, nullptr, true}};
+  if (const std::string message = disagreement(comm, fields, error); !message.empty()) throw Error(message);
+}
+
 }  // namespace
 
 class Renderer::Impl {
@@ -83,24 +129,13 @@ class Renderer::Impl {
     if (settings_.transfer_points.empty()) tf = transfer_of(*comm_, settings_.transfer);
     else agreed(*comm_, [&] { tf = transfer_of(settings_.transfer_points, settings_.shading); });
     current_tf_ = tf;
-    agreed(*comm_, [&] {
-      if (settings_.width < 1 || settings_.width > 16384 || settings_.height < 1 || settings_.height > 16384)
-        throw Error("image size " + std::to_string(settings_.width) + "x" + std::to_string(settings_.height) +
-                    " is not in 1..16384 each way");
-      FrameSettings fs;
-      fs.width = settings_.width;
-      fs.height = settings_.height;
-      fs.compositing.method = parse_method(settings_.method);
-      fs.rendering.step = settings_.step;
-      fs.skip_empty_ranks = settings_.skip_empty_ranks;
-      fs.rendering.threads = settings_.threads > 0 ? settings_.threads : default_render_threads(ranks_on_this_node());
-      if (!fs.compositing.method.serial)
-        (void)plan_for(fs.compositing, comm_->size(), comm_->rank(), fs.width, fs.height, sortlast::PixelFormat::rgba32);
+    const std::string error = attempt([&] {
+      checked_ = frame_settings(settings_);
       // Checks what the renderer checks, before the collective compositor is made.
-      (void)BrickRenderer(Brick{}, bricks_->info(), tf, fs.rendering);
-      settings_checked_ = fs;
+      (void)BrickRenderer(Brick{}, bricks_->info(), tf, checked_.rendering);
     });
-    loop_.emplace(*comm_, *bricks_, tf, settings_checked_);
+    agree_on(*comm_, &settings_, error);
+    loop_.emplace(*comm_, *bricks_, tf, checked_);
   }
 
   RenderedFrame render(const View& view, Target target) {
@@ -132,14 +167,19 @@ class Renderer::Impl {
     RenderedFrame out;
     out.width = frame.width;
     out.height = frame.height;
+    std::span<const RGBA32> pixels;
+    sortlast::Region region;
     if (target.keep_distributed) {
-      out.pixels = {reinterpret_cast<const float*>(frame.pixels.data()), frame.pixels.size() * 4};
-      const sortlast::Region& r = frame.piece;
-      out.region = {r.rect.x0, r.rect.y0, r.rect.x1, r.rect.y1, r.phase, r.stride};
+      pixels = frame.pixels;
+      region = frame.piece;
     } else if (!frame.image.empty()) {
-      out.pixels = {reinterpret_cast<const float*>(frame.image.data()), frame.image.size() * 4};
-      out.region = {0, 0, frame.width, frame.height, 0, 1};
+      pixels = frame.image;
+      region = whole_image(frame.width, frame.height);
     }
+    if (!pixels.empty() && !settings_.background.empty()) pixels = behind(pixels, region, frame.width);
+    out.pixels = {reinterpret_cast<const float*>(pixels.data()), pixels.size() * 4};
+    if (!pixels.empty()) out.region = {region.rect.x0, region.rect.y0, region.rect.x1, region.rect.y1, region.phase,
+                                       region.stride};
     return out;
   }
 
@@ -154,25 +194,117 @@ class Renderer::Impl {
     loop_->prepare(current_tf_);
   }
 
-  void set_transfer(TransferFunction tf) {
+  void set_transfer(TransferFunction tf, const std::string& spec, std::span<const TransferPoint> points,
+                    bool shading) {
     current_tf_ = tf;
     loop_->prepare(current_tf_);
+    settings_.transfer = spec;
+    settings_.transfer_points.assign(points.begin(), points.end());
+    settings_.shading = shading;
+  }
+
+  // Makes the frames to come with `next` (its size, compositing options, background and threads;
+  // the transfer function and step are kept), after every rank checked it and the ranks agreed
+  // on the size and options. On an error every rank throws it and keeps the settings it had. The
+  // compositor is made anew only when the size or the compositing options change.
+  void reconfigure(RenderSettings next) {
+    next.transfer = settings_.transfer;
+    next.transfer_points = settings_.transfer_points;
+    next.shading = settings_.shading;
+    next.step = settings_.step;
+    next.skip_empty_ranks = settings_.skip_empty_ranks;
+    FrameSettings fs;
+    bool reshaped = false, threaded = false;
+    const std::string error = attempt([&] {
+      fs = frame_settings(next);
+      if (!same_compositing(next, settings_)) {
+        loop_->reshape(fs.width, fs.height, fs.compositing);
+        reshaped = true;
+      }
+      if (fs.rendering.threads != checked_.rendering.threads) {
+        loop_->set_threads(fs.rendering.threads);
+        threaded = true;
+      }
+    });
+    try {
+      agree_on(*comm_, &next, error);
+    } catch (const Error&) {
+      // Back to the settings before, on the ranks that had taken the new ones.
+      if (reshaped) loop_->reshape(checked_.width, checked_.height, checked_.compositing);
+      if (threaded) loop_->set_threads(checked_.rendering.threads);
+      throw;
+    }
+    settings_ = std::move(next);
+    checked_ = fs;
+  }
+
+  // This rank's part in a reconfigure() of the others that it refuses, for `reason`.
+  [[noreturn]] void refuse_settings(std::string_view reason) {
+    agree_on(*comm_, nullptr, reason.empty() ? "a rank refused the settings" : reason);
+    throw Error(std::string(reason));  // not reached: the agreement throws on a refusing rank
   }
 
   Communicator& comm() { return *comm_; }
   const RenderStats& stats() const { return stats_; }
   const RenderSettings& settings() const { return settings_; }
+  int threads() const { return checked_.rendering.threads; }
   void keep_voxels(const void* voxels) { voxels_ = voxels; }
 
  private:
+  // The frame loop's settings for `s`, checked on this rank: the size, the compositing options on
+  // this communicator, the background and the thread count. Throws Error naming what is wrong.
+  FrameSettings frame_settings(const RenderSettings& s) const {
+    if (s.width < 1 || s.width > kMostPixels || s.height < 1 || s.height > kMostPixels)
+      throw Error("image size " + std::to_string(s.width) + "x" + std::to_string(s.height) + " is not in 1.." +
+                  std::to_string(kMostPixels) + " each way");
+    if (s.threads < 0 || s.threads > kMaxRenderThreads)
+      throw Error("threads " + std::to_string(s.threads) + " is not in 0.." + std::to_string(kMaxRenderThreads) +
+                  " (0: the rank's share of its node)");
+    if (!s.background.empty()) {
+      if (s.background.size() != 4)
+        throw Error("background has " + std::to_string(s.background.size()) +
+                    " values but the rendered pixels have 4 channels (premultiplied r, g, b, opacity)");
+      for (const double v : s.background)
+        if (!(v >= 0 && v <= 1)) throw Error("background value " + std::to_string(v) + " is not in 0..1");
+    }
+    FrameSettings fs;
+    fs.width = s.width;
+    fs.height = s.height;
+    fs.compositing = compositing_of(s);
+    fs.rendering.step = s.step;
+    fs.skip_empty_ranks = s.skip_empty_ranks;
+    fs.rendering.threads = s.threads > 0 ? s.threads : default_render_threads(ranks_on_this_node());
+    if (!fs.compositing.method.serial)
+      (void)plan_for(fs.compositing, comm_->size(), comm_->rank(), fs.width, fs.height, sortlast::PixelFormat::rgba32);
+    return fs;
+  }
+
+  // `pixels` (width wide) with the background composited behind those of `region`, in a buffer
+  // of the Renderer's, made again only when the image size changes.
+  std::span<const RGBA32> behind(std::span<const RGBA32> pixels, const sortlast::Region& region, std::int64_t width) {
+    RGBA32 b;
+    for (int c = 0; c < 4; ++c) b.c[c] = static_cast<float>(settings_.background[static_cast<std::size_t>(c)]);
+    if (with_background_.size() != pixels.size()) with_background_ = PixelBuffer<RGBA32>(pixels.size());
+    for_each_span(region, region.rect, width, [&](const Span& sp) {
+      for (std::int64_t i = 0; i < sp.count; ++i) {
+        const auto at = static_cast<std::size_t>(sp.start + i * sp.step);
+        with_background_[at] = over(pixels[at], b);
+      }
+    });
+    return with_background_;
+  }
+
+  static constexpr std::int64_t kMostPixels = 16384;  // each way
+
   std::unique_ptr<Communicator> comm_;
   RenderSettings settings_;
-  FrameSettings settings_checked_;
+  FrameSettings checked_;
   std::unique_ptr<SceneBricks> bricks_;
   std::optional<FrameLoop<RGBA32>> loop_;
   TransferFunction current_tf_;
   const void* voxels_ = nullptr;
   RenderStats stats_;
+  PixelBuffer<RGBA32> with_background_;
 };
 
 Renderer::Renderer(MPI_Comm comm, const BrickSource& brick, RenderSettings settings) {
@@ -215,18 +347,74 @@ void Renderer::update(const void* voxels) {
 }
 
 void Renderer::set_transfer(const std::string& transfer) {
-  translating([&] { impl_->set_transfer(transfer_of(impl_->comm(), transfer)); });
+  translating([&] { impl_->set_transfer(transfer_of(impl_->comm(), transfer), transfer, {}, true); });
 }
 
 void Renderer::set_transfer(std::span<const TransferPoint> points, bool shading) {
   translating([&] {
     std::string error = attempt([&] { (void)transfer_of(points, shading); });
     if (const std::string first = agreed_error(impl_->comm(), error); !first.empty()) throw Error(first);
-    impl_->set_transfer(transfer_of(points, shading));
+    impl_->set_transfer(transfer_of(points, shading), impl_->settings().transfer, points, shading);
   });
 }
 
+void Renderer::set_size(std::int64_t width, std::int64_t height) {
+  translating([&] {
+    RenderSettings next = impl_->settings();
+    next.width = width;
+    next.height = height;
+    impl_->reconfigure(std::move(next));
+  });
+}
+
+void Renderer::set_method(const std::string& method) {
+  translating([&] {
+    RenderSettings next = impl_->settings();
+    next.method = method;
+    impl_->reconfigure(std::move(next));
+  });
+}
+
+void Renderer::set_options(const Options& options) {
+  translating([&] {
+    RenderSettings next = impl_->settings();
+    next.method = options.method;
+    next.background = options.background;
+    next.remainder = options.remainder;
+    next.radix = options.radix;
+    next.wire = options.wire;
+    impl_->reconfigure(std::move(next));
+  });
+}
+
+void Renderer::set_threads(int threads) {
+  translating([&] {
+    RenderSettings next = impl_->settings();
+    next.threads = threads;
+    impl_->reconfigure(std::move(next));
+  });
+}
+
+void Renderer::refuse_settings(std::string_view reason) {
+  translating([&] { impl_->refuse_settings(reason); });
+  throw Error(std::string(reason));  // not reached
+}
+
 const RenderStats& Renderer::stats() const { return impl_->stats(); }
+const RenderSettings& Renderer::settings() const { return impl_->settings(); }
+
+Options Renderer::options() const {
+  const RenderSettings& s = impl_->settings();
+  Options o;
+  o.method = s.method;
+  o.background = s.background;
+  o.remainder = s.remainder;
+  o.radix = s.radix;
+  o.wire = s.wire;
+  return o;
+}
+
+int Renderer::threads() const { return impl_->threads(); }
 int Renderer::rank() const { return impl_->comm().rank(); }
 int Renderer::size() const { return impl_->comm().size(); }
 std::int64_t Renderer::width() const { return impl_->settings().width; }

@@ -27,7 +27,7 @@ class FrameEngine {
   // `adopted` (when not null) becomes the working image; otherwise `pixels` are copied in.
   virtual const CompositeFrame<P>& run(Image<P>* adopted, std::span<const P> pixels, std::span<const int> order,
                                        FrameTarget target) = 0;
-  virtual Image<P> release_image() = 0;
+  virtual Image<P> release_image(Rect* nonblank) = 0;
 };
 
 namespace {
@@ -181,12 +181,14 @@ class WireEngine final : public FrameEngine<P> {
     return frame_;
   }
 
-  Image<P> release_image() override {
+  Image<P> release_image(Rect* nonblank) override {
     if (frame_.pixels.data() != image_.data()) {  // P = 1: the result is the caller's pixels
       Image<P> copy(width_, height_);
       std::copy(frame_.pixels.begin(), frame_.pixels.end(), copy.data());
+      if (nonblank) *nonblank = copy.bounds();
       return copy;
     }
+    if (nonblank) *nonblank = intersect(dirty_, image_.bounds());
     Image<P> out = std::move(image_);
     image_ = Image<P>();
     dirty_ = Rect{};
@@ -400,7 +402,10 @@ class SerialEngine final : public FrameEngine<P> {
     return frame_;
   }
 
-  Image<P> release_image() override { return std::move(image_); }
+  Image<P> release_image(Rect* nonblank) override {
+    if (nonblank) *nonblank = image_.bounds();
+    return std::move(image_);
+  }
 
  private:
   Communicator& comm_;
@@ -477,8 +482,8 @@ const CompositeFrame<P>& Compositor<P>::composite(Image<P>&& image, std::span<co
 }
 
 template <class P>
-Image<P> Compositor<P>::release_image() {
-  return engine_->release_image();
+Image<P> Compositor<P>::release_image(Rect* nonblank) {
+  return engine_->release_image(nonblank);
 }
 
 template <class P>

@@ -115,8 +115,10 @@ class Compositor {
   const CompositeFrame<P>& composite(Image<P>&& image, std::span<const int> order = {}, FrameTarget target = {});
 
   // Hands over the working image (the final image on the root after a gather; at P = 1 after a
-  // call with a span, a copy of that span); the next call makes a new one.
-  Image<P> release_image();
+  // call with a span, a copy of that span); the next call makes a new one, or adopts one. The
+  // spans of the last frame keep pointing into the image handed over. `nonblank`, when given, is
+  // set to a rectangle outside which every pixel of it is blank (clearing it blanks the image).
+  Image<P> release_image(Rect* nonblank = nullptr);
 
  private:
   std::unique_ptr<FrameEngine<P>> engine_;

@@ -1,6 +1,7 @@
 // A full-size image of one pixel format, stored row-major, and helpers on it.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <cstdlib>
 #include <new>
@@ -13,6 +14,13 @@
 #include "sortlast/image/rect.hpp"
 
 namespace sortlast {
+
+// The bytes of pixel storage (ZeroedAllocator) this process has allocated so far: what tests of
+// "a later frame allocates no image" count, since that storage bypasses operator new.
+inline std::atomic<std::int64_t>& pixel_bytes_allocated() {
+  static std::atomic<std::int64_t> bytes{0};
+  return bytes;
+}
 
 // Storage for pixels that starts out zero without writing it: large blocks are fresh anonymous
 // pages, which the system zeroes on first touch (small ones come from calloc), and default
@@ -28,6 +36,7 @@ struct ZeroedAllocator {
   ZeroedAllocator(const ZeroedAllocator<U>&) {}
   T* allocate(std::size_t n) {
     if (n > SIZE_MAX / sizeof(T)) throw std::bad_alloc();
+    pixel_bytes_allocated().fetch_add(static_cast<std::int64_t>(n * sizeof(T)), std::memory_order_relaxed);
     void* p = nullptr;
     if (n * sizeof(T) >= kPagedBytes) {
       p = mmap(nullptr, n * sizeof(T), PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);

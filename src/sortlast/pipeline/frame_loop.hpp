@@ -22,7 +22,7 @@
 
 namespace sortlast {
 
-// What is decided once for all frames of a loop.
+// What is decided for the frames of a loop (once, or again by reshape() and set_threads()).
 struct FrameSettings {
   std::int64_t width = 768, height = 768;
   CompositeOptions compositing;
@@ -37,7 +37,8 @@ struct FrameSettings {
 struct Subimage {
   ViewSpec view;
   Camera camera;
-  Image<RGBA32> image;     // full size, premultiplied; empty once handed to the compositor
+  Image<RGBA32> image;     // full size, premultiplied; empty once handed to the compositor (a
+                           // buffer kept for the next frame, so frames of one size allocate none)
   std::vector<int> order;  // the ranks front to back
   RenderStats stats;       // the first frame after prepare() includes the preparation
 };
@@ -68,6 +69,16 @@ class FrameCompositor {
     if constexpr (std::is_same_v<P, RGBA32>) return compositor_.composite(std::move(rendered), order, target);
     else return composite(rendered, order, target);
   }
+  // The compositor's working image after composite_adopting() (RGBA32 only), for the next frame
+  // to render into; `nonblank` is set to a rectangle outside which it is blank.
+  Image<RGBA32> release_image(Rect& nonblank) {
+    if constexpr (std::is_same_v<P, RGBA32>) {
+      return compositor_.release_image(&nonblank);
+    } else {
+      nonblank = Rect{};
+      return {};
+    }
+  }
 
  private:
   Compositor<P> compositor_;
@@ -75,7 +86,9 @@ class FrameCompositor {
 };
 
 // A frame loop over `bricks` (which must outlive it), collective over `comm`: every rank makes
-// it alike and calls render() and composite() alike.
+// it alike and calls render(), composite() and reshape() alike. A frame of the size of the last
+// one allocates no image: the subimage is rendered into the buffer the compositor worked in
+// last (or the last subimage), after clearing what of it may be non-blank.
 template <class P>
 class FrameLoop {
  public:
@@ -96,6 +109,34 @@ class FrameLoop {
     prepared_ = true;
   }
 
+  // A new image size and compositing options for the frames to come: the compositor (and the
+  // part's) is made anew, the renderer's tables are kept; the same size and options change
+  // nothing. Not collective, but every rank must call it alike. Throws std::invalid_argument
+  // as the constructor does, leaving the loop as it was.
+  void reshape(std::int64_t width, std::int64_t height, const CompositeOptions& options) {
+    FrameCompositor<P> next(*comm_, width, height, options);
+    compositor_ = std::move(next);
+    part_compositor_.reset();  // before the communicator it runs on
+    part_.reset();
+    members_.clear();  // the next frame that skips ranks makes the part's compositor anew
+    part_ok_ = false;
+    if (width != settings_.width || height != settings_.height) {
+      subimage_.image = Image<RGBA32>();
+      spare_ = Image<RGBA32>();
+      spare_nonblank_ = stale_ = Rect{};
+    }
+    settings_.width = width;
+    settings_.height = height;
+    settings_.compositing = options;
+  }
+
+  // Casts the rays of the frames to come with `threads` threads (the tables are kept). Throws
+  // std::invalid_argument for a count out of range, leaving it as it was. Not collective.
+  void set_threads(int threads) {
+    renderer_->set_threads(threads);
+    settings_.rendering.threads = threads;
+  }
+
   // Renders this rank's brick for `view` into subimage(), with the ranks' visibility order. Not
   // collective; throws std::invalid_argument (alike on every rank) for a view the camera or
   // the bricks' order refuses.
@@ -104,7 +145,18 @@ class FrameLoop {
     s.view = view;
     s.camera = make_camera(view, bricks_->frame(), settings_.width, settings_.height);
     s.order = bricks_->order(s.camera);
-    s.image = renderer_->render(s.camera, &s.stats);
+    // A blank buffer of the frame's size: the compositor's of the last frame, or the last
+    // subimage (not handed over), cleared where it may be non-blank.
+    if (s.image.pixel_count() == 0 && spare_.pixel_count() > 0) {
+      s.image = std::move(spare_);
+      stale_ = spare_nonblank_;
+      spare_ = Image<RGBA32>();
+      spare_nonblank_ = Rect{};
+    }
+    if (s.image.width() == settings_.width && s.image.height() == settings_.height) clear(s.image, stale_);
+    stale_ = Rect{};
+    renderer_->render_into(s.camera, s.image, &s.stats);
+    stale_ = s.stats.rect;
     if (prepared_) {
       s.stats.prepare_seconds = renderer_->prepare_seconds();
       s.stats.seconds += s.stats.prepare_seconds;
@@ -125,11 +177,9 @@ class FrameLoop {
       for (int r : subimage_.order)
         if (members_[static_cast<std::size_t>(r)]) part_order_.push_back(part_rank_[static_cast<std::size_t>(r)]);
       if (!part_compositor_) return idle_;
-      if (adopt) return part_compositor_->composite_adopting(std::move(subimage_.image), part_order_, target);
-      return part_compositor_->composite(subimage_.image, part_order_, target);
+      return composite_on(*part_compositor_, part_order_, target, adopt);
     }
-    if (adopt) return compositor_.composite_adopting(std::move(subimage_.image), subimage_.order, target);
-    return compositor_.composite(subimage_.image, subimage_.order, target);
+    return composite_on(compositor_, subimage_.order, target, adopt);
   }
 
   // The ranks that took part in the last frame's compositing (all of them unless some sat out).
@@ -187,6 +237,29 @@ class FrameLoop {
     return true;
   }
 
+  // Composites the subimage on `compositor`; an adopted subimage's buffer comes back as the
+  // spare for the next frame (the frame's spans still point into it until then).
+  const CompositeFrame<P>& composite_on(FrameCompositor<P>& compositor, std::span<const int> order,
+                                        FrameTarget target, bool adopt) {
+    if constexpr (std::is_same_v<P, RGBA32>) {
+      if (adopt) {
+        const CompositeFrame<P>& frame = compositor.composite_adopting(std::move(subimage_.image), order, target);
+        subimage_.image = Image<RGBA32>();
+        stale_ = Rect{};
+        spare_ = compositor.release_image(spare_nonblank_);
+        return frame;
+      }
+    }
+    return compositor.composite(subimage_.image, order, target);
+  }
+
+  // Blanks the pixels of `image` inside `rect`.
+  static void clear(Image<RGBA32>& image, const Rect& rect) {
+    const Rect r = intersect(rect, image.bounds());
+    if (r.empty()) return;
+    for (std::int64_t y = r.y0; y < r.y1; ++y) std::fill(&image.at(r.x0, y), &image.at(r.x0, y) + r.width(), RGBA32{});
+  }
+
   CompositeOptions part_options() const {
     CompositeOptions options = settings_.compositing;
     options.order.clear();
@@ -213,6 +286,11 @@ class FrameLoop {
   std::optional<BrickRenderer> renderer_;
   bool prepared_ = false;
   Subimage subimage_;
+  Rect stale_;  // holds every pixel of subimage_.image that may be non-blank
+  // The compositor's working image after an adopting frame, kept for the next one to render
+  // into, and a rectangle holding its pixels that may be non-blank.
+  Image<RGBA32> spare_;
+  Rect spare_nonblank_;
   // Compositing over part of the ranks: who, their ranks in the part, its compositor.
   std::vector<bool> members_;
   std::vector<int> part_rank_, part_order_;

@@ -235,10 +235,25 @@ std::int64_t BrickRenderer::bytes() const {
 double BrickRenderer::prepare_seconds() const { return state_->prepare_seconds; }
 double BrickRenderer::prepare_cpu_seconds() const { return state_->prepare_cpu_seconds; }
 
+void BrickRenderer::set_threads(int threads) {
+  RenderOptions options = state_->options;
+  options.threads = threads;
+  (void)checked_step(options, state_->info);
+  state_->options.threads = threads;
+}
+
+int BrickRenderer::threads() const { return state_->options.threads; }
+
 Image<RGBA32> BrickRenderer::render(const Camera& camera, RenderStats* stats) const {
+  Image<RGBA32> image;
+  render_into(camera, image, stats);
+  return image;
+}
+
+void BrickRenderer::render_into(const Camera& camera, Image<RGBA32>& image, RenderStats* stats) const {
   const double start = now(), cpu_start = cpu_now();
   const State& s = *state_;
-  Image<RGBA32> image(camera.width, camera.height);
+  if (image.width() != camera.width || image.height() != camera.height) image = Image<RGBA32>(camera.width, camera.height);
   RenderStats local;
   local.threads = s.options.threads;
   local.brick_bytes = bytes();
@@ -296,7 +311,6 @@ Image<RGBA32> BrickRenderer::render(const Camera& camera, RenderStats* stats) co
   local.seconds = now() - start;
   local.cpu_seconds = cpu_now() - cpu_start;
   if (stats) *stats = local;
-  return image;
 }
 
 Image<RGBA32> render_brick(const Brick& brick, const VolumeInfo& info, const TransferFunction& tf,

@@ -85,6 +85,15 @@ class BrickRenderer {
   // The brick's subimage for `camera` (see render_brick); `stats` (optional) gets this view's
   // counts and time (the preparation not included).
   Image<RGBA32> render(const Camera& camera, RenderStats* stats = nullptr) const;
+  // The same into `image`, which must be blank (all zero) when it has the camera's size and is
+  // replaced by a blank image of that size otherwise: frames of one size reuse one buffer. Only
+  // the pixels of stats->rect (the brick's projected rectangle) are written.
+  void render_into(const Camera& camera, Image<RGBA32>& image, RenderStats* stats = nullptr) const;
+
+  // Casts the rays of later frames with `threads` threads (1..kMaxRenderThreads; the tables are
+  // kept). Throws std::invalid_argument otherwise, leaving the count as it was.
+  void set_threads(int threads);
+  int threads() const;
 
   // Bytes this brick takes while rendering: its voxels plus the renderer's per-brick structures.
   std::int64_t bytes() const;
