@@ -77,5 +77,8 @@ inline void add_view_options(CLI::App* sub, ViewChoice& view) {
 void add_composite_command(CLI::App& app, CommandRunner& runner);
 void add_render_command(CLI::App& app, CommandRunner& runner);
 void add_simulate_command(CLI::App& app, CommandRunner& runner);
+#ifdef SORTLAST_WITH_VIEW
+void add_view_command(CLI::App& app, CommandRunner& runner);
+#endif
 
 }  // namespace sortlast::app

@@ -16,6 +16,9 @@ int main(int argc, char** argv) {
   sortlast::app::add_composite_command(app, runner);
   sortlast::app::add_render_command(app, runner);
   sortlast::app::add_simulate_command(app, runner);
+#ifdef SORTLAST_WITH_VIEW
+  sortlast::app::add_view_command(app, runner);
+#endif
 
   try {
     app.parse(argc, argv);

@@ -22,3 +22,18 @@ add_test(NAME view.browser
          COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_view_browser.py
                  --server $<TARGET_FILE:view_test_server>)
 set_tests_properties(view.browser PROPERTIES TIMEOUT 180 LABELS browser SKIP_RETURN_CODE 77)
+
+# The same page against real ranks: `mpirun -n 2 sortlast view` on a small synthetic volume, its
+# full frames compared with `sortlast render`, and SIGINT to mpirun ending every rank.
+if(TARGET sortlast)
+  string(REPLACE ";" " " _mpirun "${SORTLAST_MPIRUN}")
+  add_test(NAME view.browser_ranks
+           COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_view_browser.py
+                   --sortlast $<TARGET_FILE:sortlast> --mpirun "${_mpirun}")
+  set_tests_properties(view.browser_ranks PROPERTIES TIMEOUT 300 LABELS "browser;mpi" SKIP_RETURN_CODE 77)
+  # The command without a browser: bad input, idle ranks, signals.
+  add_test(NAME view.command
+           COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_view_command.py
+                   --sortlast $<TARGET_FILE:sortlast> --mpirun "${_mpirun}")
+  set_tests_properties(view.command PROPERTIES TIMEOUT 600 LABELS mpi)
+endif()

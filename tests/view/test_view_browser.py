@@ -1,26 +1,42 @@
-"""The viewer's page in a real headless Chromium (Selenium), served by view_test_server.
+"""The viewer's page in a real headless Chromium (Selenium), against the synthetic frames of
+view_test_server or against real ranks: `mpirun -n 2 sortlast view`.
 
   test_view_browser.py --server build/bin/view_test_server [--screenshot docs/images/viewer.png]
+  test_view_browser.py --sortlast build/bin/sortlast --mpirun "mpirun --oversubscribe" [--volume V]
 
 Starts the server on a free loopback port, checks that the page and the WebSocket refuse a
 missing token and a foreign Origin, then loads the page and checks: the first frame arrives;
 dragging changes the image; moving a transfer point sends a transfer message; the page
 reconnects after its socket drops; every bad message is answered with its error and the
-connection stays open; the page reports its latency. Exits 77 (skipped) without Selenium or
-Chromium.
+connection stays open; the page reports its latency.
+
+Against the ranks it also checks that the full frame after the pointer rests is the image
+`sortlast render` makes of the same camera, size and transfer function (within 1/255, its PNG
+decoded here), that the moved transfer point changes the image as `sortlast render` with the
+edited points would, and that SIGINT to mpirun ends every rank within 2 s with exit 0 and leaves
+no files: each rank runs under this script's --rank-wrapper, which passes the signals on and
+records the rank's exit code and when it came. Exits 77 (skipped) without Selenium or Chromium.
 """
 
 import argparse
 import base64
 import hashlib
+import json
 import os
+import queue
+import shlex
 import shutil
+import signal
 import socket
+import statistics
 import subprocess
 import sys
+import tempfile
+import threading
 import time
 import urllib.error
 import urllib.request
+import zlib
 
 SKIP = 77
 
@@ -66,15 +82,50 @@ def http_status(url):
         return e.code, e.read().decode(errors="replace")
 
 
-def start_server(path):
-    server = subprocess.Popen([path, "--port", "0", "--bind", "127.0.0.1", "--render-ms", "15"],
-                              stdout=subprocess.PIPE, text=True)
-    line = server.stdout.readline().strip()
-    prefix = "sortlast view: open "
-    if not line.startswith(prefix):
-        server.kill()
-        fail(f"the server printed {line!r}, not its address")
-    return server, line[len(prefix):]
+def read_lines(stream, lines):
+    """Passes the lines of `stream` to the queue `lines` (None at its end)."""
+    for line in stream:
+        lines.put(line.rstrip("\n"))
+    lines.put(None)
+
+
+class Server:
+    """The server under test and its output lines: view_test_server, or mpirun with the ranks of
+    `sortlast view`, each under --rank-wrapper."""
+
+    def __init__(self, cmd, env=None, cwd=None):
+        self.process = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                        env=env, cwd=cwd)
+        self.lines, self.errors = queue.Queue(), queue.Queue()
+        threading.Thread(target=read_lines, args=(self.process.stdout, self.lines), daemon=True).start()
+        threading.Thread(target=read_lines, args=(self.process.stderr, self.errors), daemon=True).start()
+
+    def address(self, timeout):
+        """The address the server prints: http://HOST:PORT/?token=T."""
+        prefix = "sortlast view: open "
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            try:
+                line = self.lines.get(timeout=0.2)
+            except queue.Empty:
+                continue
+            if line is None:
+                break
+            print(f"server: {line}")
+            if line.startswith(prefix):
+                return line[len(prefix):]
+        self.process.kill()
+        fail(f"the server printed no address; its errors: {self.stderr_lines()}")
+
+    def stderr_lines(self):
+        out = []
+        while True:
+            try:
+                line = self.errors.get_nowait()
+            except queue.Empty:
+                return out
+            if line is not None:
+                out.append(line)
 
 
 def browser():
@@ -91,11 +142,223 @@ def browser():
     return webdriver.Chrome(service=Service(driver_path), options=options)
 
 
+def decode_png(data):
+    """The pixels of an 8-bit, non-interlaced grey, RGB or RGBA PNG file as a (H, W, C) array."""
+    import numpy as np
+    if data[:8] != b"\x89PNG\r\n\x1a\n":
+        fail("not a PNG file")
+    at, idat, width, height, channels = 8, [], 0, 0, 0
+    while at < len(data):
+        n = int.from_bytes(data[at:at + 4], "big")
+        kind, body = data[at + 4:at + 8], data[at + 8:at + 8 + n]
+        at += 12 + n
+        if kind == b"IHDR":
+            width, height = int.from_bytes(body[0:4], "big"), int.from_bytes(body[4:8], "big")
+            depth, colour, interlace = body[8], body[9], body[12]
+            if depth != 8 or interlace != 0 or colour not in (0, 2, 6):
+                fail(f"a PNG of depth {depth}, colour type {colour}, interlace {interlace}")
+            channels = {0: 1, 2: 3, 6: 4}[colour]
+        elif kind == b"IDAT":
+            idat.append(body)
+        elif kind == b"IEND":
+            break
+    raw = zlib.decompress(b"".join(idat))
+    stride = width * channels
+    out = np.zeros((height, stride), np.int64)
+    previous = np.zeros(stride, np.int64)
+    for y in range(height):
+        start = y * (stride + 1)
+        kind = raw[start]
+        line = np.frombuffer(raw, np.uint8, stride, start + 1).astype(np.int64)
+        if kind == 0:
+            row = line
+        elif kind == 1:  # each byte plus the one a pixel to its left: a running sum per channel
+            row = np.empty_like(line)
+            for c in range(channels):
+                row[c::channels] = np.cumsum(line[c::channels]) & 255
+        elif kind == 2:
+            row = (line + previous) & 255
+        else:
+            row = [0] * stride
+            up = previous.tolist()
+            for i, v in enumerate(line.tolist()):
+                left = row[i - channels] if i >= channels else 0
+                if kind == 3:
+                    row[i] = (v + (left + up[i]) // 2) & 255
+                else:
+                    corner = up[i - channels] if i >= channels else 0
+                    p = left + up[i] - corner
+                    pa, pb, pc = abs(p - left), abs(p - up[i]), abs(p - corner)
+                    predictor = left if pa <= pb and pa <= pc else up[i] if pb <= pc else corner
+                    row[i] = (v + predictor) & 255
+            row = np.array(row, np.int64)
+        out[y] = row
+        previous = row
+    return out.reshape(height, width, channels)
+
+
+def rank_wrapper(report_dir, cmd):
+    """Runs one rank's command, passing SIGINT and SIGTERM on to it; writes its pid, then its exit
+    code and the moment it exited (time.monotonic(), the same clock in every process here)."""
+    rank = os.environ.get("OMPI_COMM_WORLD_RANK", os.environ.get("PMI_RANK", "0"))
+    child = None
+    received = []
+
+    def forward(number, _frame):
+        received.append(time.monotonic())
+        if child is not None:
+            try:
+                child.send_signal(number)
+            except ProcessLookupError:
+                pass
+
+    signal.signal(signal.SIGINT, forward)
+    signal.signal(signal.SIGTERM, forward)
+    child = subprocess.Popen(cmd)
+    with open(os.path.join(report_dir, f"rank{rank}.pid"), "w") as f:
+        f.write(str(child.pid))
+    code = child.wait()
+    report = {"rank": int(rank), "pid": child.pid, "code": code, "exited": time.monotonic(),
+              "signalled": received[0] if received else None}
+    path = os.path.join(report_dir, f"rank{rank}.json")
+    with open(path + ".part", "w") as f:
+        json.dump(report, f)
+    os.replace(path + ".part", path)
+    return code
+
+
+def check_refusals(port, token):
+    status, body = http_status(f"http://127.0.0.1:{port}/")
+    check(status == 403 and "<html" not in body, "the page without the token: 403 and no page")
+    status, body = http_status(f"http://127.0.0.1:{port}/?token=wrong{token}")
+    check(status == 403 and "<html" not in body, "the page with a wrong token: 403")
+    check(http_status(f"http://127.0.0.1:{port}/viewer.js")[0] == 403, "the script without the token: 403")
+    origin = f"http://127.0.0.1:{port}"
+    check(upgrade_status(port, f"/ws?token={token}", "http://evil.example") == 403,
+          "a WebSocket from another Origin: 403")
+    check(upgrade_status(port, f"/ws?token={token}", None) == 403, "a WebSocket without Origin: 403")
+    check(upgrade_status(port, "/ws", origin) == 403, "a WebSocket without the token: 403")
+
+
+BAD_MESSAGES = [
+    ("{not json", "malformed JSON"),
+    ('{"type": "render", "id": 1, "camera": {"azimuth": 0, "elevation": 0, "zoom": 0}, '
+     '"size": [64, 64], "quality": "full"}', "zoom"),
+    ('{"type": "render", "id": -3, "camera": {"azimuth": 0, "elevation": 0, "zoom": 1}, '
+     '"size": [64, 64], "quality": "full"}', "render.id"),
+    ('{"type": "render", "id": 3, "camera": {"azimuth": 0, "elevation": 0, "zoom": 1}, '
+     '"size": [8, 64], "quality": "full"}', "render.size"),
+    ('{"type": "transfer", "points": [[5, 0, 0, 0, 0], [1, 0, 0, 0, 0]]}', "greater"),
+    ('{"type": "transfer", "points": [[5, 0, 2, 0, 0]]}', "g must be in"),
+    ('{"type": "transfer", "preset": "/etc/passwd"}', "not one of"),
+    ('{"type": "settings", "threads": 100000}', "settings.threads"),
+    ('{"type": "settings", "method": "fastest"}', "settings.method"),
+    ('{"type": "render", "id": 1, "file": "/etc/passwd"}', "unknown field"),
+    ('{"type": "quit"}', "message type"),
+    (" " * (70 * 1024), "over the 64 KiB limit"),
+]
+
+
+class Ranks:
+    """`sortlast render` and `sortlast view` through mpirun, with the folders the test watches."""
+
+    def __init__(self, args, folder):
+        self.args = args
+        self.mpirun = shlex.split(args.mpirun)
+        self.work = os.path.join(folder, "work")        # the ranks' working folder: must stay empty
+        self.tmp = os.path.join(folder, "tmp")          # their TMPDIR (MPI's session folder): the same
+        self.reports = os.path.join(folder, "reports")  # what --rank-wrapper writes
+        self.renders = os.path.join(folder, "renders")
+        for d in (self.work, self.tmp, self.reports, self.renders):
+            os.makedirs(d)
+        self.volume = ["--volume", args.volume, "--transfer", args.transfer]
+
+    def env(self):
+        env = dict(os.environ, TMPDIR=self.tmp)
+        return env
+
+    def start_view(self):
+        cmd = self.mpirun + ["-n", "2", sys.executable, os.path.abspath(__file__), "--rank-wrapper", self.reports,
+                             "--", self.args.sortlast, "view", "--port", "0"] + self.volume
+        print("running:", " ".join(cmd))
+        return Server(cmd, env=self.env(), cwd=self.work)
+
+    def render(self, camera, width, height, name, transfer=None):
+        """The PNG `sortlast render` makes of `camera` at width x height (square only)."""
+        if width != height:
+            fail(f"sortlast render makes square images, not {width}x{height}")
+        out = os.path.join(self.renders, name)
+        volume = list(self.volume)
+        if transfer is not None:
+            volume[3] = transfer
+        cmd = self.mpirun + ["-n", "2", self.args.sortlast, "render", "--quiet", "--size", str(width),
+                             "--azimuth", repr(float(camera["azimuth"])),
+                             "--elevation", repr(float(camera["elevation"])),
+                             "--zoom", repr(float(camera["zoom"])), "--out", out] + volume
+        if camera.get("perspective"):
+            cmd.append("--perspective")
+        done = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=self.renders)
+        if done.returncode != 0:
+            fail(f"{' '.join(cmd)}: exit {done.returncode}: {done.stderr.strip()}")
+        with open(out, "rb") as f:
+            return f.read()
+
+    def leftover_pids(self):
+        pids = []
+        for name in os.listdir(self.reports):
+            if name.endswith(".pid"):
+                with open(os.path.join(self.reports, name)) as f:
+                    pid = int(f.read())
+                if os.path.exists(f"/proc/{pid}"):
+                    pids.append(pid)
+        return pids
+
+
+def full_frame(js, driver):
+    """The last full frame the page drew: (pixels, camera, width, height)."""
+    got = driver.execute_async_script(
+        "const done = arguments[arguments.length - 1]; sortlastView.lastFullFrame().then(done);")
+    if not got:
+        fail("the page has no full frame")
+    camera, width, height, quality = json.loads(got["key"])
+    if quality != "full":
+        fail(f"the last full frame was asked for as {quality}")
+    return decode_png(base64.b64decode(got["png"])), camera, width, height
+
+
+def largest_difference(a, b):
+    import numpy as np
+    if a.shape != b.shape:
+        return float("inf")
+    return int(np.abs(a[..., :3].astype(np.int64) - b[..., :3].astype(np.int64)).max())
+
+
+def wait_for_full_frame_after(js, frames, what):
+    wait_for(lambda: js("return sortlastView.frames") > frames and js("return sortlastView.lastFrame.format") == "png",
+             what, timeout=60)
+
+
+def transfer_json(points, shading):
+    """A transfer function file of the page's points, in the volume's units."""
+    return json.dumps({"domain": "value", "opacity": [[p[0], p[4]] for p in points],
+                       "color": [[p[0], p[1], p[2], p[3]] for p in points], "shading": shading})
+
+
 def main():
     parser = argparse.ArgumentParser()
-    parser.add_argument("--server", required=True)
+    parser.add_argument("--server", help="view_test_server (synthetic frames)")
+    parser.add_argument("--sortlast", help="the sortlast command: real ranks through --mpirun")
+    parser.add_argument("--mpirun", default="mpirun --oversubscribe")
+    parser.add_argument("--volume", default="cube:64x40x24")
+    parser.add_argument("--transfer", default="cube")
     parser.add_argument("--screenshot")
+    parser.add_argument("--rank-wrapper", metavar="FOLDER")
+    parser.add_argument("command", nargs="*")
     args = parser.parse_args()
+    if args.rank_wrapper:
+        return rank_wrapper(args.rank_wrapper, args.command)
+    if bool(args.server) == bool(args.sortlast):
+        parser.error("give --server or --sortlast")
     try:
         from selenium.webdriver.common.action_chains import ActionChains
         from selenium.webdriver.common.by import By
@@ -106,116 +369,182 @@ def main():
         print("skipped: no chromium or chromedriver (Debian's chromium, chromium-driver)")
         return SKIP
 
-    server, url = start_server(args.server)
-    driver = None
-    try:
-        port = int(url.split(":")[2].split("/")[0])
-        token = url.split("token=")[1]
-        check(url.startswith("http://127.0.0.1:") and len(token) >= 22, f"the server prints its address {url}")
-
-        status, body = http_status(f"http://127.0.0.1:{port}/")
-        check(status == 403 and "<html" not in body, "the page without the token: 403 and no page")
-        status, body = http_status(f"http://127.0.0.1:{port}/?token=wrong{token}")
-        check(status == 403 and "<html" not in body, "the page with a wrong token: 403")
-        check(http_status(f"http://127.0.0.1:{port}/viewer.js")[0] == 403, "the script without the token: 403")
-        origin = f"http://127.0.0.1:{port}"
-        check(upgrade_status(port, f"/ws?token={token}", "http://evil.example") == 403,
-              "a WebSocket from another Origin: 403")
-        check(upgrade_status(port, f"/ws?token={token}", None) == 403, "a WebSocket without Origin: 403")
-        check(upgrade_status(port, "/ws", origin) == 403, "a WebSocket without the token: 403")
-
-        driver = browser()
-        js = driver.execute_script
-        driver.get(url)
-        wait_for(lambda: js("return window.sortlastView && window.sortlastView.frames >= 1"), "the first frame")
-        wait_for(lambda: js("return window.sortlastView.lastFrame.format === 'png'"), "the first full frame")
-        check(True, "the first frame arrived and was drawn")
-
-        def canvas_digest():
-            return hashlib.sha256(js("return document.getElementById('view').toDataURL()").encode()).hexdigest()
-
-        before = canvas_digest()
-        frames = js("return sortlastView.frames")
-        view = driver.find_element(By.ID, "view")
-        ActionChains(driver).click_and_hold(view).move_by_offset(90, 40).move_by_offset(40, 10).release().perform()
-        wait_for(lambda: js("return sortlastView.frames") > frames and js("return sortlastView.lastFrame.format") == "png",
-                 "a full frame after the drag")
-        check(canvas_digest() != before, "dragging orbits the camera and changes the image")
-        check("az=" in driver.current_url and "az=0.00&" not in driver.current_url,
-              "the camera is in the URL's hash")
-        check(js("return sortlastView.sent.includes('latency')"), "the page sends its latency")
-        check(driver.find_element(By.ID, "s-latency").text.endswith("ms"), "the page shows its latency")
-
-        transfers = js("return sortlastView.sent.filter(t => t === 'transfer').length")
-        points = js("return sortlastView.transfer()")
-        x, y = js("return sortlastView.transferPointOnPage(2)")
-        actions = ActionChains(driver)
-        actions.w3c_actions.pointer_action.move_to_location(int(x), int(y))
-        actions.w3c_actions.pointer_action.pointer_down()
-        actions.w3c_actions.pointer_action.move_to_location(int(x) + 25, int(y) - 30)
-        actions.w3c_actions.pointer_action.pointer_up()
-        actions.perform()
-        wait_for(lambda: js("return sortlastView.sent.filter(t => t === 'transfer').length") > transfers,
-                 "a transfer message")
-        moved = js("return sortlastView.transfer()")
-        check(len(moved) == len(points) and moved[2] != points[2], "moving a transfer point sends a transfer message")
-
-        frames = js("return sortlastView.frames")
-        js("sortlastView.dropSocket()")
-        wait_for(lambda: js("return sortlastView.connects") >= 2, "the page to reconnect")
-        wait_for(lambda: js("return sortlastView.frames") > frames, "a frame after reconnecting")
-        check(True, "the page reconnects after its socket drops and gets frames again")
-
-        bad = [
-            ("{not json", "malformed JSON"),
-            ('{"type": "render", "id": 1, "camera": {"azimuth": 0, "elevation": 0, "zoom": 0}, '
-             '"size": [64, 64], "quality": "full"}', "zoom"),
-            ('{"type": "render", "id": -3, "camera": {"azimuth": 0, "elevation": 0, "zoom": 1}, '
-             '"size": [64, 64], "quality": "full"}', "render.id"),
-            ('{"type": "render", "id": 3, "camera": {"azimuth": 0, "elevation": 0, "zoom": 1}, '
-             '"size": [8, 64], "quality": "full"}', "render.size"),
-            ('{"type": "transfer", "points": [[5, 0, 0, 0, 0], [1, 0, 0, 0, 0]]}', "greater"),
-            ('{"type": "transfer", "points": [[5, 0, 2, 0, 0]]}', "g must be in"),
-            ('{"type": "transfer", "preset": "/etc/passwd"}', "not one of"),
-            ('{"type": "settings", "threads": 1000}', "settings.threads"),
-            ('{"type": "render", "id": 1, "file": "/etc/passwd"}', "unknown field"),
-            ('{"type": "quit"}', "message type"),
-            (" " * (70 * 1024), "over the 64 KiB limit"),
-        ]
-        errors = js("return sortlastView.errors.length")
-        for text, _ in bad:
-            js("sortlastView.sendRaw(arguments[0])", text)
-        js("sortlastView.sendRaw(new Uint8Array([1, 2, 3]))")
-        wait_for(lambda: js("return sortlastView.errors.length") >= errors + len(bad) + 1, "the errors")
-        answers = js("return sortlastView.errors")[errors:]
-        for (text, expected), answer in zip(bad, answers):
-            check(expected in answer, f"{text[:60].strip() or 'a 70 KiB message'!r} -> {answer!r}")
-        check("binary" in answers[len(bad)], f"a binary message -> {answers[len(bad)]!r}")
-        frames = js("return sortlastView.frames")
-        ActionChains(driver).click_and_hold(view).move_by_offset(-60, 0).release().perform()
-        wait_for(lambda: js("return sortlastView.frames") > frames, "a frame after the bad messages")
-        check(js("return sortlastView.connects") == 2, "the connection stayed open through the bad messages")
-
-        if args.screenshot:
-            wait_for(lambda: js("return sortlastView.lastFrame.format === 'png'"), "a full frame to show")
-            js("document.getElementById('error').textContent = ''")
-            time.sleep(0.5)
-            os.makedirs(os.path.dirname(os.path.abspath(args.screenshot)), exist_ok=True)
-            driver.save_screenshot(args.screenshot)
-            print(f"screenshot: {args.screenshot}")
-        logs = [entry for entry in driver.get_log("browser") if entry.get("level") == "SEVERE"]
-        check(not logs, f"no errors in the browser's console {logs}")
-    finally:
-        if driver is not None:
-            driver.quit()
-        server.terminate()
+    with tempfile.TemporaryDirectory() as folder:
+        ranks = Ranks(args, folder) if args.sortlast else None
+        if ranks:
+            server = ranks.start_view()
+            url = server.address(timeout=120)
+        else:
+            server = Server([args.server, "--port", "0", "--bind", "127.0.0.1", "--render-ms", "15"])
+            url = server.address(timeout=30)
+        driver = None
         try:
-            server.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            server.kill()
-            fail("the server did not stop within 5 s of SIGTERM")
-    check(server.returncode == 0, "the server stops on SIGTERM")
+            driver = run_page(args, ranks, url, ActionChains, By)
+            if ranks:
+                stop_ranks(ranks, server, url)
+        finally:
+            if driver is not None:
+                driver.quit()
+            if server.process.poll() is None:
+                server.process.terminate()
+                try:
+                    server.process.wait(timeout=5)
+                except subprocess.TimeoutExpired:
+                    server.process.kill()
+                    fail("the server did not stop within 5 s of SIGTERM")
+            if ranks:
+                for pid in ranks.leftover_pids():
+                    os.kill(pid, signal.SIGKILL)
+        if not ranks:
+            check(server.process.returncode == 0, "the server stops on SIGTERM")
     return 0
+
+
+def run_page(args, ranks, url, ActionChains, By):
+    port = int(url.split(":")[2].split("/")[0])
+    token = url.split("token=")[1]
+    check(url.startswith("http://127.0.0.1:") and len(token) >= 22, f"the server prints its address {url}")
+    check_refusals(port, token)
+
+    driver = browser()
+    js = driver.execute_script
+    driver.get(url)
+    wait_for(lambda: js("return window.sortlastView && window.sortlastView.frames >= 1"), "the first frame", 60)
+    wait_for(lambda: js("return window.sortlastView.lastFrame.format === 'png'"), "the first full frame", 60)
+    check(True, "the first frame arrived and was drawn")
+
+    def canvas_digest():
+        return hashlib.sha256(js("return document.getElementById('view').toDataURL()").encode()).hexdigest()
+
+    before = canvas_digest()
+    frames = js("return sortlastView.frames")
+    drawn = js("return sortlastView.drawn.length")
+    view = driver.find_element(By.ID, "view")
+    chain = ActionChains(driver).click_and_hold(view)
+    for _ in range(12):
+        chain = chain.move_by_offset(12, 4).pause(0.05)
+    chain.release().perform()
+    wait_for_full_frame_after(js, frames, "a full frame after the drag")
+    check(canvas_digest() != before, "dragging orbits the camera and changes the image")
+    check("az=" in driver.current_url and "az=0.00&" not in driver.current_url, "the camera is in the URL's hash")
+    check(js("return sortlastView.sent.includes('latency')"), "the page sends its latency")
+    check(driver.find_element(By.ID, "s-latency").text.endswith("ms"), "the page shows its latency")
+    during = js("return sortlastView.drawn")[drawn:]
+    previews = [d for d in during if d["format"] == "jpeg"]
+    latencies = [d["latency"] for d in during if d["latency"] is not None]
+    if len(previews) >= 2 and latencies:
+        span = (previews[-1]["t"] - previews[0]["t"]) / 1000
+        rate = (len(previews) - 1) / span if span > 0 else 0
+        print(f"observed, not checked (under load): {len(previews)} previews drawn while dragging, "
+              f"{rate:.1f} per second, median latency from input to image {statistics.median(latencies):.0f} ms "
+              f"over {len(latencies)} frames")
+
+    if ranks:
+        # At rest: the full frame is `sortlast render` of the same camera, size and transfer function.
+        pixels, camera, width, height = full_frame(js, driver)
+        reference = decode_png(ranks.render(camera, width, height, "rest.png"))
+        worst = largest_difference(pixels, reference)
+        check(worst <= 1, f"the full frame at rest ({width}x{height}, azimuth {camera['azimuth']:.2f}) equals "
+                          f"sortlast render within 1/255 (largest difference {worst}/255)")
+        check(pixels[..., :3].max() > 40, "the full frame shows the volume")
+
+    transfers = js("return sortlastView.sent.filter(t => t === 'transfer').length")
+    points = js("return sortlastView.transfer()")
+    frames = js("return sortlastView.frames")
+    before = canvas_digest()
+    x, y = js("return sortlastView.transferPointOnPage(2)")
+    actions = ActionChains(driver)
+    actions.w3c_actions.pointer_action.move_to_location(int(x), int(y))
+    actions.w3c_actions.pointer_action.pointer_down()
+    actions.w3c_actions.pointer_action.move_to_location(int(x) + 25, int(y) - 30)
+    actions.w3c_actions.pointer_action.pointer_up()
+    actions.perform()
+    wait_for(lambda: js("return sortlastView.sent.filter(t => t === 'transfer').length") > transfers,
+             "a transfer message")
+    moved = js("return sortlastView.transfer()")
+    check(len(moved) == len(points) and moved[2] != points[2], "moving a transfer point sends a transfer message")
+    if ranks:
+        wait_for_full_frame_after(js, frames, "a full frame after the transfer point moved")
+        check(canvas_digest() != before, "moving a transfer point changes the image")
+        pixels, camera, width, height = full_frame(js, driver)
+        if args.transfer in PRESET_SHADING:
+            edited = os.path.join(ranks.renders, "edited.json")
+            with open(edited, "w") as f:
+                f.write(transfer_json(moved, PRESET_SHADING[args.transfer]))
+            reference = decode_png(ranks.render(camera, width, height, "edited.png", transfer=edited))
+            worst = largest_difference(pixels, reference)
+            check(worst <= 1, f"the frame with the moved point equals sortlast render of the edited points "
+                              f"(largest difference {worst}/255)")
+
+    frames = js("return sortlastView.frames")
+    js("sortlastView.dropSocket()")
+    wait_for(lambda: js("return sortlastView.connects") >= 2, "the page to reconnect")
+    wait_for(lambda: js("return sortlastView.frames") > frames, "a frame after reconnecting", 60)
+    check(True, "the page reconnects after its socket drops and gets frames again")
+
+    errors = js("return sortlastView.errors.length")
+    for text, _ in BAD_MESSAGES:
+        js("sortlastView.sendRaw(arguments[0])", text)
+    js("sortlastView.sendRaw(new Uint8Array([1, 2, 3]))")
+    wait_for(lambda: js("return sortlastView.errors.length") >= errors + len(BAD_MESSAGES) + 1, "the errors")
+    answers = js("return sortlastView.errors")[errors:]
+    for (text, expected), answer in zip(BAD_MESSAGES, answers):
+        check(expected in answer, f"{text[:60].strip() or 'a 70 KiB message'!r} -> {answer!r}")
+    check("binary" in answers[len(BAD_MESSAGES)], f"a binary message -> {answers[len(BAD_MESSAGES)]!r}")
+    frames = js("return sortlastView.frames")
+    ActionChains(driver).click_and_hold(view).move_by_offset(-60, 0).release().perform()
+    wait_for(lambda: js("return sortlastView.frames") > frames, "a frame after the bad messages", 60)
+    check(js("return sortlastView.connects") == 2, "the connection stayed open through the bad messages")
+    status, body = http_status(f"http://127.0.0.1:{port}/")
+    check(status == 403 and "<html" not in body, "still 403 without the token while a page is connected")
+
+    if args.screenshot:
+        wait_for(lambda: js("return sortlastView.lastFrame.format === 'png'"), "a full frame to show")
+        js("document.getElementById('error').textContent = ''")
+        time.sleep(0.5)
+        os.makedirs(os.path.dirname(os.path.abspath(args.screenshot)), exist_ok=True)
+        driver.save_screenshot(args.screenshot)
+        print(f"screenshot: {args.screenshot}")
+    logs = [entry for entry in driver.get_log("browser") if entry.get("level") == "SEVERE"]
+    check(not logs, f"no errors in the browser's console {logs}")
+    return driver
+
+
+# The presets' shading (src/sortlast/render/transfer_function.cpp), which the page's edited points
+# keep.
+PRESET_SHADING = {"cube": {"ambient": 0.35, "diffuse": 0.65, "specular": 0.2, "shininess": 20},
+                  "ct-skin": {"ambient": 0.25, "diffuse": 0.75, "specular": 0.15, "shininess": 20}}
+
+
+def stop_ranks(ranks, server, url):
+    """SIGINT to mpirun: every rank exits 0 within 2 s of it, and no file is left behind."""
+    signalled = time.monotonic()
+    server.process.send_signal(signal.SIGINT)
+    try:
+        server.process.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        fail("mpirun did not end within 10 s of SIGINT")
+    deadline = time.monotonic() + 5
+    while time.monotonic() < deadline and len([n for n in os.listdir(ranks.reports) if n.endswith(".json")]) < 2:
+        time.sleep(0.05)
+    reports = []
+    for name in sorted(os.listdir(ranks.reports)):
+        if name.endswith(".json"):
+            with open(os.path.join(ranks.reports, name)) as f:
+                reports.append(json.load(f))
+    check(len(reports) == 2, f"both ranks reported how they ended (got {len(reports)}; a rank killed by mpirun "
+                             f"reports nothing); stderr: {server.stderr_lines()}")
+    for r in reports:
+        after = r["exited"] - signalled
+        reached = f"{r['signalled'] - signalled:.2f} s" if r["signalled"] is not None else "never"
+        check(r["code"] == 0 and after <= 2.0,
+              f"rank {r['rank']} exits with {r['code']} {after:.2f} s after SIGINT to mpirun (its signal came "
+              f"after {reached})")
+    check(not ranks.leftover_pids(), "no rank is left running")
+    check(os.listdir(ranks.work) == [], f"the ranks leave no files in their folder: {os.listdir(ranks.work)}")
+    left = [os.path.join(d, f) for d, dirs, files in os.walk(ranks.tmp) for f in files + dirs]
+    check(not left, f"nor in their TMPDIR: {left}")
+    print(f"mpirun exit code after SIGINT: {server.process.returncode} (Open MPI's own, for a job it ended)")
 
 
 if __name__ == "__main__":

@@ -26,3 +26,11 @@ target_link_libraries(sortlast_view
   PUBLIC sortlast_image sortlast_render nlohmann_json::nlohmann_json
   PRIVATE sortlast_io Boost::headers PkgConfig::TURBOJPEG Threads::Threads sortlast_warnings)
 target_include_directories(sortlast_view PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
+
+# The frame loop of `sortlast view` that every rank runs, over the library's Renderer: the one
+# part of view/ that speaks MPI (through the comm layer) and renders.
+add_library(sortlast_view_session view_session.cpp)
+target_link_libraries(sortlast_view_session
+  PUBLIC sortlast_view sortlast_renderer
+  PRIVATE sortlast_io sortlast_composite sortlast_render sortlast_warnings)
+target_compile_definitions(sortlast_view_session PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)

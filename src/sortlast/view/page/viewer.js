@@ -9,7 +9,7 @@
   const PLOT_SECONDS = 10;
 
   // What the tests read (tests/view/test_view_browser.py).
-  const probe = { frames: 0, lastFrame: null, sent: [], errors: [], connects: 0, closes: [] };
+  const probe = { frames: 0, lastFrame: null, sent: [], errors: [], connects: 0, closes: [], drawn: [] };
   window.sortlastView = probe;
 
   let hello = null;
@@ -112,6 +112,8 @@
       send({ type: "latency", id: header.id, ms: Math.min(latency, 3.6e6) });
     }
     history.push({ t: now, latency, render: header.t_render * 1000, bytes: header.bytes });
+    probe.drawn.push({ t: now, latency, format: header.format });
+    if (probe.drawn.length > 1000) probe.drawn.shift();
     while (history.length && history[0].t < now - PLOT_SECONDS * 1000) history.shift();
     showStats(header, latency);
   }
@@ -473,6 +475,15 @@
     return [r.left + x * r.width / canvas.width, r.top + y * r.height / canvas.height];
   };
   probe.transfer = () => transfer.map((p) => p.slice());
+  // The last full frame drawn: its PNG file as base64 and what it was asked for
+  // ([camera, width, height, "full"] as JSON), or null before the first.
+  probe.lastFullFrame = async () => {
+    if (!lastFull) return null;
+    const bytes = new Uint8Array(await lastFull.blob.arrayBuffer());
+    let text = "";
+    for (let i = 0; i < bytes.length; i += 0x8000) text += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
+    return { png: btoa(text), key: lastFull.key };
+  };
 
   setupCamera();
   setupTransfer();

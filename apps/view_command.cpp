@@ -1,0 +1,92 @@
+// `sortlast view`: explore a volume in a web browser, rendered and composited by every rank. A
+// shell over view/view_session.hpp: the options, the signals, and how the process ends.
+#include <mpi.h>
+
+#include <charconv>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "command.hpp"
+#include "sortlast/comm/mpi_communicator.hpp"
+#include "sortlast/view/view_session.hpp"
+
+namespace sortlast::app {
+namespace {
+
+struct ViewArgs {
+  view::SessionOptions session;
+  std::string size = "768";
+  int port = 8080;
+};
+
+// "N" (a square) or "WxH".
+std::pair<std::int64_t, std::int64_t> parse_size(const std::string& text) {
+  const auto number = [&](std::string_view part) {
+    std::int64_t v = 0;
+    const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
+    if (ec != std::errc() || end != part.data() + part.size() || part.empty())
+      throw std::invalid_argument("--size " + text + ": expected N or WxH, for example 768 or 1024x640");
+    return v;
+  };
+  const auto x = text.find('x');
+  if (x == std::string::npos) {
+    const std::int64_t n = number(text);
+    return {n, n};
+  }
+  return {number(std::string_view(text).substr(0, x)), number(std::string_view(text).substr(x + 1))};
+}
+
+int run(Communicator& comm, ViewArgs args) {
+  const std::string error = attempt([&] {
+    const auto [w, h] = parse_size(args.size);
+    args.session.width = w;
+    args.session.height = h;
+  });
+  if (any_rank_failed(comm, error)) return 1;
+  args.session.port = static_cast<std::uint16_t>(args.port);
+  const view::StopSignals signals;
+  const int code = view::run_view_session(MPI_COMM_WORLD, args.session, [&] { return signals.requested(); });
+  if (code != 0) return code;
+  // Stopped by a signal. When it came through mpirun, mpirun is tearing the job down: Open MPI
+  // 4.1's passes SIGTERM to the ranks a second after its own SIGINT or SIGTERM and SIGKILL a
+  // second after that, and MPI_Finalize meanwhile waits about two seconds for it. So
+  // MPI_Finalize gets a moment (enough when the ranks were signalled directly); then the rank
+  // ends with 0 all the same.
+  finalize_mpi_within(std::chrono::milliseconds(300), 0);
+  return 0;
+}
+
+}  // namespace
+
+void add_view_command(CLI::App& app, CommandRunner& runner) {
+  auto args = std::make_shared<ViewArgs>();
+  view::SessionOptions& s = args->session;
+  CLI::App* sub = app.add_subcommand(
+      "view", "explore a volume in a web browser: rank 0 serves the page, every rank renders and composites");
+  sub->add_option("--volume", s.volume,
+                  "ct-head, mri-head, brainsmall, cube[:N|:XxYxZ], sphere[:...], marschner-lobb[:...], or a "
+                  ".nrrd/.nhdr/.nii/.nii.gz/.den file")
+      ->capture_default_str();
+  sub->add_option("--transfer", s.transfer, "transfer function at start: ct-skin, ct-bone, mri, cube, or a JSON file")
+      ->capture_default_str();
+  sub->add_option("--port", args->port, "TCP port of the page; 0 takes any free port (the printed address has it)")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+  sub->add_option("--bind", s.bind,
+                  "address to listen on; anything but loopback lets other machines reach the page (guarded by its "
+                  "token only)")
+      ->capture_default_str();
+  sub->add_option("--size", args->size, "image size at start, N or WxH (the page chooses its own from then on)")
+      ->capture_default_str();
+  sub->add_option("--method", s.method, "compositing method at start (the page lists the others)")->capture_default_str();
+  sub->add_option("--threads", s.threads,
+                  "ray-casting threads per rank at start (default: the rank's cores, shared among the ranks on its "
+                  "node)");
+  sub->add_option("--data-dir", s.data_dir, "folder of the named volumes (else $SORTLAST_DATA, else the source tree's data/)");
+  sub->callback([args, &runner] { runner = [args](Communicator& comm) { return run(comm, *args); }; });
+}
+
+}  // namespace sortlast::app
