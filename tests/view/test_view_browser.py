@@ -279,7 +279,7 @@ class Ranks:
 
     def start_view(self):
         cmd = self.mpirun + ["-n", "2", sys.executable, os.path.abspath(__file__), "--rank-wrapper", self.reports,
-                             "--", self.args.sortlast, "view", "--port", "0"] + self.volume
+                             "--", self.args.sortlast, "view", "--port", "0", "--size", "512"] + self.volume
         print("running:", " ".join(cmd))
         return Server(cmd, env=self.env(), cwd=self.work)
 

@@ -120,8 +120,8 @@ class Session {
                                     " is not in " + std::to_string(kMinImageSide) + ".." +
                                     std::to_string(kMaxImageSide) + " each way");
       if (options_.threads < 0 || options_.threads > kMaxRenderThreads)
-        throw std::invalid_argument("--threads must be in 1.." + std::to_string(kMaxRenderThreads) + ", not " +
-                                    std::to_string(options_.threads));
+        throw std::invalid_argument("--threads must be in 1.." + std::to_string(kMaxRenderThreads) +
+                                    " (or 0, the rank's share of its node), not " + std::to_string(options_.threads));
       (void)parse_method(options_.method);
     });
     if (any_rank_failed(*comm_, error)) return false;
@@ -142,7 +142,12 @@ class Session {
     // The transfer function's text, which the Renderer read and accepted on rank 0, for every
     // rank to edit with the page's points.
     Bytes text;
-    if (rank_ == 0) text = bytes_of(transfer_function_text(options_.transfer));
+    error = attempt([&] {
+      if (rank_ != 0) return;
+      const std::string& spec = options_.transfer;
+      text = bytes_of(spec.find('{') != std::string::npos ? spec : transfer_function_text(spec));
+    });
+    if (any_rank_failed(*comm_, error)) return false;
     comm_->broadcast(text, 0);
     transfer_text_ = text_of(text);
 

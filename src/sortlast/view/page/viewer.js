@@ -70,6 +70,10 @@
     fillSelect($("method"), m.methods, m.method);
     $("threads").max = m.max_threads;
     $("threads").value = m.threads;
+    // The command's --size, when it is one of the page's choices and this is the first hello.
+    const start = String(m.size[0]);
+    if (probe.connects <= 1 && m.size[0] === m.size[1] && [...$("size").options].some((o) => o.value === start))
+      $("size").value = start;
     const preset = $("preset");
     preset.length = 1;
     for (const p of m.presets) preset.add(new Option(p.name, p.name));
