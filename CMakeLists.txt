@@ -40,25 +40,36 @@ if(PROJECT_IS_TOP_LEVEL)
   set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 endif()
 
-# The library's link interface names MPI's targets, which a parent project must see too: made
-# global when this directory is the one that creates them.
-set(_sortlast_mpi_targets_made_here)
-foreach(_t MPI::MPI_C MPI::MPI_CXX)
+# The libraries' link interfaces name MPI's targets (and the renderer's those of its static
+# libraries' dependencies), which a parent project must see too: made global when this directory
+# is the one that creates them.
+set(_sortlast_interface_targets MPI::MPI_C MPI::MPI_CXX)
+if(SORTLAST_BUILD_RENDER)
+  list(APPEND _sortlast_interface_targets PNG::PNG ZLIB::ZLIB nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
+       hwy::hwy Threads::Threads)
+endif()
+set(_sortlast_targets_made_here)
+foreach(_t IN LISTS _sortlast_interface_targets)
   if(NOT TARGET ${_t})
-    list(APPEND _sortlast_mpi_targets_made_here ${_t})
+    list(APPEND _sortlast_targets_made_here ${_t})
   endif()
 endforeach()
 find_package(MPI REQUIRED COMPONENTS C CXX)
-if(NOT PROJECT_IS_TOP_LEVEL AND _sortlast_mpi_targets_made_here)
-  set_target_properties(${_sortlast_mpi_targets_made_here} PROPERTIES IMPORTED_GLOBAL TRUE)
-endif()
 # Everything else is found only where it is needed.
 if(SORTLAST_BUILD_RENDER)
   find_package(PNG REQUIRED)
   find_package(ZLIB REQUIRED)
   find_package(nlohmann_json REQUIRED)
   find_package(OpenMP REQUIRED COMPONENTS CXX)  # threads inside a rank (render/)
+  # The SIMD ray caster (render/raycast_simd.cpp) is written with Google Highway (libhwy-dev).
+  find_package(hwy 1.0 CONFIG REQUIRED)
+  find_package(Threads REQUIRED)  # io/'s FrameWriter thread
 endif()
+foreach(_t IN LISTS _sortlast_targets_made_here)
+  if(NOT PROJECT_IS_TOP_LEVEL AND TARGET ${_t})
+    set_target_properties(${_t} PROPERTIES IMPORTED_GLOBAL TRUE)
+  endif()
+endforeach()
 if(SORTLAST_BUILD_APPS OR SORTLAST_BUILD_BENCHMARKS)
   find_package(CLI11 REQUIRED)
 endif()

@@ -1,5 +1,6 @@
-# `cmake --install`: the compositing library, the public headers of include/sortlast/ and the
-# CMake package (find_package(sortlast CONFIG) gives sortlast::sortlast).
+# `cmake --install`: the compositing library, the renderer (when built), the public headers of
+# include/sortlast/ and the CMake package (find_package(sortlast CONFIG) gives sortlast::sortlast
+# and, in a project that enables C++, sortlast::renderer).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
@@ -10,11 +11,25 @@ install(TARGETS sortlast_compositing EXPORT sortlastTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   )
-# render.hpp stays behind until the renderer library (sortlast::renderer, with the static render
-# libraries under it) is installed and exported too.
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/sortlast DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-  FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp" PATTERN "render.hpp" EXCLUDE)
 install(EXPORT sortlastTargets NAMESPACE sortlast:: DESTINATION ${SORTLAST_INSTALL_CMAKEDIR})
+
+# The renderer (sortlast::renderer: render.hpp and the sl_renderer_* functions of sortlast.h),
+# when it is built: its library and the static libraries under it (which hold no public header),
+# in an export set of their own that sortlastConfig.cmake loads where their dependencies are found.
+if(SORTLAST_BUILD_RENDER)
+  install(TARGETS sortlast_renderer sortlast_pipeline sortlast_render sortlast_partition sortlast_volume sortlast_io
+    EXPORT sortlastRendererTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+    )
+  install(EXPORT sortlastRendererTargets NAMESPACE sortlast:: DESTINATION ${SORTLAST_INSTALL_CMAKEDIR})
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/sortlast DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+    FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp")
+else()
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/sortlast DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+    FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp" PATTERN "render.hpp" EXCLUDE)
+endif()
 
 # The C++ runtime a C-only consumer of the static library must link (see sortlastConfig.cmake.in).
 if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND CMAKE_CXX_FLAGS MATCHES "-stdlib=libc\\+\\+")

@@ -17,16 +17,18 @@ if(COMPILER_LAUNCHER)
 endif()
 if(MODE STREQUAL "install")
   run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK_DIR}/prefix)
-  foreach(f include/sortlast/sortlast.h include/sortlast/sortlast.hpp lib/cmake/sortlast/sortlastConfig.cmake
-            lib/cmake/sortlast/sortlastConfigVersion.cmake)
+  foreach(f include/sortlast/sortlast.h include/sortlast/sortlast.hpp include/sortlast/render.hpp
+            lib/cmake/sortlast/sortlastConfig.cmake lib/cmake/sortlast/sortlastConfigVersion.cmake
+            lib/cmake/sortlast/sortlastRendererTargets.cmake)
     if(NOT EXISTS ${WORK_DIR}/prefix/${f})
       message(FATAL_ERROR "the install has no ${f}")
     endif()
   endforeach()
   # Only the public headers are installed.
   file(GLOB_RECURSE headers RELATIVE ${WORK_DIR}/prefix/include ${WORK_DIR}/prefix/include/*)
-  if(NOT headers STREQUAL "sortlast/sortlast.h;sortlast/sortlast.hpp")
-    message(FATAL_ERROR "installed headers are ${headers}, not just sortlast/sortlast.h and sortlast/sortlast.hpp")
+  list(SORT headers)
+  if(NOT headers STREQUAL "sortlast/render.hpp;sortlast/sortlast.h;sortlast/sortlast.hpp")
+    message(FATAL_ERROR "installed headers are ${headers}, not just sortlast/render.hpp, sortlast.h and sortlast.hpp")
   endif()
   run(${configure} -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix)
   # The C program alone in a project without C++.
@@ -47,4 +49,9 @@ foreach(p 4 3)
     run(${mpirun} -n ${p} ${WORK_DIR}/build/${program})
   endforeach()
 endforeach()
-message(STATUS "examples/embed (${MODE}): built and ran embed_c, embed_cpp, minimal_c and minimal_cpp on 4 and 3 ranks")
+# The renderer: a frame that is not blank, on 2 ranks and on 1.
+foreach(p 2 1)
+  run(${mpirun} -n ${p} ${WORK_DIR}/build/render_cpp)
+endforeach()
+message(STATUS "examples/embed (${MODE}): built and ran embed_c, embed_cpp, minimal_c and minimal_cpp on 4 and 3 ranks, "
+               "render_cpp on 2 and 1")

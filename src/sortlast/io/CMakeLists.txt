@@ -14,4 +14,4 @@ add_library(sortlast_io
 )
 target_link_libraries(sortlast_io
   PUBLIC sortlast_image sortlast_composite nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE PNG::PNG ZLIB::ZLIB sortlast_warnings)
+  PRIVATE PNG::PNG ZLIB::ZLIB $<BUILD_INTERFACE:sortlast_warnings>)

@@ -4,14 +4,15 @@ add_library(sortlast_pipeline brick_layout.cpp scene_bricks.cpp frame_statistics
 set_target_properties(sortlast_pipeline PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(sortlast_pipeline
   PUBLIC sortlast_render sortlast_composite sortlast_io nlohmann_json::nlohmann_json
-  PRIVATE sortlast_warnings)
+  PRIVATE $<BUILD_INTERFACE:sortlast_warnings>)
 
 # The public rendering API (include/sortlast/render.hpp and the sl_renderer_* functions of
-# sortlast.h) over it: sortlast::renderer.
+# sortlast.h) over it: sortlast::renderer, installed and exported with the static libraries
+# under it (cmake/install.cmake).
 add_library(sortlast_renderer ../api/renderer_api.cpp ../api/c_renderer.cpp)
 add_library(sortlast::renderer ALIAS sortlast_renderer)
-set_target_properties(sortlast_renderer PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(sortlast_renderer PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME renderer)
 target_link_libraries(sortlast_renderer
   PUBLIC sortlast_compositing
-  PRIVATE sortlast_pipeline sortlast_warnings)
+  PRIVATE sortlast_pipeline $<BUILD_INTERFACE:sortlast_warnings>)
 target_compile_definitions(sortlast_renderer PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)

@@ -13,8 +13,8 @@ add_library(sortlast_volume
   synthetic.cpp
   load.cpp
 )
-target_include_directories(sortlast_volume PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(sortlast_volume PRIVATE ZLIB::ZLIB sortlast_warnings)
+target_include_directories(sortlast_volume PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
+target_link_libraries(sortlast_volume PRIVATE ZLIB::ZLIB $<BUILD_INTERFACE:sortlast_warnings>)
 if(DEFINED SORTLAST_SOURCE_DATA_DIR)
   set_property(SOURCE load.cpp APPEND PROPERTY COMPILE_DEFINITIONS
                SORTLAST_SOURCE_DATA_DIR="${SORTLAST_SOURCE_DATA_DIR}")
