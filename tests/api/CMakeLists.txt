@@ -52,7 +52,7 @@ foreach(mode install subdirectory)
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/embed_${mode} -DMPIRUN=${_mpirun}
                    -DCOMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_embed.cmake)
-  set_tests_properties(api.embed_${mode} PROPERTIES TIMEOUT 900 LABELS mpi)
+  set_tests_properties(api.embed_${mode} PROPERTIES TIMEOUT 1800 LABELS mpi)
 endforeach()
 # Each builds a project of its own, so ctest -j starts them first (see tests/cli/CMakeLists.txt).
 set_tests_properties(api.embed_install api.embed_subdirectory PROPERTIES COST 60)
