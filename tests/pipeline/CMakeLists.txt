@@ -4,6 +4,7 @@ target_link_libraries(brick_layout_test PRIVATE sortlast_pipeline)
 
 sortlast_add_mpi_test(renderer_mpi_test RANKS 1 2 3 4 5 6 7 8 SOURCES renderer_mpi_test.cpp)
 target_link_libraries(renderer_mpi_test PRIVATE sortlast_renderer sortlast_render)
+target_include_directories(renderer_mpi_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 
 # The C API from C, at several process counts.
 add_executable(renderer_c_test renderer_c_test.c)
@@ -31,3 +32,4 @@ endforeach()
 # counted), at several process counts.
 sortlast_add_mpi_test(renderer_alloc_mpi_test RANKS 1 2 3 4 SOURCES renderer_alloc_mpi_test.cpp)
 target_link_libraries(renderer_alloc_mpi_test PRIVATE sortlast_renderer sortlast_render)
+target_include_directories(renderer_alloc_mpi_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)

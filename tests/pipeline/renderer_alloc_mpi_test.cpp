@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "mpi_world.hpp"
 #include "sortlast/image/image.hpp"
 #include "sortlast/render.hpp"
 #include "sortlast/volume/synthetic.hpp"
@@ -46,16 +47,8 @@ namespace {
 
 namespace sl = sortlast::api;
 
-int world_rank() {
-  int r = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r;
-}
-int world_size() {
-  int p = 0;
-  MPI_Comm_size(MPI_COMM_WORLD, &p);
-  return p;
-}
+using test::world_rank;
+using test::world_size;
 
 constexpr std::int64_t kWidth = 96, kHeight = 80;
 constexpr long long kImageBytes = kWidth * kHeight * 16;

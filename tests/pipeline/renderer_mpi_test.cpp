@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "mpi_world.hpp"
 #include "sortlast/render.hpp"
 #include "sortlast/render/camera.hpp"
 #include "sortlast/render/raycast.hpp"
@@ -24,16 +25,8 @@ namespace {
 
 namespace sl = sortlast::api;
 
-int world_rank() {
-  int r = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r;
-}
-int world_size() {
-  int p = 0;
-  MPI_Comm_size(MPI_COMM_WORLD, &p);
-  return p;
-}
+using test::world_rank;
+using test::world_size;
 
 Volume test_volume() {
   Volume v = make_marschner_lobb({33, 31, 29});

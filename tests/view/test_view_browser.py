@@ -279,7 +279,7 @@ class Ranks:
 
     def start_view(self):
         cmd = self.mpirun + ["-n", "2", sys.executable, os.path.abspath(__file__), "--rank-wrapper", self.reports,
-                             "--", self.args.sortlast, "view", "--port", "0", "--size", "512"] + self.volume
+                             "--", self.args.sortlast, "view", "--port", "0", "--size", str(self.args.size)] + self.volume
         print("running:", " ".join(cmd))
         return Server(cmd, env=self.env(), cwd=self.work)
 
@@ -352,6 +352,9 @@ def main():
     parser.add_argument("--volume", default="cube:64x40x24")
     parser.add_argument("--transfer", default="cube")
     parser.add_argument("--screenshot")
+    parser.add_argument("--size", type=int, default=512, help="the page's full image size (sortlast view --size)")
+    parser.add_argument("--drag-seconds", type=float, default=0.6,
+                        help="how long the orbit drag lasts (the benchmark of issue 21 drags for 3 s)")
     parser.add_argument("--rank-wrapper", metavar="FOLDER")
     parser.add_argument("command", nargs="*")
     args = parser.parse_args()
@@ -421,8 +424,9 @@ def run_page(args, ranks, url, ActionChains, By):
     drawn = js("return sortlastView.drawn.length")
     view = driver.find_element(By.ID, "view")
     chain = ActionChains(driver).click_and_hold(view)
-    for _ in range(12):
-        chain = chain.move_by_offset(12, 4).pause(0.05)
+    steps = max(12, round(args.drag_seconds / 0.05))  # one move each 50 ms
+    for i in range(steps):
+        chain = chain.move_by_offset(12 if (i // 12) % 2 == 0 else -12, 4 if (i // 24) % 2 == 0 else -4).pause(0.05)
     chain.release().perform()
     wait_for_full_frame_after(js, frames, "a full frame after the drag")
     check(canvas_digest() != before, "dragging orbits the camera and changes the image")
