@@ -279,12 +279,7 @@ class Typed final : public Compositor::Impl {
   // The internal options: the method, remainder, radix and wire format, and the operator the
   // pixel type takes (depth for rgbaz32). Throws for an unknown name or a radix without radixk.
   static CompositeOptions internal_options(const Options& options) {
-    CompositeOptions o{parse_method(options.method)};
-    o.remainder = parse_remainder(options.remainder);
-    o.wire = parse_wire_format(options.wire);
-    if (!options.radix.empty() && (o.method.serial || o.method.schedule != ScheduleKind::radix_k))
-      throw Error("a radix is for the radixk methods, not for method '" + method_name(o.method) + "'");
-    o.radix = options.radix;
+    CompositeOptions o = compositing_options(options);
     o.op = operator_of<P>;
     return o;
   }

@@ -74,17 +74,19 @@ TransferFunction transfer_of(std::span<const TransferPoint> points, bool shading
   return parse_transfer_function(json.dump(), "the transfer function's control points");
 }
 
-// The internal compositing options of `s`: its method, remainder, wire format and radix. Throws
-// for an unknown name or a radix without a radixk method.
-CompositeOptions compositing_of(const RenderSettings& s) {
-  CompositeOptions o{parse_method(s.method)};
-  o.remainder = parse_remainder(s.remainder);
-  o.wire = parse_wire_format(s.wire);
-  if (!s.radix.empty() && (o.method.serial || o.method.schedule != ScheduleKind::radix_k))
-    throw Error("a radix is for the radixk methods, not for method '" + method_name(o.method) + "'");
+// The compositing API's options that `s` holds.
+Options options_of(const RenderSettings& s) {
+  Options o;
+  o.method = s.method;
+  o.background = s.background;
+  o.remainder = s.remainder;
   o.radix = s.radix;
+  o.wire = s.wire;
   return o;
 }
+
+// The internal compositing options of `s` (see compositing_options).
+CompositeOptions compositing_of(const RenderSettings& s) { return compositing_options(options_of(s)); }
 
 // Whether `a` and `b` composite alike (size and compositing options; the background is the
 // Renderer's own, behind the result).
@@ -419,16 +421,7 @@ void Renderer::refuse_settings(std::string_view reason) {
 const RenderStats& Renderer::stats() const { return impl_->stats(); }
 const RenderSettings& Renderer::settings() const { return impl_->settings(); }
 
-Options Renderer::options() const {
-  const RenderSettings& s = impl_->settings();
-  Options o;
-  o.method = s.method;
-  o.background = s.background;
-  o.remainder = s.remainder;
-  o.radix = s.radix;
-  o.wire = s.wire;
-  return o;
-}
+Options Renderer::options() const { return options_of(impl_->settings()); }
 
 int Renderer::threads() const { return impl_->threads(); }
 int Renderer::rank() const { return impl_->comm().rank(); }
