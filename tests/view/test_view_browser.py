@@ -428,6 +428,7 @@ def run_page(args, ranks, url, ActionChains, By):
     for i in range(steps):
         chain = chain.move_by_offset(12 if (i // 12) % 2 == 0 else -12, 4 if (i // 24) % 2 == 0 else -4).pause(0.05)
     chain.release().perform()
+    released = js("return performance.now()")
     wait_for_full_frame_after(js, frames, "a full frame after the drag")
     check(canvas_digest() != before, "dragging orbits the camera and changes the image")
     check("az=" in driver.current_url and "az=0.00&" not in driver.current_url, "the camera is in the URL's hash")
@@ -439,9 +440,11 @@ def run_page(args, ranks, url, ActionChains, By):
     if len(previews) >= 2 and latencies:
         span = (previews[-1]["t"] - previews[0]["t"]) / 1000
         rate = (len(previews) - 1) / span if span > 0 else 0
-        print(f"observed, not checked (under load): {len(previews)} previews drawn while dragging, "
+        fulls = [d for d in during if d["format"] == "png" and d["t"] >= released]
+        rest = f", the full frame drawn {fulls[0]['t'] - released:.0f} ms after the release" if fulls else ""
+        print(f"observed, not checked: {len(previews)} previews drawn while dragging, "
               f"{rate:.1f} per second, median latency from input to image {statistics.median(latencies):.0f} ms "
-              f"over {len(latencies)} frames")
+              f"over {len(latencies)} frames{rest}")
 
     if ranks:
         # At rest: the full frame is `sortlast render` of the same camera, size and transfer function.
