@@ -195,6 +195,8 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
   const double loop_start = now();
   for (std::int64_t f = 0; f < args.frames; ++f) {
     FrameTimes& t = run.times[static_cast<std::size_t>(f)];
+    // A common start, as the library Renderer's, so that t_frame means the same in both.
+    comm.barrier();
     const double frame_start = now();
     t.azimuth = args.azimuth + static_cast<double>(f) * plan.orbit;
     Subimage& sub = loop->render({t.azimuth, args.elevation, args.zoom, args.perspective});
@@ -237,6 +239,7 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
       run.runs.push_back(composited->summary);
     }
     t.summary = composited->summary;
+    t.t_frame = now() - frame_start;
     if (f + 1 == args.frames) run.last_all = composited->all;
     if (one_frame)
       progress.line("composite: %s over %d ranks in %.3f s", method_name(plan.method).c_str(), comm.size(),
@@ -273,7 +276,10 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
   if (any_rank_failed(comm, error)) return 1;
 
   // Statistics: every frame's times as the largest over ranks, the last frame's subimages.
-  for (FrameTimes& t : run.times) t.t_render = comm.max(t.t_render);
+  for (FrameTimes& t : run.times) {
+    t.t_render = comm.max(t.t_render);
+    t.t_frame = comm.max(t.t_frame);
+  }
   mine.peak_rss_bytes = static_cast<double>(peak_resident_bytes());
   run.subimages = gather_subimage_stats(comm, mine);
   const std::vector<SubimageStats>& subimages = run.subimages;

@@ -11,7 +11,8 @@ transfer function, method and thread count, under `mpirun -n P`:
   inside the library the same way, and t_wall rank 0's time around render(), which includes
   the copy of the frame into a NumPy array.
 The first frame (which also builds the transfer tables and the empty-space blocks) is left out
-of both medians and reported apart. Then the same with every second view at half size
+of both medians and reported apart. The command and the API take turns, --rounds times per
+case, because this machine's speed drifts; the medians are over every round's frames. Then the same with every second view at half size
 (set_size per frame, as `sortlast view` does for previews), whose full-size frames are held
 against the plain orbit's. Nothing is timed here unless this script is run; it asserts nothing.
 
@@ -76,9 +77,14 @@ def run(cmd, **kw):
     return done
 
 
-def median_after_first(frames, key, size=None):
-    values = [f[key] for f in frames[1:] if size is None or f.get("size", size) == size]
+def median_after_first(rounds, key, size=None):
+    """The median of `key` over every round's frames but its first."""
+    values = [f[key] for frames in rounds for f in frames[1:] if size is None or f.get("size", size) == size]
     return statistics.median(values) if values else float("nan")
+
+
+def first_frames(rounds, key):
+    return statistics.median(frames[0][key] for frames in rounds)
 
 
 def cli_case(args, mpirun, ranks, size):
@@ -91,18 +97,25 @@ def cli_case(args, mpirun, ranks, size):
         if args.data_dir:
             cmd += ["--data-dir", args.data_dir]
         run(cmd)
-        frames = json.loads(stats.read_text())["frames"]
-    return {"first_t_frame": frames[0]["t_frame"], "median_t_frame": median_after_first(frames, "t_frame"),
-            "median_t_wall": median_after_first(frames, "t_wall"), "frames": frames}
+        return json.loads(stats.read_text())["frames"]
+
+
+def cli_summary(rounds):
+    return {"first_t_frame": first_frames(rounds, "t_frame"), "median_t_frame": median_after_first(rounds, "t_frame"),
+            "median_t_wall": median_after_first(rounds, "t_wall"), "rounds": rounds}
 
 
 def api_case(args, mpirun, ranks, size):
     cfg = {"volume": args.volume, "transfer": args.transfer, "method": args.method, "threads": args.threads,
            "frames": args.frames, "elevation": args.elevation, "size": size, "data_dir": args.data_dir}
     done = run([*mpirun, "-n", str(ranks), args.python, "-c", API_PROGRAM, json.dumps(cfg)])
-    result = json.loads(done.stdout.strip().splitlines()[-1])
-    orbit, preview = result["orbit"], result["preview"]
-    return {"first_t_frame": orbit[0]["t_frame"], "median_t_frame": median_after_first(orbit, "t_frame"),
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def api_summary(results, size):
+    orbit = [r["orbit"] for r in results]
+    preview = [r["preview"] for r in results]
+    return {"first_t_frame": first_frames(orbit, "t_frame"), "median_t_frame": median_after_first(orbit, "t_frame"),
             "median_t_wall": median_after_first(orbit, "t_wall"),
             "preview_median_t_frame_full": median_after_first(preview, "t_frame", size),
             "preview_median_t_frame_half": median_after_first(preview, "t_frame", size // 2),
@@ -118,6 +131,7 @@ def main():
     p.add_argument("--sizes", default="512,1024")
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--frames", type=int, default=12)
+    p.add_argument("--rounds", type=int, default=3)
     p.add_argument("--elevation", type=float, default=20)
     p.add_argument("--build", type=Path, default=ROOT / "build")
     p.add_argument("--python", default=str(ROOT / "build" / "tests" / "api" / "python" / "venv" / "bin" / "python"))
@@ -131,19 +145,23 @@ def main():
     cases = []
     for ranks in (int(v) for v in args.ranks.split(",")):
         for size in (int(v) for v in args.sizes.split(",")):
-            cli = cli_case(args, mpirun, ranks, size)
-            api = api_case(args, mpirun, ranks, size)
+            cli_rounds, api_rounds = [], []
+            for _ in range(args.rounds):
+                cli_rounds.append(cli_case(args, mpirun, ranks, size))
+                api_rounds.append(api_case(args, mpirun, ranks, size))
+            cli, api = cli_summary(cli_rounds), api_summary(api_rounds, size)
             cases.append({"ranks": ranks, "size": size, "cli": cli, "api": api})
             print(f"P={ranks} {size}x{size}: t_frame cli {cli['median_t_frame']:.4f} s, api "
                   f"{api['median_t_frame']:.4f} s (medians of frames 1..{args.frames - 1})", file=sys.stderr)
     args.out.mkdir(parents=True, exist_ok=True)
     meta = {"date": datetime.datetime.now().isoformat(timespec="seconds"), "host": platform.node(),
             "load": os.getloadavg(), "volume": args.volume, "transfer": args.transfer, "method": args.method,
-            "threads": args.threads, "frames": args.frames, "elevation": args.elevation}
+            "threads": args.threads, "frames": args.frames, "rounds": args.rounds, "elevation": args.elevation}
     (args.out / "renderer_api_bench.json").write_text(json.dumps({"meta": meta, "cases": cases}, indent=1))
     lines = [f"# Renderer API against `sortlast render` ({meta['date']}, load {meta['load'][0]:.2f})", "",
-             f"{args.volume}, {args.transfer}, {args.method}, {args.threads} thread(s) a rank, {args.frames} frames "
-             f"(medians leave out the first)", "",
+             f"{args.volume}, {args.transfer}, {args.method}, {args.threads} thread(s) a rank, {args.frames} frames, "
+             f"{args.rounds} rounds taking turns (medians leave out each round's first frame; the first-frame "
+             f"columns are its median over rounds)", "",
              "| P | size | cli t_frame | api t_frame | api / cli | cli t_wall | api t_wall | first cli | first api | "
              "preview full | preview half |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]

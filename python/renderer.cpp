@@ -191,4 +191,22 @@ PYBIND11_MODULE(_render, m) {
       .def_property_readonly("stats", &PyRenderer::stats)
       .def_property_readonly("rank", [](const PyRenderer& r) { return r.get().rank(); })
       .def_property_readonly("size", [](const PyRenderer& r) { return r.get().size(); });
+  m.def(
+      "write_png",
+      [](const std::string& path, const py::array& image) {
+        if (!image.dtype().is(py::dtype::of<float>()) || image.ndim() != 3 || image.shape(2) != 4 ||
+            !(image.flags() & py::array::c_style))
+          throw sl::Error("write_png: the image must be a C-contiguous (H, W, 4) float32 array, as render() returns; "
+                          "this one is " + std::string(py::str(image.dtype())) + " of shape " +
+                          std::string(py::str(py::tuple(py::cast(std::vector<py::ssize_t>(
+                              image.shape(), image.shape() + image.ndim()))))));
+        sl::RenderedFrame frame;
+        frame.height = image.shape(0);
+        frame.width = image.shape(1);
+        frame.pixels = {static_cast<const float*>(image.data()), static_cast<std::size_t>(image.size())};
+        frame.region = {0, 0, frame.width, frame.height, 0, 1};
+        py::gil_scoped_release unlocked;
+        sl::write_png(path, frame);
+      },
+      py::arg("path"), py::arg("image"));
 }

@@ -4,7 +4,6 @@
 // made once; rank 0 writes the frame as heat_NNNN.png.
 //   mpirun -n 4 heat [steps=60] [every=20] [folder=.]
 #include <mpi.h>
-#include <png.h>
 
 #include <algorithm>
 #include <array>
@@ -19,24 +18,6 @@
 namespace {
 
 constexpr std::array<std::int64_t, 3> kGlobal{48, 40, 36};  // the whole field's voxels (x, y, z)
-
-// Writes premultiplied RGBA floats over black as an 8-bit RGB PNG, with libpng.
-void write_png(const std::string& path, const float* rgba, int width, int height) {
-  std::vector<unsigned char> rgb;
-  rgb.reserve(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 3);
-  for (int i = 0; i < width * height; ++i)
-    for (int c = 0; c < 3; ++c)
-      rgb.push_back(static_cast<unsigned char>(std::lround(std::clamp(rgba[i * 4 + c], 0.0f, 1.0f) * 255)));
-  png_image image{};
-  image.version = PNG_IMAGE_VERSION;
-  image.width = static_cast<png_uint_32>(width);
-  image.height = static_cast<png_uint_32>(height);
-  image.format = PNG_FORMAT_RGB;
-  if (png_image_write_to_file(&image, path.c_str(), 0, rgb.data(), 0, nullptr) == 0) {
-    std::fprintf(stderr, "heat: cannot write %s: %s\n", path.c_str(), image.message);
-    std::exit(1);
-  }
-}
 
 // This rank's block of the field: u[(z * ny + y) * nx + x] over [lo, hi), with the faces its
 // neighbours send before each step.
@@ -156,7 +137,7 @@ int main(int argc, char** argv) {
       if (rank == 0) {
         char name[32];
         std::snprintf(name, sizeof name, "/heat_%04d.png", t);
-        write_png(folder + name, frame.pixels.data(), static_cast<int>(frame.width), static_cast<int>(frame.height));
+        sortlast::api::write_png(folder + name, frame);
         std::printf("step %d: heat_%04d.png in %.3f s\n", t, t, renderer.stats().t_frame);
       }
     }

@@ -7,9 +7,7 @@ writes the frame as heat_NNNN.png.
 """
 
 import os
-import struct
 import sys
-import zlib
 
 import numpy as np
 from mpi4py import MPI
@@ -18,19 +16,6 @@ import sortlast
 
 GLOBAL = (48, 40, 36)  # the whole field's voxels (nx, ny, nz)
 TRANSFER = [(0.0, 0.0, 0.0, 0.5, 0.0), (0.15, 0.1, 0.3, 1.0, 0.03), (0.6, 1.0, 0.8, 0.1, 0.25), (1.5, 1.0, 0.2, 0.0, 0.8)]
-
-
-def write_png(path, rgba):
-    """Premultiplied RGBA floats (H, W, 4) over black as an 8-bit RGB PNG."""
-    rgb = (np.clip(rgba[..., :3], 0, 1) * 255 + 0.5).astype(np.uint8)
-    raw = b"".join(b"\0" + row.tobytes() for row in rgb)
-
-    def chunk(kind, data):
-        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
-
-    header = struct.pack(">IIBBBBB", rgb.shape[1], rgb.shape[0], 8, 2, 0, 0, 0)
-    with open(path, "wb") as f:
-        f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
 
 
 def exchange_faces(u, cart):
@@ -91,7 +76,7 @@ def run(steps=60, every=20, folder=".", comm=MPI.COMM_WORLD):
         image = renderer.render(azimuth=30 + t, elevation=25)
         if image is not None:
             path = os.path.join(folder, f"heat_{t:04d}.png")
-            write_png(path, image)
+            sortlast.write_png(path, image)
             written.append(path)
             print(f"step {t}: {os.path.basename(path)} in {renderer.stats['t_frame']:.3f} s", flush=True)
     cart.Free()

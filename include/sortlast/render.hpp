@@ -168,4 +168,10 @@ class Renderer {
   std::unique_ptr<Impl> impl_;
 };
 
+// Writes a frame's whole image (on its root, not kept distributed) as an 8-bit RGB PNG file, as
+// `sortlast render` writes its frames: over black, each channel clamped to [0, 1]. The file is
+// written whole or not at all (a temporary file renamed). Not collective. Throws Error naming
+// the file for a frame without its whole image or a file that cannot be written.
+void write_png(const std::string& path, const RenderedFrame& frame);
+
 }  // namespace sortlast::api

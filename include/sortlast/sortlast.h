@@ -160,6 +160,12 @@ int sl_renderer_get_threads(const sl_renderer* r);
 /* The last frame's wall time in seconds on its root (0 elsewhere). */
 double sl_renderer_frame_seconds(const sl_renderer* r);
 
+/* Writes `rgba` (a frame of the renderer's size in use, as sl_render wrote it to `out`) as an
+ * 8-bit RGB PNG file, as `sortlast render` does: over black, whole or not at all. Returns 0, or
+ * non-zero with the message in sl_renderer_error (a NULL argument, a file that cannot be
+ * written). Not collective. */
+int sl_renderer_write_png(sl_renderer* r, const char* path, const float* rgba);
+
 /* The message of the last failed call on `r` ("" if none); valid until the next call on `r`. */
 const char* sl_renderer_error(const sl_renderer* r);
 

@@ -15,7 +15,7 @@ from ._core import Error
 from ._core import Compositor as _CoreCompositor
 from ._core import formats as _formats
 
-__all__ = ["Compositor", "composite", "Error", "FORMATS", "format_of", "Renderer", "render"]
+__all__ = ["Compositor", "composite", "Error", "FORMATS", "format_of", "Renderer", "render", "write_png"]
 
 # Pixel formats: name -> (channels, NumPy dtype name), from the library's one table. rgbaz32 is
 # RGBA + depth, composited by depth (the nearest fragment wins; no order needed).
@@ -122,4 +122,4 @@ def composite(image, order=None, method="bsbrc", comm=None, root=0):
     return Compositor(comm, width, height, format, method).composite(image, order, root)
 
 
-from .renderer import Renderer, render  # noqa: E402  (volume rendering, sortlast/renderer.py)
+from .renderer import Renderer, render, write_png  # noqa: E402  (volume rendering, sortlast/renderer.py)

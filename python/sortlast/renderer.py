@@ -242,3 +242,10 @@ def render(volume, azimuth=0, elevation=0, zoom=1, perspective=False, **options)
     """One frame of `volume` (as Renderer takes it, with its keyword options), collectively:
     an (H, W, 4) float32 array on rank 0, None elsewhere."""
     return Renderer(volume, **options).render(azimuth, elevation, zoom, perspective)
+
+
+def write_png(path, image):
+    """Writes `image`, an (H, W, 4) float32 array as render() returns it, as an 8-bit RGB PNG file,
+    as `sortlast render` writes its frames (over black, whole or not at all). Not collective."""
+    from . import _render
+    _render.write_png(str(path), image)

@@ -148,6 +148,32 @@ def test_the_insitu_example_writes_its_frames():
         assert written == []
 
 
+def test_write_png_writes_the_frame():
+    """sortlast.write_png: the frame as `sortlast render` writes it; bad arrays raise ValueError."""
+    import struct
+
+    box = grid_box(WORLD.Get_rank(), WORLD.Get_size())
+    image = sortlast.Renderer(block_of(field(), box), box=box, global_shape=SHAPE, spacing=SPACING, size=SIZE,
+                              transfer=TRANSFER, threads=1).render(azimuth=35, elevation=20)
+    if WORLD.Get_rank() != 0:
+        return
+    folder = tempfile.mkdtemp()
+    path = os.path.join(folder, "frame.png")
+    sortlast.write_png(path, image)
+    with open(path, "rb") as f:
+        head = f.read(24)
+    assert head[:8] == b"\x89PNG\r\n\x1a\n" and head[12:16] == b"IHDR"
+    assert struct.unpack(">II", head[16:24]) == (SIZE[0], SIZE[1])
+    with pytest.raises(ValueError, match="float32"):
+        sortlast.write_png(path, image.astype(np.float64))
+    with pytest.raises(ValueError, match="C-contiguous"):
+        sortlast.write_png(path, image[:, ::2])
+    missing = os.path.join(folder, "no-such-folder", "frame.png")
+    with pytest.raises(ValueError, match="no-such-folder"):
+        sortlast.write_png(missing, image)
+    assert sorted(os.listdir(folder)) == ["frame.png"]
+
+
 def test_settings_change_between_frames(nrrd_path):
     """set_size / image_size, method, set_options and threads, without a new Renderer."""
     box = grid_box(WORLD.Get_rank(), WORLD.Get_size())

@@ -87,9 +87,14 @@ def test_statistics(args, folder):
     check([f["azimuth"] for f in s["frames"]] == [10, 100, 190, 280], f"azimuths {[f['azimuth'] for f in s['frames']]}")
     check([f["frame"] for f in s["frames"]] == [0, 1, 2, 3], "frame numbers")
     for f in s["frames"]:
-        for key in ("t_render", "t_frame", "t_wall", "t_total", "m_max"):
+        for key in ("t_render", "t_frame", "t_composite", "t_wall", "t_total", "m_max"):
             check(key in f and f[key] >= 0, f"frame {f['frame']}: {key}")
-        check(f["t_wall"] >= f["t_frame"], f"frame {f['frame']}: t_wall < t_frame")
+        # t_frame spans both phases on every rank, from one common start (frame 0's t_render
+        # also holds the tables, built before it).
+        check(f["t_frame"] >= f["t_composite"], f"frame {f['frame']}: t_frame below t_composite")
+        check(f["frame"] == 0 or f["t_frame"] >= f["t_render"],
+              f"frame {f['frame']}: t_frame {f['t_frame']} below t_render {f['t_render']}")
+        check(f["t_wall"] >= f["t_composite"], f"frame {f['frame']}: t_wall < t_composite")
     summary = s["frame_summary"]
     check(summary["count"] == 4 and summary["orbit"] == 90, f"frame_summary {summary}")
     check(summary["frames_per_second"] > 0 and summary["median_t_render"] > 0, f"frame_summary {summary}")

@@ -19,7 +19,7 @@ endforeach()
 # The in-situ example (examples/insitu/heat.cpp): a heat equation on an MPI_Cart grid rendering
 # its own blocks; the test runs it and checks that the numbered PNGs were written.
 add_executable(insitu_heat ${PROJECT_SOURCE_DIR}/examples/insitu/heat.cpp)
-target_link_libraries(insitu_heat PRIVATE sortlast_renderer PNG::PNG sortlast_warnings)
+target_link_libraries(insitu_heat PRIVATE sortlast_renderer sortlast_warnings)
 string(REPLACE ";" " " _mpirun "${SORTLAST_MPIRUN}")
 foreach(p 1 4 6)
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/insitu_np${p})

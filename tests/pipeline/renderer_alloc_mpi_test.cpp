@@ -149,6 +149,17 @@ TEST(RendererAllocation, NoImageAfterTheFirstFrameOfEachSizeOrBackground) {
   r.renderer->set_size(kWidth, kHeight);
   (void)r.renderer->render(kView);
   expect_no_image_allocated(allocated_by([&] { (void)r.renderer->render(kView); }), "full size again");
+  // Previews and full frames taking turns (as `sortlast view` does): each size's compositor and
+  // buffer are kept, so neither the setter nor the frame allocates pixels, even the first time back.
+  for (int turn = 0; turn < 2; ++turn) {
+    for (const std::int64_t side : {kWidth / 2, kWidth}) {
+      const Allocated set = allocated_by([&] { r.renderer->set_size(side, side * kHeight / kWidth); });
+      EXPECT_EQ(largest(set.pixel_bytes), 0) << "set_size to " << side << ", turn " << turn;
+      expect_no_image_allocated(allocated_by([&] { (void)r.renderer->render(kView); }),
+                                "the first frame back at width " + std::to_string(side) + ", turn " +
+                                    std::to_string(turn));
+    }
+  }
   // A background: its buffer is made once.
   sl::Options o;
   o.background = {0.1, 0.1, 0.1, 1};

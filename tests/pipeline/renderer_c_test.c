@@ -1,11 +1,14 @@
 /* The C rendering API from C: every rank renders its block of a grid over a field it computes
  * itself; the frame equals, within 1/255, the one rank 0 renders alone of the whole field; a
  * brick given with a ghost layer renders exactly alike; and bad bricks (overlapping, a NULL
- * brick, NULL voxels) make sl_renderer_create return NULL on every rank. */
+ * brick, NULL voxels) make sl_renderer_create return NULL on every rank; the frame is written
+ * as a PNG file. */
+#define _POSIX_C_SOURCE 200809L /* getpid */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <sortlast/sortlast.h>
 
@@ -120,6 +123,25 @@ int main(int argc, char** argv) {
   check(sl_renderer_update(r, mine) == 0, sl_renderer_error(r), rank);
   check(sl_render(r, 35, 20, 1, 0, 0, again) == 0, sl_renderer_error(r), rank);
   if (rank == 0) check(memcmp(frame, again, sizeof(float) * W * H * 4) == 0, "the same frame after update", rank);
+  if (rank == 0) {
+    /* The frame as a PNG file, and the refusals of NULL arguments and unwritable paths. */
+    char path[64];
+    snprintf(path, sizeof path, "/tmp/sortlast_c_test_%d.png", (int)getpid());
+    check(sl_renderer_write_png(r, path, frame) == 0, sl_renderer_error(r), rank);
+    FILE* f = fopen(path, "rb");
+    unsigned char magic[8] = {0};
+    check(f != NULL && fread(magic, 1, 8, f) == 8 && memcmp(magic, "\x89PNG\r\n\x1a\n", 8) == 0,
+          "sl_renderer_write_png writes a PNG file", rank);
+    if (f != NULL) fclose(f);
+    remove(path);
+    check(sl_renderer_write_png(r, NULL, frame) != 0 && strstr(sl_renderer_error(r), "path is NULL") != NULL,
+          "a NULL path is refused by name", rank);
+    check(sl_renderer_write_png(r, path, NULL) != 0 && strstr(sl_renderer_error(r), "pixels are NULL") != NULL,
+          "NULL pixels are refused by name", rank);
+    check(sl_renderer_write_png(r, "/no/such/folder/frame.png", frame) != 0 &&
+              strstr(sl_renderer_error(r), "/no/such/folder/frame.png") != NULL,
+          "an unwritable path is refused, naming it", rank);
+  }
   check(sl_render(r, 35, 20, -1, 0, 0, again) != 0, "a negative zoom is refused", rank);
   check(strstr(sl_renderer_error(r), "zoom") != NULL, "the message names the zoom", rank);
 

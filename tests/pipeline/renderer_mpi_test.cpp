@@ -8,11 +8,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "mpi_world.hpp"
+#include "sortlast/io/png.hpp"
 #include "sortlast/render.hpp"
 #include "sortlast/render/camera.hpp"
 #include "sortlast/render/raycast.hpp"
@@ -216,6 +220,53 @@ TEST(Renderer, NamedVolumeMatchesTheWholeVolume) {
   if (world_rank() == 0) {
     EXPECT_LE(difference_from_reference(frame, v, {40, 10, 1, false}), 1.0 / 255);
   }
+}
+
+TEST(Renderer, WritePngWritesTheFrameAsTheCommandDoes) {
+  sl::Renderer renderer(MPI_COMM_WORLD, sl::VolumeSource{"marschner-lobb:33x31x29", ""}, settings());
+  const sl::RenderedFrame frame = renderer.render({40, 10, 1, false});
+  const std::filesystem::path folder = std::filesystem::temp_directory_path() /
+                                       ("sortlast_write_png_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(folder);
+  if (world_rank() == 0) {
+    const std::filesystem::path path = folder / "frame.png";
+    sl::write_png(path.string(), frame);
+    const PngImage png = read_png(path);
+    ASSERT_EQ(png.width, frame.width);
+    ASSERT_EQ(png.height, frame.height);
+    ASSERT_EQ(png.channels, 3);
+    // Over black, clamped, rounded: each byte is its premultiplied channel times 255.
+    int worst = 0, lit = 0;
+    for (std::int64_t i = 0; i < frame.width * frame.height; ++i)
+      for (int c = 0; c < 3; ++c) {
+        const float v = std::clamp(frame.pixels[static_cast<std::size_t>(i * 4 + c)], 0.0f, 1.0f) * 255.0f;
+        const int byte = png.pixels[static_cast<std::size_t>(i * 3 + c)];
+        worst = std::max(worst, static_cast<int>(std::ceil(std::abs(v - static_cast<float>(byte)))));
+        lit += byte > 0 ? 1 : 0;
+      }
+    EXPECT_LE(worst, 1);
+    EXPECT_GT(lit, 100) << "the frame shows the volume";
+    // A file that cannot be written: an Error naming it, and no file.
+    const std::string bad = (folder / "no-such-folder" / "frame.png").string();
+    try {
+      sl::write_png(bad, frame);
+      ADD_FAILURE() << "writing into a missing folder did not throw";
+    } catch (const sl::Error& e) {
+      EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(std::filesystem::exists(bad));
+  } else {
+    // Not the root: no image to write.
+    EXPECT_THROW(sl::write_png((folder / "other.png").string(), frame), sl::Error);
+  }
+  // Kept distributed: a piece is not an image.
+  const sl::RenderedFrame piece = renderer.render({40, 10, 1, false}, {0, true});
+  if (world_size() > 1) {
+    EXPECT_THROW(sl::write_png((folder / "piece.png").string(), piece), sl::Error);
+  }
+  MPI_Barrier(MPI_COMM_WORLD);
+  if (world_rank() == 0) std::filesystem::remove_all(folder);
+  MPI_Barrier(MPI_COMM_WORLD);
 }
 
 TEST(Renderer, RanksWithoutABrickTakePartQuietly) {

@@ -141,6 +141,19 @@ int sl_renderer_get_size(const sl_renderer* r, int* width, int* height) {
 
 int sl_renderer_get_threads(const sl_renderer* r) { return r == nullptr ? 0 : r->renderer.threads(); }
 
+int sl_renderer_write_png(sl_renderer* r, const char* path, const float* rgba) {
+  return guarded(r, [&] {
+    if (path == nullptr) throw sl::Error("sl_renderer_write_png: the path is NULL");
+    if (rgba == nullptr) throw sl::Error("sl_renderer_write_png: the pixels are NULL");
+    sl::RenderedFrame frame;
+    frame.width = r->renderer.width();
+    frame.height = r->renderer.height();
+    frame.pixels = {rgba, static_cast<std::size_t>(frame.width * frame.height * 4)};
+    frame.region = {0, 0, frame.width, frame.height, 0, 1};
+    sl::write_png(path, frame);
+  });
+}
+
 double sl_renderer_frame_seconds(const sl_renderer* r) { return r == nullptr ? 0.0 : r->renderer.stats().t_frame; }
 
 const char* sl_renderer_error(const sl_renderer* r) {

@@ -13,6 +13,7 @@
 #include "sortlast/comm/mpi_comm.hpp"
 #include "sortlast/composite/method.hpp"
 #include "sortlast/image/region.hpp"
+#include "sortlast/io/png.hpp"
 #include "sortlast/partition/read_partition.hpp"
 #include "sortlast/pipeline/frame_loop.hpp"
 #include "sortlast/pipeline/value_histogram.hpp"
@@ -428,5 +429,24 @@ int Renderer::rank() const { return impl_->comm().rank(); }
 int Renderer::size() const { return impl_->comm().size(); }
 std::int64_t Renderer::width() const { return impl_->settings().width; }
 std::int64_t Renderer::height() const { return impl_->settings().height; }
+
+void write_png(const std::string& path, const RenderedFrame& frame) {
+  const std::size_t pixels = static_cast<std::size_t>(frame.width) * static_cast<std::size_t>(frame.height);
+  const Region& r = frame.region;
+  const bool whole = r.x0 == 0 && r.y0 == 0 && r.x1 == frame.width && r.y1 == frame.height && r.stride == 1;
+  if (frame.width <= 0 || frame.height <= 0 || frame.pixels.size() != pixels * 4 || frame.pixels.data() == nullptr ||
+      !whole)
+    throw Error("cannot write " + path + ": the frame holds no whole image (it is on the root alone, and not kept "
+                "distributed)");
+  const std::span<const RGBA32> image(reinterpret_cast<const RGBA32*>(frame.pixels.data()), pixels);
+  try {
+    const std::vector<std::uint8_t> rgb = display_rgb(image);
+    sortlast::write_png(path, frame.width, frame.height, 3, rgb.data());
+  } catch (const std::bad_alloc&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error(e.what());
+  }
+}
 
 }  // namespace sortlast::api

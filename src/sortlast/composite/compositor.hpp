@@ -28,6 +28,8 @@ struct CompositeOptions {
   // earlier in it winning, so without one the lower rank wins). With depth, blank pixels of the
   // result are all-zero bytes (mark_background writes them as depth +inf).
   Operator op = Operator::over;
+
+  bool operator==(const CompositeOptions&) const = default;
 };
 
 // The schedule options of `options` (the method's schedule with its tuning).

@@ -111,20 +111,38 @@ class FrameLoop {
 
   // A new image size and compositing options for the frames to come: the compositor (and the
   // part's) is made anew, the renderer's tables are kept; the same size and options change
-  // nothing. Not collective, but every rank must call it alike. Throws std::invalid_argument
-  // as the constructor does, leaving the loop as it was.
+  // nothing. The shape it leaves (its compositor and its blank buffer) is kept, so that going
+  // back to it makes nothing: previews and full frames taking turns allocate nothing. Not
+  // collective, but every rank must call it alike. Throws std::invalid_argument as the
+  // constructor does, leaving the loop as it was.
   void reshape(std::int64_t width, std::int64_t height, const CompositeOptions& options) {
-    FrameCompositor<P> next(*comm_, width, height, options);
-    compositor_ = std::move(next);
+    if (width == settings_.width && height == settings_.height && options == settings_.compositing) return;
+    std::optional<Shape> back;
+    if (kept_ && kept_->width == width && kept_->height == height && kept_->options == options)
+      back = std::move(kept_);
+    else
+      back.emplace(Shape{width, height, options, FrameCompositor<P>(*comm_, width, height, options), {}, {}});
+    Shape leaving{settings_.width, settings_.height, settings_.compositing, std::move(compositor_), {}, {}};
+    compositor_ = std::move(back->compositor);
+    if (width != settings_.width || height != settings_.height) {
+      // The blank buffer goes with its size: the subimage (not handed over) or the spare.
+      if (subimage_.image.pixel_count() > 0) {
+        leaving.spare = std::move(subimage_.image);
+        leaving.spare_nonblank = stale_;
+      } else {
+        leaving.spare = std::move(spare_);
+        leaving.spare_nonblank = spare_nonblank_;
+      }
+      subimage_.image = Image<RGBA32>();
+      stale_ = Rect{};
+      spare_ = std::move(back->spare);
+      spare_nonblank_ = back->spare_nonblank;
+    }
+    kept_ = std::move(leaving);
     part_compositor_.reset();  // before the communicator it runs on
     part_.reset();
     members_.clear();  // the next frame that skips ranks makes the part's compositor anew
     part_ok_ = false;
-    if (width != settings_.width || height != settings_.height) {
-      subimage_.image = Image<RGBA32>();
-      spare_ = Image<RGBA32>();
-      spare_nonblank_ = stale_ = Rect{};
-    }
     settings_.width = width;
     settings_.height = height;
     settings_.compositing = options;
@@ -299,6 +317,15 @@ class FrameLoop {
   bool part_ok_ = false;
   CompositeFrame<P> idle_;
   int compositing_ranks_ = 0;
+  // The shape before the last reshape(): its size, options, compositor and blank buffer.
+  struct Shape {
+    std::int64_t width, height;
+    CompositeOptions options;
+    FrameCompositor<P> compositor;
+    Image<RGBA32> spare;
+    Rect spare_nonblank;
+  };
+  std::optional<Shape> kept_;
 };
 
 }  // namespace sortlast

@@ -50,14 +50,15 @@ std::vector<SubimageStats> gather_subimage_stats(Communicator& comm, const Subim
 
 nlohmann::json frames_json(const std::vector<FrameTimes>& times, double orbit, double t_loop) {
   nlohmann::json list = nlohmann::json::array();
-  std::vector<double> render, frame, wall;
+  std::vector<double> render, frame, composite, wall;
   for (std::size_t f = 0; f < times.size(); ++f) {
     const FrameTimes& t = times[f];
-    list.push_back({{"frame", f}, {"azimuth", t.azimuth}, {"t_render", t.t_render}, {"t_frame", t.summary.t_frame},
-                    {"t_wall", t.t_wall}, {"t_comp", t.summary.t_comp}, {"t_comm", t.summary.t_comm},
+    list.push_back({{"frame", f}, {"azimuth", t.azimuth}, {"t_render", t.t_render}, {"t_frame", t.t_frame},
+                    {"t_composite", t.summary.t_frame}, {"t_wall", t.t_wall}, {"t_comp", t.summary.t_comp}, {"t_comm", t.summary.t_comm},
                     {"t_total", t.summary.t_total}, {"m_max", t.summary.m_max}});
     render.push_back(t.t_render);
-    frame.push_back(t.summary.t_frame);
+    frame.push_back(t.t_frame);
+    composite.push_back(t.summary.t_frame);
     wall.push_back(t.t_wall);
   }
   const double count = static_cast<double>(times.size());
@@ -65,7 +66,8 @@ nlohmann::json frames_json(const std::vector<FrameTimes>& times, double orbit, d
           {"frame_summary",
            {{"count", times.size()}, {"orbit", orbit}, {"t_loop", t_loop},
             {"frames_per_second", t_loop > 0 ? count / t_loop : 0.0}, {"median_t_render", median(render)},
-            {"median_t_frame", median(frame)}, {"median_t_wall", median(wall)}}}};
+            {"median_t_frame", median(frame)}, {"median_t_composite", median(composite)},
+            {"median_t_wall", median(wall)}}}};
 }
 
 nlohmann::json render_statistics_json(const RunRecord& run) {
@@ -115,7 +117,7 @@ nlohmann::json render_statistics_json(const RunRecord& run) {
   json["t_partition"] = t_partition;
   // One frame: its slowest rank's times; several: the medians over frames.
   json["t_render"] = one_frame ? t_render : frames["frame_summary"]["median_t_render"].get<double>();
-  json["t_composite_wall"] = one_frame ? run.t_composite : frames["frame_summary"]["median_t_frame"].get<double>();
+  json["t_composite_wall"] = one_frame ? run.t_composite : frames["frame_summary"]["median_t_composite"].get<double>();
   json["threads"] = run.subimages.empty() ? 1 : static_cast<int>(run.subimages.front().threads);
   json["renderer"] = run.renderer;
   // The last frame's balance between ranks: the slowest rank's render time over the mean.

@@ -35,13 +35,14 @@ SubimageStats subimage_stats(const Image<RGBA32>& rendered, const Partition& par
 // Every rank's `mine` on rank 0 (rank order), empty elsewhere. Collective.
 std::vector<SubimageStats> gather_subimage_stats(Communicator& comm, const SubimageStats& mine);
 
-// What one frame took: t_render on each rank its own until the end of the run, then the largest
-// over ranks; t_wall rank 0's, from the camera until the frame is handed to its output; summary
-// the compositor's totals on rank 0 (of the last call when compositing is repeated), its
-// t_frame the compositing wall time.
+// What one frame took. t_render and t_frame (render and composite from a common start, as the
+// library Renderer's stats) are each rank's own until the end of the run, then the largest over
+// ranks; t_wall rank 0's, from the camera until the frame is handed to its output; summary the
+// compositor's totals on rank 0 (of the last call when compositing is repeated), whose t_frame
+// is the compositing wall time, written as the frame's t_composite.
 struct FrameTimes {
   double azimuth = 0;
-  double t_render = 0, t_wall = 0;
+  double t_render = 0, t_frame = 0, t_wall = 0;
   Summary summary;
 };
 
