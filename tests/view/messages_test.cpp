@@ -63,6 +63,30 @@ TEST(ParseRender, PerspectiveIsOptionalAndFullKeepsTheSize) {
   EXPECT_EQ(small.render_height(), 16);
 }
 
+TEST(ParseRender, PreviewScale) {
+  const auto quarter = std::get<RenderRequest>(accepted(render_with(R"("preview")", R"("preview", "scale": 0.25)")));
+  EXPECT_EQ(quarter.scale, 0.25);
+  EXPECT_EQ(quarter.render_width(), 160);
+  EXPECT_EQ(quarter.render_height(), 120);
+  const auto third = std::get<RenderRequest>(accepted(render_with(R"("preview")", R"("preview", "scale": 0.34)")));
+  EXPECT_EQ(third.render_width(), 218);  // rounded: 640 * 0.34 = 217.6
+  EXPECT_EQ(third.render_height(), 163);
+  const auto whole = std::get<RenderRequest>(accepted(render_with(R"("preview")", R"("preview", "scale": 1)")));
+  EXPECT_EQ(whole.render_width(), 640);
+  for (const char* bad : {"0.2", "1.5", "0", "-0.5", R"("half")", "null"})
+    EXPECT_NE(refusal(render_with(R"("preview")", std::string(R"("preview", "scale": )") + bad)).find("render.scale"),
+              std::string::npos)
+        << bad;
+  EXPECT_NE(refusal(render_with(R"("preview")", R"("full", "scale": 0.5)")).find("previews only"), std::string::npos);
+  // The scale travels to the ranks with the request.
+  FrameRequest request;
+  request.render = quarter;
+  const FrameRequest back = frame_request_from_text(frame_request_text(request), test_rules());
+  ASSERT_TRUE(back.render);
+  EXPECT_EQ(back.render->scale, 0.25);
+  EXPECT_EQ(*back.render, quarter);
+}
+
 TEST(ParseRender, Id) {
   EXPECT_NE(refusal(render_with(R"("id": 7)", R"("id": -1)")).find("render.id"), std::string::npos);
   EXPECT_NE(refusal(render_with(R"("id": 7)", R"("id": 1.5)")).find("integer"), std::string::npos);

@@ -333,6 +333,31 @@ def largest_difference(a, b):
     return int(np.abs(a[..., :3].astype(np.int64) - b[..., :3].astype(np.int64)).max())
 
 
+THREADS_SHOWN = "return document.getElementById('threads').value"
+
+
+def drag_through_devtools(driver, js, seconds):
+    """An orbit drag as a mouse makes it: a move each 1/60 s for `seconds`, through the browser's
+    own input pipeline (DevTools' Input.dispatchMouseEvent), which WebDriver's actions cannot pace
+    (each of their moves took about 300 ms here)."""
+    left, top, width, height = js("const r = document.getElementById('view').getBoundingClientRect();"
+                                  "return [r.left, r.top, r.width, r.height];")
+    x, y = left + width / 2, top + height / 2
+
+    def mouse(kind, **extra):
+        driver.execute_cdp_cmd("Input.dispatchMouseEvent", {"type": kind, "x": x, "y": y, "button": "left", **extra})
+
+    mouse("mousePressed", clickCount=1, buttons=1)
+    start, tick = time.monotonic(), 0
+    while time.monotonic() - start < seconds:
+        tick += 1
+        x += 3 if (tick // 60) % 2 == 0 else -3  # a second one way, a second back
+        y += 1 if (tick // 120) % 2 == 0 else -1
+        mouse("mouseMoved", buttons=1)
+        time.sleep(max(0.0, start + tick / 60 - time.monotonic()))
+    mouse("mouseReleased", clickCount=1, buttons=0)
+
+
 def wait_for_full_frame_after(js, frames, what):
     wait_for(lambda: js("return sortlastView.frames") > frames and js("return sortlastView.lastFrame.format") == "png",
              what, timeout=60)
@@ -355,6 +380,11 @@ def main():
     parser.add_argument("--size", type=int, default=512, help="the page's full image size (sortlast view --size)")
     parser.add_argument("--drag-seconds", type=float, default=0.6,
                         help="how long the orbit drag lasts (the benchmark of issue 21 drags for 3 s)")
+    parser.add_argument("--drag-input", choices=("actions", "cdp"), default="actions",
+                        help="how the drag is made: WebDriver's actions (about 3 moves a second here) or "
+                             "DevTools' input events at 60 a second (the benchmark)")
+    parser.add_argument("--preview", choices=("auto", "0.5", "0.25"), default="auto",
+                        help="the page's resolution while moving: auto (about 10 previews a second), half, quarter")
     parser.add_argument("--rank-wrapper", metavar="FOLDER")
     parser.add_argument("command", nargs="*")
     args = parser.parse_args()
@@ -423,28 +453,40 @@ def run_page(args, ranks, url, ActionChains, By):
     frames = js("return sortlastView.frames")
     drawn = js("return sortlastView.drawn.length")
     view = driver.find_element(By.ID, "view")
-    chain = ActionChains(driver).click_and_hold(view)
-    steps = max(12, round(args.drag_seconds / 0.05))  # one move each 50 ms
-    for i in range(steps):
-        chain = chain.move_by_offset(12 if (i // 12) % 2 == 0 else -12, 4 if (i // 24) % 2 == 0 else -4).pause(0.05)
-    chain.release().perform()
-    released = js("return performance.now()")
+    driver.execute_script("document.getElementById('preview').value = arguments[0]", args.preview)
+    if args.drag_input == "cdp":
+        drag_through_devtools(driver, js, args.drag_seconds)
+    else:
+        chain = ActionChains(driver).click_and_hold(view)
+        steps = max(12, round(args.drag_seconds / 0.05))  # one move each 50 ms
+        for i in range(steps):
+            chain = chain.move_by_offset(12 if (i // 12) % 2 == 0 else -12, 4 if (i // 24) % 2 == 0 else -4).pause(0.05)
+        chain.release().perform()
     wait_for_full_frame_after(js, frames, "a full frame after the drag")
+    released = js("return sortlastView.releasedAt")
     check(canvas_digest() != before, "dragging orbits the camera and changes the image")
     check("az=" in driver.current_url and "az=0.00&" not in driver.current_url, "the camera is in the URL's hash")
     check(js("return sortlastView.sent.includes('latency')"), "the page sends its latency")
     check(driver.find_element(By.ID, "s-latency").text.endswith("ms"), "the page shows its latency")
     during = js("return sortlastView.drawn")[drawn:]
-    previews = [d for d in during if d["format"] == "jpeg"]
-    latencies = [d["latency"] for d in during if d["latency"] is not None]
+    previews = [d for d in during if d["format"] == "jpeg" and (released is None or d["t"] <= released)]
+    latencies = [d["latency"] for d in previews if d["latency"] is not None]
     if len(previews) >= 2 and latencies:
         span = (previews[-1]["t"] - previews[0]["t"]) / 1000
         rate = (len(previews) - 1) / span if span > 0 else 0
-        fulls = [d for d in during if d["format"] == "png" and d["t"] >= released]
+        fulls = [d for d in during if d["format"] == "png" and released is not None and d["t"] >= released]
         rest = f", the full frame drawn {fulls[0]['t'] - released:.0f} ms after the release" if fulls else ""
+        full_during = sum(1 for d in during if d["format"] == "png" and released is not None and d["t"] < released)
+        latencies.sort()
         print(f"observed, not checked: {len(previews)} previews drawn while dragging, "
-              f"{rate:.1f} per second, median latency from input to image {statistics.median(latencies):.0f} ms "
-              f"over {len(latencies)} frames{rest}")
+              f"{rate:.1f} per second, latency from input to image median {statistics.median(latencies):.0f} ms, "
+              f"90th percentile {latencies[int(0.9 * (len(latencies) - 1))]:.0f} ms over {len(latencies)} frames"
+              f"{rest}; {full_during} full frames drawn during the drag")
+        widths = sorted({d["width"] for d in previews})
+        print(f"observed, not checked: the previews ({args.preview}: {', '.join(map(str, widths))} pixels wide) took "
+              f"t_render median {statistics.median(d['render'] for d in previews):.0f} ms and "
+              f"t_composite {statistics.median(d['composite'] for d in previews):.1f} ms on the ranks, "
+              f"{js(THREADS_SHOWN)} ray-casting threads a rank")
 
     if ranks:
         # At rest: the full frame is `sortlast render` of the same camera, size and transfer function.

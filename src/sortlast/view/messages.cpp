@@ -82,7 +82,7 @@ std::string one_of(const json& value, const std::string& what, const std::vector
 }
 
 RenderRequest parse_render(const json& m) {
-  only_fields(m, "render", {"type", "id", "camera", "size", "quality"});
+  only_fields(m, "render", {"type", "id", "camera", "size", "quality", "scale"});
   RenderRequest r;
   r.id = integer_in(field(m, "render", "id"), "render.id", 0, kMaxRequestId);
   const json& camera = field(m, "render", "camera");
@@ -103,6 +103,10 @@ RenderRequest parse_render(const json& m) {
   r.height = integer_in(size[1], "render.size height", kMinImageSide, kMaxImageSide);
   const std::string quality = one_of(field(m, "render", "quality"), "render.quality", {"preview", "full"});
   r.quality = quality == "preview" ? Quality::preview : Quality::full;
+  if (const auto scale = m.find("scale"); scale != m.end()) {
+    if (r.quality != Quality::preview) refuse("render.scale is for previews only (a full frame is at its size)");
+    r.scale = number_in(*scale, "render.scale", kMinPreviewScale, kMaxPreviewScale);
+  }
   return r;
 }
 
@@ -171,8 +175,10 @@ json message_json(const ClientMessage& message) {
       [](const auto& m) -> json {
         using M = std::decay_t<decltype(m)>;
         if constexpr (std::is_same_v<M, RenderRequest>) {
-          return {{"type", "render"}, {"id", m.id}, {"camera", camera_json(m.camera)},
-                  {"size", {m.width, m.height}}, {"quality", quality_name(m.quality)}};
+          json j = {{"type", "render"}, {"id", m.id}, {"camera", camera_json(m.camera)},
+                    {"size", {m.width, m.height}}, {"quality", quality_name(m.quality)}};
+          if (m.quality == Quality::preview) j["scale"] = m.scale;
+          return j;
         } else if constexpr (std::is_same_v<M, TransferRequest>) {
           if (!m.preset.empty()) return {{"type", "transfer"}, {"preset", m.preset}};
           return {{"type", "transfer"}, {"points", transfer_points_json(m.points)}};
@@ -190,13 +196,19 @@ json message_json(const ClientMessage& message) {
 
 }  // namespace
 
+namespace {
+std::int64_t preview_side(std::int64_t side, double scale) {
+  return std::max(kMinImageSide, static_cast<std::int64_t>(std::lround(static_cast<double>(side) * scale)));
+}
+}  // namespace
+
 std::string_view quality_name(Quality quality) { return quality == Quality::preview ? "preview" : "full"; }
 
 std::int64_t RenderRequest::render_width() const {
-  return quality == Quality::preview ? std::max(kMinImageSide, width / 2) : width;
+  return quality == Quality::preview ? preview_side(width, scale) : width;
 }
 std::int64_t RenderRequest::render_height() const {
-  return quality == Quality::preview ? std::max(kMinImageSide, height / 2) : height;
+  return quality == Quality::preview ? preview_side(height, scale) : height;
 }
 
 ParsedMessage parse_client_message(std::string_view text, const MessageRules& rules) {

@@ -22,7 +22,7 @@ inline constexpr double kMaxZoom = 100;
 // The largest id: 2^53 - 1, the largest integer a JavaScript number holds exactly.
 inline constexpr std::int64_t kMaxRequestId = (std::int64_t{1} << 53) - 1;
 
-enum class Quality { preview, full };  // preview: half resolution, JPEG; full: PNG
+enum class Quality { preview, full };  // preview: reduced resolution (half by default), JPEG; full: PNG
 std::string_view quality_name(Quality quality);
 
 // The camera as `sortlast render` takes it (render/camera.hpp's ViewSpec).
@@ -32,15 +32,19 @@ struct ViewCamera {
   bool operator==(const ViewCamera&) const = default;
 };
 
+// A preview's resolution over the displayed one: by default, and the range a client may ask for.
+constexpr double kDefaultPreviewScale = 0.5, kMinPreviewScale = 0.25, kMaxPreviewScale = 1.0;
+
 // {"type": "render", ...}: one frame of `width` x `height` displayed pixels.
 struct RenderRequest {
   std::int64_t id = 0;
   ViewCamera camera;
   std::int64_t width = 0, height = 0;
   Quality quality = Quality::full;
+  double scale = kDefaultPreviewScale;  // a preview's side over the displayed side
 
-  // The pixels the ranks render: the displayed size for full frames, half of it (at least
-  // kMinImageSide) for previews.
+  // The pixels the ranks render: the displayed size for full frames, `scale` of it (rounded, at
+  // least kMinImageSide) for previews.
   std::int64_t render_width() const;
   std::int64_t render_height() const;
   bool operator==(const RenderRequest&) const = default;

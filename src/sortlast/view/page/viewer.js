@@ -9,7 +9,8 @@
   const PLOT_SECONDS = 10;
 
   // What the tests read (tests/view/test_view_browser.py).
-  const probe = { frames: 0, lastFrame: null, sent: [], errors: [], connects: 0, closes: [], drawn: [] };
+  const probe = { frames: 0, lastFrame: null, sent: [], errors: [], connects: 0, closes: [], drawn: [],
+                  releasedAt: null };
   window.sortlastView = probe;
 
   let hello = null;
@@ -24,6 +25,7 @@
   let frameHeader = null;        // the header whose image is the next binary message
   let lastFull = null;           // {blob, key}: the last full frame, for "save PNG"
   let saveRequested = false;
+  const previewScales = new Map();  // request id -> the scale a preview was asked at
   const requestKeys = new Map();  // request id -> what it asked for (camera, size, quality)
   let drawnId = 0;
   const history = [];            // {t, latency, render, bytes}
@@ -115,8 +117,11 @@
       for (const id of inputTimes.keys()) if (id <= header.id) inputTimes.delete(id);
       send({ type: "latency", id: header.id, ms: Math.min(latency, 3.6e6) });
     }
+    if (header.format === "jpeg" && previewScales.has(header.id))
+      adaptPreview(previewScales.get(header.id), (header.t_render + header.t_frame) * 1000);
     history.push({ t: now, latency, render: header.t_render * 1000, bytes: header.bytes });
-    probe.drawn.push({ t: now, latency, format: header.format });
+    probe.drawn.push({ t: now, latency, format: header.format, render: header.t_render * 1000,
+                       composite: header.t_frame * 1000, width: header.width });
     if (probe.drawn.length > 1000) probe.drawn.shift();
     while (history.length && history[0].t < now - PLOT_SECONDS * 1000) history.shift();
     showStats(header, latency);
@@ -137,11 +142,42 @@
     const view = $("view");
     if (view.width !== w || view.height !== h) { view.width = w; view.height = h; }
     const id = nextId++;
-    const ok = send({ type: "render", id, camera: Object.assign({}, camera), size: [w, h], quality });
+    const message = { type: "render", id, camera: Object.assign({}, camera), size: [w, h], quality };
+    if (quality === "preview") {
+      message.scale = previewScale();
+      previewScales.set(id, message.scale);
+      for (const old of previewScales.keys()) if (old < id - 64) previewScales.delete(old);
+    }
+    const ok = send(message);
     if (ok && inputTime !== undefined) inputTimes.set(id, inputTime);
     requestKeys.set(id, renderKey(w, h, quality));
     for (const old of requestKeys.keys()) if (old < id - 64) requestKeys.delete(old);
-    writeHash();
+    // The URL follows the view at rest only: replacing it at every preview costs the browser a
+    // round trip to its own process each time.
+    if (quality === "full") writeHash();
+  }
+
+  // The previews' resolution over the displayed one: as chosen, or, in "auto", a rung of
+  // AUTO_SCALES that keeps the ranks' time per preview (render and composite) near
+  // PREVIEW_BUDGET_MS, so that previews come at about 10 a second. Rungs, rather than any
+  // scale, keep the ranks' buffers of one size from frame to frame.
+  const AUTO_SCALES = [1, 0.75, 0.5, 0.4, 0.33, 0.25];
+  const PREVIEW_BUDGET_MS = 70;
+  let autoRung = AUTO_SCALES.indexOf(0.5);
+  function previewScale() {
+    const choice = $("preview").value;
+    return choice === "auto" ? AUTO_SCALES[autoRung] : Number(choice);
+  }
+  // After a preview of `scale` that kept the ranks `ms` milliseconds: one rung finer when the
+  // finer one would still fit the budget with room to spare, one coarser when this one did not fit.
+  function adaptPreview(scale, ms) {
+    if ($("preview").value !== "auto" || scale !== AUTO_SCALES[autoRung]) return;
+    if (ms > PREVIEW_BUDGET_MS * 1.15 && autoRung + 1 < AUTO_SCALES.length) {
+      autoRung++;
+    } else if (autoRung > 0) {
+      const finer = AUTO_SCALES[autoRung - 1];
+      if (ms * (finer / scale) ** 2 < PREVIEW_BUDGET_MS * 0.85) autoRung--;
+    }
   }
 
   // Input moved the view: a preview at the next animation frame, a full frame once at rest.
@@ -192,7 +228,11 @@
       camera.elevation = Math.max(-89.9, Math.min(89.9, camera.elevation + dy * 0.4));
       viewChanged(e.timeStamp || performance.now());
     });
-    const end = () => { drag = null; view.classList.remove("dragging"); };
+    const end = (e) => {
+      if (drag) probe.releasedAt = e.timeStamp || performance.now();
+      drag = null;
+      view.classList.remove("dragging");
+    };
     view.addEventListener("pointerup", end);
     view.addEventListener("pointercancel", end);
     view.addEventListener("wheel", (e) => {
