@@ -21,6 +21,7 @@ set_target_properties(api_agreement_c PROPERTIES C_STANDARD 99 C_STANDARD_REQUIR
 target_link_libraries(api_agreement_c PRIVATE sortlast::sortlast sortlast_warnings)
 add_executable(api_agreement_cpp ${CMAKE_CURRENT_SOURCE_DIR}/agreement_test.cpp)
 target_link_libraries(api_agreement_cpp PRIVATE sortlast::sortlast sortlast_warnings)
+target_include_directories(api_agreement_cpp PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 foreach(p 2 3 4 5)
   foreach(lang c cpp)
     add_test(NAME api.agreement_${lang}.np${p} COMMAND ${SORTLAST_MPIRUN} -n ${p} $<TARGET_FILE:api_agreement_${lang}>)

@@ -18,22 +18,10 @@
 
 #include <sortlast/sortlast.hpp>
 
-std::atomic<bool> counting{false};
-std::atomic<long> allocations{0};
+#include "counting_new.hpp"
 
-// Both forms of new allocate with malloc directly, so that every delete frees what malloc gave
-// (GCC's -Wmismatched-new-delete, at -O1, sees through an operator new[] that calls operator new).
-void* counted_malloc(std::size_t n) {
-  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new(std::size_t n) { return counted_malloc(n); }
-void* operator new[](std::size_t n) { return counted_malloc(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+using sortlast::test::allocations;
+using sortlast::test::counting;
 
 namespace {
 

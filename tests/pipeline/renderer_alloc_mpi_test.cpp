@@ -13,40 +13,20 @@
 #include <string>
 #include <vector>
 
+#include "counting_new.hpp"
 #include "mpi_world.hpp"
 #include "sortlast/image/image.hpp"
 #include "sortlast/render.hpp"
 #include "sortlast/volume/synthetic.hpp"
-
-namespace {
-std::atomic<bool> counting{false};
-std::atomic<long> allocations{0};
-std::atomic<long long> allocated_bytes{0};
-
-// Both forms of new allocate with malloc directly, so that every delete frees what malloc gave
-// (GCC's -Wmismatched-new-delete, at -O1, sees through an operator new[] that calls operator new).
-void* counted_malloc(std::size_t n) {
-  if (counting.load(std::memory_order_relaxed)) {
-    allocations.fetch_add(1, std::memory_order_relaxed);
-    allocated_bytes.fetch_add(static_cast<long long>(n), std::memory_order_relaxed);
-  }
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace
-
-void* operator new(std::size_t n) { return counted_malloc(n); }
-void* operator new[](std::size_t n) { return counted_malloc(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace sortlast {
 namespace {
 
 namespace sl = sortlast::api;
 
+using test::allocated_bytes;
+using test::allocations;
+using test::counting;
 using test::world_rank;
 using test::world_size;
 
