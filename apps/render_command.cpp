@@ -49,6 +49,7 @@ struct RenderArgs : CompositingChoice, ViewChoice {
   double step = 0.5;
   std::string renderer = "simd";
   bool compact_memory = false;
+  std::string split = "views";  // how the k-d tree picks its axes: views or longest
   std::string out = "sortlast.png";
   std::string npy, stats, data_dir;
   std::string raw_dims, raw_type, raw_endian = "little";
@@ -340,6 +341,8 @@ int run(Communicator& comm, const RenderArgs& args) {
                                   std::to_string(args.threads));
     raw = raw_spec(args);
     (void)parse_renderer(args.renderer);
+    if (args.split != "views" && args.split != "longest")
+      throw std::invalid_argument("--split must be views or longest, not " + args.split);
     if (args.frames < 1 || args.frames > 1000000)
       throw std::invalid_argument("--frames must be in 1..1000000, not " + std::to_string(args.frames));
     if (!std::isfinite(args.azimuth)) throw std::invalid_argument("--azimuth must be a finite number of degrees");
@@ -383,7 +386,13 @@ int run(Communicator& comm, const RenderArgs& args) {
   // Partitioning phase: every rank reads its own brick; whole-volume facts are reduced.
   Partition part;
   error = attempt([&] {
-    part = read_partition(comm, {args.volume, resolve_data_dir(args.data_dir, source_data_dir()), raw});
+    // The k-d tree cuts the planes this run's rays cross least (an orbit about z: the z axis).
+    std::vector<ViewSpec> views;
+    for (std::int64_t f = 0; f < std::min<std::int64_t>(args.frames, 3600); ++f)
+      views.push_back({args.azimuth + static_cast<double>(f) * orbit, args.elevation, args.zoom, args.perspective});
+    ReadOptions read_options;
+    if (args.split == "views") read_options.rays_along = rays_along(views);
+    part = read_partition(comm, {args.volume, resolve_data_dir(args.data_dir, source_data_dir()), raw}, read_options);
     const std::int64_t non_finite = part.info.nan_voxels + part.info.infinite_voxels;
     if (args.strict && non_finite > 0)
       throw std::runtime_error(part.info.source + ": " + std::to_string(part.info.nan_voxels) + " NaN and " +
@@ -415,6 +424,15 @@ int run(Communicator& comm, const RenderArgs& args) {
   render_options.renderer = parse_renderer(args.renderer);
   render_options.voxel_records = !args.compact_memory;
   render_options.threads = args.threads_given ? args.threads : default_render_threads(ranks_on_this_node());
+  // More threads than the cores the launcher left a rank (Open MPI binds each of up to two
+  // ranks to one core) share them and run no faster: one warning, from rank 0, for all.
+  const int cores = available_cores();
+  const std::int64_t crowded = comm.max(std::int64_t{render_options.threads > cores ? 1 : 0});
+  if (crowded != 0 && comm.rank() == 0)
+    std::fprintf(stderr,
+                 "sortlast render: warning: --threads %d on a rank bound to fewer cores (rank 0 has %d): the "
+                 "threads share them; with mpirun, --bind-to none (or --map-by slot:PE=N) gives each rank its cores\n",
+                 render_options.threads, cores);
   const FramePlan plan{method, format, options, png_paths, npy_paths, orbit};
   const SceneBricks bricks(std::move(part));
   return visit_format(format, [&](auto pixel) {
@@ -436,6 +454,10 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
   sub->add_option("--renderer", args->renderer,
                   "simd: packets of samples on the CPU's widest instruction set; scalar: one sample at a time "
                   "(the reference)")
+      ->capture_default_str();
+  sub->add_option("--split", args->split,
+                  "how the k-d bricks are cut: views (each cut on the longer axes that this run's rays cross least, "
+                  "so that an orbit about z cuts z) or longest (the physically longest axis)")
       ->capture_default_str();
   sub->add_flag("--compact-memory", args->compact_memory,
                 "shade from the compact voxels alone: without the SIMD renderer's voxel records (each integer voxel "

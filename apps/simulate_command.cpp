@@ -53,7 +53,9 @@ template <class P>
 nlohmann::json simulate_ranks(const SimulateArgs& args, const Volume& volume, const TransferFunction& tf,
                               const Camera& camera, int ranks, std::vector<nlohmann::json>& csv_rows) {
   const VolumeInfo info = volume_info(volume);
-  const KdTree tree = KdTree::build(volume.dims, ranks, volume.spacing);
+  // The bricks `sortlast render` cuts for this one view (--split views).
+  const std::vector<ViewSpec> views{{args.azimuth, args.elevation, args.zoom, args.perspective}};
+  const KdTree tree = KdTree::build(volume.dims, ranks, volume.spacing, rays_along(views));
   const VolumeFrame frame{info.dims, info.spacing};
   const std::vector<int> order = visibility_order(tree, camera, frame);
 

@@ -49,6 +49,11 @@ struct BrickSource {
 struct VolumeSource {
   std::string volume;
   std::string data_dir;
+  // How far the frames' rays will run along the volume's x, y and z axes: for each, the largest
+  // |component| of the unit view directions (an orbit about z at elevations within 30 degrees:
+  // {1, 1, 0.5}). The k-d bricks are cut on the planes the rays cross least, so that each ray
+  // stays in fewer bricks. All zero (unknown): the longest axis, as sortlast render's one view.
+  std::array<double, 3> rays_along = {0, 0, 0};
 };
 
 // One control point of a transfer function: at `value` (in the volume's units) the colour r, g,

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -160,6 +161,27 @@ TEST(DisplayRgb, IntensityBecomesGrayOverTheBackground) {
   EXPECT_EQ(display_rgb(image, {1.0, 1.0, 1.0}),
             (std::vector<std::uint8_t>{255, 255, 255, 255, 255, 255, 255, 255, 255}));
   EXPECT_EQ(display_rgb(image, {0.0, 0.2, 1.0}), (std::vector<std::uint8_t>{128, 153, 255, 0, 51, 255, 255, 255, 255}));
+}
+
+TEST(DisplayRgb, OverBlackRoundsEveryFloatAsLround) {
+  // Every float near each rounding boundary (k + 1/2) / 255 and at the ends, against
+  // lround(clamp(c) * 255) in double: the fast loop over black must give the same bytes.
+  std::vector<float> values = {0.0f, -0.0f, 1.0f, 1.5f, -2.0f, std::nanf(""), std::numeric_limits<float>::infinity(),
+                               std::numeric_limits<float>::denorm_min(), 1e-30f};
+  for (int k = 0; k < 256; ++k) {
+    float c = static_cast<float>((k + 0.5) / 255.0);
+    for (int step = 0; step < 4; ++step) c = std::nextafter(c, 0.0f);
+    for (int step = 0; step < 9; ++step, c = std::nextafter(c, 2.0f)) values.push_back(c);
+  }
+  Image<RGBA32> image(static_cast<std::int64_t>(values.size()), 1);
+  for (std::size_t i = 0; i < values.size(); ++i) image.data()[i] = RGBA32{{values[i], values[i], values[i], 1.0f}};
+  const std::vector<std::uint8_t> rgb = display_rgb(image);
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const double v = values[i] > 0 ? std::min(static_cast<double>(values[i]), 1.0) : 0.0;
+    const auto expected = static_cast<std::uint8_t>(std::lround(v * 255.0));
+    ASSERT_EQ(rgb[i * 3], expected) << "channel value " << values[i];
+    ASSERT_EQ(rgb[i * 3 + 2], expected);
+  }
 }
 
 TEST(DisplayRgb, PremultipliedColourOverTheBackgroundClamped) {

@@ -222,6 +222,27 @@ TEST(Renderer, NamedVolumeMatchesTheWholeVolume) {
   }
 }
 
+TEST(Renderer, BricksCutForTheRaysMatchTheWholeVolume) {
+  // Cut for an orbit about z: the image is the whole volume's from every side.
+  Volume v = make_marschner_lobb({33, 31, 29});
+  sl::VolumeSource source{"marschner-lobb:33x31x29", "", {1, 1, 0.5}};
+  sl::Renderer renderer(MPI_COMM_WORLD, source, settings());
+  for (const sl::View view : {sl::View{0, 0, 1, false}, sl::View{90, 20, 1, false}, sl::View{200, -30, 1.3, true}}) {
+    const sl::RenderedFrame frame = renderer.render(view);
+    if (world_rank() == 0) {
+      EXPECT_LE(difference_from_reference(frame, v, view), 1.0 / 255) << view.azimuth;
+    }
+  }
+  // Values outside [0, 1], on one rank: one error on every rank.
+  source.rays_along = {1, world_rank() == world_size() - 1 ? 2.0 : 1.0, 0};
+  try {
+    sl::Renderer bad(MPI_COMM_WORLD, source, settings());
+    ADD_FAILURE() << "rank " << world_rank() << ": rays_along of 2 accepted";
+  } catch (const sl::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("rays_along"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Renderer, WritePngWritesTheFrameAsTheCommandDoes) {
   sl::Renderer renderer(MPI_COMM_WORLD, sl::VolumeSource{"marschner-lobb:33x31x29", ""}, settings());
   const sl::RenderedFrame frame = renderer.render({40, 10, 1, false});

@@ -4,9 +4,11 @@
 
 #include <random>
 #include <set>
+#include <vector>
 
 #include "sortlast/partition/brick.hpp"
 #include "sortlast/partition/kd_tree.hpp"
+#include "sortlast/render/camera.hpp"
 #include "sortlast/volume/synthetic.hpp"
 
 namespace sortlast {
@@ -43,6 +45,28 @@ TEST(KdTree, SplitsTheLongestAxisProportionally) {
   EXPECT_EQ(tree.brick(0).hi[0], 33);  // one third of 100 cells, rounded
   const KdTree physical = KdTree::build({101, 11, 11}, 2, {0.01, 1, 1});
   EXPECT_NE(physical.root().axis, 0);  // x is the shortest in world units
+}
+
+TEST(KdTree, CutsThePlanesTheRaysCrossLeast) {
+  // A head-like volume (x and y longest, z at two thirds): with no views, the longest axis.
+  const Dims3 dims{61, 61, 41};
+  EXPECT_EQ(KdTree::build(dims, 2).root().axis, 0);
+  // An orbit about z at elevation 0 (rays_along from camera.hpp): rays never cross a z plane.
+  const KdTree orbit = KdTree::build(dims, 2, {1, 1, 1}, rays_along(std::vector<ViewSpec>{{0, 0}, {90, 0}, {45, 0}}));
+  EXPECT_EQ(orbit.root().axis, 2);
+  EXPECT_EQ(orbit.brick(0).hi[2], 20);
+  // One view along -y: x and z are both uncrossed; the longer, x.
+  EXPECT_EQ(KdTree::build(dims, 2, {1, 1, 1}, rays_along(std::vector<ViewSpec>{{0, 0}})).root().axis, 0);
+  // Looking down z: z is the one axis the rays run along, so x.
+  EXPECT_EQ(KdTree::build(dims, 2, {1, 1, 1}, rays_along(std::vector<ViewSpec>{{0, 90}})).root().axis, 0);
+  // An axis under half the longest is never cut, so bricks do not become thin slabs: after the
+  // first z cut the halves are 60 x 60 x 20, and the next cuts go along x and y.
+  const KdTree four = KdTree::build(dims, 4, {1, 1, 1}, {1, 1, 0});
+  EXPECT_EQ(four.root().axis, 2);
+  for (const int child : {four.root().low, four.root().high})
+    EXPECT_EQ(four.nodes()[static_cast<std::size_t>(child)].axis, 0);
+  const KdTree flat = KdTree::build({61, 61, 21}, 2, {1, 1, 1}, {1, 1, 0});
+  EXPECT_EQ(flat.root().axis, 0);  // z spans 20 cells, under half of 60
 }
 
 // Every node's bricks occupy consecutive positions in the order.

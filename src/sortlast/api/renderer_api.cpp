@@ -345,7 +345,19 @@ Renderer::Renderer(MPI_Comm comm, const VolumeSource& volume, RenderSettings set
     impl_ = std::make_unique<Impl>(comm, std::move(settings));
     Communicator& c = impl_->comm();
     const VolumeRequest request{volume.volume, resolve_data_dir(volume.data_dir, source_data_dir()), std::nullopt};
-    impl_->start(std::make_unique<SceneBricks>(read_partition(c, request)));
+    ReadOptions options;
+    agreed(c, [&] {
+      for (const double along : volume.rays_along)
+        if (!(along >= 0 && along <= 1))
+          throw Error("VolumeSource::rays_along must be 3 values in [0, 1] (rank " + std::to_string(c.rank()) + ")");
+    });
+    for (int a = 0; a < 3; ++a) {
+      const double along = volume.rays_along[static_cast<std::size_t>(a)];
+      // Every rank must cut the same tree.
+      if (c.max(along) != c.min(along)) throw Error("the ranks give different VolumeSource::rays_along");
+      options.rays_along[a] = along;
+    }
+    impl_->start(std::make_unique<SceneBricks>(read_partition(c, request, options)));
   });
 }
 

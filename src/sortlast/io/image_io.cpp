@@ -238,6 +238,20 @@ std::vector<std::uint8_t> display_rgb(std::span<const P> image, DisplayColor bac
   const std::size_t pixels = image.size();
   std::vector<std::uint8_t> rgb(pixels * 3);
   const P* in = image.data();
+  using Channel = typename P::channel_type;
+  if constexpr (std::is_same_v<Channel, float>) {
+    if (bg[0] == 0 && bg[1] == 0 && bg[2] == 0) {
+      // Over black each byte is round(clamp(channel) * 255), which for a float channel (at most
+      // 24 significant bits, so v + 0.5 is exact in double) equals to_byte's lround: the same
+      // bytes, in a loop the compiler vectorises (lround is a call per channel).
+      for (std::size_t i = 0; i < pixels; ++i)
+        for (int k = 0; k < 3; ++k) {
+          const double v = clamp01(static_cast<double>(in[i].c[P::channels == 2 ? 0 : k])) * 255.0;
+          rgb[i * 3 + static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(static_cast<int>(v + 0.5));
+        }
+      return rgb;
+    }
+  }
   for (std::size_t i = 0; i < pixels; ++i) {
     const double transmit = 1.0 - clamp01(channel_value(in[i], alpha_channel<P>()));
     for (int k = 0; k < 3; ++k) {

@@ -1,20 +1,21 @@
 #include "sortlast/partition/kd_tree.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace sortlast {
 
-KdTree KdTree::build(const Dims3& dims, int count, const Vec3d& spacing) {
+KdTree KdTree::build(const Dims3& dims, int count, const Vec3d& spacing, const Vec3d& rays_along) {
   if (count < 1) throw std::invalid_argument("k-d tree needs at least one brick");
   KdTree tree;
   Box3 all;
   for (int a = 0; a < 3; ++a) all.hi[a] = std::max<std::int64_t>(0, dims[a] - 1);
   tree.nodes_.reserve(static_cast<std::size_t>(2 * count));
-  tree.grow(all, count, spacing);
+  tree.grow(all, count, spacing, rays_along);
   return tree;
 }
 
-int KdTree::grow(const Box3& box, int count, const Vec3d& spacing) {
+int KdTree::grow(const Box3& box, int count, const Vec3d& spacing, const Vec3d& rays_along) {
   const int index = static_cast<int>(nodes_.size());
   nodes_.push_back(KdNode{box});
   if (count == 1) {
@@ -22,14 +23,17 @@ int KdTree::grow(const Box3& box, int count, const Vec3d& spacing) {
     bricks_.push_back(index);
     return index;
   }
-  int axis = 0;
-  double longest = -1;
+  double length[3], longest = 0;
   for (int a = 0; a < 3; ++a) {
-    const double len = static_cast<double>(box.hi[a] - box.lo[a]) * spacing[a];
-    if (len > longest) {
-      longest = len;
+    length[a] = static_cast<double>(box.hi[a] - box.lo[a]) * spacing[a];
+    longest = std::max(longest, length[a]);
+  }
+  int axis = -1;
+  for (int a = 0; a < 3; ++a) {
+    if (length[a] < 0.5 * longest) continue;
+    if (axis < 0 || rays_along[a] < rays_along[axis] - 1e-9 ||
+        (rays_along[a] <= rays_along[axis] + 1e-9 && length[a] > length[axis]))
       axis = a;
-    }
   }
   const int low_count = count / 2;
   const std::int64_t len = std::max<std::int64_t>(0, box.hi[axis] - box.lo[axis]);
@@ -38,8 +42,8 @@ int KdTree::grow(const Box3& box, int count, const Vec3d& spacing) {
   Box3 low = box, high = box;
   low.hi[axis] = split;
   high.lo[axis] = split;
-  const int l = grow(low, low_count, spacing);
-  const int h = grow(high, count - low_count, spacing);
+  const int l = grow(low, low_count, spacing, rays_along);
+  const int h = grow(high, count - low_count, spacing, rays_along);
   KdNode& node = nodes_[static_cast<std::size_t>(index)];
   node.axis = axis;
   node.split = split;

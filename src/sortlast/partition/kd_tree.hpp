@@ -32,11 +32,17 @@ struct KdNode {
 
 class KdTree {
  public:
-  // Recursive bisection of the cells [0, dims-1) into `count` >= 1 bricks: each node splits its
-  // physically longest axis (lengths times `spacing`; ties to the lower axis), giving the low child
+  // Recursive bisection of the cells [0, dims-1) into `count` >= 1 bricks, giving the low child
   // floor(count/2) bricks and a share of the cells proportional to that. Bricks are numbered
   // left to right (low child first). Throws std::invalid_argument when count < 1.
-  static KdTree build(const Dims3& dims, int count, const Vec3d& spacing = {1, 1, 1});
+  //
+  // Each node splits, among its axes at least half as long as its physically longest (lengths
+  // times `spacing`), the one that the frames' rays run along least: `rays_along[a]` is the
+  // largest |component a| of their unit directions. A plane that no ray crosses keeps every ray
+  // in one brick, so no rank casts, and composites, what another's brick hides. Ties, and
+  // rays_along all zero (no views known), go to the longest axis, then to the lower one.
+  static KdTree build(const Dims3& dims, int count, const Vec3d& spacing = {1, 1, 1},
+                      const Vec3d& rays_along = {0, 0, 0});
 
   // The bricks (by index, numbered as above), all nodes (root first), and the root node.
   int brick_count() const { return static_cast<int>(bricks_.size()); }
@@ -54,7 +60,7 @@ class KdTree {
   std::vector<int> order_for_eye(const Vec3d& eye) const;
 
  private:
-  int grow(const Box3& box, int count, const Vec3d& spacing);
+  int grow(const Box3& box, int count, const Vec3d& spacing, const Vec3d& rays_along);
   std::vector<KdNode> nodes_;
   std::vector<int> bricks_;  // brick index -> node index
 };

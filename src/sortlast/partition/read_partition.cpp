@@ -147,7 +147,7 @@ Partition read_partition(Communicator& comm, const VolumeRequest& request, const
   part.info.dims = source.dims();
   part.info.spacing = source.spacing();
   part.info.source = source.source;
-  part.tree = KdTree::build(part.info.dims, comm.size(), part.info.spacing);
+  part.tree = KdTree::build(part.info.dims, comm.size(), part.info.spacing, options.rays_along);
   Brick& b = part.brick;
   b.owned = part.tree.brick(comm.rank());
   const Box3 s = stored_voxels(b.owned, part.info.dims, options.ghost);

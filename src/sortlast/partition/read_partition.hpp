@@ -17,6 +17,9 @@ struct ReadOptions {
   // planes at once (at least one plane), sending each rank its part of every slab as it passes.
   std::int64_t window_bytes = std::int64_t{16} << 20;
   std::int64_t chunk_bytes = std::int64_t{1} << 20;  // compressed input read at once
+  // How far the frames' rays run along each axis (rays_along in render/camera.hpp), for the
+  // k-d tree to cut planes they cross least (KdTree::build); all zero: the longest axis.
+  Vec3d rays_along{0, 0, 0};
 };
 
 // Collective over `comm`. Every rank resolves `request` (reading only headers), builds the same

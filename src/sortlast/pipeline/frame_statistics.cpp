@@ -120,6 +120,9 @@ nlohmann::json render_statistics_json(const RunRecord& run) {
   json["t_composite_wall"] = one_frame ? run.t_composite : frames["frame_summary"]["median_t_composite"].get<double>();
   json["threads"] = run.subimages.empty() ? 1 : static_cast<int>(run.subimages.front().threads);
   json["renderer"] = run.renderer;
+  // The k-d tree's first cut (none for one brick): x, y or z.
+  const int first_axis = part.tree.root().axis;
+  json["kd_first_axis"] = first_axis < 0 ? "none" : std::string(1, "xyz"[first_axis]);
   // The last frame's balance between ranks: the slowest rank's render time over the mean.
   double t_render_sum = 0;
   for (const SubimageStats& s : run.subimages) t_render_sum += s.t_render;

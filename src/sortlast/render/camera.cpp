@@ -114,16 +114,29 @@ Camera perspective_camera(const Vec3d& eye, const Vec3d& target, const Vec3d& up
   return c;
 }
 
+Vec3d view_forward(const ViewSpec& view) {
+  const double az = view.azimuth * std::numbers::pi / 180.0;
+  const double el = view.elevation * std::numbers::pi / 180.0;
+  return {-std::sin(az) * std::cos(el), -std::cos(az) * std::cos(el), -std::sin(el)};
+}
+
+Vec3d rays_along(std::span<const ViewSpec> views) {
+  Vec3d along{0, 0, 0};
+  for (const ViewSpec& v : views) {
+    const Vec3d d = view_forward(v);
+    for (int a = 0; a < 3; ++a) along[a] = std::max(along[a], std::fabs(d[a]));
+  }
+  return along;
+}
+
 Camera make_camera(const ViewSpec& view, const VolumeFrame& frame, std::int64_t width,
                    std::int64_t height) {
   if (!(view.zoom > 0) || !std::isfinite(view.zoom)) throw std::invalid_argument("--zoom must be a positive number");
   if (!std::isfinite(view.azimuth) || !std::isfinite(view.elevation))
     throw std::invalid_argument("--azimuth and --elevation must be finite");
-  const double az = view.azimuth * std::numbers::pi / 180.0;
-  const double el = view.elevation * std::numbers::pi / 180.0;
   // The eye sits at `toward_eye` from the centre and looks back at it.
-  const Vec3d toward_eye{std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), std::sin(el)};
-  const Vec3d forward = -1.0 * toward_eye;
+  const Vec3d forward = view_forward(view);
+  const Vec3d toward_eye = -1.0 * forward;
   const double r = std::max(frame.radius(), 1e-6);
   const double aspect = static_cast<double>(height) / static_cast<double>(width);
   // Fit the projected corners of the domain (with a 2% margin) into the image at zoom 1.

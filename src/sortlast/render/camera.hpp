@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 
 #include "sortlast/volume/volume.hpp"
 
@@ -65,6 +66,14 @@ struct ViewSpec {
   double azimuth = 0, elevation = 0, zoom = 1;
   bool perspective = false;
 };
+// The unit direction the eye of `view` looks along (physical axes, the volume's), as make_camera
+// places it; for a perspective view, the direction of the central ray.
+Vec3d view_forward(const ViewSpec& view);
+
+// The largest |component| on each axis of view_forward over `views`: how far their rays run
+// along each axis, for KdTree::build (the perspective rays' spread about the centre is left out).
+Vec3d rays_along(std::span<const ViewSpec> views);
+
 Camera make_camera(const ViewSpec& view, const VolumeFrame& frame, std::int64_t width,
                    std::int64_t height);
 

@@ -134,7 +134,9 @@ class Session {
     settings.method = options_.method;
     settings.threads = options_.threads;
     error = attempt([&] {
-      renderer_.emplace(base_, api::VolumeSource{options_.volume, options_.data_dir}, settings);
+      // The page orbits about z (a horizontal drag turns the azimuth), mostly within 30 degrees
+      // of elevation: the bricks are cut for that.
+      renderer_.emplace(base_, api::VolumeSource{options_.volume, options_.data_dir, {1, 1, 0.5}}, settings);
       histogram_ = renderer_->histogram(options_.histogram_bins);
     });
     if (any_rank_failed(*comm_, error)) return false;
