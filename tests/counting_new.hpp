@@ -8,6 +8,11 @@
 #include <cstdlib>
 #include <new>
 
+// The replacements pair malloc with free throughout, but GCC (at -O1, in the sanitizer build)
+// inlines them and then sees a free of what `new` returned: the warning is wrong here, for the
+// whole test program that includes this.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
 namespace sortlast::test {
 
 inline std::atomic<bool> counting{false};
