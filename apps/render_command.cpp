@@ -387,8 +387,11 @@ int run(Communicator& comm, const RenderArgs& args) {
   Partition part;
   error = attempt([&] {
     // The k-d tree cuts the planes this run's rays cross least (an orbit about z: the z axis).
+    // The views repeat after a whole turn of azimuth, so one turn's frames stand for them all.
+    const double turn = orbit == 0 ? 1.0 : std::ceil(360.0 / std::fabs(orbit)) + 1.0;
+    const std::int64_t distinct = turn < static_cast<double>(args.frames) ? static_cast<std::int64_t>(turn) : args.frames;
     std::vector<ViewSpec> views;
-    for (std::int64_t f = 0; f < std::min<std::int64_t>(args.frames, 3600); ++f)
+    for (std::int64_t f = 0; f < distinct; ++f)
       views.push_back({args.azimuth + static_cast<double>(f) * orbit, args.elevation, args.zoom, args.perspective});
     ReadOptions read_options;
     if (args.split == "views") read_options.rays_along = rays_along(views);

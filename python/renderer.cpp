@@ -200,13 +200,10 @@ PYBIND11_MODULE(_render, m) {
                           "this one is " + std::string(py::str(image.dtype())) + " of shape " +
                           std::string(py::str(py::tuple(py::cast(std::vector<py::ssize_t>(
                               image.shape(), image.shape() + image.ndim()))))));
-        sl::RenderedFrame frame;
-        frame.height = image.shape(0);
-        frame.width = image.shape(1);
-        frame.pixels = {static_cast<const float*>(image.data()), static_cast<std::size_t>(image.size())};
-        frame.region = {0, 0, frame.width, frame.height, 0, 1};
+        const auto* rgba = static_cast<const float*>(image.data());
+        const std::int64_t height = image.shape(0), width = image.shape(1);
         py::gil_scoped_release unlocked;
-        sl::write_png(path, frame);
+        sl::write_png(path, rgba, width, height);
       },
       py::arg("path"), py::arg("image"));
 }

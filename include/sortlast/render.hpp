@@ -178,5 +178,8 @@ class Renderer {
 // written whole or not at all (a temporary file renamed). Not collective. Throws Error naming
 // the file for a frame without its whole image or a file that cannot be written.
 void write_png(const std::string& path, const RenderedFrame& frame);
+// The same for a whole width x height image of premultiplied RGBA floats (row 0 at the top),
+// such as sl_render's `out` or a NumPy array of render()'s.
+void write_png(const std::string& path, const float* rgba, std::int64_t width, std::int64_t height);
 
 }  // namespace sortlast::api

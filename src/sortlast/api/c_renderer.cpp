@@ -145,12 +145,7 @@ int sl_renderer_write_png(sl_renderer* r, const char* path, const float* rgba) {
   return guarded(r, [&] {
     if (path == nullptr) throw sl::Error("sl_renderer_write_png: the path is NULL");
     if (rgba == nullptr) throw sl::Error("sl_renderer_write_png: the pixels are NULL");
-    sl::RenderedFrame frame;
-    frame.width = r->renderer.width();
-    frame.height = r->renderer.height();
-    frame.pixels = {rgba, static_cast<std::size_t>(frame.width * frame.height * 4)};
-    frame.region = {0, 0, frame.width, frame.height, 0, 1};
-    sl::write_png(path, frame);
+    sl::write_png(path, rgba, r->renderer.width(), r->renderer.height());
   });
 }
 

@@ -450,10 +450,17 @@ void write_png(const std::string& path, const RenderedFrame& frame) {
       !whole)
     throw Error("cannot write " + path + ": the frame holds no whole image (it is on the root alone, and not kept "
                 "distributed)");
-  const std::span<const RGBA32> image(reinterpret_cast<const RGBA32*>(frame.pixels.data()), pixels);
+  write_png(path, frame.pixels.data(), frame.width, frame.height);
+}
+
+void write_png(const std::string& path, const float* rgba, std::int64_t width, std::int64_t height) {
+  if (rgba == nullptr) throw Error("cannot write " + path + ": the pixels are NULL");
+  if (width <= 0 || height <= 0) throw Error("cannot write " + path + ": an image of no pixels");
+  const auto pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  const std::span<const RGBA32> image(reinterpret_cast<const RGBA32*>(rgba), pixels);
   try {
     const std::vector<std::uint8_t> rgb = display_rgb(image);
-    sortlast::write_png(path, frame.width, frame.height, 3, rgb.data());
+    sortlast::write_png(path, width, height, 3, rgb.data());
   } catch (const std::bad_alloc&) {
     throw;
   } catch (const std::exception& e) {
