@@ -39,6 +39,19 @@ using VI = hn::Vec<DI>;
 using MF = hn::Mask<DF>;
 using MI = hn::Mask<DI>;
 
+// Float lanes truncated to int32, for values known to be in range (positions inside the
+// brick or a few steps past it, table indices): x86's conversion alone, without the
+// saturation of lanes out of range that ConvertTo adds (four more instructions each).
+HWY_INLINE VI truncate_in_range(VF v) {
+#if HWY_TARGET == HWY_AVX2
+  return VI{_mm256_cvttps_epi32(v.raw)};
+#elif HWY_TARGET == HWY_SSE4 || HWY_TARGET == HWY_SSSE3
+  return VI{_mm_cvttps_epi32(v.raw)};
+#else
+  return hn::ConvertTo(DI(), v);
+#endif
+}
+
 // Voxels i and i + 1 of every lane as floats (i + 1 must be a stored voxel): one 32-bit gather
 // for 8- and 16-bit voxels, two for floats. `last4` is the voxel count minus 4, where the
 // 4-byte words of 8-bit voxels start at the latest.
@@ -180,7 +193,7 @@ HWY_INLINE void locate_lanes(const BrickLanes& bl, const VF q[3], Packet& p) {
   const DF df;
   const DI di;
   for (int a = 0; a < 3; ++a) {
-    p.cell[a] = hn::Min(hn::Max(hn::ConvertTo(di, q[a]), hn::Zero(di)), bl.max_cell[a]);
+    p.cell[a] = hn::Min(hn::Max(truncate_in_range(q[a]), hn::Zero(di)), bl.max_cell[a]);
     p.f[a] = hn::Sub(q[a], hn::ConvertTo(df, p.cell[a]));
   }
   p.base = hn::Add(p.cell[0], hn::Add(hn::Mul(p.cell[1], hn::Set(di, bl.nx)), hn::Mul(p.cell[2], hn::Set(di, bl.nxy))));
@@ -369,7 +382,6 @@ HWY_INLINE void corner_gradients(const View& view, const BrickLanes& bl, const T
 HWY_INLINE void shade_lanes(const View& view, const Packet& p, const VF g[8][3], float units, const VF l[3], VF& r,
                             VF& gr, VF& b) {
   const DF df;
-  const DI di;
   const VF fx = p.f[0], fy = p.f[1], fz = p.f[2];
   VF gv[3];
   for (int ch = 0; ch < 3; ++ch) {
@@ -386,13 +398,17 @@ HWY_INLINE void shade_lanes(const View& view, const Packet& p, const VF g[8][3],
   const VF len2 = hn::Add(hn::Add(hn::Mul(gv[0], gv[0]), hn::Mul(gv[1], gv[1])), hn::Mul(gv[2], gv[2]));
   const MF lit = hn::Gt(len2, hn::Set(df, 1e-12f));
   const VF dot = hn::Add(hn::Add(hn::Mul(gv[0], l[0]), hn::Mul(gv[1], l[1])), hn::Mul(gv[2], l[2]));
-  const VF ndotl = hn::IfThenElseZero(lit, hn::Div(hn::Abs(dot), hn::Sqrt(len2)));
+  // 1 / |gradient|: the approximate reciprocal square root and one Newton step (about 23 bits),
+  // in place of a square root and a division, whose latencies the lanes' colours waited for.
+  const VF y = hn::ApproximateReciprocalSqrt(len2);
+  const VF inv_len = hn::Mul(y, hn::NegMulAdd(hn::Mul(hn::Set(df, 0.5f), len2), hn::Mul(y, y), hn::Set(df, 1.5f)));
+  const VF ndotl = hn::IfThenElseZero(lit, hn::Mul(hn::Abs(dot), inv_len));
   const VF one = hn::Set(df, 1.0f);
   const VF factor = hn::IfThenElse(lit, hn::Add(hn::Set(df, light.ambient), hn::Mul(hn::Set(df, light.diffuse), ndotl)),
                                    hn::Set(df, light.ambient + light.diffuse));
-  const VI si = hn::ConvertTo(
-      di, hn::Add(hn::Mul(hn::Min(ndotl, one), hn::Set(df, static_cast<float>(Lighting::kSpecularEntries - 1))),
-                  hn::Set(df, 0.5f)));
+  const VI si = truncate_in_range(
+      hn::Add(hn::Mul(hn::Min(ndotl, one), hn::Set(df, static_cast<float>(Lighting::kSpecularEntries - 1))),
+              hn::Set(df, 0.5f)));
   const VF spec = hn::IfThenElseZero(lit, hn::GatherIndex(df, light.specular.data(), si));
   r = hn::Min(one, hn::Add(hn::Mul(r, factor), spec));
   gr = hn::Min(one, hn::Add(hn::Mul(gr, factor), spec));
@@ -438,7 +454,7 @@ struct PacketBlocks {
     const VF inv_block = hn::Set(df, 1.0f / static_cast<float>(kBlock));
     VI b[3];
     for (int a = 0; a < 3; ++a)
-      b[a] = hn::Min(hn::Max(hn::ConvertTo(di, hn::Mul(own[a], inv_block)), hn::Zero(di)), max_block[a]);
+      b[a] = hn::Min(hn::Max(truncate_in_range(hn::Mul(own[a], inv_block)), hn::Zero(di)), max_block[a]);
     const VI index = hn::Add(b[0], hn::Add(hn::Mul(b[1], n0), hn::Mul(b[2], n01)));
     return load_byte(distance, index, last4);
   }
@@ -452,12 +468,44 @@ struct PacketBlocks {
   std::int32_t n[2] = {0, 0}, max[3] = {0, 0, 0};
 };
 
+// Products over the lanes of a vector, lane 0 first: inclusive(x) holds x_0 * ... * x_j in
+// lane j, exclusive(y) the lane before's value of y and 1 in lane 0. log2(lanes) steps of a lane
+// shift and a multiplication.
+struct LaneScan {
+  static constexpr std::size_t kMaxSteps = 8;  // enough for 256 lanes
+  std::size_t steps = 0;
+  decltype(hn::IndicesFromVec(DF(), hn::Zero(DI()))) from[kMaxSteps];  // lane j takes lane j - 2^s (0 below)
+  MF head[kMaxSteps];               // lanes j < 2^s, which take 1
+
+  LaneScan() {
+    const DF df;
+    const DI di;
+    const VI iota = hn::Iota(di, 0);
+    for (std::size_t s = 1; s < hn::Lanes(df) && steps < kMaxSteps; s *= 2, ++steps) {
+      const VI shift = hn::Set(di, static_cast<std::int32_t>(s));
+      from[steps] = hn::IndicesFromVec(df, hn::Max(hn::Sub(iota, shift), hn::Zero(di)));
+      head[steps] = hn::RebindMask(df, hn::Lt(iota, shift));
+    }
+  }
+
+  VF inclusive(VF x) const {
+    const VF one = hn::Set(DF(), 1.0f);
+    for (std::size_t s = 0; s < steps; ++s) x = hn::Mul(x, hn::IfThenElse(head[s], one, hn::TableLookupLanes(x, from[s])));
+    return x;
+  }
+
+  VF exclusive(VF y) const {
+    if (steps == 0) return hn::Set(DF(), 1.0f);
+    return hn::IfThenElse(head[0], hn::Set(DF(), 1.0f), hn::TableLookupLanes(y, from[0]));
+  }
+};
+
 // The SIMD renderer's tile loop on voxels of type T. Per ray: the scalar renderer's interval;
 // then packets of Lanes(DF) consecutive lattice samples: the block test of every lane (a
 // packet wholly in transparent blocks is skipped, and where it lies deep in empty space the
 // scalar block skipper jumps the cube around it), the sample step, the transfer lookup, the
-// shade step where a lane is visible, and the accumulate step over the lanes in order, which
-// stops at the scalar renderer's termination sample.
+// shade step where a lane is visible, and the accumulate step across the lanes (a product
+// scan), which stops at the scalar renderer's termination sample.
 template <bool Shade, StoredVoxel T>
 void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGBA32>& image, Counts& counts) {
   const DF df;
@@ -478,7 +526,9 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
   const float t_stop = 1.0f - view.termination;  // the transmittance at which a ray stops
   VF stored_from_owned[3];  // own_lo - origin: 0, or 1 where a ghost layer is stored below
   for (int a = 0; a < 3; ++a) stored_from_owned[a] = hn::Set(df, static_cast<float>(view.own_lo[a] - view.org[a]));
-  HWY_ALIGN float a_lane[kMax], r_lane[kMax], g_lane[kMax], b_lane[kMax];
+  const LaneScan scan;
+  const VF one = hn::Set(df, 1.0f);
+  HWY_ALIGN float a_lane[kMax];
   HWY_ALIGN std::int32_t entry_lane[kMax];
   Counts n;
   for (std::int64_t py = tile.y0; py < tile.y1; ++py) {
@@ -531,7 +581,8 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
         }
         return std::max(after_packet, resume);
       };
-      float cr = 0, cg = 0, cb = 0, t = 1;  // colour so far and the transmittance left
+      float t = 1;  // the transmittance left
+      VF acc_r = zero, acc_g = zero, acc_b = zero;  // colour so far, per lane
       for (std::int64_t first = ray.k_begin; first <= ray.k_end;) {
         const auto live = static_cast<std::size_t>(std::min<std::int64_t>(static_cast<std::int64_t>(lanes), ray.k_end - first + 1));
         const std::int64_t after = first + static_cast<std::int64_t>(live);
@@ -580,7 +631,7 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
         // The transfer lookup: Table::index on every lane, then the opacities.
         VF at = hn::Add(hn::Mul(hn::Sub(p.value, vmin), scale), half);
         at = hn::Min(hn::IfThenElseZero(hn::Gt(at, zero), at), last_entry);
-        const VI entry = hn::ConvertTo(di, at);
+        const VI entry = truncate_in_range(at);
         // Entry e is (alpha, r, g, b) at 4 e of the table: on AVX2 one 16-byte load a lane,
         // elsewhere the pairs (alpha, r) and (g, b) gathered, the second only when a lane shows.
         VF alpha, r, g, b;
@@ -623,37 +674,41 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
         }
         // Lanes that are not visible add nothing (their colours are zeroed too: a NaN voxel's
         // gradient would make them NaN).
-        hn::Store(hn::IfThenElseZero(visible, alpha), df, a_lane);
-        hn::Store(hn::IfThenElseZero(visible, r), df, r_lane);
-        hn::Store(hn::IfThenElseZero(visible, g), df, g_lane);
-        hn::Store(hn::IfThenElseZero(visible, b), df, b_lane);
-        hn::Store(entry, di, entry_lane);
-        // The accumulate step, front to back, lane by lane: the ray's transmittance `t`
-        // carried from sample to sample (one fused multiply-add of latency a sample, no branch
-        // on a lane's opacity: a transparent lane adds nothing), and one test a lane for the
-        // termination sample. Its rounding differs from the scalar renderer's running opacity by
-        // far less than the tolerance of 1/255.
+        VF av = hn::IfThenElseZero(visible, alpha);
+        r = hn::IfThenElseZero(visible, r);
+        g = hn::IfThenElseZero(visible, g);
+        b = hn::IfThenElseZero(visible, b);
+        // The ray's last owned sample weighs only the part of its step inside the brick.
         if (ray.k_last >= first && ray.k_last < after) {
           const auto j = static_cast<std::size_t>(ray.k_last - first);
-          if (a_lane[j] > 0.0f)
+          hn::Store(av, df, a_lane);
+          hn::Store(entry, di, entry_lane);
+          if (a_lane[j] > 0.0f) {
             a_lane[j] = partial_step_alpha(table.kappa[static_cast<std::size_t>(entry_lane[j])],
                                            ray.t_exit - (ray.t0 + static_cast<double>(ray.k_last) * view.dt));
-        }
-        std::size_t end = live;  // lanes up to the termination sample
-        bool terminated = false;
-        for (std::size_t j = 0; j < live; ++j) {
-          const float w = t * a_lane[j];
-          cr += w * r_lane[j];
-          cg += w * g_lane[j];
-          cb += w * b_lane[j];
-          t -= w;
-          if (t <= t_stop) {
-            end = j + 1;
-            terminated = true;
-            break;
+            av = hn::Load(df, a_lane);
           }
         }
+        // The accumulate step, front to back, across the lanes at once: lane j's sample weighs
+        // t * alpha_j * prod_{i<j} (1 - alpha_i), and the transmittance after it is
+        // t * prod_{i<=j} (1 - alpha_i), a product scan over the lanes that does not wait for
+        // the previous packet (only the final multiplication by t does). The ray stops at the
+        // first lane whose transmittance after it reaches t_stop, as the scalar renderer does;
+        // its colour is summed per lane and reduced once at the ray's end. The rounding differs
+        // from the scalar renderer's running opacity by far less than the tolerance of 1/255.
+        const VF after_lane = scan.inclusive(hn::Sub(one, av));
+        const VF t_now = hn::Set(df, t);
+        const VF t_after = hn::Mul(t_now, after_lane);
+        const MF stops = hn::And(hn::FirstN(df, live), hn::Le(t_after, hn::Set(df, t_stop)));
+        const intptr_t stop_lane = hn::FindFirstTrue(df, stops);
+        const bool terminated = stop_lane >= 0;
+        const std::size_t end = terminated ? static_cast<std::size_t>(stop_lane) + 1 : live;  // lanes up to the termination sample
         const MF done = hn::FirstN(df, end);
+        const VF weight = hn::IfThenElseZero(done, hn::Mul(hn::Mul(t_now, scan.exclusive(after_lane)), av));
+        acc_r = hn::MulAdd(weight, r, acc_r);
+        acc_g = hn::MulAdd(weight, g, acc_g);
+        acc_b = hn::MulAdd(weight, b, acc_b);
+        t = hn::ExtractLane(t_after, end - 1);
         n.shaded += static_cast<std::int64_t>(hn::CountTrue(df, hn::And(visible, done)));
         const auto taken_count = static_cast<std::int64_t>(hn::CountTrue(df, hn::And(taken, done)));
         n.samples += taken_count;
@@ -664,7 +719,9 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
         }
         first = after;
       }
-      if (t < 1.0f) row[px] = RGBA32{{cr, cg, cb, 1.0f - t}};
+      if (t < 1.0f)
+        row[px] = RGBA32{{hn::GetLane(hn::SumOfLanes(df, acc_r)), hn::GetLane(hn::SumOfLanes(df, acc_g)),
+                          hn::GetLane(hn::SumOfLanes(df, acc_b)), 1.0f - t}};
     }
   }
   counts += n;
