@@ -358,6 +358,37 @@ def drag_through_devtools(driver, js, seconds):
     mouse("mouseReleased", clickCount=1, buttons=0)
 
 
+def drag_in_page(driver, seconds):
+    """The same drag as drag_through_devtools, made by a script in the page: pointer events
+    dispatched at 60 a second from a timer, so that neither WebDriver nor DevTools carries a
+    message during the drag (here the driver, its DevTools calls and this script took about a
+    fifth of the machine's two cores, which the ranks then lacked). The page's handlers see the
+    same events; only the browser's hit testing of real input is left out."""
+    driver.set_script_timeout(seconds + 30)
+    driver.execute_async_script("""
+        const [seconds, done] = arguments;
+        const view = document.getElementById('view');
+        const r = view.getBoundingClientRect();
+        let x = r.left + r.width / 2, y = r.top + r.height / 2, tick = 0;
+        const fire = (type, buttons) => view.dispatchEvent(new PointerEvent(type, {
+            clientX: x, clientY: y, buttons, button: 0, pointerId: 1, pointerType: 'mouse', isPrimary: true,
+            bubbles: true}));
+        fire('pointerdown', 1);
+        const start = performance.now();
+        const timer = setInterval(() => {
+            if (performance.now() - start >= seconds * 1000) {
+                clearInterval(timer);
+                fire('pointerup', 0);
+                done();
+                return;
+            }
+            tick += 1;
+            x += Math.floor(tick / 60) % 2 === 0 ? 3 : -3;  // a second one way, a second back
+            y += Math.floor(tick / 120) % 2 === 0 ? 1 : -1;
+            fire('pointermove', 1);
+        }, 1000 / 60);""", seconds)
+
+
 def wait_for_full_frame_after(js, frames, what):
     wait_for(lambda: js("return sortlastView.frames") > frames and js("return sortlastView.lastFrame.format") == "png",
              what, timeout=60)
@@ -380,9 +411,10 @@ def main():
     parser.add_argument("--size", type=int, default=512, help="the page's full image size (sortlast view --size)")
     parser.add_argument("--drag-seconds", type=float, default=0.6,
                         help="how long the orbit drag lasts (the benchmark of issue 21 drags for 3 s)")
-    parser.add_argument("--drag-input", choices=("actions", "cdp"), default="actions",
-                        help="how the drag is made: WebDriver's actions (about 3 moves a second here) or "
-                             "DevTools' input events at 60 a second (the benchmark)")
+    parser.add_argument("--drag-input", choices=("actions", "cdp", "page"), default="actions",
+                        help="how the drag is made: WebDriver's actions (about 3 moves a second here), "
+                             "DevTools' input events at 60 a second (the benchmark), or pointer events at 60 a "
+                             "second dispatched by a script in the page (the benchmark without the driver's load)")
     parser.add_argument("--preview", choices=("auto", "0.5", "0.25"), default="auto",
                         help="the page's resolution while moving: auto (about 10 previews a second), half, quarter")
     parser.add_argument("--rank-wrapper", metavar="FOLDER")
@@ -456,6 +488,8 @@ def run_page(args, ranks, url, ActionChains, By):
     driver.execute_script("document.getElementById('preview').value = arguments[0]", args.preview)
     if args.drag_input == "cdp":
         drag_through_devtools(driver, js, args.drag_seconds)
+    elif args.drag_input == "page":
+        drag_in_page(driver, args.drag_seconds)
     else:
         chain = ActionChains(driver).click_and_hold(view)
         steps = max(12, round(args.drag_seconds / 0.05))  # one move each 50 ms

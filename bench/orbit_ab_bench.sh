@@ -1,0 +1,34 @@
+#!/bin/bash
+# Issue 18's orbits (CT head, ct-skin, 768², 36 frames, PNG files written) with two builds of
+# sortlast taking turns over ROUNDS rounds, so that the machine's drift falls on both alike:
+# P = 2 with one thread a rank (each bound to a core, Open MPI's default), and one rank of two
+# threads (--bind-to none). Writes OUT/rR_pP_NAME.json and prints the frames per second.
+#   bench/orbit_ab_bench.sh OUT ROUNDS NAME_A=BINARY_A NAME_B=BINARY_B
+# Copy the binaries aside first (cp build/bin/sortlast /tmp/sortlast-new), so that a rebuild
+# cannot change them mid-run.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+out=$1
+rounds=$2
+shift 2
+mpirun=(mpirun --oversubscribe)
+[ "$(id -u)" = 0 ] && mpirun+=(--allow-run-as-root)
+mkdir -p "$out"
+frames=$(mktemp -d)
+trap 'rm -rf "$frames"' EXIT
+echo "load average at the start: $(cut -d' ' -f1-3 /proc/loadavg)"
+for round in $(seq 1 "$rounds"); do
+  for cfg in "2 1 core" "1 2 none"; do
+    read -r ranks threads bind <<<"$cfg"
+    for build in "$@"; do
+      name=${build%%=*}
+      binary=${build#*=}
+      "${mpirun[@]}" --bind-to "$bind" -n "$ranks" "$binary" render --data-dir "$root/data" \
+        --volume ct-head --transfer ct-skin --frames 36 --size 768 --threads "$threads" \
+        --out "$frames/f.png" --stats "$out/r${round}_p${ranks}_${name}.json" --quiet
+      python3 -c "import json,sys; d=json.load(open(sys.argv[1])); s=d['frame_summary']; print(sys.argv[2], round(s['frames_per_second'], 2), 'median t_render', round(s['median_t_render'] * 1000), 'ms')" \
+        "$out/r${round}_p${ranks}_${name}.json" "round $round P=$ranks threads=$threads $name: frames/s"
+    done
+  done
+done
+echo "load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
