@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
+#include <cstdio>
 #include <exception>
 #include <filesystem>
 #include <functional>
@@ -11,12 +12,26 @@
 #include <vector>
 
 #include "sortlast/comm/communicator.hpp"
+#include "sortlast/render/threads.hpp"
 
 namespace sortlast::app {
 
 // Runs a parsed subcommand on every rank; returns the process exit code.
 using CommandRunner = std::function<int(Communicator&)>;
 
+
+// Prints one warning, from rank 0, when `threads` ray-casting threads exceed the cores the
+// launcher left some rank (Open MPI binds each of up to two ranks to one core): they share them
+// and run no faster. Collective.
+inline void warn_if_threads_exceed_cores(Communicator& comm, int threads, const char* command) {
+  const int cores = available_cores();
+  const std::int64_t crowded = comm.max(std::int64_t{threads > cores ? 1 : 0});
+  if (crowded != 0 && comm.rank() == 0)
+    std::fprintf(stderr,
+                 "%s: warning: --threads %d on a rank bound to fewer cores (rank 0 has %d): the threads share "
+                 "them; with mpirun, --bind-to none (or --map-by slot:PE=N) gives each rank its cores\n",
+                 command, threads, cores);
+}
 
 // "" when `path` is empty or its folder exists; otherwise the error line naming `option`.
 inline std::string check_output_folder(const std::string& path, const char* option) {

@@ -427,15 +427,7 @@ int run(Communicator& comm, const RenderArgs& args) {
   render_options.renderer = parse_renderer(args.renderer);
   render_options.voxel_records = !args.compact_memory;
   render_options.threads = args.threads_given ? args.threads : default_render_threads(ranks_on_this_node());
-  // More threads than the cores the launcher left a rank (Open MPI binds each of up to two
-  // ranks to one core) share them and run no faster: one warning, from rank 0, for all.
-  const int cores = available_cores();
-  const std::int64_t crowded = comm.max(std::int64_t{render_options.threads > cores ? 1 : 0});
-  if (crowded != 0 && comm.rank() == 0)
-    std::fprintf(stderr,
-                 "sortlast render: warning: --threads %d on a rank bound to fewer cores (rank 0 has %d): the "
-                 "threads share them; with mpirun, --bind-to none (or --map-by slot:PE=N) gives each rank its cores\n",
-                 render_options.threads, cores);
+  warn_if_threads_exceed_cores(comm, render_options.threads, "sortlast render");
   const FramePlan plan{method, format, options, png_paths, npy_paths, orbit};
   const SceneBricks bricks(std::move(part));
   return visit_format(format, [&](auto pixel) {

@@ -46,6 +46,7 @@ int run(Communicator& comm, ViewArgs args) {
     args.session.height = h;
   });
   if (any_rank_failed(comm, error)) return 1;
+  if (args.session.threads > 0) warn_if_threads_exceed_cores(comm, args.session.threads, "sortlast view");
   args.session.port = static_cast<std::uint16_t>(args.port);
   const view::StopSignals signals;
   const int code = view::run_view_session(MPI_COMM_WORLD, args.session, [&] { return signals.requested(); });

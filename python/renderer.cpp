@@ -58,8 +58,10 @@ class PyRenderer {
                                   dims, spacing, ghost},
                   std::move(settings)) {}
   // Over a named volume or a file, every rank reading its own k-d brick.
-  PyRenderer(std::int64_t comm_f, const std::string& volume, const std::string& data_dir, sl::RenderSettings settings)
-      : renderer_(MPI_Comm_f2c(static_cast<MPI_Fint>(comm_f)), sl::VolumeSource{volume, data_dir}, std::move(settings)) {}
+  PyRenderer(std::int64_t comm_f, const std::string& volume, const std::string& data_dir,
+             std::array<double, 3> rays_along, sl::RenderSettings settings)
+      : renderer_(MPI_Comm_f2c(static_cast<MPI_Fint>(comm_f)), sl::VolumeSource{volume, data_dir, rays_along},
+                  std::move(settings)) {}
 
   // One frame, collectively: an (H, W, 4) float32 array on `root`, None elsewhere.
   py::object render(double azimuth, double elevation, double zoom, bool perspective, int root) {
@@ -162,13 +164,15 @@ PYBIND11_MODULE(_render, m) {
            py::arg("comm_f"), py::arg("array"), py::arg("lo"), py::arg("hi"), py::arg("dims"), py::arg("spacing"),
            py::arg("ghost"), py::arg("width"), py::arg("height"), py::arg("transfer"), py::arg("points"),
            py::arg("method"), py::arg("threads"))
-      .def(py::init([](std::int64_t comm_f, const std::string& volume, const std::string& data_dir, std::int64_t width,
-                       std::int64_t height, std::optional<std::string> transfer,
-                       std::optional<std::vector<Point>> points, const std::string& method, int threads) {
-             return new PyRenderer(comm_f, volume, data_dir,
+      .def(py::init([](std::int64_t comm_f, const std::string& volume, const std::string& data_dir,
+                       std::array<double, 3> rays_along, std::int64_t width, std::int64_t height,
+                       std::optional<std::string> transfer, std::optional<std::vector<Point>> points,
+                       const std::string& method, int threads) {
+             return new PyRenderer(comm_f, volume, data_dir, rays_along,
                                    settings_of(width, height, transfer, points, method, threads));
            }),
-           py::arg("comm_f"), py::arg("volume"), py::arg("data_dir"), py::arg("width"), py::arg("height"),
+           py::arg("comm_f"), py::arg("volume"), py::arg("data_dir"), py::arg("rays_along"), py::arg("width"),
+           py::arg("height"),
            py::arg("transfer"), py::arg("points"), py::arg("method"), py::arg("threads"))
       .def("render", &PyRenderer::render, py::arg("azimuth"), py::arg("elevation"), py::arg("zoom"),
            py::arg("perspective"), py::arg("root"))

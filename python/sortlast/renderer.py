@@ -66,6 +66,10 @@ class Renderer:
     array also holds that many layers around the box (clipped to the volume). A C-contiguous
     array of uint8, int8, uint16, int16 or float32 is read where it is, never copied; keep it
     unchanged between update() calls. A rank with nothing passes an empty array and an empty box.
+    For a volume the ranks read, `rays_along` (x, y, z), each in [0, 1], says how far the frames'
+    rays will run along each axis (the largest |component| of the unit view directions: (1, 1,
+    0.5) for an orbit about z within 30 degrees of elevation); the k-d bricks are then cut on the
+    planes the rays cross least. Default: cut the longest axis.
     `size` is (width, height); `transfer` a preset name or a list of (value, r, g, b, opacity) in
     the volume's units. Errors raise ValueError with the same message on every rank. The image
     size, transfer function, compositing method and options and threads can be changed between
@@ -74,7 +78,7 @@ class Renderer:
     """
 
     def __init__(self, volume, comm=None, box=None, global_shape=None, spacing=None, size=(768, 768),
-                 transfer="ct-skin", method="bsbrc", threads=None, ghost=0, data_dir=None):
+                 transfer="ct-skin", method="bsbrc", threads=None, ghost=0, data_dir=None, rays_along=None):
         from . import _render
 
         self._comm = _communicator(comm)
@@ -82,9 +86,20 @@ class Renderer:
         names, points = (transfer, None) if isinstance(transfer, str) else (None, [tuple(map(float, p)) for p in transfer])
         threads = 0 if threads is None else int(threads)
         if isinstance(volume, str):
-            self._core = _render.Renderer(self._comm.py2f(), volume, data_dir or "", width, height, names, points,
-                                          method, threads)
+            along = (0.0, 0.0, 0.0) if rays_along is None else rays_along
+            error = None
+            try:
+                along = tuple(float(v) for v in along)
+            except (TypeError, ValueError):
+                error = f"rays_along must be 3 numbers in [0, 1], not {rays_along!r}"
+            if error is None and len(along) != 3:
+                error = f"rays_along must be 3 numbers in [0, 1], not {len(along)}"
+            _agreed(self._comm, error)
+            self._core = _render.Renderer(self._comm.py2f(), volume, data_dir or "", along, width, height, names,
+                                          points, method, threads)
             return
+        _agreed(self._comm, None if rays_along is None else
+                "rays_along is for a volume the ranks read (a name or a path); bricks of arrays are cut already")
         import numpy as np
 
         array = volume

@@ -236,3 +236,36 @@ def test_bad_settings_are_refused_on_every_rank():
     image = r.render()
     if rank == 0:
         assert image.shape == (SIZE[1], SIZE[0], 4) and image[..., 3].max() > 0.1
+
+
+def test_bricks_cut_for_the_rays_give_the_same_frame(nrrd_path):
+    """rays_along changes which planes the k-d bricks are cut on, not the frame (within 1/255)."""
+    frames = [sortlast.Renderer(nrrd_path, size=SIZE, transfer=TRANSFER, threads=1, rays_along=along).render(azimuth=90)
+              for along in (None, (1, 1, 0.5), (0, 0, 1))]
+    if WORLD.Get_rank() == 0:
+        assert frames[0][..., 3].max() > 0.1
+        for other in frames[1:]:
+            assert np.abs(other - frames[0]).max() <= 1 / 255
+
+
+def test_bad_rays_along_is_refused_on_every_rank(nrrd_path):
+    rank, size = WORLD.Get_rank(), WORLD.Get_size()
+    assert "rays_along must be 3 values in [0, 1]" in message_of(
+        lambda: sortlast.Renderer(nrrd_path, size=SIZE, transfer=TRANSFER, rays_along=(1, 2 if rank == 0 else 1, 0)))
+    # Checked in Python before any collective call: every rank raises rank 0's message.
+    expected = "rays_along must be 3 numbers in [0, 1], not 2"
+    assert raised(lambda: sortlast.Renderer(nrrd_path, size=SIZE, transfer=TRANSFER, rays_along=(1, 1))) in (
+        expected, "rank 0: " + expected)
+    box = grid_box(rank, size)
+    expected = "rays_along is for a volume the ranks read (a name or a path); bricks of arrays are cut already"
+    assert raised(lambda: sortlast.Renderer(block_of(field(), box), box=box, global_shape=SHAPE, size=SIZE,
+                                            transfer=TRANSFER, rays_along=(1, 1, 0))) in (expected, "rank 0: " + expected)
+
+
+def raised(call):
+    """The ValueError message `call` raised on this rank, or None."""
+    try:
+        call()
+    except ValueError as e:
+        return str(e)
+    return None

@@ -20,3 +20,15 @@ set_tests_properties(cli.render_frames PROPERTIES TIMEOUT 600 LABELS mpi)
 # The longest tests of this folder (about a minute each, more under the sanitizers): a clean build
 # has no timings yet, so ctest -j starts them first only when told their cost.
 set_tests_properties(cli.composite cli.depth cli.render_frames PROPERTIES COST 60)
+# More ray-casting threads than the cores mpirun bound a rank to: one warning from rank 0 naming
+# the remedy (--bind-to core binds each rank to one core wherever the test runs); none when the
+# threads fit.
+add_test(NAME cli.threads_exceed_cores_warning
+         COMMAND ${SORTLAST_MPIRUN} --bind-to core -n 2 $<TARGET_FILE:sortlast> render --volume cube:24x20x16
+                 --size 32 --threads 2 --out "" --quiet)
+set_tests_properties(cli.threads_exceed_cores_warning PROPERTIES LABELS mpi TIMEOUT 120
+  PASS_REGULAR_EXPRESSION "sortlast render: warning: --threads 2 on a rank bound to fewer cores \\(rank 0 has 1\\)")
+add_test(NAME cli.threads_within_cores_no_warning
+         COMMAND ${SORTLAST_MPIRUN} --bind-to core -n 2 $<TARGET_FILE:sortlast> render --volume cube:24x20x16
+                 --size 32 --threads 1 --out "" --quiet)
+set_tests_properties(cli.threads_within_cores_no_warning PROPERTIES LABELS mpi TIMEOUT 120 FAIL_REGULAR_EXPRESSION "warning")
