@@ -27,15 +27,18 @@ struct AutoEncoding {
   static void encode(const Img& image, const Region& region, const Rect& bounds, Bytes& out) {
     const Rect r = intersect(bounds, region.rect);
     if (r.empty()) return put_rect(out, r, image);
-    thread_local Bytes codes, nonblank;
+    thread_local Bytes codes;
+    thread_local std::vector<Span> runs;
     codes.clear();
-    nonblank.clear();
-    detail::scan_runs<W>(image, region, r, codes, nonblank);
+    runs.clear();
+    const std::int64_t nonblank = detail::scan_runs(image, region, r, codes, runs);
     const std::size_t as_rect = static_cast<std::size_t>(pixel_count(region, r, image.width())) * sizeof(W);
-    if (codes.size() + nonblank.size() <= as_rect) {
+    const std::size_t pixel_bytes = static_cast<std::size_t>(nonblank) * sizeof(W);
+    if (codes.size() + pixel_bytes <= as_rect) {
       put_rect(out, r, image);
       put_bytes(out, codes.data(), codes.size());
-      put_bytes(out, nonblank.data(), nonblank.size());
+      out.reserve(out.size() + pixel_bytes);
+      put_spans<W>(out, image.data(), runs);
     } else {
       put_rect_fields(out, r.x1, r.y1, r.x0, r.y0, rect_field_bytes(image.width(), image.height()));
       put_region<W>(out, image, region, r);

@@ -25,24 +25,26 @@ inline void put_run(Bytes& out, std::int64_t length) {
   put_u16(out, static_cast<std::uint16_t>(length));
 }
 
-// Appends to `codes` the run lengths of the pixels of `region` inside `clip`, and to
-// `nonblank` their non-blank pixels as wire pixels W; returns the number of non-blank pixels.
-template <class W, class Img>
-std::int64_t scan_runs(const Img& image, const Region& region, const Rect& clip, Bytes& codes, Bytes& nonblank) {
+// Appends to `codes` the run lengths of the pixels of `region` inside `clip`, and to `runs` the
+// image spans of the non-blank runs (so that their pixels can be appended after the codes
+// straight from the image, in one copy); returns the number of non-blank pixels.
+template <class Img>
+std::int64_t scan_runs(const Img& image, const Region& region, const Rect& clip, Bytes& codes,
+                       std::vector<Span>& runs) {
   std::int64_t count = 0;
   bool blank_run = true;
   std::int64_t run = 0;
   const auto* pixels = image.data();
   for_each_span(region, clip, image.width(), [&](const Span& s) {
-    // Find where each run ends with the block searches, then append a non-blank run's pixels
-    // at once.
+    // Find where each run ends with the block searches; a non-blank run's pixels are only
+    // noted here.
     const auto* p = pixels + s.start;
     for (std::int64_t i = 0; i < s.count;) {
       const auto* at = p + i * s.step;
       const std::int64_t left = s.count - i;
       const std::int64_t n = blank_run ? first_nonblank(at, left, s.step) : first_blank(at, left, s.step);
-      if (!blank_run) {
-        put_span<W>(nonblank, at, Span{0, n, s.step});
+      if (!blank_run && n > 0) {
+        runs.push_back(Span{s.start + i * s.step, n, s.step});
         count += n;
       }
       run += n;
@@ -61,10 +63,11 @@ std::int64_t scan_runs(const Img& image, const Region& region, const Rect& clip,
 // Appends codes then non-blank pixels for the pixels of `region` inside `clip`.
 template <class W, class Img>
 void encode_runs(const Img& image, const Region& region, const Rect& clip, Bytes& out) {
-  thread_local Bytes nonblank;
-  nonblank.clear();
-  scan_runs<W>(image, region, clip, out, nonblank);
-  put_bytes(out, nonblank.data(), nonblank.size());
+  thread_local std::vector<Span> runs;
+  runs.clear();
+  const std::int64_t count = scan_runs(image, region, clip, out, runs);
+  out.reserve(out.size() + static_cast<std::size_t>(count) * sizeof(W));
+  put_spans<W>(out, image.data(), runs);
 }
 
 // Checks the codes at the front of `body` against the region's `count` pixels and returns the

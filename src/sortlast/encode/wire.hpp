@@ -2,6 +2,7 @@
 // raw bytes, the error a decoder raises, and a cursor that walks a region's pixels in wire order.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <span>
@@ -47,11 +48,11 @@ inline std::uint16_t get_u16(const std::byte* p) {
   return static_cast<std::uint16_t>(std::to_integer<unsigned>(p[0]) | (std::to_integer<unsigned>(p[1]) << 8));
 }
 
-// Appends `n` raw bytes.
+// Appends `n` raw bytes: one copy, without first zero-filling the room as resize() would.
 inline void put_bytes(Bytes& out, const void* data, std::size_t n) {
-  const std::size_t at = out.size();
-  out.resize(at + n);
-  if (n) std::memcpy(out.data() + at, data, n);
+  if (n == 0) return;
+  const auto* from = static_cast<const std::byte*>(data);
+  out.insert(out.end(), from, from + n);
 }
 
 // How received pixels are combined with the pixels already in the image, under the operator of
@@ -198,19 +199,27 @@ inline void put_pixel(Bytes& out, const P& p) {
   put_bytes(out, &w, sizeof(W));
 }
 
-// Appends the pixels of `span` to `out`, as W.
+// Appends the pixels of `span` to `out`, as W. Converted or strided pixels go through a small
+// buffer on the stack, so that the message is written once (no zero fill first).
 template <class W, class P>
 inline void put_span(Bytes& out, const P* image, const Span& span) {
   if (std::is_same_v<W, P> && span.step == 1)
     return put_bytes(out, image + span.start, static_cast<std::size_t>(span.count) * sizeof(P));
-  const std::size_t at = out.size();
-  out.resize(at + static_cast<std::size_t>(span.count) * sizeof(W));
-  std::byte* dst = out.data() + at;
+  constexpr std::int64_t kChunk = 64;
+  W chunk[kChunk];
   const P* src = image + span.start;
-  for (std::int64_t i = 0; i < span.count; ++i, src += span.step, dst += sizeof(W)) {
-    const W w = to_wire<W>(*src);
-    std::memcpy(dst, &w, sizeof(W));
+  for (std::int64_t done = 0; done < span.count;) {
+    const std::int64_t n = std::min(kChunk, span.count - done);
+    for (std::int64_t i = 0; i < n; ++i, src += span.step) chunk[i] = to_wire<W>(*src);
+    put_bytes(out, chunk, static_cast<std::size_t>(n) * sizeof(W));
+    done += n;
   }
+}
+
+// Appends the pixels of every span of `spans` to `out`, in order, as W.
+template <class W, class P>
+inline void put_spans(Bytes& out, const P* image, std::span<const Span> spans) {
+  for (const Span& s : spans) put_span<W>(out, image, s);
 }
 
 // Appends the pixels of `region` inside `clip`, as W.
