@@ -262,10 +262,9 @@ class WireEngine final : public FrameEngine<P> {
       loaded_ = unite(bounds, dirty_).height() * width_;
       rank_->start_frame(bounds, bounds_seconds);
     } else {
-      // Only the rectangle encodings look at the bounds: the others skip the pass that finds them.
-      const Rect bounds = rect ? bounds_of(pixels.data(), width_, height_) : image_.bounds();
-      bounds_scanned_ = rect ? n : 0;
-      rank_->start_frame_from(pixels.data(), bounds, clock.lap(), dirty_);
+      // No pass over the subimage first: the rectangle encodings find the bounding rectangle of
+      // each region of the first round as they reach it (RankCompositor::start_frame).
+      rank_->start_frame_from(pixels.data(), image_.bounds(), 0, dirty_);
     }
   }
 

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "sortlast/composite/statistics.hpp"
@@ -32,8 +33,12 @@ class RankCompositor {
   }
 
   // Starts a frame: the image holds this rank's subimage, with every non-blank pixel inside
-  // `bounds`; finding them took `bounds_seconds` (counted as encoding of the first round, and
-  // only for the encodings that send rectangles). Resets the statistics.
+  // `bounds` (the whole image when not known); finding them took `bounds_seconds` (counted as
+  // encoding of the first round, and only for the encodings that send rectangles). Resets the
+  // statistics. The encodings that send rectangles find the bounding rectangle of each region
+  // of the first round as they reach it, inside `bounds`: each send's as it is encoded, the
+  // kept region's as the first message is combined (or when it is next needed), so that no
+  // pass over the whole subimage precedes the rounds.
   void start_frame(const Rect& bounds, double bounds_seconds) {
     for (StageStats& s : stats_.stages) s = StageStats{};
     stats_.t_gather = 0;
@@ -41,18 +46,14 @@ class RankCompositor {
     passes_ = PixelPasses{};
     source_ = nullptr;
     bounds_ = uses_rect(encoding_) ? intersect(bounds, image_->bounds()) : image_->bounds();
+    outer_ = bounds_;
+    finding_ = uses_rect(encoding_) && !plan_->rounds.empty();
     dirty_ = intersect(bounds, image_->bounds());
     if (uses_rect(encoding_) && !stats_.stages.empty()) stats_.stages[0].t_encode += bounds_seconds;
   }
 
-  // As start_frame(bounds, seconds), finding the bounding rectangle itself when the encoding
-  // needs one (and otherwise taking the whole image).
-  void start_frame() {
-    if (!uses_rect(encoding_)) return start_frame(image_->bounds(), 0);
-    Stopwatch clock;
-    const Rect bounds = bounding_rect(*image_);
-    start_frame(bounds, clock.lap());
-  }
+  // As start_frame(bounds, seconds) with no bounds known: the first round finds them.
+  void start_frame() { start_frame(image_->bounds(), 0); }
 
   // Starts a frame whose subimage is `source` (the image's size, row-major, every non-blank
   // pixel inside `bounds`), left where it is: the sends are encoded from it, and the first
@@ -63,14 +64,17 @@ class RankCompositor {
     start_frame(bounds, bounds_seconds);
     source_ = source;
     stale_ = stale;
-    dirty_ = unite(stale, dirty_);
+    // While the bounds are being found, the image holds only what is copied or combined into it.
+    dirty_ = finding_ ? stale : unite(stale, dirty_);
   }
 
   // Ends the rounds of a frame: this rank's part of the final image (result()) is then in the
-  // image, even when no message ever reached it.
+  // image, even when no message ever reached it, and bounds() holds its non-blank pixels.
   void finish_frame() {
     if (source_ && !is_empty(plan_->result)) copy_from_source(plan_->result, Rect{});
+    else if (finding_) find_owned(plan_->result);
     source_ = nullptr;
+    finding_ = false;
   }
 
   std::size_t rounds() const { return plan_->rounds.size(); }
@@ -80,9 +84,11 @@ class RankCompositor {
   // receives in the round meanwhile. Call before encode_send() and composite_receive() of k.
   void begin_round(std::size_t k) {
     const Round& r = plan_->rounds[k];
-    send_bounds_ = bounds_;
-    bounds_ = intersect(bounds_, r.keep.rect);
     sending_from_ = source_ ? ImageView<P>(source_, image_->width(), image_->height()) : ImageView<P>(*image_);
+    if (finding_ && k > 0) find_owned(plan_->rounds[k - 1].keep);  // no message reached the kept region
+    send_bounds_ = bounds_;
+    sends_find_ = finding_;  // for every send of the round, whenever its receives are combined
+    if (!finding_) bounds_ = intersect(bounds_, r.keep.rect);
     stats_.stages[k].messages_sent = static_cast<std::int64_t>(r.sends.size());
     stats_.stages[k].messages_received = static_cast<std::int64_t>(r.receives.size());
   }
@@ -93,8 +99,14 @@ class RankCompositor {
     Stopwatch clock;
     message.clear();
     const Region& region = plan_->rounds[k].sends[i].region;
-    encode<W>(encoding_, sending_from_, region, send_bounds_, message);
-    passes_.encoded += pixel_count(region, send_bounds_, image_->width());
+    Rect within = send_bounds_;
+    if (sends_find_) {
+      // The region's own bounding rectangle: the search reads what the encoder then does not.
+      within = bounding_rect(sending_from_, intersect(region.rect, outer_));
+      passes_.bounds_scanned += pixel_count(region, outer_, image_->width()) - pixel_count(region, within, image_->width());
+    }
+    encode<W>(encoding_, sending_from_, region, within, message);
+    passes_.encoded += pixel_count(region, within, image_->width());
     stage.bytes_sent += static_cast<std::int64_t>(message.size());
     stage.t_encode += clock.lap();
   }
@@ -117,6 +129,7 @@ class RankCompositor {
       copy_from_source(keep, Rect{});
       source_ = nullptr;
     }
+    const bool first_in_place = finding_ && !base;  // the kept pixels' bounds are found after
     Decoded d;
     try {
       d = decode<W>(encoding_, message, *image_, t.region, mode, base);
@@ -130,6 +143,7 @@ class RankCompositor {
       source_ = nullptr;
     } else {
       passes_.combined += d.pixels;
+      if (first_in_place) find_owned(keep, d.bounds);
     }
     bounds_ = unite(bounds_, d.bounds);
     dirty_ = unite(dirty_, d.bounds);
@@ -161,31 +175,113 @@ class RankCompositor {
   const Rect& dirty() const { return dirty_; }
 
  private:
-  // Makes the pixels of `region` outside `hole` equal to the source's, where the source or a
-  // stale pixel may be non-blank (elsewhere both are blank already).
-  void copy_from_source(const Region& region, const Rect& hole) {
-    const std::int64_t w = image_->width();
-    const Rect area = intersect(region.rect, unite(dirty_, stale_));
-    const auto copy = [&](std::int64_t y, std::int64_t x0, std::int64_t x1) {
-      if (x1 <= x0) return;
-      const Span s = row_span(region, w, y, x0, x1);
-      copy_span(image_->data(), source_, s);
-      passes_.copied_in += s.count;
-    };
+  // Calls f(y, x0, x1) for the row pieces of `area` outside `hole`.
+  template <class F>
+  static void for_each_outside(const Rect& area, const Rect& hole, F&& f) {
     for (std::int64_t y = area.y0; y < area.y1; ++y) {
       if (hole.empty() || y < hole.y0 || y >= hole.y1) {
-        copy(y, area.x0, area.x1);
+        f(y, area.x0, area.x1);
         continue;
       }
-      copy(y, area.x0, std::min(area.x1, hole.x0));
-      copy(y, std::max(area.x0, hole.x1), area.x1);
+      f(y, area.x0, std::min(area.x1, hole.x0));
+      f(y, std::max(area.x0, hole.x1), area.x1);
     }
+  }
+
+  // The first non-blank pixel of span `s` of `pixels` and one past the last, as indices of the
+  // span ([n, n) when all are blank).
+  static std::pair<std::int64_t, std::int64_t> nonblank_part(const P* pixels, const Span& s) {
+    const P* p = pixels + s.start;
+    const std::int64_t first = first_nonblank(p, s.count, s.step);
+    if (first == s.count) return {s.count, s.count};
+    if (s.step == 1) return {first, end_of_nonblank(p, s.count)};
+    std::int64_t end = s.count;
+    while (end > first + 1 && is_blank(p[(end - 1) * s.step])) --end;
+    return {first, end};
+  }
+
+  // The rectangle of the pixels [lo, hi) of span `s`, which lies in row y of the image.
+  Rect span_rect(const Span& s, std::int64_t y, std::int64_t lo, std::int64_t hi) const {
+    const std::int64_t row = y * image_->width();
+    return Rect{s.start + lo * s.step - row, y, s.start + (hi - 1) * s.step - row + 1, y + 1};
+  }
+
+  // Makes the pixels of `region` outside `hole` equal to the source's, where the source or a
+  // stale pixel may be non-blank (elsewhere both are blank already). While the bounds are being
+  // found, each row's non-blank part is searched for in the source and only it and the stale
+  // pixels are copied; bounds() then holds the region's non-blank pixels (and `hole`).
+  void copy_from_source(const Region& region, const Rect& hole) {
+    const std::int64_t w = image_->width();
+    if (!finding_) {
+      for_each_outside(intersect(region.rect, unite(dirty_, stale_)), hole,
+                       [&](std::int64_t y, std::int64_t x0, std::int64_t x1) {
+                         if (x1 <= x0) return;
+                         const Span s = row_span(region, w, y, x0, x1);
+                         copy_span(image_->data(), source_, s);
+                         passes_.copied_in += s.count;
+                       });
+      return;
+    }
+    Rect found;
+    for_each_outside(intersect(region.rect, unite(outer_, stale_)), hole, [&](std::int64_t y, std::int64_t x0,
+                                                                               std::int64_t x1) {
+      if (x1 <= x0) return;
+      const Span s = row_span(region, w, y, x0, x1);
+      if (s.count == 0) return;
+      auto [lo, hi] = y >= outer_.y0 && y < outer_.y1 ? nonblank_part(source_, s)
+                                                      : std::pair<std::int64_t, std::int64_t>{s.count, s.count};
+      if (hi > lo) found = unite(found, span_rect(s, y, lo, hi));
+      // Stale pixels of the row are overwritten too (a strided span: all of it).
+      const Rect stale_part = intersect(stale_, Rect{x0, y, x1, y + 1});
+      if (!stale_part.empty()) {
+        const std::int64_t a = s.step == 1 ? stale_part.x0 - x0 : 0, b = s.step == 1 ? stale_part.x1 - x0 : s.count;
+        if (hi > lo) {
+          lo = std::min(lo, a);
+          hi = std::max(hi, b);
+        } else {
+          lo = a;
+          hi = b;
+        }
+      }
+      passes_.bounds_scanned += s.count - std::max<std::int64_t>(hi - lo, 0);
+      if (hi <= lo) return;
+      copy_span(image_->data(), source_, Span{s.start + lo * s.step, hi - lo, s.step});
+      passes_.copied_in += hi - lo;
+    });
+    settle_found(found, hole);
+  }
+
+  // Without a source, while the bounds are being found: bounds() comes to hold the non-blank
+  // pixels of `region` outside `hole`, searched for in the image, and `hole`.
+  void find_owned(const Region& region, const Rect& hole = Rect{}) {
+    const std::int64_t w = image_->width();
+    const ImageView<P> view = source_ ? ImageView<P>(source_, w, image_->height()) : ImageView<P>(*image_);
+    Rect found;
+    for_each_outside(intersect(region.rect, outer_), hole, [&](std::int64_t y, std::int64_t x0, std::int64_t x1) {
+      if (x1 <= x0) return;
+      const Span s = row_span(region, w, y, x0, x1);
+      if (s.count == 0) return;
+      const auto [lo, hi] = nonblank_part(view.data(), s);
+      if (hi > lo) found = unite(found, span_rect(s, y, lo, hi));
+      passes_.bounds_scanned += s.count;
+    });
+    settle_found(found, hole);  // with a source: copied in later, within dirty_
+  }
+
+  void settle_found(const Rect& found, const Rect& hole) {
+    bounds_ = unite(found, hole);
+    dirty_ = unite(dirty_, found);
+    finding_ = false;
   }
 
   Image<P>* image_;
   const Plan* plan_;
   EncodingKind encoding_;
   Rect bounds_;       // holds every non-blank pixel this rank owns (not always the tightest such)
+  Rect outer_;        // holds every non-blank pixel of the subimage
+  // The first round is finding the bounding rectangles of its regions: bounds_ is not yet known.
+  bool finding_ = false;
+  bool sends_find_ = false;  // the current round's sends find their regions' bounding rectangles
   Rect send_bounds_;  // bounds_ as the current round began: what its sends are encoded within
   Rect dirty_;
   // A frame started from a source: the pixels this rank owns are the source's until the first

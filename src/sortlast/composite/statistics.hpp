@@ -37,7 +37,7 @@ struct RankStats {
 // width * height pixels). Counted from region sizes as the work is done, not pixel by pixel;
 // not gathered to the root. docs/performance.md compares these counts with IceT's passes.
 struct PixelPasses {
-  std::int64_t bounds_scanned = 0;   // read to find the subimage's bounding rectangle
+  std::int64_t bounds_scanned = 0;   // read to find bounding rectangles, and read by nothing after
   std::int64_t copied_in = 0;        // the caller's pixels copied into the working image
   std::int64_t cleared = 0;          // stale pixels of an earlier frame set blank
   std::int64_t reordered = 0;        // written into the interleaved order, or restored from it

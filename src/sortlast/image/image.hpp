@@ -123,7 +123,7 @@ class ImageView {
 
 // The smallest rectangle inside `area` holding every non-blank pixel of `image` (empty if none).
 template <class P>
-Rect bounding_rect(const Image<P>& image, const Rect& area) {
+Rect bounding_rect(const ImageView<P>& image, const Rect& area) {
   const Rect a = intersect(area, image.bounds());
   std::int64_t x0 = a.x1, x1 = a.x0, y0 = a.y1, y1 = a.y0;
   for (std::int64_t y = a.y0; y < a.y1; ++y) {
@@ -138,6 +138,11 @@ Rect bounding_rect(const Image<P>& image, const Rect& area) {
   }
   const Rect r{x0, y0, x1, y1};
   return r.empty() ? Rect{} : r;
+}
+
+template <class P>
+Rect bounding_rect(const Image<P>& image, const Rect& area) {
+  return bounding_rect(ImageView<P>(image), area);
 }
 
 template <class P>
