@@ -272,6 +272,16 @@ TEST(Compositor, SecondCallMakesNoCopyInOrOutAndDecodesNothingInTheGather) {
     EXPECT_EQ(c.gather_decoded, 0) << name;
     EXPECT_EQ(c.copied_out, 0) << name;
     EXPECT_LT(c.copied_in, n) << name;
+    // The rectangle methods make no pass over the whole subimage to find its bounds: round 1
+    // finds each region's own rectangle, and what only the searches read is the blank rest, less
+    // than the image unless the subimage is blank.
+    const Method spec = parse_method(name);
+    if (p > 1 && uses_rect(spec.encoding) && !spec.serial) {
+      EXPECT_LE(c.bounds_scanned, n) << name;
+      if (!bounding_rect(b).empty()) {
+        EXPECT_LT(c.bounds_scanned, n) << name;
+      }
+    }
     if (std::string(name) == "bs" && power_of_two && p > 1) {
       const Plan plan = compositor_plan(*comm, name);
       std::int64_t received = 0;

@@ -85,7 +85,10 @@ class RankCompositor {
   void begin_round(std::size_t k) {
     const Round& r = plan_->rounds[k];
     sending_from_ = source_ ? ImageView<P>(source_, image_->width(), image_->height()) : ImageView<P>(*image_);
-    if (finding_ && k > 0) find_owned(plan_->rounds[k - 1].keep);  // no message reached the kept region
+    // No message reached the kept region of the round before: its bounds are found now, unless
+    // that round did nothing at all (a rank waiting out a round keeps what it owned).
+    const Round* before = k > 0 ? &plan_->rounds[k - 1] : nullptr;
+    if (finding_ && before && !(before->sends.empty() && before->receives.empty())) find_owned(before->keep);
     send_bounds_ = bounds_;
     sends_find_ = finding_;  // for every send of the round, whenever its receives are combined
     if (!finding_) bounds_ = intersect(bounds_, r.keep.rect);
@@ -263,7 +266,7 @@ class RankCompositor {
       if (s.count == 0) return;
       const auto [lo, hi] = nonblank_part(view.data(), s);
       if (hi > lo) found = unite(found, span_rect(s, y, lo, hi));
-      passes_.bounds_scanned += s.count;
+      passes_.bounds_scanned += s.count - (hi - lo);
     });
     settle_found(found, hole);  // with a source: copied in later, within dirty_
   }
