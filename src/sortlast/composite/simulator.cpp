@@ -194,9 +194,11 @@ SimulationResult<P> simulate(std::vector<Image<P>> subimages, const CompositeOpt
     if (s.width() != subimages[0].width() || s.height() != subimages[0].height())
       throw std::invalid_argument("subimages of different sizes");
   check_operator(options.op, FormatOf<P>::value);
+  // The serial reference needs no clearing: nearest() never lets a blank pixel replace another
+  // pixel, so the all-zero image it starts from keeps its blank pixels all zero.
+  if (options.method.serial) return simulate_serial(subimages, options.order);
   if constexpr (operator_of<P> == Operator::depth)
     for (Image<P>& s : subimages) clear_blank_pixels(s.data(), s.pixel_count());
-  if (options.method.serial) return simulate_serial(subimages, options.order);
   const int ranks = static_cast<int>(subimages.size());
   const std::vector<Plan> plans =
       plans_for(options, ranks, subimages[0].width(), subimages[0].height(), FormatOf<P>::value);
