@@ -256,21 +256,32 @@ namespace sortlast {
 namespace {
 
 // Skipping transparent blocks changes nothing in the image, for a sparse volume seen from
-// several sides, shaded, in one brick and in several.
+// several sides, shaded, in one brick and in several. The scalar renderer gives the same image
+// bit for bit. The SIMD renderer's packets start where the skipping leaves off, and its
+// accumulate step rounds per packet (a product scan across the lanes, per-lane colour sums), so
+// its two images may differ by float rounding, a few units in the last place: 1e-6 here. A
+// skipped sample that was not transparent would change a pixel by far more.
 TEST(EmptySpaceSkipping, LeavesTheImageUnchanged) {
   const Volume v = make_cube_frame({40, 36, 30}, 2);
   const TransferFunction tf = parse_transfer_function(transfer_function_text("cube"), "cube");
-  RenderOptions off;
-  off.skip_empty_space = false;
-  for (const ViewSpec& view : {ViewSpec{0, 0, 1, false}, ViewSpec{33, 21, 1, false}, ViewSpec{-70, 40, 1.4, true}}) {
-    const Camera cam = make_camera(view, VolumeFrame{v.dims, v.spacing}, 48, 48);
-    RenderStats with_skip, without;
-    const Image<RGBA32> a = render_volume(v, tf, cam, {}, &with_skip);
-    const Image<RGBA32> b = render_volume(v, tf, cam, off, &without);
-    EXPECT_GT(count_nonblank(a), 50);
-    EXPECT_EQ(max_difference(a, b), 0.0);
-    EXPECT_LT(with_skip.samples, without.samples / 2);
-    EXPECT_EQ(max_difference(test::render_in_bricks(v, 5, tf, cam), test::render_in_bricks(v, 5, tf, cam, false, off)), 0.0);
+  for (const Renderer renderer : {Renderer::scalar, Renderer::simd}) {
+    SCOPED_TRACE(renderer == Renderer::scalar ? "scalar" : "simd");
+    const double tolerance = renderer == Renderer::scalar ? 0.0 : 1e-6;
+    RenderOptions on, off;
+    on.renderer = off.renderer = renderer;
+    off.skip_empty_space = false;
+    for (const ViewSpec& view : {ViewSpec{0, 0, 1, false}, ViewSpec{33, 21, 1, false}, ViewSpec{-70, 40, 1.4, true}}) {
+      const Camera cam = make_camera(view, VolumeFrame{v.dims, v.spacing}, 48, 48);
+      RenderStats with_skip, without;
+      const Image<RGBA32> a = render_volume(v, tf, cam, on, &with_skip);
+      const Image<RGBA32> b = render_volume(v, tf, cam, off, &without);
+      EXPECT_GT(count_nonblank(a), 50);
+      EXPECT_LE(max_difference(a, b), tolerance);
+      EXPECT_LT(with_skip.samples, without.samples / 2);
+      EXPECT_LE(max_difference(test::render_in_bricks(v, 5, tf, cam, false, on),
+                               test::render_in_bricks(v, 5, tf, cam, false, off)),
+                tolerance);
+    }
   }
 }
 

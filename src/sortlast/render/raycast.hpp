@@ -43,7 +43,8 @@ struct RenderOptions {
   float termination = 0.999f;    // a ray stops once its opacity in this brick reaches this
   int table_entries = 4096;      // transfer function lookup table size over [min, max]
   bool skip_empty_space = true;  // skip blocks of 4^3 cells that are wholly transparent (the
-                                 // image is the same either way, only faster)
+                                 // image is the same either way, only faster: bit for bit for
+                                 // scalar, within float rounding for simd)
   int threads = 1;               // OpenMP threads casting rays (1..kMaxRenderThreads)
   Renderer renderer = Renderer::simd;
   bool voxel_records = true;     // SIMD, shaded: sample records of each voxel with its gradient,

@@ -538,7 +538,9 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
       if (!ray_interval(view, px, py, ray)) continue;
       ++n.rays;
       // Sample k at own_begin + (k - k_begin) step, a function of k alone: the packets may
-      // start anywhere and the image is still the same (with skipping or without).
+      // start anywhere and every sample is the same (with skipping or without). Only the
+      // accumulate step's rounding follows where the packets start (a few units in the last
+      // place): aligning them to a fixed grid of k made the CT head 8 % slower.
       VF own_begin[3], step[3], l[3];
       float own_begin_1[3], step_1[3], span = 0;  // the same for one lane
       const double t_begin = ray.t0 + static_cast<double>(ray.k_begin) * view.dt;
