@@ -1,11 +1,13 @@
 #!/bin/bash
-# Issue 18's orbits (CT head, ct-skin, 768², 36 frames, PNG files written) with two builds of
-# sortlast taking turns over ROUNDS rounds, so that the machine's drift falls on both alike:
+# Issue 18's orbits (CT head, ct-skin, 768², 36 frames, PNG files written) for two or more
+# variants taking turns over ROUNDS rounds, so that the machine's drift falls on all alike:
 # P = 2 with one thread a rank (each bound to a core, Open MPI's default), and one rank of two
-# threads (--bind-to none). Writes OUT/rR_pP_NAME.json and prints the frames per second.
-#   bench/orbit_ab_bench.sh OUT ROUNDS NAME_A=BINARY_A NAME_B=BINARY_B
-# Copy the binaries aside first (cp build/bin/sortlast /tmp/sortlast-new), so that a rebuild
-# cannot change them mid-run.
+# threads (--bind-to none). A variant is NAME=BINARY, optionally followed by options for
+# `render` in the same word ("views=build/bin/sortlast --split views"). Writes
+# OUT/rR_pP_NAME.json and prints the frames per second.
+#   bench/orbit_ab_bench.sh OUT ROUNDS NAME_A=BINARY_A NAME_B=BINARY_B ...
+# Copy binaries being compared aside first (cp build/bin/sortlast /tmp/sortlast-new), so that a
+# rebuild cannot change them mid-run.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 out=$1
@@ -22,9 +24,9 @@ for round in $(seq 1 "$rounds"); do
     read -r ranks threads bind <<<"$cfg"
     for build in "$@"; do
       name=${build%%=*}
-      binary=${build#*=}
-      "${mpirun[@]}" --bind-to "$bind" -n "$ranks" "$binary" render --data-dir "$root/data" \
-        --volume ct-head --transfer ct-skin --frames 36 --size 768 --threads "$threads" \
+      read -r -a command <<<"${build#*=}"  # the binary, then its extra options
+      "${mpirun[@]}" --bind-to "$bind" -n "$ranks" "${command[0]}" render --data-dir "$root/data" \
+        --volume ct-head --transfer ct-skin --frames 36 --size 768 --threads "$threads" "${command[@]:1}" \
         --out "$frames/f.png" --stats "$out/r${round}_p${ranks}_${name}.json" --quiet
       python3 -c "import json,sys; d=json.load(open(sys.argv[1])); s=d['frame_summary']; print(sys.argv[2], round(s['frames_per_second'], 2), 'median t_render', round(s['median_t_render'] * 1000), 'ms')" \
         "$out/r${round}_p${ranks}_${name}.json" "round $round P=$ranks threads=$threads $name: frames/s"
