@@ -60,23 +60,6 @@ RankPlan plan_for_rank(const CompositeOptions& options, int ranks, int rank, std
   return out;
 }
 
-// The smallest rectangle holding every non-blank pixel of a width x height row-major image.
-template <class P>
-Rect bounds_of(const P* pixels, std::int64_t width, std::int64_t height) {
-  std::int64_t x0 = width, x1 = 0, y0 = height, y1 = 0;
-  for (std::int64_t y = 0; y < height; ++y) {
-    const P* row = pixels + y * width;
-    const std::int64_t first = first_nonblank(row, width);
-    if (first == width) continue;
-    y0 = std::min(y0, y);
-    y1 = y + 1;
-    x0 = std::min(x0, first);
-    x1 = std::max(x1, end_of_nonblank(row, width));
-  }
-  const Rect r{x0, y0, x1, y1};
-  return r.empty() ? Rect{} : r;
-}
-
 // Makes `image` equal to `pixels` (whose non-blank pixels lie in `bounds`) writing only the
 // rows of `bounds` and the pixels of `dirty` (the only ones that may be non-blank now).
 template <class P>
@@ -254,7 +237,7 @@ class WireEngine final : public FrameEngine<P> {
       dirty_ = Rect{};
     }
     if constexpr (operator_of<P> == Operator::depth) {
-      const Rect bounds = bounds_of(pixels.data(), width_, height_);
+      const Rect bounds = bounding_rect(ImageView<P>(pixels.data(), width_, height_), Rect{0, 0, width_, height_});
       const double bounds_seconds = clock.lap();
       load_sparse(image_, pixels.data(), bounds, dirty_);
       for (std::int64_t y = bounds.y0; y < bounds.y1; ++y) clear_blank_pixels(&image_.at(bounds.x0, y), bounds.width());
@@ -285,7 +268,7 @@ class WireEngine final : public FrameEngine<P> {
         cleared_ = n;
       }
       from = image_.data();
-      bounds = bounds_of(from, width_, height_);
+      bounds = bounding_rect(ImageView<P>(from, width_, height_), Rect{0, 0, width_, height_});
       dirty_ = bounds;  // the adopted pixels stay in the working image, outside this rank's piece
     } else {
       if (image_.width() != width_ || image_.height() != height_) {
@@ -293,7 +276,7 @@ class WireEngine final : public FrameEngine<P> {
         dirty_ = Rect{};
       }
       from = pixels.data();
-      bounds = bounds_of(from, width_, height_);
+      bounds = bounding_rect(ImageView<P>(from, width_, height_), Rect{0, 0, width_, height_});
     }
     bounds_scanned_ = n;
     const auto [held_first, held_last] = layout_.reorder_range(from, bounds.y0 * width_, bounds.y1 * width_, row_dirty_.x0,

@@ -209,19 +209,11 @@ class PieceGatherer {
   static void clear_around(Image<P>& image, const Rect& piece, const Rect& hole, const Rect& stale, PixelPasses& passes) {
     const Rect area = intersect(piece, stale);
     const std::int64_t w = image.width();
-    const auto clear = [&](std::int64_t y, std::int64_t x0, std::int64_t x1) {
+    for_each_row_outside(area, hole, [&](std::int64_t y, std::int64_t x0, std::int64_t x1) {
       if (x1 <= x0) return;
       std::fill(image.data() + y * w + x0, image.data() + y * w + x1, P{});
       passes.cleared += x1 - x0;
-    };
-    for (std::int64_t y = area.y0; y < area.y1; ++y) {
-      if (hole.empty() || y < hole.y0 || y >= hole.y1) {
-        clear(y, area.x0, area.x1);
-        continue;
-      }
-      clear(y, area.x0, std::min(area.x1, hole.x0));
-      clear(y, std::max(area.x0, hole.x1), area.x1);
-    }
+    });
   }
 
   std::vector<Region> pieces_;

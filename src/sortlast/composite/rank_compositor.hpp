@@ -178,19 +178,6 @@ class RankCompositor {
   const Rect& dirty() const { return dirty_; }
 
  private:
-  // Calls f(y, x0, x1) for the row pieces of `area` outside `hole`.
-  template <class F>
-  static void for_each_outside(const Rect& area, const Rect& hole, F&& f) {
-    for (std::int64_t y = area.y0; y < area.y1; ++y) {
-      if (hole.empty() || y < hole.y0 || y >= hole.y1) {
-        f(y, area.x0, area.x1);
-        continue;
-      }
-      f(y, area.x0, std::min(area.x1, hole.x0));
-      f(y, std::max(area.x0, hole.x1), area.x1);
-    }
-  }
-
   // The first non-blank pixel of span `s` of `pixels` and one past the last, as indices of the
   // span ([n, n) when all are blank).
   static std::pair<std::int64_t, std::int64_t> nonblank_part(const P* pixels, const Span& s) {
@@ -216,7 +203,7 @@ class RankCompositor {
   void copy_from_source(const Region& region, const Rect& hole) {
     const std::int64_t w = image_->width();
     if (!finding_) {
-      for_each_outside(intersect(region.rect, unite(dirty_, stale_)), hole,
+      for_each_row_outside(intersect(region.rect, unite(dirty_, stale_)), hole,
                        [&](std::int64_t y, std::int64_t x0, std::int64_t x1) {
                          if (x1 <= x0) return;
                          const Span s = row_span(region, w, y, x0, x1);
@@ -226,7 +213,7 @@ class RankCompositor {
       return;
     }
     Rect found;
-    for_each_outside(intersect(region.rect, unite(outer_, stale_)), hole, [&](std::int64_t y, std::int64_t x0,
+    for_each_row_outside(intersect(region.rect, unite(outer_, stale_)), hole, [&](std::int64_t y, std::int64_t x0,
                                                                                std::int64_t x1) {
       if (x1 <= x0) return;
       const Span s = row_span(region, w, y, x0, x1);
@@ -260,7 +247,7 @@ class RankCompositor {
     const std::int64_t w = image_->width();
     const ImageView<P> view = source_ ? ImageView<P>(source_, w, image_->height()) : ImageView<P>(*image_);
     Rect found;
-    for_each_outside(intersect(region.rect, outer_), hole, [&](std::int64_t y, std::int64_t x0, std::int64_t x1) {
+    for_each_row_outside(intersect(region.rect, outer_), hole, [&](std::int64_t y, std::int64_t x0, std::int64_t x1) {
       if (x1 <= x0) return;
       const Span s = row_span(region, w, y, x0, x1);
       if (s.count == 0) return;

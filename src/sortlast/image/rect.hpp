@@ -32,4 +32,18 @@ inline Rect unite(const Rect& a, const Rect& b) {
   return {std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1), std::max(a.y1, b.y1)};
 }
 
+// Calls f(y, x0, x1) for each row piece of `area` outside `hole`: the whole row where the hole
+// does not reach it, else the parts left and right of the hole (either may be empty, x1 <= x0).
+template <class F>
+void for_each_row_outside(const Rect& area, const Rect& hole, F&& f) {
+  for (std::int64_t y = area.y0; y < area.y1; ++y) {
+    if (hole.empty() || y < hole.y0 || y >= hole.y1) {
+      f(y, area.x0, area.x1);
+      continue;
+    }
+    f(y, area.x0, std::min(area.x1, hole.x0));
+    f(y, std::max(area.x0, hole.x1), area.x1);
+  }
+}
+
 }  // namespace sortlast
