@@ -204,7 +204,8 @@ TEST(CompactRender, BrickBytesPerVoxel) {
     compact.voxel_records = false;
     const BrickRenderer renderer(brick, volume_info(reference), tf, compact);
     const std::int64_t blocks = 16 * 16 * 16;  // the owned box [0, 63)^3 in blocks of 4
-    EXPECT_EQ(renderer.bytes(), brick.voxel_count() * static_cast<std::int64_t>(voxels->bytes_per_voxel()) + blocks);
+    EXPECT_EQ(renderer.bytes(), brick.voxel_count() * static_cast<std::int64_t>(voxels->bytes_per_voxel()) + blocks +
+                                    16 * renderer.hull_boxes());
     const BrickRenderer fast(brick, volume_info(reference), tf);
     EXPECT_EQ(fast.bytes(), renderer.bytes() + 8 * brick.voxel_count());
   }

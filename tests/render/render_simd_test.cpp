@@ -213,6 +213,12 @@ TEST(SimdRenderer, SampleCountsAddUp) {
   EXPECT_LE(on_stats.skipped_empty, scalar_stats.skipped_empty);
   EXPECT_GE(on_stats.samples, scalar_stats.samples);
   EXPECT_GT(on_stats.skipped_empty, 0);
+  // The occupied hull leaves out part of the empty space, and only the SIMD renderer with
+  // skipping has one.
+  EXPECT_GT(on_stats.skipped_hull, 0);
+  EXPECT_LE(on_stats.skipped_hull, on_stats.skipped_empty);
+  EXPECT_EQ(off_stats.skipped_hull, 0);
+  EXPECT_EQ(scalar_stats.skipped_hull, 0);
   EXPECT_EQ(scalar_stats.lanes, 0);
   EXPECT_STREQ(scalar_stats.renderer, "scalar");
 }

@@ -124,7 +124,9 @@ TEST(RenderStats, SampleCountsAddUp) {
   EXPECT_GT(on_stats.samples_per_second(), 0.0);
 }
 
-// float32 voxels and one byte per 4^3 block: 4 + 1/64 bytes a voxel for a large brick.
+// float32 voxels, one byte per 4^3 block and 16 bytes per box of the occupied hull: 4 + 1/64
+// bytes a voxel for a large brick, and the hull's boxes (runs of blocks along x) under 0.01 more
+// for this sphere.
 TEST(RenderStats, BrickBytesPerVoxel) {
   const Volume v = make_sphere({64, 64, 64});
   const TransferFunction tf = parse_transfer_function(transfer_function_text("cube"), "cube");
@@ -132,11 +134,12 @@ TEST(RenderStats, BrickBytesPerVoxel) {
   const Brick brick = extract_brick(v, tree.brick(0));
   const BrickRenderer renderer(brick, volume_info(v), tf);
   const std::int64_t blocks = 16 * 16 * 16;  // the owned box [0, 63)^3 in blocks of 4
-  EXPECT_EQ(renderer.bytes(), brick.voxel_count() * 4 + blocks);
+  EXPECT_GT(renderer.hull_boxes(), 0);
+  EXPECT_EQ(renderer.bytes(), brick.voxel_count() * 4 + blocks + 16 * renderer.hull_boxes());
   RenderStats stats;
   renderer.render(make_camera({}, VolumeFrame{v.dims, v.spacing}, 16, 16), &stats);
   EXPECT_EQ(stats.brick_bytes, renderer.bytes());
-  EXPECT_LE(static_cast<double>(stats.brick_bytes) / static_cast<double>(brick.voxel_count()), 4.02);
+  EXPECT_LE(static_cast<double>(stats.brick_bytes) / static_cast<double>(brick.voxel_count()), 4.026);
 }
 
 // Sets an environment variable for one scope, restoring what was there.

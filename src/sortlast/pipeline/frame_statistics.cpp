@@ -29,6 +29,7 @@ SubimageStats subimage_stats(const Image<RGBA32>& rendered, const Partition& par
   mine.shaded = static_cast<double>(rstats.shaded);
   mine.skipped_empty = static_cast<double>(rstats.skipped_empty);
   mine.skipped_terminated = static_cast<double>(rstats.skipped_terminated);
+  mine.skipped_hull = static_cast<double>(rstats.skipped_hull);
   mine.lanes = static_cast<double>(rstats.lanes);
   mine.brick_bytes = static_cast<double>(rstats.brick_bytes);
   mine.brick_voxels = static_cast<double>(part.brick.voxel_count());
@@ -92,6 +93,7 @@ nlohmann::json render_statistics_json(const RunRecord& run) {
                    {"shaded", static_cast<std::int64_t>(s.shaded)},
                    {"skipped_empty", static_cast<std::int64_t>(s.skipped_empty)},
                    {"skipped_terminated", static_cast<std::int64_t>(s.skipped_terminated)},
+                   {"skipped_hull", static_cast<std::int64_t>(s.skipped_hull)},
                    {"lanes", static_cast<std::int64_t>(s.lanes)},
                    {"threads", static_cast<int>(s.threads)},
                    {"t_render_cpu", s.t_render_cpu},

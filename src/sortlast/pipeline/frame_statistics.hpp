@@ -22,7 +22,8 @@ struct SubimageStats {
   double rect_density = 0;       // non-blank pixels / bounding rectangle (0 when empty)
   double t_read = 0, t_partition = 0, t_render = 0;
   double rays = 0, samples = 0;
-  double t_render_cpu = 0, t_prepare = 0, threads = 1, shaded = 0, skipped_empty = 0, skipped_terminated = 0;
+  double t_render_cpu = 0, t_prepare = 0, threads = 1, shaded = 0, skipped_empty = 0, skipped_terminated = 0,
+         skipped_hull = 0;
   double brick_bytes = 0, brick_voxels = 0;
   double lanes = 0;           // SIMD lanes computed (RenderStats::lanes)
   double peak_rss_bytes = 0;  // this rank's peak resident memory at the end of the run

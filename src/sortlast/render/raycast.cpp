@@ -5,6 +5,7 @@
 #include <cmath>
 #include <ctime>
 #include <limits>
+#include <mutex>
 #include <string>
 #include <stdexcept>
 #include <type_traits>
@@ -178,6 +179,9 @@ struct BrickRenderer::State {
   BlockGrid blocks;
   Lighting light;
   VoxelRecords records;  // for the SIMD renderer's shading, when they are exact (see raycast_steps.hpp)
+  std::vector<HullBox> hull;  // the occupied hull, for the SIMD renderer's skipping
+  std::vector<ProjectedBox> projected;  // the hull as the current frame's camera sees it
+  std::mutex hull_mutex;                // held while `projected` is in use
   double prepare_seconds = 0, prepare_cpu_seconds = 0;
 
   State(const Brick& b, const VolumeInfo& i, const TransferFunction& tf, const RenderOptions& o, double d,
@@ -193,7 +197,8 @@ struct BrickRenderer::State {
         light(tf.shading),
         records(shade && active && o.renderer == Renderer::simd && o.voxel_records && simd_can_cast(b)
                     ? VoxelRecords(b, i.dims)
-                    : VoxelRecords()) {}
+                    : VoxelRecords()),
+        hull(o.renderer == Renderer::simd ? raycast::hull_boxes(blocks) : std::vector<HullBox>()) {}
 };
 
 namespace {
@@ -234,7 +239,12 @@ BrickRenderer& BrickRenderer::operator=(BrickRenderer&&) noexcept = default;
 std::int64_t BrickRenderer::bytes() const {
   return state_->brick->voxels.bytes() +
          static_cast<std::int64_t>(state_->blocks.transparent.size() + state_->blocks.distance.size()) +
-         state_->records.bytes();
+         state_->records.bytes() + hull_boxes() * static_cast<std::int64_t>(sizeof(HullBox));
+}
+
+std::int64_t BrickRenderer::hull_boxes() const {
+  static_assert(sizeof(HullBox) == 16, "bytes() and its documentation count 16 bytes a hull box");
+  return static_cast<std::int64_t>(state_->hull.size());
 }
 
 double BrickRenderer::prepare_seconds() const { return state_->prepare_seconds; }
@@ -284,9 +294,18 @@ void BrickRenderer::render_into(const Camera& camera, Image<RGBA32>& image, Rend
     view.set_boxes();
     view.simd_fault = simd_fault_for_testing();
     const bool simd = s.options.renderer == Renderer::simd && simd_can_cast(*s.brick);
-    std::int64_t rays = 0, samples = 0, shaded = 0, skipped_empty = 0, skipped_terminated = 0, lanes = 0;
+    // The hull as this camera sees it, in the renderer's own buffer (no allocation a frame once
+    // it has grown; the lock keeps two frames of one renderer from sharing it).
+    std::unique_lock<std::mutex> hull_lock(state_->hull_mutex, std::defer_lock);
+    if (simd && !s.blocks.distance.empty()) {
+      hull_lock.lock();
+      project_hull(s.hull, s.brick->owned, camera, view.frame, state_->projected);
+      view.hull = &s.projected;
+    }
+    std::int64_t rays = 0, samples = 0, shaded = 0, skipped_empty = 0, skipped_terminated = 0, lanes = 0,
+                 skipped_hull = 0;
 #pragma omp parallel for schedule(dynamic) num_threads(s.options.threads) \
-    reduction(+ : rays, samples, shaded, skipped_empty, skipped_terminated, lanes) if (s.options.threads > 1)
+    reduction(+ : rays, samples, shaded, skipped_empty, skipped_terminated, lanes, skipped_hull) if (s.options.threads > 1)
     for (std::int64_t t = 0; t < tiles; ++t) {
       const std::int64_t x0 = rect.x0 + (t % tiles_x) * kTile, y0 = rect.y0 + (t / tiles_x) * kTile;
       const Rect tile{x0, y0, std::min(x0 + kTile, rect.x1), std::min(y0 + kTile, rect.y1)};
@@ -305,6 +324,7 @@ void BrickRenderer::render_into(const Camera& camera, Image<RGBA32>& image, Rend
       skipped_empty += counts.skipped_empty;
       skipped_terminated += counts.skipped_terminated;
       lanes += counts.lanes;
+      skipped_hull += counts.skipped_hull;
     }
     local.rays = rays;
     local.samples = samples;
@@ -312,6 +332,7 @@ void BrickRenderer::render_into(const Camera& camera, Image<RGBA32>& image, Rend
     local.skipped_empty = skipped_empty;
     local.skipped_terminated = skipped_terminated;
     local.lanes = lanes;
+    local.skipped_hull = skipped_hull;
     local.renderer = simd ? simd_target_name() : "scalar";
   }
   local.seconds = now() - start;

@@ -60,6 +60,8 @@ struct RenderStats {
   std::int64_t samples = 0;   // samples interpolated inside the brick
   std::int64_t shaded = 0;    // of those, samples with non-zero opacity (coloured and shaded)
   std::int64_t skipped_empty = 0;       // owned lattice samples jumped over in transparent blocks
+  std::int64_t skipped_hull = 0;        // of those, the samples the SIMD renderer left out before
+                                        // and after the occupied hull, and of rays it missed (0 for scalar)
   std::int64_t skipped_terminated = 0;  // owned lattice samples after early ray termination
   std::int64_t lanes = 0;     // SIMD lanes of the packets sampled: samples plus the lanes past the
                               // ray's end, past termination or in transparent blocks (0 for scalar)
@@ -103,6 +105,9 @@ class BrickRenderer {
 
   // Bytes this brick takes while rendering: its voxels plus the renderer's per-brick structures.
   std::int64_t bytes() const;
+  // The boxes of the occupied hull the SIMD renderer skips outside of (runs of blocks that are not
+  // transparent along x, 16 bytes each in bytes(); none for the scalar renderer).
+  std::int64_t hull_boxes() const;
   // Seconds (wall, and CPU of the process) the constructor spent building the tables and blocks.
   double prepare_seconds() const;
   double prepare_cpu_seconds() const;

@@ -530,6 +530,9 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
   const VF one = hn::Set(df, 1.0f);
   HWY_ALIGN float a_lane[kMax];
   HWY_ALIGN std::int32_t entry_lane[kMax];
+  // The occupied hull's bounds for each ray of the tile (raycast_steps.hpp).
+  double hull_near[kTile * kTile], hull_far[kTile * kTile];
+  if (view.hull) tile_hull(*view.hull, tile, hull_near, hull_far);
   Counts n;
   for (std::int64_t py = tile.y0; py < tile.y1; ++py) {
     RGBA32* row = image.data() + py * image.width();
@@ -537,6 +540,26 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
       Ray ray;
       if (!ray_interval(view, px, py, ray)) continue;
       ++n.rays;
+      // The samples k_from..k_to that the hull leaves: those before and after it are in
+      // transparent blocks. A sample more each way covers the rounding of the parameters.
+      std::int64_t k_from = ray.k_begin, k_to = ray.k_end;
+      if (view.hull) {
+        const std::size_t i = static_cast<std::size_t>((py - tile.y0) * tile.width() + (px - tile.x0));
+        const double lo = static_cast<double>(ray.k_begin), hi = static_cast<double>(ray.k_end);
+        if (hull_near[i] <= hull_far[i]) {
+          k_from = static_cast<std::int64_t>(std::clamp(std::floor((hull_near[i] - ray.t0) * view.inv_dt) - 1.0, lo, hi + 1.0));
+          k_to = static_cast<std::int64_t>(std::clamp(std::ceil((hull_far[i] - ray.t0) * view.inv_dt) + 1.0, lo - 1.0, hi));
+        } else {
+          k_from = ray.k_end + 1;
+        }
+        if (k_from > k_to) {
+          n.skipped_empty += ray.k_end - ray.k_begin + 1;
+          n.skipped_hull += ray.k_end - ray.k_begin + 1;
+          continue;
+        }
+        n.skipped_empty += k_from - ray.k_begin;
+        n.skipped_hull += k_from - ray.k_begin;
+      }
       // Sample k at own_begin + (k - k_begin) step, a function of k alone: the packets may
       // start anywhere and every sample is the same (with skipping or without). Only the
       // accumulate step's rounding follows where the packets start (a few units in the last
@@ -576,7 +599,7 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
           if (step_1[a] != 0.0f) exit = std::min(exit, ((step_1[a] > 0.0f ? hi[a] : lo[a]) - position(a, k)) / step_1[a]);
         }
         if (!(exit > static_cast<float>(after_packet - k) && exit < 1.0e9f)) return after_packet;
-        const std::int64_t resume = std::min(k + static_cast<std::int64_t>(exit), ray.k_end + 1);
+        const std::int64_t resume = std::min(k + static_cast<std::int64_t>(exit), k_to + 1);
         for (int a = 0; a < 3; ++a) {
           const float last = position(a, resume - 1);
           if (!(last >= lo[a] + 1e-3f && last <= hi[a] - 1e-3f)) return after_packet;
@@ -584,9 +607,10 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
         return std::max(after_packet, resume);
       };
       float t = 1;  // the transmittance left
+      bool stopped = false;  // by the termination
       VF acc_r = zero, acc_g = zero, acc_b = zero;  // colour so far, per lane
-      for (std::int64_t first = ray.k_begin; first <= ray.k_end;) {
-        const auto live = static_cast<std::size_t>(std::min<std::int64_t>(static_cast<std::int64_t>(lanes), ray.k_end - first + 1));
+      for (std::int64_t first = k_from; first <= k_to;) {
+        const auto live = static_cast<std::size_t>(std::min<std::int64_t>(static_cast<std::int64_t>(lanes), k_to - first + 1));
         const std::int64_t after = first + static_cast<std::int64_t>(live);
         const VF index = hn::Add(hn::Set(df, static_cast<float>(first - ray.k_begin)), iota);
         VF own[3], q[3];
@@ -717,9 +741,14 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
         n.skipped_empty += static_cast<std::int64_t>(end) - taken_count;
         if (terminated) {
           n.skipped_terminated += ray.k_end - (first + static_cast<std::int64_t>(end) - 1);
+          stopped = true;
           break;
         }
         first = after;
+      }
+      if (!stopped) {  // the samples after the hull
+        n.skipped_empty += ray.k_end - k_to;
+        n.skipped_hull += ray.k_end - k_to;
       }
       if (t < 1.0f)
         row[px] = RGBA32{{hn::GetLane(hn::SumOfLanes(df, acc_r)), hn::GetLane(hn::SumOfLanes(df, acc_g)),

@@ -244,6 +244,136 @@ struct BlockGrid {
   }
 };
 
+// The occupied hull (the SIMD renderer's first skipping step): the blocks that are not
+// transparent, as boxes in voxel coordinates (a run of them along x is one box). A sample
+// outside every box lies in a transparent block, so it adds nothing. Per view, each box's
+// pixels (the bounding rectangle of its projection) and its range of ray parameters bound, for
+// every ray, the samples that can add anything: a ray whose pixel no box covers is skipped
+// whole, the others start at the nearest covering box's near side and stop after the farthest
+// one's far side, and the block skipper takes over in between. Cells of 2^3 blocks instead
+// made the CT head 4-5 % slower (fewer boxes, looser bounds); the boxes' cost is 1-2 % of a
+// frame.
+//
+// Every box is widened by this many voxels each way: far more than the rounding of a sample's
+// float position (below 1e-3 voxel), so no sample in a block that is not transparent can fall
+// outside its box.
+constexpr double kHullMargin = 0.05;
+
+// Blocks x0..x1-1 of the block row (y, z); 16 bytes.
+struct HullBox {
+  std::int32_t x0, x1, y, z;
+};
+
+struct ProjectedBox {
+  Rect pixels;           // every pixel whose ray can cross the box
+  double t_near, t_far;  // the ray parameters (world units from the ray's origin) it can cross it at
+};
+
+// The occupied hull of a brick from its block distances (none when skipping is off).
+inline std::vector<HullBox> hull_boxes(const BlockGrid& grid) {
+  std::vector<HullBox> boxes;
+  if (grid.distance.empty()) return boxes;
+  const auto opaque = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+    return grid.distance[static_cast<std::size_t>((z * grid.n[1] + y) * grid.n[0] + x)] == 0;
+  };
+  for (std::int64_t z = 0; z < grid.n[2]; ++z)
+    for (std::int64_t y = 0; y < grid.n[1]; ++y)
+      for (std::int64_t x = 0; x < grid.n[0];) {
+        if (!opaque(x, y, z)) {
+          ++x;
+          continue;
+        }
+        const std::int64_t first = x;
+        while (x < grid.n[0] && opaque(x, y, z)) ++x;
+        boxes.push_back({static_cast<std::int32_t>(first), static_cast<std::int32_t>(x), static_cast<std::int32_t>(y),
+                         static_cast<std::int32_t>(z)});
+      }
+  return boxes;
+}
+
+// The boxes as `camera` sees them, those that cover a pixel of its image, into `out`.
+// Orthographic rays start on the image plane, so a point's ray parameter is its depth along
+// the view; perspective rays start at the eye, so it is the point's distance from the eye.
+inline void project_hull(const std::vector<HullBox>& boxes, const Box3& owned, const Camera& camera,
+                         const VolumeFrame& frame, std::vector<ProjectedBox>& out) {
+  out.clear();
+  const Rect all{0, 0, camera.width, camera.height};
+  const auto pixel = [](double v, std::int64_t size) {
+    return static_cast<std::int64_t>(std::clamp(v, -1.0, static_cast<double>(size) + 1.0));
+  };
+  for (const HullBox& hull : boxes) {
+    // The blocks' cells, from lo + first B to lo + end B (or the owned box's end), which hold
+    // every sample position the block lookup puts in them, widened by the margin.
+    const std::int64_t first[3] = {hull.x0, hull.y, hull.z}, end[3] = {hull.x1, hull.y + 1, hull.z + 1};
+    double lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = static_cast<double>(owned.lo[a] + first[a] * kBlock) - kHullMargin;
+      hi[a] = static_cast<double>(std::min(owned.lo[a] + end[a] * kBlock, owned.hi[a])) + kHullMargin;
+    }
+    double x0 = std::numeric_limits<double>::infinity(), y0 = x0, x1 = -x0, y1 = -x0;
+    double t_near = x0, t_far = -x0;
+    double wlo[3] = {x0, x0, x0}, whi[3] = {-x0, -x0, -x0};
+    bool in_front = true;
+    for (int corner = 0; corner < 8; ++corner) {
+      Vec3d v;
+      for (int a = 0; a < 3; ++a) v[a] = (corner >> a & 1) ? hi[a] : lo[a];
+      const Vec3d w = frame.to_world(v), rel = w - camera.position;
+      const double t = camera.perspective ? std::sqrt(dot(rel, rel)) : dot(rel, camera.forward);
+      t_near = std::min(t_near, t);
+      t_far = std::max(t_far, t);
+      for (int a = 0; a < 3; ++a) {
+        wlo[a] = std::min(wlo[a], w[a]);
+        whi[a] = std::max(whi[a], w[a]);
+      }
+      double px, py;
+      if (!camera.project(w, px, py)) {
+        in_front = false;
+        continue;
+      }
+      x0 = std::min(x0, px);
+      y0 = std::min(y0, py);
+      x1 = std::max(x1, px);
+      y1 = std::max(y1, py);
+    }
+    if (camera.perspective) {
+      // The nearest point of the box to the eye need not be a corner.
+      double gap = 0;
+      for (int a = 0; a < 3; ++a) {
+        const double e = camera.position[a], d = e < wlo[a] ? wlo[a] - e : (e > whi[a] ? e - whi[a] : 0.0);
+        gap += d * d;
+      }
+      t_near = std::sqrt(gap);
+    }
+    // Pixel x's ray goes through x + 0.5 of the projection; one pixel more each way.
+    const Rect pixels = in_front ? intersect(all, Rect{pixel(std::floor(x0 - 0.5) - 1, camera.width),
+                                                       pixel(std::floor(y0 - 0.5) - 1, camera.height),
+                                                       pixel(std::ceil(x1 - 0.5) + 2, camera.width),
+                                                       pixel(std::ceil(y1 - 0.5) + 2, camera.height)})
+                                 : all;
+    if (!pixels.empty()) out.push_back({pixels, t_near, t_far});
+  }
+}
+
+// The hull's bounds for the rays of `tile`: near[i] and far[i] for pixel i of the tile (row by
+// row, tile.width() a row); near > far for a ray that no box covers.
+inline void tile_hull(const std::vector<ProjectedBox>& boxes, const Rect& tile, double* near, double* far) {
+  const std::int64_t w = tile.width(), count = tile.area();
+  std::fill(near, near + count, std::numeric_limits<double>::infinity());
+  std::fill(far, far + count, -std::numeric_limits<double>::infinity());
+  for (const ProjectedBox& box : boxes) {
+    const Rect r = intersect(box.pixels, tile);
+    if (r.empty()) continue;
+    for (std::int64_t y = r.y0; y < r.y1; ++y) {
+      double* n = near + (y - tile.y0) * w - tile.x0;
+      double* f = far + (y - tile.y0) * w - tile.x0;
+      for (std::int64_t x = r.x0; x < r.x1; ++x) {
+        n[x] = std::min(n[x], box.t_near);
+        f[x] = std::max(f[x], box.t_far);
+      }
+    }
+  }
+}
+
 // The parameter interval [t_in, t_out] where the line o + t d is inside [lo, hi] on every
 // axis; empty (t_in > t_out) when it misses.
 inline void slab(const double o[3], const double d[3], const double lo[3], const double hi[3], double& t_in,
@@ -299,6 +429,8 @@ struct View {
   const BlockGrid* blocks = nullptr;
   const Lighting* light = nullptr;
   const VoxelRecords* records = nullptr;  // may be empty (then gradients are computed per sample)
+  // The occupied hull as this view sees it (the SIMD renderer's), or null: no hull skipping.
+  const std::vector<ProjectedBox>* hull = nullptr;
   const Camera* camera = nullptr;
   VolumeFrame frame;
   Dims3 volume_dims{0, 0, 0};
@@ -327,6 +459,7 @@ struct View {
 struct Counts {
   std::int64_t rays = 0, samples = 0, shaded = 0, skipped_empty = 0, skipped_terminated = 0;
   std::int64_t lanes = 0;  // SIMD lanes sampled (see RenderStats::lanes)
+  std::int64_t skipped_hull = 0;  // of skipped_empty, outside the occupied hull (see RenderStats)
 
   Counts& operator+=(const Counts& c) {
     rays += c.rays;
@@ -335,6 +468,7 @@ struct Counts {
     skipped_empty += c.skipped_empty;
     skipped_terminated += c.skipped_terminated;
     lanes += c.lanes;
+    skipped_hull += c.skipped_hull;
     return *this;
   }
 };
