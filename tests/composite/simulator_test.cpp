@@ -9,7 +9,7 @@
 #include <numeric>
 #include <vector>
 
-#include "sortlast/composite/rank_compositor.hpp"
+#include "sortlast/composite/layout.hpp"
 #include "sortlast/composite/simulator.hpp"
 #include "test_images.hpp"
 

@@ -60,28 +60,6 @@ RankPlan plan_for_rank(const CompositeOptions& options, int ranks, int rank, std
   return out;
 }
 
-// Makes `image` equal to `pixels` (whose non-blank pixels lie in `bounds`) writing only the
-// rows of `bounds` and the pixels of `dirty` (the only ones that may be non-blank now).
-template <class P>
-void load_sparse(Image<P>& image, const P* pixels, const Rect& bounds, const Rect& dirty) {
-  const std::int64_t w = image.width();
-  P* out = image.data();
-  const Rect rows = unite(bounds, dirty);
-  for (std::int64_t y = rows.y0; y < rows.y1; ++y) {
-    P* row = out + y * w;
-    const bool in_bounds = y >= bounds.y0 && y < bounds.y1;
-    const bool in_dirty = y >= dirty.y0 && y < dirty.y1;
-    if (in_bounds) std::copy(pixels + y * w + bounds.x0, pixels + y * w + bounds.x1, row + bounds.x0);
-    if (!in_dirty) continue;
-    if (!in_bounds) {
-      std::fill(row + dirty.x0, row + dirty.x1, P{});
-      continue;
-    }
-    if (dirty.x0 < bounds.x0) std::fill(row + dirty.x0, row + std::min(dirty.x1, bounds.x0), P{});
-    if (dirty.x1 > bounds.x1) std::fill(row + std::max(dirty.x0, bounds.x1), row + dirty.x1, P{});
-  }
-}
-
 template <class P, class W>
 class WireEngine final : public FrameEngine<P> {
  public:
@@ -119,30 +97,18 @@ class WireEngine final : public FrameEngine<P> {
     rank_->finish_frame();
     RankStats& stats = rank_->stats();
     PixelPasses& passes = rank_->passes();
-    passes.bounds_scanned += bounds_scanned_;
-    passes.copied_in += loaded_;
-    passes.cleared += cleared_;
     const bool gathering = !target.keep_distributed && ranks > 1;
-    Rect final_dirty = rank_->dirty();
-    if (reordered_) {
-      // A reordered plan's pieces travel as ranges of the reordered row; the root puts each back
-      // in image order as it arrives, and its own first. A piece kept where it is is put back by
-      // its rank.
-      row_dirty_ = rank_->dirty();
-      final_dirty = dirty_;
-      if (!gathering || me == target.root) final_dirty = unite(final_dirty, restore(rank_->result(), true));
-    }
+    // The final image is in image order where it is kept: this rank's own piece first (the
+    // layout puts it back; in image order already unless the layout is interleaved), and on the
+    // root every other piece as the gather brings it into the rank's buffer.
+    if (!gathering || me == target.root) rank_->put_back_result();
     Stopwatch gather_clock;
-    if (gathering && reordered_) {
-      gatherer_.gather(comm_, target.root, row_, row_.bounds(), row_dirty_, passes, [&](int r) {
-        final_dirty = unite(final_dirty, restore(row_pieces_[static_cast<std::size_t>(r)], false));
-      });
-    } else if (gathering) {
-      gatherer_.gather(comm_, target.root, image_, rank_->bounds(), final_dirty, passes, [](int) {});
-    }
+    if (gathering)
+      gatherer_.gather(comm_, target.root, rank_->buffer(), rank_->bounds(), rank_->buffer_dirty(), passes,
+                       [&](int r) { rank_->put_back(plan_.pieces[static_cast<std::size_t>(r)]); });
     stats.t_gather = gathering ? gather_clock.lap() : 0.0;
     stats.t_frame = frame_clock.lap();
-    dirty_ = final_dirty;
+    dirty_ = rank_->dirty();
     statistics_.gather(comm_, target.root, stats);
 
     frame_.width = width_;
@@ -179,137 +145,50 @@ class WireEngine final : public FrameEngine<P> {
   }
 
  private:
-  // Plans for `order` and sizes every buffer for that plan (buffers only grow).
+  // Plans for `order` and sizes every buffer for that plan (buffers only grow). The rank
+  // compositor's layout keeps its buffer when only the order changes.
   void build(const std::vector<int>& order) {
     const int ranks = comm_.size(), me = comm_.rank();
     plan_ = plan_for_rank(options_, ranks, me, width_, height_, FormatOf<P>::value, order);
     order_ = order;
     const EncodingKind kind = options_.method.encoding;
-    reordered_ = runs_reordered(plan_.plan, kind);
-    if (reordered_) {
-      // The layout depends on P and the image size alone, so the row and what it may still hold
-      // (row_dirty_) stay valid when only the order changes.
-      if (layout_.pixels() != width_ * height_ || layout_.classes() != plan_.plan.interleave_classes) {
-        layout_ = InterleavedLayout(width_ * height_, plan_.plan.interleave_classes);
-        row_ = Image<P>(width_ * height_, 1);
-        row_dirty_ = Rect{};
-      }
-      row_plan_ = reordered_plan(plan_.plan, layout_, width_, height_);
-      rank_.emplace(row_, row_plan_, kind, me);
-    } else {
-      rank_.emplace(image_, plan_.plan, kind, me);
-    }
-    const Plan& rounds_plan = reordered_ ? row_plan_ : plan_.plan;
-    if (reordered_) {
-      row_pieces_.resize(plan_.pieces.size());
-      for (std::size_t r = 0; r < plan_.pieces.size(); ++r)
-        row_pieces_[r] = reordered_region(plan_.pieces[r], layout_, width_, height_);
-      gatherer_.size_for(row_pieces_, layout_.pixels(), 1, false);
-    } else {
-      gatherer_.size_for(plan_.pieces, width_, height_, uses_rect(kind));
-    }
-    rounds_.size_for(rounds_plan, kind, reordered_ ? layout_.pixels() : width_, comm_, gatherer_.most_in_flight());
+    if (rank_) rank_->set_plan(plan_.plan);
+    else rank_.emplace(image_, width_, height_, plan_.plan, kind, me);
+    std::vector<Region> pieces(plan_.pieces.size());
+    for (std::size_t r = 0; r < pieces.size(); ++r) pieces[r] = rank_->in_buffer(plan_.pieces[r]);
+    gatherer_.size_for(std::move(pieces), rank_->buffer_width(), rank_->buffer_height(), uses_rect(kind));
+    rounds_.size_for(*rank_, comm_, gatherer_.most_in_flight());
     statistics_.size_for(ranks, plan_.plan.rounds.size());
   }
 
   // Starts the rank's frame on this frame's subimage: the caller's pixels where they are (the
-  // rounds encode from them and combine the first message with them), or, for depth pixels,
-  // whose blank ones must first take their one all-zero form, copied into the working image.
+  // rounds encode from them and combine the first message with them; the rank's layout maps
+  // them in), or an adopted image, which becomes the working image.
   void load(Image<P>* adopted, std::span<const P> pixels) {
-    bounds_scanned_ = loaded_ = cleared_ = 0;
-    if (reordered_) return load_reordered(adopted, pixels);
-    const bool rect = uses_rect(options_.method.encoding);
     const std::int64_t n = width_ * height_;
-    Stopwatch clock;
     if (adopted) {
+      Stopwatch clock;
       image_ = std::move(*adopted);
+      // Depth pixels: every blank one in its one all-zero form.
+      std::int64_t cleared = 0;
       if constexpr (operator_of<P> == Operator::depth) {
         clear_blank_pixels(image_.data(), n);
-        cleared_ = n;
+        cleared = n;
       }
-      bounds_scanned_ = rect ? n : 0;
+      const bool rect = uses_rect(options_.method.encoding);
       const Rect bounds = rect ? bounding_rect(image_) : image_.bounds();
       rank_->start_frame(bounds, clock.lap());
+      rank_->passes().cleared += cleared;
+      rank_->passes().bounds_scanned += rect ? n : 0;
       return;
     }
     if (image_.width() != width_ || image_.height() != height_) {
       image_ = Image<P>(width_, height_);
       dirty_ = Rect{};
     }
-    if constexpr (operator_of<P> == Operator::depth) {
-      const Rect bounds = bounding_rect(ImageView<P>(pixels.data(), width_, height_), Rect{0, 0, width_, height_});
-      const double bounds_seconds = clock.lap();
-      load_sparse(image_, pixels.data(), bounds, dirty_);
-      for (std::int64_t y = bounds.y0; y < bounds.y1; ++y) clear_blank_pixels(&image_.at(bounds.x0, y), bounds.width());
-      bounds_scanned_ = n;
-      loaded_ = unite(bounds, dirty_).height() * width_;
-      rank_->start_frame(bounds, bounds_seconds);
-    } else {
-      // No pass over the subimage first: the rectangle encodings find the bounding rectangle of
-      // each region of the first round as they reach it (RankCompositor::start_frame).
-      rank_->start_frame_from(pixels.data(), image_.bounds(), 0, dirty_);
-    }
-  }
-
-  // The reordered plan's load: the rows of the subimage's bounding rectangle go straight from
-  // the caller's pixels (or the adopted image) into the reordered row, in place of the copy into
-  // the working image; what the last frame left in the row is cleared. The working image gets
-  // only this rank's final piece, after the rounds (restore).
-  void load_reordered(Image<P>* adopted, std::span<const P> pixels) {
-    const P* from = nullptr;
-    Rect bounds;
-    const std::int64_t n = width_ * height_;
-    if (adopted) {
-      image_ = std::move(*adopted);
-      // Depth pixels: every blank one in its one all-zero form before the reorder, which then
-      // carries them so into the row.
-      if constexpr (operator_of<P> == Operator::depth) {
-        clear_blank_pixels(image_.data(), n);
-        cleared_ = n;
-      }
-      from = image_.data();
-      bounds = bounding_rect(ImageView<P>(from, width_, height_), Rect{0, 0, width_, height_});
-      dirty_ = bounds;  // the adopted pixels stay in the working image, outside this rank's piece
-    } else {
-      if (image_.width() != width_ || image_.height() != height_) {
-        image_ = Image<P>(width_, height_);
-        dirty_ = Rect{};
-      }
-      from = pixels.data();
-      bounds = bounding_rect(ImageView<P>(from, width_, height_), Rect{0, 0, width_, height_});
-    }
-    bounds_scanned_ = n;
-    const auto [held_first, held_last] = layout_.reorder_range(from, bounds.y0 * width_, bounds.y1 * width_, row_dirty_.x0,
-                                                               row_dirty_.x1, row_.data());
-    loaded_ = bounds.height() * width_;
-    // Depth pixels from the caller: every blank one of the row in its one all-zero form (the
-    // positions the reorder wrote are spread over the whole row; this costs one pass more).
-    if constexpr (operator_of<P> == Operator::depth) {
-      if (!adopted) {
-        clear_blank_pixels(row_.data(), row_.pixel_count());
-        cleared_ = n;
-      }
-    }
-    rank_->start_frame(held_last > held_first ? Rect{held_first, 0, held_last, 1} : Rect{}, 0);
-  }
-
-  // The whole rows of the image holding the linear pixel indices [lo, hi) (empty when hi <= lo).
-  Rect rows_of(std::int64_t lo, std::int64_t hi) const {
-    return hi > lo ? Rect{0, lo / width_, width_, (hi - 1) / width_ + 1} : Rect{};
-  }
-
-  // After the rounds of a reordered plan: puts `range` of the reordered row (a piece) back into
-  // the working image in image order, so that the gather, the kept piece and the final image are
-  // as without reordering; this rank's own piece (`own`) is timed as compositing of the last
-  // round. Returns the rows of the working image it may have made non-blank.
-  Rect restore(const Region& range, bool own) {
-    if (is_empty(range)) return Rect{};
-    RankCompositor<P, W>& rank = *rank_;
-    Stopwatch clock;
-    const auto [lo, hi] = layout_.restore(row_, range.rect.x0, range.rect.x1, image_);
-    rank.passes().reordered += range.rect.width();
-    if (own && rank.rounds() > 0) rank.stats().stages.back().t_composite += clock.lap();
-    return rows_of(lo, hi);
+    // No pass over the subimage first: the rectangle encodings find the bounding rectangle of
+    // each region of the first round as they reach it (RankCompositor::start_frame).
+    rank_->start_frame_from(pixels.data(), image_.bounds(), 0, dirty_);
   }
 
   Communicator& comm_;
@@ -320,19 +199,9 @@ class WireEngine final : public FrameEngine<P> {
   Image<P> image_;
   Rect dirty_;  // holds every pixel of image_ that may be non-blank
   std::optional<RankCompositor<P, W>> rank_;
-  // A reordered plan (runs_reordered): the rounds run on row_, the subimage reordered by
-  // layout_, with row_plan_, plan_.plan's regions as ranges of row_.
-  bool reordered_ = false;
-  InterleavedLayout layout_;
-  Image<P> row_;
-  Plan row_plan_;
-  std::vector<Region> row_pieces_;  // every rank's final piece as a range of row_
-  Rect row_dirty_;  // holds every pixel of row_ that may be non-blank
-
   RoundDriver<P, W> rounds_;
   PieceGatherer<P> gatherer_;
   StatisticsGather statistics_;
-  std::int64_t bounds_scanned_ = 0, loaded_ = 0, cleared_ = 0;  // this frame's load, in pixels
   CompositeFrame<P> frame_;
 };
 

@@ -78,8 +78,8 @@ struct CompositeFrame {
   std::span<const P> image;
   // This rank's working image (width x height), set on every rank. On the root and in a call
   // kept distributed, its pixels in `piece` are this rank's part of the final image; the others
-  // are scratch (and on the other ranks after a gather, all of it may be: a reordered plan's
-  // piece is put back in image order on the root only).
+  // are scratch (and on the other ranks after a gather, all of it may be: an interleaved
+  // layout's piece is put back in image order on the root only, composite/layout.hpp).
   std::span<const P> pixels;
   Region piece;                // this rank's part of the final image
   RankStats stats;             // this rank's measurements (stats.t_frame: its own)

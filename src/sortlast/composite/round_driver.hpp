@@ -21,12 +21,12 @@ class RoundDriver {
  public:
   static constexpr int kRoundTagBase = 1000;
 
-  // Sizes every buffer for `plan` with `encoding` on an image `width` wide, and makes room in
-  // `comm` for `also_in_flight` more requests than the rounds need (the gather's).
-  void size_for(const Plan& plan, EncodingKind encoding, std::int64_t width, Communicator& comm,
-                std::size_t also_in_flight) {
-    encoding_ = encoding;
-    width_ = width;
+  // Sizes every buffer for the rounds of `rank` (its plan as it runs them, in its buffer), and
+  // makes room in `comm` for `also_in_flight` more requests than the rounds need (the gather's).
+  void size_for(const RankCompositor<P, W>& rank, Communicator& comm, std::size_t also_in_flight) {
+    const Plan& plan = rank.plan();
+    encoding_ = rank.encoding();
+    width_ = rank.buffer_width();
     std::size_t most_receives = 0, most_sends = 0, most_in_flight = also_in_flight;
     for (const Round& r : plan.rounds) {
       most_receives = std::max(most_receives, r.receives.size());
@@ -37,11 +37,11 @@ class RoundDriver {
     if (send_messages_.size() < most_sends) send_messages_.resize(most_sends);
     for (const Round& r : plan.rounds) {
       for (std::size_t i = 0; i < r.receives.size(); ++i) {
-        const std::size_t need = max_message_bytes(encoding, r.receives[i].region, width, sizeof(W));
+        const std::size_t need = max_message_bytes(encoding_, r.receives[i].region, width_, sizeof(W));
         if (receive_slots_[i].size() < need) receive_slots_[i].resize(need);
       }
       for (std::size_t i = 0; i < r.sends.size(); ++i)
-        send_messages_[i].reserve(max_message_bytes(encoding, r.sends[i].region, width, sizeof(W)));
+        send_messages_[i].reserve(max_message_bytes(encoding_, r.sends[i].region, width_, sizeof(W)));
     }
     comm.reserve_requests(most_in_flight);
     receive_handles_.assign(std::max(receive_handles_.size(), most_receives), Communicator::kNoRequest);

@@ -81,25 +81,15 @@ SimulationResult<P> run_virtual_ranks(std::vector<Image<P>>& subimages, const st
                                       EncodingKind encoding, PagePolicy pages) {
   const int ranks = static_cast<int>(subimages.size());
   const std::int64_t width = subimages[0].width(), height = subimages[0].height();
-  // As the MPI driver does for a reordered plan (runs_reordered): each virtual rank's subimage is
-  // replaced by its reordered row, and the rounds run on the plan's regions as ranges of it.
-  const bool reordered = runs_reordered(plans[0], encoding);
-  InterleavedLayout layout;
-  std::vector<Plan> row_plans;
-  if (reordered) {
-    layout = InterleavedLayout(width * height, plans[0].interleave_classes);
-    for (int r = 0; r < ranks; ++r) {
-      row_plans.push_back(reordered_plan(plans[r], layout, width, height));
-      Image<P> row(width * height, 1);
-      layout.reorder(subimages[r], row);
-      subimages[r] = std::move(row);
-    }
-  }
+  // Each virtual rank's compositor works on its subimage; its layout decides the order the
+  // rounds run in, as the MPI driver's does. A compositor whose rounds run in a buffer of its
+  // own (an interleaved layout's row) has read the subimage into it, so the subimage goes.
   std::vector<RankCompositor<P, W>> compositors;
   compositors.reserve(static_cast<std::size_t>(ranks));
   for (int r = 0; r < ranks; ++r) {
-    compositors.emplace_back(subimages[r], reordered ? row_plans[r] : plans[r], encoding, r);
+    compositors.emplace_back(subimages[r], width, height, plans[r], encoding, r, r > 0 ? &compositors[0] : nullptr);
     compositors.back().start_frame();
+    if (&compositors.back().buffer() != &subimages[r]) subimages[r] = Image<P>();
   }
 
   // The encodings that write blank pixels into the receiver's image (all of a region, or all of
@@ -130,7 +120,7 @@ SimulationResult<P> run_virtual_ranks(std::vector<Image<P>>& subimages, const st
         compositors[r].composite_round(k, incoming);
         incoming.clear();
         if (release)
-          for (const Transfer& t : round.receives) release_blank_pages(compositors[r].image(), t.region.rect);
+          for (const Transfer& t : round.receives) release_blank_pages(compositors[r].buffer(), t.region.rect);
       }
       for (int r : group) sent[r].clear();
     }
@@ -138,20 +128,11 @@ SimulationResult<P> run_virtual_ranks(std::vector<Image<P>>& subimages, const st
 
   SimulationResult<P> out;
   out.image = Image<P>(width, height);
+  // Every final piece into the image, in image order. Not timed, as the driver's gather is not
+  // part of the rounds; an interleaved layout's restore goes into a new image here (first touch
+  // of its pages), where the driver's goes into a working image kept across frames.
   for (int r = 0; r < ranks; ++r) {
-    const Region& piece = compositors[r].result();
-    const Image<P>& image = compositors[r].image();
-    if (reordered) {
-      // The final piece back in image order. Not timed: it goes into a new image here (first
-      // touch of its pages), where the driver's goes into a working image kept across frames;
-      // the copy below is not timed either.
-      if (!is_empty(piece)) layout.restore(image, piece.rect.x0, piece.rect.x1, out.image);
-      out.all.push_back(compositors[r].stats());
-      continue;
-    }
-    for_each_span(piece, piece.rect, width, [&](const Span& s) {
-      for (std::int64_t i = 0; i < s.count; ++i) out.image.data()[s.start + i * s.step] = image.data()[s.start + i * s.step];
-    });
+    compositors[r].copy_result_to(out.image);
     out.all.push_back(compositors[r].stats());
   }
   out.summary = summarize(out.all);
