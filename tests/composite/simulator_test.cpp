@@ -129,5 +129,54 @@ TEST(ReorderedPlan, EveryRegionIsOneRangeOfTheReorderedRow) {
   }
 }
 
+// The rank compositor's layout: identity for the rectangle encodings (the rounds run on the
+// image itself), interleaved for full and rle, where a subimage mapped into the row and every
+// rank's final piece mapped out again gives the subimage back, frame after frame into the same
+// row (what the last frame left is cleared), with each piece where in_buffer() says.
+TEST(Layout, MapsSubimagesInAndTheirPiecesOutInImageOrder) {
+  const std::int64_t w = 37, h = 11;
+  for (int ranks : {2, 3, 4, 6, 8}) {
+    std::vector<int> order(static_cast<std::size_t>(ranks));
+    std::iota(order.begin(), order.end(), 0);
+    const std::vector<Plan> plans = make_plans({ScheduleKind::interleaved, Remainder::telescope}, w, h, order);
+    Image<RGBA32> image(w, h);
+    Layout<RGBA32> identity;
+    EXPECT_FALSE(identity.choose(plans[0], EncodingKind::rect_run_length, w, h));
+    EXPECT_FALSE(identity.interleaved());
+    EXPECT_EQ(&identity.buffer(image), &image);
+    EXPECT_EQ(identity.in_buffer(plans[0].result), plans[0].result);
+    EXPECT_EQ(&identity.rounds_plan(plans[0]), &plans[0]);
+
+    Layout<RGBA32> layout;
+    EXPECT_TRUE(layout.choose(plans[0], EncodingKind::run_length, w, h));
+    ASSERT_TRUE(layout.interleaved());
+    EXPECT_EQ(layout.buffer_width(), w * h);
+    EXPECT_EQ(layout.buffer_height(), 1);
+    Layout<RGBA32> other;  // shares the class table, and has a row of its own
+    EXPECT_TRUE(other.choose(plans[1], EncodingKind::full, w, h, &layout));
+    EXPECT_NE(&other.buffer(image), &layout.buffer(image));
+    EXPECT_FALSE(layout.choose(plans[0], EncodingKind::run_length, w, h));  // keeps its row
+    Rect row_dirty;
+    for (const std::uint32_t seed : {3u, 4u, 5u}) {
+      const Image<RGBA32> subimage = testing::random_sparse_image<RGBA32>(w, h, seed * 10u + static_cast<std::uint32_t>(ranks));
+      PixelPasses passes;
+      const auto start = layout.map_in(image, subimage.data(), image.bounds(), 0, Rect{}, row_dirty, passes);
+      EXPECT_EQ(start.source, nullptr);
+      EXPECT_EQ(passes.bounds_scanned, w * h);
+      row_dirty = start.bounds;
+      Image<RGBA32> back(w, h);
+      for (int r = 0; r < ranks; ++r) {
+        const Region& piece = plans[static_cast<std::size_t>(r)].result;
+        if (r == 0) {
+          EXPECT_EQ(layout.in_buffer(piece), layout.rounds_plan(plans[0]).result);
+        }
+        layout.map_out(piece, image, back, passes);
+      }
+      EXPECT_EQ(testing::max_difference(back, subimage), 0.0) << ranks << " ranks, seed " << seed;
+      EXPECT_EQ(passes.reordered, w * h);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace sortlast

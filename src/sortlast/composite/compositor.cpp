@@ -1,6 +1,8 @@
 // The MPI driver: a compositor that lives across frames. Each frame starts this rank's
 // RankCompositor on the caller's pixels where they lie, runs the rounds (RoundDriver), moves the
 // pieces in place to the root (PieceGatherer) and gathers the statistics (StatisticsGather).
+// The order the rounds run in is the rank compositor's Layout (composite/layout.hpp): this file
+// takes one path for every method.
 #include "sortlast/composite/compositor.hpp"
 
 #include <algorithm>

@@ -95,8 +95,9 @@ class RankCompositor {
     if (rounds() > 0) stats_.stages.back().t_composite += clock.lap();
   }
 
-  // After finish_frame(): writes this rank's final piece into `into` (another image of the
-  // image's size) in image order; not timed, not counted.
+  // After the rounds (and finish_frame() for a frame started from a source): writes this rank's
+  // final piece into `into` (another image of the image's size) in image order; not timed, not
+  // counted.
   void copy_result_to(Image<P>& into) const {
     PixelPasses uncounted;
     layout_.map_out(result(), *image_, into, uncounted);

@@ -38,8 +38,9 @@ struct Plan {
   std::vector<Round> rounds;
   Region result;  // the piece of the final image this rank owns after the last round
   // When > 1 (the interleaved schedule: the largest power of two <= P), every region is a class
-  // of the linear index modulo a divisor of this, and the rounds run on the pixels reordered
-  // once by InterleavedLayout with this many classes (image/interleaved_layout.hpp).
+  // of the linear index modulo a divisor of this, and with an encoding that sends no rectangle
+  // the rounds run on the pixels reordered once by InterleavedLayout with this many classes
+  // (image/interleaved_layout.hpp).
   std::int64_t interleave_classes = 1;
   friend bool operator==(const Plan&, const Plan&) = default;
 };
