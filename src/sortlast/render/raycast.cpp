@@ -133,29 +133,6 @@ void cast_tile_scalar(const View& view, const T* vox, const Rect& tile, Image<RG
   counts += n;
 }
 
-// The pixels the brick's owned box can cover: the bounding box of its projected corners,
-// widened by two pixels; the whole image when a corner is behind a perspective eye.
-Rect projected_rect(const Box3& owned, const Camera& camera, const VolumeFrame& frame) {
-  const Rect all{0, 0, camera.width, camera.height};
-  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-  for (int corner = 0; corner < 8; ++corner) {
-    Vec3d v;
-    for (int a = 0; a < 3; ++a)
-      v[a] = static_cast<double>((corner >> a & 1) ? owned.hi[a] : owned.lo[a]);
-    double px, py;
-    if (!camera.project(frame.to_world(v), px, py)) return all;
-    x0 = std::min(x0, px);
-    y0 = std::min(y0, py);
-    x1 = std::max(x1, px);
-    y1 = std::max(y1, py);
-  }
-  const auto clampi = [](double v, std::int64_t hi) {
-    return static_cast<std::int64_t>(std::clamp(v, 0.0, static_cast<double>(hi)));
-  };
-  return intersect(all, Rect{clampi(std::floor(x0) - 2, camera.width), clampi(std::floor(y0) - 2, camera.height),
-                             clampi(std::ceil(x1) + 2, camera.width), clampi(std::ceil(y1) + 2, camera.height)});
-}
-
 double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -287,7 +264,11 @@ void BrickRenderer::render_into(const Camera& camera, Image<RGBA32>& image, Rend
     // Gradients of stored values, turned into gradients of values per world unit.
     const double slope = s.brick->voxels.scaling().slope;
     for (int a = 0; a < 3; ++a) view.inv_spacing[a] = static_cast<float>(slope / s.info.spacing[a]);
-    local.rect = projected_rect(s.brick->owned, camera, view.frame);
+    const double owned_lo[3] = {static_cast<double>(s.brick->owned.lo[0]), static_cast<double>(s.brick->owned.lo[1]),
+                                static_cast<double>(s.brick->owned.lo[2])};
+    const double owned_hi[3] = {static_cast<double>(s.brick->owned.hi[0]), static_cast<double>(s.brick->owned.hi[1]),
+                                static_cast<double>(s.brick->owned.hi[2])};
+    local.rect = projected_pixels(owned_lo, owned_hi, camera, view.frame);
     const Rect rect = local.rect;
     const std::int64_t tiles_x = (rect.width() + kTile - 1) / kTile, tiles_y = (rect.height() + kTile - 1) / kTile;
     const std::int64_t tiles = rect.area() > 0 ? tiles_x * tiles_y : 0;

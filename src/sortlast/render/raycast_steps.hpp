@@ -291,16 +291,35 @@ inline std::vector<HullBox> hull_boxes(const BlockGrid& grid) {
   return boxes;
 }
 
+// The pixels whose rays can cross the box [lo, hi] of voxel coordinates: the bounding rectangle
+// of its projected corners, widened by two pixels (pixel x's ray goes through x + 0.5 of the
+// projection); the whole image when a corner is not in front of a perspective eye.
+inline Rect projected_pixels(const double lo[3], const double hi[3], const Camera& camera, const VolumeFrame& frame) {
+  const Rect all{0, 0, camera.width, camera.height};
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (int corner = 0; corner < 8; ++corner) {
+    Vec3d v;
+    for (int a = 0; a < 3; ++a) v[a] = (corner >> a & 1) ? hi[a] : lo[a];
+    double px, py;
+    if (!camera.project(frame.to_world(v), px, py)) return all;
+    x0 = std::min(x0, px);
+    y0 = std::min(y0, py);
+    x1 = std::max(x1, px);
+    y1 = std::max(y1, py);
+  }
+  const auto clampi = [](double v, std::int64_t size) {
+    return static_cast<std::int64_t>(std::clamp(v, 0.0, static_cast<double>(size)));
+  };
+  return intersect(all, Rect{clampi(std::floor(x0) - 2, camera.width), clampi(std::floor(y0) - 2, camera.height),
+                             clampi(std::ceil(x1) + 2, camera.width), clampi(std::ceil(y1) + 2, camera.height)});
+}
+
 // The boxes as `camera` sees them, those that cover a pixel of its image, into `out`.
 // Orthographic rays start on the image plane, so a point's ray parameter is its depth along
 // the view; perspective rays start at the eye, so it is the point's distance from the eye.
 inline void project_hull(const std::vector<HullBox>& boxes, const Box3& owned, const Camera& camera,
                          const VolumeFrame& frame, std::vector<ProjectedBox>& out) {
   out.clear();
-  const Rect all{0, 0, camera.width, camera.height};
-  const auto pixel = [](double v, std::int64_t size) {
-    return static_cast<std::int64_t>(std::clamp(v, -1.0, static_cast<double>(size) + 1.0));
-  };
   for (const HullBox& hull : boxes) {
     // The blocks' cells, from lo + first B to lo + end B (or the owned box's end), which hold
     // every sample position the block lookup puts in them, widened by the margin.
@@ -310,10 +329,10 @@ inline void project_hull(const std::vector<HullBox>& boxes, const Box3& owned, c
       lo[a] = static_cast<double>(owned.lo[a] + first[a] * kBlock) - kHullMargin;
       hi[a] = static_cast<double>(std::min(owned.lo[a] + end[a] * kBlock, owned.hi[a])) + kHullMargin;
     }
-    double x0 = std::numeric_limits<double>::infinity(), y0 = x0, x1 = -x0, y1 = -x0;
-    double t_near = x0, t_far = -x0;
-    double wlo[3] = {x0, x0, x0}, whi[3] = {-x0, -x0, -x0};
-    bool in_front = true;
+    const Rect pixels = projected_pixels(lo, hi, camera, frame);
+    if (pixels.empty()) continue;
+    double t_near = std::numeric_limits<double>::infinity(), t_far = -t_near;
+    double wlo[3] = {t_near, t_near, t_near}, whi[3] = {t_far, t_far, t_far};
     for (int corner = 0; corner < 8; ++corner) {
       Vec3d v;
       for (int a = 0; a < 3; ++a) v[a] = (corner >> a & 1) ? hi[a] : lo[a];
@@ -325,15 +344,6 @@ inline void project_hull(const std::vector<HullBox>& boxes, const Box3& owned, c
         wlo[a] = std::min(wlo[a], w[a]);
         whi[a] = std::max(whi[a], w[a]);
       }
-      double px, py;
-      if (!camera.project(w, px, py)) {
-        in_front = false;
-        continue;
-      }
-      x0 = std::min(x0, px);
-      y0 = std::min(y0, py);
-      x1 = std::max(x1, px);
-      y1 = std::max(y1, py);
     }
     if (camera.perspective) {
       // The nearest point of the box to the eye need not be a corner.
@@ -344,13 +354,7 @@ inline void project_hull(const std::vector<HullBox>& boxes, const Box3& owned, c
       }
       t_near = std::sqrt(gap);
     }
-    // Pixel x's ray goes through x + 0.5 of the projection; one pixel more each way.
-    const Rect pixels = in_front ? intersect(all, Rect{pixel(std::floor(x0 - 0.5) - 1, camera.width),
-                                                       pixel(std::floor(y0 - 0.5) - 1, camera.height),
-                                                       pixel(std::ceil(x1 - 0.5) + 2, camera.width),
-                                                       pixel(std::ceil(y1 - 0.5) + 2, camera.height)})
-                                 : all;
-    if (!pixels.empty()) out.push_back({pixels, t_near, t_far});
+    out.push_back({pixels, t_near, t_far});
   }
 }
 
