@@ -16,6 +16,7 @@
 #include "sortlast/composite/statistics.hpp"
 #include "sortlast/composite/stopwatch.hpp"
 #include "sortlast/encode/encoding_kind.hpp"
+#include "sortlast/encode/wire.hpp"
 #include "sortlast/image/image.hpp"
 #include "sortlast/image/interleaved_layout.hpp"
 #include "sortlast/image/region.hpp"
@@ -184,9 +185,7 @@ class Layout {
     if (is_empty(piece)) return Rect{};
     if (!interleaved_) {
       if (&into == &image) return Rect{};
-      for_each_span(piece, piece.rect, width_, [&](const Span& s) {
-        for (std::int64_t i = 0; i < s.count; ++i) into.data()[s.start + i * s.step] = image.data()[s.start + i * s.step];
-      });
+      for_each_span(piece, piece.rect, width_, [&](const Span& s) { copy_span(into.data(), image.data(), s); });
       return piece.rect;
     }
     const Region range = in_buffer(piece);
