@@ -47,6 +47,7 @@ namespace {
 struct RenderArgs : CompositingChoice, ViewChoice {
   std::string format = "rgba32";
   double step = 0.5;
+  double termination = 0.999;  // RenderOptions::termination
   std::string renderer = "simd";
   bool compact_memory = false;
   std::string split = "views";  // how the k-d tree picks its axes: views or longest
@@ -296,7 +297,8 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
   if (comm.rank() == 0 && !args.stats.empty())
     error = attempt([&] {
       run.view = {{"transfer", args.transfer}, {"azimuth", args.azimuth}, {"elevation", args.elevation},
-                  {"zoom", args.zoom}, {"perspective", args.perspective}, {"step", args.step}};
+                  {"zoom", args.zoom}, {"perspective", args.perspective}, {"step", args.step},
+                  {"termination", args.termination}};
       run.orbit = plan.orbit;
       run.t_loop = t_loop;
       run.t_read = t_read;
@@ -336,6 +338,8 @@ int run(Communicator& comm, const RenderArgs& args) {
     if (args.size < 1 || args.size > 16384) throw std::invalid_argument("--size must be in 1..16384");
     if (!(args.zoom > 0)) throw std::invalid_argument("--zoom must be positive");
     if (!(args.step > 0) || args.step > 100) throw std::invalid_argument("--step must be in (0, 100]");
+    if (!(args.termination > 0) || args.termination > 1)
+      throw std::invalid_argument("--termination must be in (0, 1]");
     if (args.threads_given && (args.threads < 1 || args.threads > kMaxRenderThreads))
       throw std::invalid_argument("--threads must be in 1.." + std::to_string(kMaxRenderThreads) + ", not " +
                                   std::to_string(args.threads));
@@ -424,6 +428,7 @@ int run(Communicator& comm, const RenderArgs& args) {
   if (any_rank_failed(comm, error)) return 1;
   RenderOptions render_options;
   render_options.step = args.step;
+  render_options.termination = static_cast<float>(args.termination);
   render_options.renderer = parse_renderer(args.renderer);
   render_options.voxel_records = !args.compact_memory;
   render_options.threads = args.threads_given ? args.threads : default_render_threads(ranks_on_this_node());
@@ -445,6 +450,10 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
   sub->add_option("--format", args->format, "pixel format while compositing: ga64, rgba32, ga32, rgba8")
       ->capture_default_str();
   sub->add_option("--step", args->step, "sample distance as a fraction of the smallest voxel spacing")
+      ->capture_default_str();
+  sub->add_option("--termination", args->termination,
+                  "a ray stops in a brick once its opacity there reaches this, in (0, 1] (VTK's fixed-point ray "
+                  "caster stops at 1 - 255/32767, about 0.9922)")
       ->capture_default_str();
   sub->add_option("--renderer", args->renderer,
                   "simd: packets of samples on the CPU's widest instruction set; scalar: one sample at a time "

@@ -18,12 +18,12 @@ from cli_support import check, run_tests  # noqa: E402
 VOLUME = ["--volume", "cube:40x24x12", "--transfer", "cube"]
 
 
-def render(args, ranks, extra, cwd, ffmpeg=None):
+def render(args, ranks, extra, cwd, ffmpeg=None, volume=VOLUME):
     mpirun = shlex.split(args.mpirun)
     if ffmpeg is not None:
         mpirun += ["-x", f"SORTLAST_FFMPEG={ffmpeg}"]
     size = [] if "--size" in extra else ["--size", "40"]
-    cmd = mpirun + ["-n", str(ranks), args.sortlast, "render", "--quiet"] + VOLUME + size + extra
+    cmd = mpirun + ["-n", str(ranks), args.sortlast, "render", "--quiet"] + volume + size + extra
     return subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=cwd)
 
 
@@ -103,6 +103,30 @@ def test_statistics(args, folder):
     check(sorted(os.listdir(work)) == ["s.json"], f"--out '': {sorted(os.listdir(work))}")
 
 
+def test_termination(args, folder):
+    # A ray that stops at opacity `termination` leaves out at most 1 - termination of its colour
+    # (premultiplied, each channel at most 1) per brick; stopping earlier takes fewer samples.
+    for ranks in (1, 2):
+        work = fresh(folder, f"termination{ranks}")
+        images, stats = {}, {}
+        for termination in ("1", "0.9", "0.5"):
+            extra = ["--termination", termination, "--out", "", "--npy", f"t{termination}.npy",
+                     "--stats", f"t{termination}.json"]
+            p = render(args, ranks, extra, work, volume=["--volume", "sphere", "--transfer", "cube"])
+            check(p.returncode == 0, f"termination {termination} P={ranks}: exit {p.returncode}: {p.stderr.strip()}")
+            if p.returncode != 0:
+                return
+            images[termination] = np.load(os.path.join(work, f"t{termination}.npy"))
+            stats[termination] = json.loads(Path(work, f"t{termination}.json").read_text())
+        samples = {t: sum(s["samples"] for s in stats[t]["subimages"]) for t in stats}
+        for termination in ("0.9", "0.5"):
+            what = f"termination {termination} P={ranks}"
+            check(stats[termination]["view"]["termination"] == float(termination), f"{what}: statistics' view")
+            error = float(np.abs(images[termination] - images["1"]).max())
+            check(0 < error <= ranks * (1 - float(termination)) + 1e-6, f"{what}: image moved by {error}")
+            check(samples[termination] < samples["1"], f"{what}: {samples[termination]} samples, {samples['1']} at 1")
+
+
 def test_movie(args, folder):
     if shutil.which("ffmpeg") is None:
         print("SKIP test_movie: no ffmpeg on PATH")
@@ -134,6 +158,9 @@ def test_errors(args, folder):
         ("npy pattern", ["--frames", "3", "--npy", "f_%x.npy"], "--npy f_%x.npy: '%x' is not an integer"),
         ("repeat", ["--frames", "3", "--repeat", "2"], "--repeat needs --frames 1"),
         ("movie fps", ["--frames", "3", "--movie", "m.mp4", "--movie-fps", "0"], "--movie-fps must be in"),
+        ("termination 0", ["--termination", "0"], "--termination must be in (0, 1]"),
+        ("termination above 1", ["--termination", "1.01"], "--termination must be in (0, 1]"),
+        ("termination nan", ["--termination", "nan"], "--termination must be in (0, 1]"),
         ("movie folder", ["--frames", "3", "--movie", "no/such/m.mp4"], "does not exist"),
     ]
     for ranks in (1, 3):
@@ -175,4 +202,5 @@ def test_errors(args, folder):
 
 
 if __name__ == "__main__":
-    run_tests(test_frame_equals_single_render, test_numbered_names, test_statistics, test_movie, test_errors)
+    run_tests(test_frame_equals_single_render, test_numbered_names, test_statistics, test_termination, test_movie,
+              test_errors)
