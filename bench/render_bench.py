@@ -4,12 +4,15 @@
 For every case (volume and transfer preset) and image size, both render the same orbit of
 --frames views (azimuth i * 360 / frames, elevation 0, orthographic, zoom 1, step 0.5 of the
 smallest spacing) at each thread count; the time per frame is the median over the orbit:
-- ours: `sortlast render --threads T --stats` once per view on one rank, its t_render less
-  t_prepare (the tables and empty-space blocks, built once per transfer function and reused
-  by every frame of an orbit; reading and compositing not included either);
+- ours: `sortlast render --threads T --frames N+1 --orbit 360/N --stats` on one rank, the
+  t_render of frames 1..N (frame 0, which also builds the tables and empty-space blocks made
+  once per transfer function, left out as VTK's first render is; reading, compositing and
+  writing not included), at our default termination (a ray stops at opacity 0.999) and again
+  at VTK's (1 - 255/32767, about 0.9922: the same rays as VTK's, in a table of its own);
 - VTK: vtkFixedPointVolumeRayCastMapper under `xvfb-run -a`, Render() per view, the first
   render (which also computes VTK's gradients) left out and reported apart.
-Both also report CPU time: on a shared machine the gap between wall and CPU time is waiting.
+Both also report CPU time (ours: of the last frame): on a shared machine the gap between wall
+and CPU time is waiting.
 
 The images at azimuth 0 are compared (PSNR over RGB in [0, 1], correlation of the luminance);
 at the smallest size they are written side by side (ours | VTK | |difference|) as PNGs for
@@ -83,28 +86,43 @@ def compare(a, b):
     return psnr, corr
 
 
-def ours(sortlast, data_dir, volume, transfer, size, threads, azimuths, tmp, out_png=None, ranks=1):
-    walls, cpus = [], []
-    for i, az in enumerate(azimuths):
-        stats = tmp / "ours.json"
-        cmd = [sortlast, "render", "--data-dir", data_dir, "--volume", volume, "--transfer", transfer,
-               "--size", str(size), "--threads", str(threads), "--azimuth", str(az), "--quiet",
-               "--stats", str(stats), "--out", str(out_png) if (out_png and i == 0) else ""]
-        if ranks > 1:
-            cmd = ["mpirun", "--oversubscribe", "--allow-run-as-root", "-n", str(ranks)] + cmd
-        run(cmd)
-        j = json.loads(stats.read_text())
-        # The steady state of an orbit: the brick's preparation (tables, empty-space blocks) is
-        # made once per transfer function, as VTK's first render is left out.
-        walls.append(j["t_render"] - max(s.get("t_prepare", 0) for s in j["subimages"]))
-        cpus.append(sum(s.get("t_render_cpu", 0) for s in j["subimages"]))
-        last = j
-    s = last["subimages"][0]
-    return {"ms_per_frame": 1e3 * statistics.median(walls), "cpu_ms_per_frame": 1e3 * statistics.median(cpus),
+# VTK's fixed-point ray caster stops a ray once its remaining opacity, in 15-bit fixed point
+# (32767 is 1), is below 255 (VTKKWRCHelper_CompositeColorAndCheckEarlyTermination), so at an
+# opacity of 1 - 255/32767; ours stops at --termination, 0.999 by default.
+VTK_TERMINATION = 1 - 255 / 32767
+
+
+def ours(sortlast, data_dir, volume, transfer, size, threads, azimuths, tmp, out_png=None, ranks=1,
+         termination=None):
+    # One orbit in one process, as VTK's: frame 0 at azimuths[0] is left out (it also builds the
+    # tables and the empty-space blocks, made once per transfer function, and touches the image
+    # memory first), as VTK's first render is; frames 1..N are the views of `azimuths` (the last
+    # one a full turn on, at azimuths[0] again).
+    frames = len(azimuths)
+    stats = tmp / "ours.json"
+    pattern = tmp / "ours_%d.png"
+    cmd = [sortlast, "render", "--data-dir", data_dir, "--volume", volume, "--transfer", transfer,
+           "--size", str(size), "--threads", str(threads), "--azimuth", str(azimuths[0]), "--quiet",
+           "--frames", str(frames + 1), "--orbit", str(360.0 / frames), "--stats", str(stats),
+           "--out", str(pattern) if out_png else ""]
+    if termination is not None:
+        cmd += ["--termination", repr(termination)]
+    if ranks > 1:
+        cmd = ["mpirun", "--oversubscribe", "--allow-run-as-root", "-n", str(ranks)] + cmd
+    run(cmd)
+    j = json.loads(stats.read_text())
+    if out_png:  # the view at azimuths[0]
+        Path(str(pattern).replace("%d", str(frames))).replace(out_png)
+        for i in range(frames):
+            Path(str(pattern).replace("%d", str(i))).unlink(missing_ok=True)
+    walls = [f["t_render"] for f in j["frames"][1:]]
+    s = j["subimages"][0]  # of the last frame
+    return {"ms_per_frame": 1e3 * statistics.median(walls),
+            "cpu_ms_per_frame": 1e3 * sum(x.get("t_render_cpu", 0) for x in j["subimages"]),
             "frame_ms": [1e3 * w for w in walls], "samples": s["samples"], "shaded": s.get("shaded"),
             "skipped_empty": s.get("skipped_empty"), "skipped_terminated": s.get("skipped_terminated"),
-            "samples_per_second": last.get("samples_per_second"),
-            "brick_bytes_per_voxel": last.get("brick_bytes_per_voxel")}
+            "samples_per_second": j.get("samples_per_second"),
+            "brick_bytes_per_voxel": j.get("brick_bytes_per_voxel")}
 
 
 def main():
@@ -140,10 +158,13 @@ def main():
                 azimuths = [i * 360.0 / frames for i in range(frames)]
                 ours_png, vtk_png, vtk_json = tmp / "ours.png", tmp / "vtk.png", tmp / "vtk.json"
                 row = {"case": case, "volume": volume, "transfer": transfer, "size": size, "frames": frames,
-                       "ours": {}, "vtk": {}}
+                       "ours": {}, "ours_vtk_termination": {}, "vtk": {}, "vtk_termination": VTK_TERMINATION}
                 for n in threads:
                     row["ours"][n] = ours(args.sortlast, args.data_dir, volume, transfer, size, n, azimuths, tmp,
                                           ours_png if n == threads[0] else None)
+                    # The same rays as VTK's: stopped where VTK stops them.
+                    row["ours_vtk_termination"][n] = ours(args.sortlast, args.data_dir, volume, transfer, size, n,
+                                                          azimuths, tmp, termination=VTK_TERMINATION)
                 run(["xvfb-run", "-a", str(ROOT / "bench/vtk_peer.py"), "--data-dir", args.data_dir, "--volume", volume,
                      "--transfer", transfer, "--size", str(size), "--threads", ",".join(map(str, threads)),
                      "--frames", str(frames), "--out", str(vtk_png), "--json", str(vtk_json)])
@@ -181,7 +202,7 @@ def tables(result, threads):
     head = "| case | size | " + " | ".join(f"ours {n}T ms (CPU) | VTK {n}T ms (CPU)" for n in threads) + \
            " | ours/VTK " + " | ours/VTK ".join(f"{n}T" for n in threads) + " | PSNR dB | corr | samples/s (1T) |\n"
     head += "|" + "---|" * (5 + 3 * len(threads)) + "\n"
-    lines = []
+    lines, same = [], []
     for r in result["rows"]:
         cells = [r["case"], f"{r['size']}²"]
         for n in threads:
@@ -191,7 +212,21 @@ def tables(result, threads):
         sps = r["ours"][threads[0]]["samples_per_second"]
         cells += [f"{r['psnr']:.1f}", f"{r['correlation']:.3f}", f"{sps / 1e6:.1f} M" if sps else "-"]
         lines.append("| " + " | ".join(cells) + " |")
+        if r.get("ours_vtk_termination"):
+            cells = [r["case"], f"{r['size']}²"]
+            for n in threads:
+                o = r["ours_vtk_termination"][n]
+                cells += [f"{o['ms_per_frame']:.0f} ({o['cpu_ms_per_frame']:.0f})",
+                          f"{o['ms_per_frame'] / r['vtk'][n]['ms_per_frame']:.2f}"]
+            cells += [f"{r['ours_vtk_termination'][threads[0]]['samples']}", f"{r['ours'][threads[0]]['samples']}"]
+            same.append("| " + " | ".join(cells) + " |")
     text = head + "\n".join(lines) + "\n"
+    if same:
+        text += (f"\nOurs with VTK's termination (--termination {result['rows'][0]['vtk_termination']:.7f}, the same "
+                 "rays as VTK's), against the same VTK runs:\n\n| case | size | " +
+                 " | ".join(f"ours {n}T ms (CPU) | ours/VTK {n}T" for n in threads) +
+                 " | samples (last view) | samples at 0.999 |\n|" + "---|" * (4 + 2 * len(threads)) + "\n" +
+                 "\n".join(same) + "\n")
     rv = result.get("ranks_vs_threads")
     if rv:
         text += (f"\n{rv['case']} at {rv['size']}²: P = 1 x 2 threads {rv['p1_t2']['ms_per_frame']:.0f} ms, "
