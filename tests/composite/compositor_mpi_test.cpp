@@ -244,6 +244,38 @@ TEST(Compositor, TallImagesGatherWholeRowPiecesAndTheirCrops) {
   }
 }
 
+// A cropped piece of whole rows travels as the rows its crop spans when the crop is at least
+// half their width (they land in place on the root): here every rank's content moves from the
+// left of a tall image to the right and back, in the same rows, so that the rows of a later call
+// hold the place of an earlier call's pixels beside the crop, which must arrive blank. (A row
+// short of the crop fails this test.)
+TEST(Compositor, PiecesTravelAsWholeRowsBesideWhatEarlierCallsLeft) {
+  auto comm = make_world_communicator();
+  const int me = comm->rank();
+  constexpr std::int64_t w = 40, h = 64;
+  const auto blob = [&](std::int64_t x0, std::int64_t x1) {
+    Image<RGBA32> image(w, h);
+    for (std::int64_t y = 4; y < 60; ++y)
+      for (std::int64_t x = x0; x < x1; ++x) {
+        const float a = 0.2f + 0.05f * static_cast<float>((me + x + y) % 7);
+        image.at(x, y) = RGBA32{{0.5f * a, 0.25f * a, a * static_cast<float>(me % 3) / 3.0f, a}};
+      }
+    return image;
+  };
+  const Image<RGBA32> left = blob(0, 16), right = blob(18, 39);
+  for (const char* name : {"bsbrc", "bsbr", "radixk-auto", "radixk-brc"}) {
+    Compositor<RGBA32> compositor(*comm, w, h, {parse_method(name)});
+    for (const Image<RGBA32>* mine : {&left, &right, &left}) {
+      const Image<RGBA32> expected = composite(*comm, Image<RGBA32>(*mine), {parse_method("serial")}).image;
+      const auto& frame = compositor.composite(std::span<const RGBA32>(mine->data(), mine->pixels().size()));
+      if (me != 0) continue;
+      Image<RGBA32> got(w, h);
+      std::copy(frame.image.begin(), frame.image.end(), got.data());
+      EXPECT_LE(max_difference(got, expected), 1e-5) << name << (mine == &left ? " left" : " right");
+    }
+  }
+}
+
 // The memory a second call moves, counted by pass (CompositeFrame::passes): no copy in or out
 // of the colour pixels, nothing decoded in the gather, and for bs at a power of two nothing but
 // one read (the encoders') of every pixel a rank sends and one write (the decoders') of every

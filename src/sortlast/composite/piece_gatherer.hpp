@@ -84,7 +84,7 @@ class PieceGatherer {
   template <class Arrived>
   void gather(Communicator& comm, int root, Image<P>& image, const Rect& bounds, Rect& dirty, PixelPasses& passes,
               Arrived&& arrived) {
-    if (comm.rank() != root) return send(comm, root, image, bounds, passes);
+    if (comm.rank() != root) return send(comm, root, image, bounds, dirty, passes);
     const std::size_t ranks = pieces_.size();
     for (std::size_t r = 0; r < ranks; ++r) {
       if (static_cast<int>(r) == root) continue;
@@ -159,14 +159,29 @@ class PieceGatherer {
     passes.gather_copied += rect.area();
   }
 
-  void send(Communicator& comm, int root, const Image<P>& image, const Rect& bounds, PixelPasses& passes) {
+  // The whole rows of `piece` that `crop` spans, in place of `crop`, when the piece is whole
+  // rows, nothing else in those rows may be non-blank (`dirty` holds all that may be), and the
+  // rows are at most kRowsOverCrop times the crop's pixels: whole rows land in place on the root,
+  // without the sender's packing and the root's copy into place (each a pass over the crop, on
+  // the way of the piece), which outweighs carrying the blank pixels beside the crop.
+  static constexpr std::int64_t kRowsOverCrop = 2;
+  Rect whole_rows_if_cheaper(const Rect& crop, const Rect& piece, const Rect& dirty) const {
+    if (crop.empty() || in_place(crop) || piece.x0 != 0 || piece.x1 != width_) return crop;
+    const Rect rows{0, crop.y0, width_, crop.y1};
+    const Rect maybe = intersect(dirty, rows);
+    if (!maybe.empty() && (maybe.x0 < crop.x0 || maybe.x1 > crop.x1)) return crop;
+    return rows.area() <= kRowsOverCrop * crop.area() ? rows : crop;
+  }
+
+  void send(Communicator& comm, int root, const Image<P>& image, const Rect& bounds, const Rect& dirty,
+            PixelPasses& passes) {
     const auto me = static_cast<std::size_t>(comm.rank());
     const auto* base = reinterpret_cast<const std::byte*>(image.data());
     std::size_t posted = 0;
     int tag = kPieceTag;
     Region piece = pieces_[me];
     if (cropped(me)) {
-      const Rect crop = intersect(bounds, piece.rect);
+      const Rect crop = whole_rows_if_cheaper(intersect(bounds, piece.rect), piece.rect, dirty);
       headers_[me] = crop.empty() ? std::array<std::int64_t, 4>{} : std::array{crop.x0, crop.y0, crop.x1, crop.y1};
       handles_[posted++] = comm.post_send(root, std::as_bytes(std::span(headers_[me])), kPieceTag);
       if (crop.empty()) return comm.wait_all(std::span(handles_.data(), posted));
