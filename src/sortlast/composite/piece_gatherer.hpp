@@ -3,8 +3,9 @@
 // message: received in place when its rows are whole (or it is one row), else its rows packed by
 // the sender and copied into place by the root as soon as the piece has arrived, while the
 // others still travel. A residue class of the image travels as one strided message. A piece can
-// travel cropped to its sender's bounding rectangle: a 32-byte header first, so that the root
-// knows where the pixels go before they arrive.
+// travel cropped to its sender's bounding rectangle (or to the whole rows that rectangle spans,
+// which land in place): a 32-byte header first, so that the root knows where the pixels go
+// before they arrive.
 //
 // One contiguous message rather than a strided MPI type or a message per row: MPI moves a
 // contiguous message with one copy, the receiver's, as soon as the sender has posted it, while
