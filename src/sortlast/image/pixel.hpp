@@ -118,57 +118,42 @@ decltype(auto) visit_format(PixelFormat format, F&& f) {
   return f(RGBA32{});
 }
 
-namespace detail {
-
-// The bits of a channel without its sign bit: zero exactly when the channel equals zero (+0 or
-// -0); NaN and every other value leave some bit set.
-template <class T>
-inline auto magnitude_bits(T v) {
-  if constexpr (std::is_floating_point_v<T>) {
-    using Bits = std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>;
-    static_assert(sizeof(Bits) == sizeof(T));
-    constexpr Bits kNoSign = ~(Bits{1} << (8 * sizeof(Bits) - 1));
-    return static_cast<Bits>(std::bit_cast<Bits>(v) & kNoSign);
-  } else {
-    return v;
-  }
-}
-
-}  // namespace detail
-
-// True when all `n` pixels from `p` on are blank: every channel exactly zero. Tested on the
-// channels' bits rather than with floating-point compares (the same test, several times faster),
-// and by or-ing all of them instead of stopping at the first non-blank pixel. Floating-point
-// channels are read as words of their bits, in chunks of 256 bytes copied into a local array: a
-// loop of fixed length over plain words, which the compiler turns into vector ORs (SSE2 on any
-// x86-64). Written over the pixels' channels, it stayed one scalar OR per channel, which made
-// the blank search a quarter slower than reading the memory (bounding_rect on 768² images).
+// True when all `n` pixels from `p` on are blank: every channel exactly zero (+0 or -0; NaN is
+// not blank). Tested on the channels' bits rather than with floating-point compares (the same
+// test, several times faster), and by or-ing all of them instead of stopping at the first
+// non-blank pixel. Floating-point channels are read as words of their bits, each shifted left by
+// one to drop its sign bit, in chunks of 256 bytes copied into a local array: a loop of fixed
+// length over plain words, which the compiler turns into vector ORs (SSE2 on any x86-64).
+// Written over the pixels' channels, it stayed one scalar OR per channel, which made the blank
+// search a quarter slower than reading the memory (bounding_rect on 768² images).
 template <class T, int N>
 inline bool all_blank(const Pixel<T, N>* p, std::int64_t n) {
-  using Bits = decltype(detail::magnitude_bits(T{}));
-  Bits any = 0;
   if constexpr (std::is_floating_point_v<T>) {
-    static_assert(sizeof(Pixel<T, N>) == N * sizeof(Bits), "pixels are their channels, unpadded");
-    constexpr std::int64_t kChunk = 256 / static_cast<std::int64_t>(sizeof(Bits));
+    using Bits = std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>;
+    static_assert(sizeof(Bits) == sizeof(T) && sizeof(Pixel<T, N>) == N * sizeof(T), "pixels are their channels");
+    constexpr auto kWord = static_cast<std::int64_t>(sizeof(Bits));
+    constexpr std::int64_t kChunk = 256 / kWord;
     const auto* bytes = reinterpret_cast<const unsigned char*>(p);
     const std::int64_t words = n * N;
+    Bits any = 0;
     std::int64_t i = 0;
-    // Each word shifted left by one: its sign bit dropped, so that -0 counts as 0.
     for (; i + kChunk <= words; i += kChunk) {
       Bits chunk[kChunk];
-      std::memcpy(chunk, bytes + i * static_cast<std::int64_t>(sizeof(Bits)), sizeof chunk);
+      std::memcpy(chunk, bytes + i * kWord, sizeof chunk);
       for (std::int64_t j = 0; j < kChunk; ++j) any |= static_cast<Bits>(chunk[j] << 1);
     }
     for (; i < words; ++i) {
       Bits word;
-      std::memcpy(&word, bytes + i * static_cast<std::int64_t>(sizeof(Bits)), sizeof word);
+      std::memcpy(&word, bytes + i * kWord, sizeof word);
       any |= static_cast<Bits>(word << 1);
     }
+    return any == 0;
   } else {
+    T any = 0;
     for (std::int64_t i = 0; i < n; ++i)
-      for (int c = 0; c < N; ++c) any |= detail::magnitude_bits(p[i].c[c]);
+      for (int c = 0; c < N; ++c) any |= p[i].c[c];
+    return any == 0;
   }
-  return any == 0;
 }
 
 // True when every channel of `p` is exactly zero.
