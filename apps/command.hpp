@@ -48,6 +48,7 @@ struct CompositingChoice {
   std::string remainder = "telescope";
   std::vector<int> radix;
   std::string wire = "native";
+  std::string parts = "auto";
 };
 
 inline void add_compositing_options(CLI::App* sub, CompositingChoice& choice) {
@@ -61,6 +62,11 @@ inline void add_compositing_options(CLI::App* sub, CompositingChoice& choice) {
       ->delimiter(',')
       ->allow_extra_args(false);
   sub->add_option("--wire-format", choice.wire, "pixels on the wire: native, half or rgba8 (compositing stays in --format)")
+      ->capture_default_str();
+  sub->add_option("--parts", choice.parts,
+                  "radixk and direct: which part of a round each rank keeps: fixed, content (the part its pixels "
+                  "cover most, from the ranks' shared bounding rectangles) or auto (content unless the encoding "
+                  "is full)")
       ->capture_default_str();
 }
 

@@ -69,6 +69,7 @@ void write_piece(const std::string& folder, int rank, const CompositeFrame<P>& f
 CompositeOptions options_from(const CompositeArgs& args, const Method& method) {
   CompositeOptions options{method, {}, parse_remainder(args.remainder), args.radix, parse_wire_format(args.wire)};
   options.op = parse_operator(args.op);
+  options.parts = parse_part_choice(args.parts);
   return options;
 }
 
@@ -106,7 +107,8 @@ std::string composite_and_write(Communicator& comm, const NpyArray& input, const
       if (!args.png.empty()) write_png(args.png, final_image);
     }
     if (!args.stats.empty()) {
-      const auto json = stats_to_json(method, format, width, height, frame->all, runs);
+      auto json = stats_to_json(method, format, width, height, frame->all, runs);
+      json["parts"] = parts_by_content(options) ? "content" : "fixed";
       const std::string text = json.dump(2) + "\n";
       write_file_atomically(args.stats, std::as_bytes(std::span(text)));
     }
@@ -125,6 +127,7 @@ int run(Communicator& comm, const CompositeArgs& args) {
     parse_remainder(args.remainder);
     parse_wire_format(args.wire);
     parse_operator(args.op);
+    parse_part_choice(args.parts);
     if (!args.format.empty()) parse_format(args.format);
     if (args.out.empty() == args.keep_distributed.empty())
       throw std::invalid_argument("composite needs exactly one of --out (gather the final image on rank 0) and "

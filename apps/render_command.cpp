@@ -333,6 +333,7 @@ int run(Communicator& comm, const RenderArgs& args) {
     format = parse_format(args.format);
     check_operator(Operator::over, format);  // volume rendering composites with over only
     options = CompositeOptions{method, {}, parse_remainder(args.remainder), args.radix, parse_wire_format(args.wire)};
+    options.parts = parse_part_choice(args.parts);
     // The compositor's own checks of the process count and options, before any work.
     if (!method.serial) plan_for(options, comm.size(), comm.rank(), args.size, args.size, format);
     if (args.size < 1 || args.size > 16384) throw std::invalid_argument("--size must be in 1..16384");

@@ -47,6 +47,7 @@ target_sources(sortlast_compositing PRIVATE
   schedule/interleaved_schedule.cpp
   schedule/radix_k_schedule.cpp
   schedule/rank_plan.cpp
+  schedule/content_parts.cpp
 )
 
 # the public C++ and C APIs (include/sortlast/sortlast.hpp, sortlast.h)

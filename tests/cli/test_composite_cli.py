@@ -49,7 +49,7 @@ def run(args, ranks, extra):
 
 def test_results(args, folder):
     cases = [((48, 64, 2), np.float64, 1e-12), ((37, 29, 4), np.float32, 1e-5), ((40, 40, 2), np.float32, 1e-5)]
-    methods = ("serial", "bs", "bsbr", "bslc", "bsbrc", "radixk-auto", "direct-brc", "bsi-auto")
+    methods = ("serial", "bs", "bsbr", "bslc", "bsbrc", "radixk-auto", "direct-brc", "bsi-auto", "radixk-auto:fixed")
     for ranks in (1, 2, 3, 4, 6):
         for shape, dtype, tol in cases:
             paths, arrays = make_images(folder, ranks, shape, dtype, seed=ranks)
@@ -58,7 +58,9 @@ def test_results(args, folder):
                 out = os.path.join(folder, "final.npy")
                 stats = os.path.join(folder, "stats.json")
                 png = os.path.join(folder, "final.png")
-                p = run(args, ranks, ["--method", method, "--out", out, "--png", png, "--stats", stats] + paths)
+                name, _, parts = method.partition(":")
+                p = run(args, ranks, ["--method", name, "--parts", parts or "auto", "--out", out, "--png", png,
+                                      "--stats", stats] + paths)
                 what = f"{method} P={ranks} {shape} {np.dtype(dtype).name}"
                 check(p.returncode == 0, f"{what}: exit {p.returncode}: {p.stderr.strip()}")
                 if p.returncode != 0:
@@ -71,7 +73,9 @@ def test_results(args, folder):
                 for key in ("method", "ranks", "width", "height", "pixel_bytes", "t_comp", "t_comm", "t_total",
                             "t_gather", "t_frame", "m_max", "per_rank"):
                     check(key in s, f"{what}: stats lack {key}")
-                check(s["method"] == method and s["ranks"] == ranks, f"{what}: stats method/ranks")
+                check(s["method"] == name and s["ranks"] == ranks, f"{what}: stats method/ranks")
+                by_content = name in ("radixk-auto", "direct-brc") and not parts
+                check(s["parts"] == ("content" if by_content else "fixed"), f"{what}: stats parts {s['parts']}")
                 check(s["width"] == shape[1] and s["height"] == shape[0], f"{what}: stats size")
                 check(len(s["per_rank"]) == ranks, f"{what}: per_rank length")
                 check(s["m_max"] == max(r["bytes_received"] for r in s["per_rank"]), f"{what}: m_max")
@@ -137,6 +141,9 @@ def test_errors(args, folder):
         (3, ["--method", "radixk", "--radix", "2,2"] + paths[:3], "radix 2,2 multiplies to 4, not to the 3 ranks"),
         (2, ["--wire-format", "zip"] + paths[:2], "unknown wire format 'zip'"),
         (2, ["--remainder", "squash"] + paths[:2], "unknown remainder strategy 'squash'"),
+        (2, ["--parts", "nearest"] + paths[:2], "unknown part choice 'nearest'"),
+        (2, ["--method", "bsbrc", "--parts", "content"] + paths[:2],
+         "parts by content need the radixk or direct schedule, not method 'bsbrc'"),
         (4, [paths[0], paths[1], small, paths[3]], "small.npy has shape \\(8, 8, 4\\) float32 but"),
         (2, [paths[0], ints], "ints.npy: .*dtype"),
         (2, [paths[0], three], "three.npy"),

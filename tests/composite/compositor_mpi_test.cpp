@@ -160,29 +160,39 @@ TEST(Compositor, GathersOnAnyRoot) {
   }
 }
 
+// With parts by content a compositor plans again when the ranks' bounding rectangles change (a
+// frame against b), which allocates the plan; later calls on the same rectangles allocate
+// nothing, and with fixed parts no later call does.
 TEST(Compositor, LaterCallsAllocateNothing) {
   auto comm = make_world_communicator();
   const std::vector<int> order = shuffled(comm->size(), 11);
   const Image<RGBA32> a = frame_image(comm->rank(), 0), b = frame_image(comm->rank(), 1);
   for (const char* name : {"bsbrc", "bslc", "radixk-auto", "direct-brc", "bs", "bsbr", "bsi-brc", "radixk-rle"}) {
-    for (const FrameTarget target : {FrameTarget{0, false}, FrameTarget{0, true}}) {
-      allocations = 0;
-      counting = true;
-      Compositor<RGBA32> compositor(*comm, kWidth, kHeight, {parse_method(name), order});
-      counting = false;
-      EXPECT_GT(allocations.load(), 0) << "the count sees the compositor's own buffers";
-      const auto call = [&](const Image<RGBA32>& image) {
-        compositor.composite(std::span<const RGBA32>(image.data(), image.pixels().size()), order, target);
-      };
-      call(a);
-      call(b);
-      allocations = 0;
-      counting = true;
-      call(a);
-      call(b);
-      call(a);
-      counting = false;
-      EXPECT_EQ(allocations.load(), 0) << name << (target.keep_distributed ? " distributed" : " gathered");
+    for (const PartChoice parts : {PartChoice::automatic, PartChoice::fixed}) {
+      CompositeOptions options{parse_method(name), order};
+      options.parts = parts;
+      const bool by_content = parts_by_content(options) && comm->size() > 1;
+      const Image<RGBA32>& second = by_content ? a : b;
+      for (const FrameTarget target : {FrameTarget{0, false}, FrameTarget{0, true}}) {
+        allocations = 0;
+        counting = true;
+        Compositor<RGBA32> compositor(*comm, kWidth, kHeight, options);
+        counting = false;
+        EXPECT_GT(allocations.load(), 0) << "the count sees the compositor's own buffers";
+        const auto call = [&](const Image<RGBA32>& image) {
+          compositor.composite(std::span<const RGBA32>(image.data(), image.pixels().size()), order, target);
+        };
+        call(a);
+        call(second);
+        allocations = 0;
+        counting = true;
+        call(a);
+        call(second);
+        call(a);
+        counting = false;
+        EXPECT_EQ(allocations.load(), 0) << name << " parts " << part_choice_name(parts)
+                                         << (target.keep_distributed ? " distributed" : " gathered");
+      }
     }
   }
 }
@@ -289,7 +299,10 @@ TEST(Compositor, SecondCallMakesNoCopyInOrOutAndDecodesNothingInTheGather) {
   const Image<RGBA32> a = frame_image(me, 0), b = frame_image(me, 1);
   for (const char* name : {"bs", "bsbr", "bsbrc", "bslc", "bsi-full", "radixk-auto", "direct-brc"}) {
     Compositor<RGBA32> compositor(*comm, kWidth, kHeight, {parse_method(name), {}});
-    compositor.composite(std::span<const RGBA32>(a.data(), a.pixels().size()));
+    // Parts by content plan again (and allocate) when the rectangles change: b twice for them.
+    const bool by_content = parts_by_content({parse_method(name), {}}) && p > 1;
+    const Image<RGBA32>& first = by_content ? b : a;
+    compositor.composite(std::span<const RGBA32>(first.data(), first.pixels().size()));
     allocations = 0;
     counting = true;
     const auto& frame = compositor.composite(std::span<const RGBA32>(b.data(), b.pixels().size()));
@@ -306,7 +319,8 @@ TEST(Compositor, SecondCallMakesNoCopyInOrOutAndDecodesNothingInTheGather) {
     EXPECT_LT(c.copied_in, n) << name;
     // The rectangle methods make no pass over the whole subimage to find its bounds: round 1
     // finds each region's own rectangle, and what only the searches read is the blank rest, less
-    // than the image unless the subimage is blank.
+    // than the image unless the subimage is blank. (Parts by content search the whole subimage
+    // first, then each region within its rectangle: the blank rest is still read once.)
     const Method spec = parse_method(name);
     if (p > 1 && uses_rect(spec.encoding) && !spec.serial) {
       EXPECT_LE(c.bounds_scanned, n) << name;

@@ -184,6 +184,79 @@ TEST(Schedules, RefuseWhatCannotRun) {
   EXPECT_THROW(parse_remainder("squash"), std::invalid_argument);
 }
 
+// Parts by content: with every rank's bounding rectangle given, radix-k and direct-send still
+// partition the image and match every send with a receive, and each rank's own plan is its entry
+// in the full set, on every process count and order.
+TEST(Schedules, PartsByContentStillPartitionAndMatch) {
+  std::mt19937 rng(7);
+  for (const ScheduleKind kind : {ScheduleKind::radix_k, ScheduleKind::direct})
+    for (int p : {2, 3, 4, 6, 8, 12, 16, 27, 32, 64})
+      for (auto [w, h] : {std::pair<std::int64_t, std::int64_t>{64, 48}, {77, 31}}) {
+        ScheduleOptions o{kind};
+        for (int r = 0; r < p; ++r) {
+          std::uniform_int_distribution<std::int64_t> x(0, w - 1), y(0, h - 1);
+          const std::int64_t x0 = x(rng), y0 = y(rng);
+          o.content.push_back(r % 5 == 4 ? Rect{} : Rect{x0, y0, std::min(w, x0 + 1 + x(rng) / 2), std::min(h, y0 + 1 + y(rng) / 2)});
+        }
+        const std::vector<int> order = shuffled(p);
+        const std::vector<Plan> plans = make_plans(o, w, h, order);
+        const std::string what = describe(o, p) + " by content";
+        expect_partition(plans, w, h, what);
+        expect_matched(plans, order, what);
+        const std::vector<Region> results = final_regions(o, w, h, order);
+        for (int r = 0; r < p; ++r) ASSERT_EQ(results[static_cast<std::size_t>(r)], plans[static_cast<std::size_t>(r)].result) << what;
+      }
+}
+
+// Each rank keeps the part its own pixels lie in: two ranks whose pixels lie in the half the
+// fixed choice gives the other swap halves (the CT head at P = 2 looks like this), and four ranks
+// each in one quadrant keep their own quadrants in one round of direct-send or radix-4. Blank
+// images (every rectangle empty) plan as the fixed choice.
+TEST(Schedules, PartsByContentKeepWhatEachRankCovers) {
+  ScheduleOptions two{ScheduleKind::radix_k};
+  two.content = {Rect{60, 10, 90, 50}, Rect{5, 0, 40, 60}};  // rank 0 on the right, rank 1 on the left
+  const std::vector<Plan> fixed = make_plans({ScheduleKind::radix_k}, 100, 60, identity(2));
+  const std::vector<Plan> moved = make_plans(two, 100, 60, identity(2));
+  EXPECT_EQ(fixed[0].result.rect, (Rect{0, 0, 50, 60}));
+  EXPECT_EQ(moved[0].result.rect, (Rect{50, 0, 100, 60}));
+  EXPECT_EQ(moved[1].result.rect, (Rect{0, 0, 50, 60}));
+  EXPECT_TRUE(moved[0].rounds[0].receives.at(0).peer_in_front == fixed[0].rounds[0].receives.at(0).peer_in_front);
+
+  const Rect quadrant[4] = {{0, 0, 50, 30}, {50, 0, 100, 30}, {0, 30, 50, 60}, {50, 30, 100, 60}};
+  const std::vector<int> order{2, 0, 3, 1};
+  for (const ScheduleKind kind : {ScheduleKind::direct, ScheduleKind::radix_k}) {
+    ScheduleOptions four{kind};
+    for (int r = 0; r < 4; ++r) {  // rank r draws inside quadrant 3 - r, a margin away from its sides
+      const Rect& q = quadrant[3 - r];
+      four.content.push_back(Rect{q.x0 + 2, q.y0 + 2, q.x1 - 2, q.y1 - 2});
+    }
+    const std::vector<Plan> plans = make_plans(four, 100, 60, order);
+    for (int r = 0; r < 4; ++r) EXPECT_EQ(plans[static_cast<std::size_t>(r)].result.rect, quadrant[3 - r]) << schedule_name(kind) << " rank " << r;
+    ScheduleOptions blank{kind};
+    blank.content.assign(4, Rect{});
+    EXPECT_EQ(make_plans(blank, 100, 60, order), make_plans(ScheduleOptions{kind}, 100, 60, order));
+  }
+}
+
+TEST(Schedules, PartsByContentRefuseWhatCannotRun) {
+  ScheduleOptions halves{ScheduleKind::halves};
+  halves.content.assign(2, Rect{});
+  try {
+    make_plan(halves, 8, 8, identity(2), 0);
+    ADD_FAILURE() << "parts by content taken for bs";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "parts by content need the radixk or direct schedule, not bs");
+  }
+  ScheduleOptions short_list{ScheduleKind::radix_k};
+  short_list.content.assign(3, Rect{});
+  try {
+    final_regions(short_list, 8, 8, identity(4));
+    ADD_FAILURE() << "three rectangles taken for four ranks";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "parts by content got 3 rectangles for 4 ranks");
+  }
+}
+
 TEST(RegionIntersect, ChineseRemainder) {
   const Region a{{0, 0, 10, 10}, 1, 2}, b{{0, 0, 10, 10}, 3, 4}, c{{0, 0, 10, 10}, 0, 4};
   EXPECT_EQ(intersect(a, b), (Region{{0, 0, 10, 10}, 3, 4}));

@@ -70,6 +70,46 @@ TEST(Simulator, ReleasingBlankPagesChangesNothing) {
   }
 }
 
+// Parts by content move no pixel that lies where its rank keeps it: at P = 2 with each rank's
+// pixels in the half the fixed choice gives the other, every pixel travels in round 1 with fixed
+// parts (each rank composites all of the other's) and none with parts by content, and the image
+// is the same, bit for bit, for every encoding that sends some pixels only.
+TEST(Simulator, PartsByContentCompositeNothingWhereEachRankKeepsItsOwn) {
+  constexpr std::int64_t w = 96, h = 40;
+  const auto blob = [&](std::int64_t x0, std::int64_t x1, float a) {
+    Image<RGBA32> image(w, h);
+    for (std::int64_t y = 3; y < 37; ++y)
+      for (std::int64_t x = x0; x < x1; ++x) image.at(x, y) = RGBA32{{0.5f * a, 0.25f * a, 0.1f * a, a}};
+    return image;
+  };
+  const std::int64_t area[2] = {(90 - 50) * 34, (44 - 4) * 34};  // rank 0 right of the middle, rank 1 left
+  for (const char* name : {"radixk-brc", "radixk-br", "radixk-rle", "radixk-auto", "direct-brc"}) {
+    CompositeOptions options{parse_method(name), {}};
+    SimulationResult<RGBA32> results[2];
+    for (const PartChoice parts : {PartChoice::fixed, PartChoice::content}) {
+      options.parts = parts;
+      std::vector<Image<RGBA32>> subimages;
+      subimages.push_back(blob(50, 90, 0.5f));
+      subimages.push_back(blob(4, 44, 0.75f));
+      SimulationResult<RGBA32>& got = results[parts == PartChoice::content];
+      got = simulate(std::move(subimages), options);
+      for (int r = 0; r < 2; ++r)
+        EXPECT_EQ(got.all[static_cast<std::size_t>(r)].stages.at(0).pixels_composited, parts == PartChoice::content ? 0 : area[1 - r])
+            << name << " rank " << r << " parts " << part_choice_name(parts);
+    }
+    EXPECT_EQ(testing::max_difference(results[0].image, results[1].image), 0.0) << name;
+    options.parts = PartChoice::automatic;
+    EXPECT_TRUE(parts_by_content(options)) << name;
+  }
+  EXPECT_FALSE(parts_by_content({parse_method("radixk-full"), {}}));
+  EXPECT_FALSE(parts_by_content({parse_method("bsbrc"), {}}));
+  CompositeOptions bad{parse_method("bsbrc"), {}};
+  bad.parts = PartChoice::content;
+  EXPECT_THROW(parts_by_content(bad), std::invalid_argument);
+  EXPECT_EQ(parse_part_choice("content"), PartChoice::content);
+  EXPECT_THROW(parse_part_choice("nearest"), std::invalid_argument);
+}
+
 // The interleaved schedule with full or rle runs on the pixels reordered once: every region of
 // the plan a rank works on is one contiguous range of the reordered row, holding exactly the
 // pixels of the region it replaces, and the final pieces of all ranks tile the row; the

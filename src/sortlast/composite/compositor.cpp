@@ -6,6 +6,7 @@
 #include "sortlast/composite/compositor.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 #include <numeric>
 #include <optional>
@@ -53,12 +54,12 @@ struct RankPlan {
 };
 
 RankPlan plan_for_rank(const CompositeOptions& options, int ranks, int rank, std::int64_t width, std::int64_t height,
-                       PixelFormat format, std::span<const int> order) {
+                       PixelFormat format, std::span<const int> order, std::span<const Rect> content) {
   CompositeOptions o = options;
   o.order.assign(order.begin(), order.end());
   RankPlan out;
-  out.plan = plan_for(o, ranks, rank, width, height, format);
-  out.pieces = final_regions(schedule_options(o), width, height, o.order);
+  out.plan = plan_for(o, ranks, rank, width, height, format, content);
+  out.pieces = final_regions(schedule_options(o, content), width, height, o.order);
   return out;
 }
 
@@ -66,9 +67,14 @@ template <class P, class W>
 class WireEngine final : public FrameEngine<P> {
  public:
   WireEngine(Communicator& comm, std::int64_t width, std::int64_t height, CompositeOptions options)
-      : comm_(comm), width_(width), height_(height), options_(std::move(options)) {
+      : comm_(comm), width_(width), height_(height), options_(std::move(options)),
+        by_content_(parts_by_content(options_) && comm_.size() > 1) {
     resolve_order_into(options_.order, comm_.size(), scratch_order_);
     check_order(scratch_order_, comm_.size());
+    if (by_content_) {
+      shared_.assign(4 * static_cast<std::size_t>(comm_.size()), 0);
+      content_.assign(static_cast<std::size_t>(comm_.size()), Rect{});
+    }
     build(scratch_order_);
   }
 
@@ -93,8 +99,24 @@ class WireEngine final : public FrameEngine<P> {
     // Alone, the subimage is the final image: the caller's own pixels are the result.
     // (Not for depth pixels, whose blank ones are first brought to their one all-zero form.)
     const bool alone = ranks == 1 && adopted == nullptr && operator_of<P> != Operator::depth;
-    if (alone) rank_->start_frame(image_.bounds(), 0);
-    else load(adopted, pixels);
+    if (alone) {
+      rank_->start_frame(image_.bounds(), 0);
+    } else if (by_content_) {
+      // Parts by content: this rank's bounding rectangle first, shared with every rank, which
+      // all plan the same parts from the same rectangles.
+      Stopwatch clock;
+      const ImageView<P> view = adopted ? ImageView<P>(*adopted) : ImageView<P>(pixels.data(), width_, height_);
+      const Rect bounds = bounding_rect(view, Rect{0, 0, width_, height_});
+      const double t_bounds = clock.lap();
+      const double t_share = share_content(bounds);
+      load(adopted, pixels, &bounds, t_bounds);
+      // What the search read that nothing reads after: the pixels outside the rectangle (the
+      // rounds' own searches count what they read inside it).
+      rank_->passes().bounds_scanned += width_ * height_ - bounds.area();
+      if (rank_->rounds() > 0) rank_->add_comm_time(0, t_share);
+    } else {
+      load(adopted, pixels, nullptr, 0);
+    }
     rounds_.run(comm_, *rank_);
     rank_->finish_frame();
     RankStats& stats = rank_->stats();
@@ -147,12 +169,42 @@ class WireEngine final : public FrameEngine<P> {
   }
 
  private:
-  // Plans for `order` and sizes every buffer for that plan (buffers only grow). The rank
-  // compositor's layout keeps its buffer when only the order changes.
+  // Plans for `order` (with parts by content, for the rectangles last shared) and sizes every
+  // buffer for that plan (buffers only grow). The rank compositor's layout keeps its buffer when
+  // only the order changes.
   void build(const std::vector<int>& order) {
     const int ranks = comm_.size(), me = comm_.rank();
-    plan_ = plan_for_rank(options_, ranks, me, width_, height_, FormatOf<P>::value, order);
-    order_ = order;
+    install(plan_for_rank(options_, ranks, me, width_, height_, FormatOf<P>::value, order, content_), order);
+  }
+
+  // Shares `bounds`, this rank's bounding rectangle, with every rank (one reduction), and plans
+  // again when the rectangles move the parts. Returns the reduction's seconds.
+  double share_content(const Rect& bounds) {
+    const auto me = static_cast<std::size_t>(comm_.rank());
+    std::fill(shared_.begin(), shared_.end(), 0);
+    const std::array<std::int64_t, 4> mine = bounds.empty() ? std::array<std::int64_t, 4>{}
+                                                            : std::array{bounds.x0, bounds.y0, bounds.x1, bounds.y1};
+    std::copy(mine.begin(), mine.end(), shared_.begin() + static_cast<std::ptrdiff_t>(4 * me));
+    Stopwatch clock;
+    comm_.reduce_all(shared_, Communicator::Reduction::sum);
+    const double seconds = clock.lap();
+    bool same = true;
+    for (std::size_t r = 0; r < content_.size(); ++r) {
+      const Rect rect{shared_[4 * r], shared_[4 * r + 1], shared_[4 * r + 2], shared_[4 * r + 3]};
+      same = same && rect == content_[r];
+      content_[r] = rect;
+    }
+    if (same) return seconds;
+    RankPlan next = plan_for_rank(options_, comm_.size(), comm_.rank(), width_, height_, FormatOf<P>::value, order_,
+                                  content_);
+    if (next.plan != plan_.plan || next.pieces != plan_.pieces) install(std::move(next), order_);
+    return seconds;
+  }
+
+  void install(RankPlan plan, const std::vector<int>& order) {
+    const int ranks = comm_.size(), me = comm_.rank();
+    plan_ = std::move(plan);
+    if (&order != &order_) order_ = order;
     const EncodingKind kind = options_.method.encoding;
     if (rank_) rank_->set_plan(plan_.plan);
     else rank_.emplace(image_, width_, height_, plan_.plan, kind, me);
@@ -166,7 +218,9 @@ class WireEngine final : public FrameEngine<P> {
   // Starts the rank's frame on this frame's subimage: the caller's pixels where they are (the
   // rounds encode from them and combine the first message with them; the rank's layout maps
   // them in), or an adopted image, which becomes the working image.
-  void load(Image<P>* adopted, std::span<const P> pixels) {
+  // `known`: the subimage's bounding rectangle, found in `known_seconds` (parts by content), or
+  // null.
+  void load(Image<P>* adopted, std::span<const P> pixels, const Rect* known, double known_seconds) {
     const std::int64_t n = width_ * height_;
     if (adopted) {
       Stopwatch clock;
@@ -177,9 +231,9 @@ class WireEngine final : public FrameEngine<P> {
         clear_blank_pixels(image_.data(), n);
         cleared = n;
       }
-      const bool rect = uses_rect(options_.method.encoding);
-      const Rect bounds = rect ? bounding_rect(image_) : image_.bounds();
-      rank_->start_frame(bounds, clock.lap());
+      const bool rect = uses_rect(options_.method.encoding) && !known;
+      const Rect bounds = known ? *known : rect ? bounding_rect(image_) : image_.bounds();
+      rank_->start_frame(bounds, clock.lap() + known_seconds);
       rank_->passes().cleared += cleared;
       rank_->passes().bounds_scanned += rect ? n : 0;
       return;
@@ -188,14 +242,18 @@ class WireEngine final : public FrameEngine<P> {
       image_ = Image<P>(width_, height_);
       dirty_ = Rect{};
     }
-    // No pass over the subimage first: the rectangle encodings find the bounding rectangle of
-    // each region of the first round as they reach it (RankCompositor::start_frame).
-    rank_->start_frame_from(pixels.data(), image_.bounds(), 0, dirty_);
+    // No pass over the subimage first (unless the parts go by content): the rectangle
+    // encodings find the bounding rectangle of each region of the first round as they reach it
+    // (RankCompositor::start_frame).
+    rank_->start_frame_from(pixels.data(), known ? *known : image_.bounds(), known_seconds, dirty_);
   }
 
   Communicator& comm_;
   std::int64_t width_, height_;
   CompositeOptions options_;
+  bool by_content_;                    // parts by content (parts_by_content, on more than one rank)
+  std::vector<std::int64_t> shared_;   // every rank's bounding rectangle as 4 numbers, by rank
+  std::vector<Rect> content_;          // the rectangles the plan was made for (empty: fixed parts)
   std::vector<int> order_, scratch_order_;
   RankPlan plan_;
   Image<P> image_;
@@ -271,8 +329,41 @@ class SerialEngine final : public FrameEngine<P> {
 
 }  // namespace
 
-ScheduleOptions schedule_options(const CompositeOptions& options) {
-  return ScheduleOptions{options.method.schedule, options.remainder, options.radix};
+std::string_view part_choice_name(PartChoice choice) {
+  switch (choice) {
+    case PartChoice::automatic: return "auto";
+    case PartChoice::fixed: return "fixed";
+    case PartChoice::content: return "content";
+  }
+  return "?";
+}
+
+PartChoice parse_part_choice(std::string_view name) {
+  for (const PartChoice c : {PartChoice::automatic, PartChoice::fixed, PartChoice::content})
+    if (part_choice_name(c) == name) return c;
+  throw std::invalid_argument("unknown part choice '" + std::string(name) + "' (expected auto, fixed or content)");
+}
+
+bool parts_by_content(const CompositeOptions& options) {
+  const bool takes = !options.method.serial &&
+                     (options.method.schedule == ScheduleKind::radix_k || options.method.schedule == ScheduleKind::direct);
+  switch (options.parts) {
+    case PartChoice::fixed: return false;
+    case PartChoice::automatic: return takes && options.method.encoding != EncodingKind::full && options.op == Operator::over;
+    case PartChoice::content:
+      if (!takes)
+        throw std::invalid_argument("parts by content need the radixk or direct schedule, not method '" +
+                                    method_name(options.method) + "'");
+      if (options.op != Operator::over) throw std::invalid_argument("parts by content need the over operator");
+      return true;
+  }
+  return false;
+}
+
+ScheduleOptions schedule_options(const CompositeOptions& options, std::span<const Rect> content) {
+  ScheduleOptions s{options.method.schedule, options.remainder, options.radix};
+  if (!content.empty() && parts_by_content(options)) s.content.assign(content.begin(), content.end());
+  return s;
 }
 
 namespace {
@@ -280,6 +371,7 @@ namespace {
 // The order of `options` (the identity when empty), after the checks every plan needs.
 std::vector<int> checked_order(const CompositeOptions& options, int ranks, PixelFormat format) {
   check_operator(options.op, format);
+  parts_by_content(options);  // throws for parts by content the method cannot take
   visit_format(format, [&](auto pixel) { visit_wire<decltype(pixel)>(options.wire, [](auto) {}); });
   std::vector<int> order = options.order;
   if (order.empty()) {
@@ -293,13 +385,13 @@ std::vector<int> checked_order(const CompositeOptions& options, int ranks, Pixel
 }  // namespace
 
 Plan plan_for(const CompositeOptions& options, int ranks, int rank, std::int64_t width, std::int64_t height,
-              PixelFormat format) {
-  return make_plan(schedule_options(options), width, height, checked_order(options, ranks, format), rank);
+              PixelFormat format, std::span<const Rect> content) {
+  return make_plan(schedule_options(options, content), width, height, checked_order(options, ranks, format), rank);
 }
 
 std::vector<Plan> plans_for(const CompositeOptions& options, int ranks, std::int64_t width, std::int64_t height,
-                            PixelFormat format) {
-  return make_plans(schedule_options(options), width, height, checked_order(options, ranks, format));
+                            PixelFormat format, std::span<const Rect> content) {
+  return make_plans(schedule_options(options, content), width, height, checked_order(options, ranks, format));
 }
 
 template <class P>

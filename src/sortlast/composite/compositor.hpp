@@ -3,6 +3,7 @@
 
 #include <memory>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "sortlast/comm/communicator.hpp"
@@ -13,6 +14,16 @@
 #include "sortlast/schedule/schedule.hpp"
 
 namespace sortlast {
+
+// Which part of a round's split each rank keeps (radixk and direct; bs and bsi always use the
+// fixed choice of the paper): `fixed`, member j of a round keeps part j; `content`, every call
+// first shares the ranks' bounding rectangles (one reduction of 4 P numbers) and each round's
+// parts go where they cover the most pixels already, so that the fewest travel
+// (schedule/content_parts.cpp); `automatic`, content for radixk and direct with an encoding
+// that sends only some pixels, fixed otherwise.
+enum class PartChoice { automatic, fixed, content };
+std::string_view part_choice_name(PartChoice choice);
+PartChoice parse_part_choice(std::string_view name);  // auto, fixed or content; throws otherwise
 
 struct CompositeOptions {
   Method method;
@@ -28,22 +39,29 @@ struct CompositeOptions {
   // earlier in it winning, so without one the lower rank wins). With depth, blank pixels of the
   // result are all-zero bytes (mark_background writes them as depth +inf).
   Operator op = Operator::over;
+  PartChoice parts = PartChoice::automatic;
 
   bool operator==(const CompositeOptions&) const = default;
 };
 
-// The schedule options of `options` (the method's schedule with its tuning).
-ScheduleOptions schedule_options(const CompositeOptions& options);
+// Whether `options` give parts by content (PartChoice::automatic resolved). Throws
+// std::invalid_argument for PartChoice::content with a schedule other than radixk and direct.
+bool parts_by_content(const CompositeOptions& options);
+
+// The schedule options of `options` (the method's schedule with its tuning), with `content`
+// (every rank's bounding rectangle, by rank) when the parts go by content.
+ScheduleOptions schedule_options(const CompositeOptions& options, std::span<const Rect> content = {});
 
 // The plan of `rank` alone for `options` on `ranks` ranks and a width x height image (no other
 // rank's plan is built), after the checks composite() makes; throws std::invalid_argument as
-// composite() does. Used to refuse options before any work.
+// composite() does. Used to refuse options before any work. `content`: as schedule_options();
+// with parts by content and no content, the plan of blank images (the fixed parts).
 Plan plan_for(const CompositeOptions& options, int ranks, int rank, std::int64_t width, std::int64_t height,
-              PixelFormat format);
+              PixelFormat format, std::span<const Rect> content = {});
 
 // The plans of every rank (for the simulator, which runs them all), after the same checks.
 std::vector<Plan> plans_for(const CompositeOptions& options, int ranks, std::int64_t width, std::int64_t height,
-                            PixelFormat format);
+                            PixelFormat format, std::span<const Rect> content = {});
 
 template <class P>
 struct CompositeResult {
@@ -93,9 +111,10 @@ template <class P>
 class FrameEngine;
 
 // A compositor that lives across frames: made once per communicator, image size, pixel format
-// and options, it owns this rank's plan (rebuilt only when the visibility order changes) and
-// every send, receive and encode buffer and the working image, so that its second and later
-// calls with the same order allocate nothing. Every rank of `comm` makes one and calls it alike.
+// and options, it owns this rank's plan (rebuilt only when the visibility order changes, or with
+// parts by content when the parts move) and every send, receive and encode buffer and the
+// working image, so that its second and later calls with the same order and the same bounding
+// rectangles allocate nothing. Every rank of `comm` makes one and calls it alike.
 template <class P>
 class Compositor {
  public:

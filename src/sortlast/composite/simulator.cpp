@@ -181,8 +181,12 @@ SimulationResult<P> simulate(std::vector<Image<P>> subimages, const CompositeOpt
   if constexpr (operator_of<P> == Operator::depth)
     for (Image<P>& s : subimages) clear_blank_pixels(s.data(), s.pixel_count());
   const int ranks = static_cast<int>(subimages.size());
+  // Parts by content: the plans the MPI driver's ranks make from their shared rectangles.
+  std::vector<Rect> content;
+  if (ranks > 1 && parts_by_content(options))
+    for (const Image<P>& s : subimages) content.push_back(bounding_rect(s));
   const std::vector<Plan> plans =
-      plans_for(options, ranks, subimages[0].width(), subimages[0].height(), FormatOf<P>::value);
+      plans_for(options, ranks, subimages[0].width(), subimages[0].height(), FormatOf<P>::value, content);
   return visit_wire<P>(options.wire, [&](auto wire) {
     return run_virtual_ranks<P, decltype(wire)>(subimages, plans, options.method.encoding, pages);
   });

@@ -26,14 +26,15 @@ std::vector<int> twos_for(int power_of_two) { return std::vector<int>(static_cas
 
 // The rounds of add_radix_rounds for the member at index `me` of `group` only.
 void add_radix_rounds_of(Plan& plan, std::span<const int> group, int me, std::span<const int> factors, SplitFn split,
-                         const Region& owned, int first_round) {
+                         const Region& owned, int first_round, std::span<const Rect> content = {}) {
   Region region = owned;
   int digit_weight = 1;
   for (std::size_t i = 0; i < factors.size(); ++i) {
     const int k = factors[i];
     const int digit = (me / digit_weight) % k;
     const int base = me - digit * digit_weight;
-    const std::vector<Region> parts = split(region, k);
+    std::vector<Region> parts = split(region, k);
+    if (!content.empty()) choose_parts_by_content(parts, group, content, digit_weight, region.rect);
     Round& r = round_at(plan, first_round + static_cast<int>(i), region);
     fill_radix_round(r, group, base, digit_weight, digit, parts);
     region = r.keep;
@@ -98,6 +99,17 @@ void add_binary_rounds_of(Plan& plan, std::span<const int> group, int me, SplitF
   add_telescope_rounds_of(plan, group, me, split, owned, 0);
 }
 
+// Parts by content are for radix-k and direct-send, with one rectangle per rank.
+void check_content(const ScheduleOptions& options, int ranks) {
+  if (options.content.empty()) return;
+  if (options.kind != ScheduleKind::radix_k && options.kind != ScheduleKind::direct)
+    throw std::invalid_argument("parts by content need the radixk or direct schedule, not " +
+                                std::string(schedule_name(options.kind)));
+  if (static_cast<int>(options.content.size()) != ranks)
+    throw std::invalid_argument("parts by content got " + std::to_string(options.content.size()) +
+                                " rectangles for " + std::to_string(ranks) + " ranks");
+}
+
 int binary_round_count(int ranks) {
   const int p2 = static_cast<int>(std::bit_floor(static_cast<unsigned>(ranks)));
   return log2_of(p2) + (p2 == ranks ? 0 : 1);
@@ -105,13 +117,16 @@ int binary_round_count(int ranks) {
 
 }  // namespace
 
-std::vector<Region> radix_pieces(int members, std::span<const int> factors, SplitFn split, const Region& owned) {
+std::vector<Region> radix_pieces(int members, std::span<const int> factors, SplitFn split, const Region& owned,
+                                 std::span<const int> group, std::span<const Rect> content) {
   std::vector<Region> region(static_cast<std::size_t>(members), owned);
   int digit_weight = 1;
   for (const int k : factors) {
     for (int base = 0; base < members; ++base) {
       if ((base / digit_weight) % k != 0) continue;  // one split per set of members sharing a region
-      const std::vector<Region> parts = split(region[static_cast<std::size_t>(base)], k);
+      std::vector<Region> parts = split(region[static_cast<std::size_t>(base)], k);
+      if (!content.empty())
+        choose_parts_by_content(parts, group, content, digit_weight, region[static_cast<std::size_t>(base)].rect);
       for (int t = 0; t < k; ++t) region[static_cast<std::size_t>(base + t * digit_weight)] = parts[static_cast<std::size_t>(t)];
     }
     digit_weight *= k;
@@ -141,6 +156,7 @@ Plan make_plan(const ScheduleOptions& options, std::int64_t width, std::int64_t 
   if (rank < 0 || rank >= ranks)
     throw std::invalid_argument("rank " + std::to_string(rank) + " is not one of the " + std::to_string(ranks) + " ranks");
   const int me = positions_of(order, ranks)[static_cast<std::size_t>(rank)];
+  check_content(options, ranks);
   const Region whole = whole_image(width, height);
   Plan plan;
   int rounds = 0;
@@ -154,13 +170,13 @@ Plan make_plan(const ScheduleOptions& options, std::int64_t width, std::int64_t 
     }
     case ScheduleKind::radix_k: {
       const std::vector<int> factors = radix_factors(options, ranks);
-      add_radix_rounds_of(plan, order, me, factors, split_tiles, whole, 0);
+      add_radix_rounds_of(plan, order, me, factors, split_tiles, whole, 0, options.content);
       rounds = static_cast<int>(factors.size());
       break;
     }
     case ScheduleKind::direct: {
       const int k = ranks;
-      add_radix_rounds_of(plan, order, me, std::span<const int>(&k, 1), split_tiles, whole, 0);
+      add_radix_rounds_of(plan, order, me, std::span<const int>(&k, 1), split_tiles, whole, 0, options.content);
       rounds = 1;
       break;
     }
@@ -177,15 +193,18 @@ std::vector<Region> final_regions(const ScheduleOptions& options, std::int64_t w
   const int ranks = static_cast<int>(order.size());
   if (ranks < 1) throw std::invalid_argument("need at least one rank");
   positions_of(order, ranks);
+  check_content(options, ranks);
   const Region whole = whole_image(width, height);
   std::vector<Region> by_position;
   switch (options.kind) {
     case ScheduleKind::halves: by_position = binary_pieces(ranks, split_tiles, whole, options.remainder); break;
     case ScheduleKind::interleaved: by_position = binary_pieces(ranks, split_interleaved, whole, options.remainder); break;
-    case ScheduleKind::radix_k: by_position = radix_pieces(ranks, radix_factors(options, ranks), split_tiles, whole); break;
+    case ScheduleKind::radix_k:
+      by_position = radix_pieces(ranks, radix_factors(options, ranks), split_tiles, whole, order, options.content);
+      break;
     case ScheduleKind::direct: {
       const int k = ranks;
-      by_position = radix_pieces(ranks, std::span<const int>(&k, 1), split_tiles, whole);
+      by_position = radix_pieces(ranks, std::span<const int>(&k, 1), split_tiles, whole, order, options.content);
       break;
     }
     case ScheduleKind::count: throw std::invalid_argument("not a schedule kind");

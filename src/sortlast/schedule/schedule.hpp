@@ -60,6 +60,10 @@ struct ScheduleOptions {
   ScheduleKind kind = ScheduleKind::halves;
   Remainder remainder = Remainder::telescope;
   std::vector<int> radix = {};  // radixk: k of each round, product = P; empty = default_radix(P)
+  // radixk and direct: every rank's bounding rectangle (indexed by rank; empty = not used). When
+  // given, each round's parts go to its members by content (choose_parts_by_content), so that
+  // each member keeps the part it covers most; otherwise member j keeps part j.
+  std::vector<Rect> content = {};
 };
 
 // The position of every rank in the front-to-back order: position[rank]. Throws
@@ -100,8 +104,10 @@ std::vector<Region> split_interleaved(const Region& owned, int k);  // interleav
 std::vector<int> radix_factors(const ScheduleOptions& options, int ranks);  // schedule.cpp
 
 // The final region of each member (by index) of a group of `members` all owning `owned` after
-// radix-k rounds of `factors`, or after binary-swap with `remainder` (rank_plan.cpp).
-std::vector<Region> radix_pieces(int members, std::span<const int> factors, SplitFn split, const Region& owned);
+// radix-k rounds of `factors` (with parts by `content` when it is not empty: `group` then lists
+// the members' ranks), or after binary-swap with `remainder` (rank_plan.cpp).
+std::vector<Region> radix_pieces(int members, std::span<const int> factors, SplitFn split, const Region& owned,
+                                 std::span<const int> group = {}, std::span<const Rect> content = {});
 std::vector<Region> binary_pieces(int members, SplitFn split, const Region& owned, Remainder remainder);
 
 // Fills `r`, the round of the member with digit `digit` among the k = parts.size() members
@@ -110,6 +116,13 @@ std::vector<Region> binary_pieces(int members, SplitFn split, const Region& owne
 // the part it keeps (radix_k_schedule.cpp).
 void fill_radix_round(Round& r, std::span<const int> group, int base, int digit_weight, int digit,
                       std::span<const Region> parts);
+
+// Reorders `parts`, the split of `owned` in a radix round of digit weight `digit_weight` over
+// `group` (ranks by position), so that parts[t] is the part the members with digit t keep, chosen
+// from `content` (every rank's bounding rectangle, by rank) to keep the most pixels where they
+// are (content_parts.cpp).
+void choose_parts_by_content(std::vector<Region>& parts, std::span<const int> group, std::span<const Rect> content,
+                             int digit_weight, const Rect& owned);
 
 // The round `k` of `plan`, adding empty rounds (keeping what the plan owns) up to it.
 Round& round_at(Plan& plan, int k, const Region& owned_before);
