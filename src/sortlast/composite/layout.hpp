@@ -87,7 +87,7 @@ class Layout {
   struct Start {
     const P* source = nullptr;  // the rounds read the subimage here, left where it is (null: in the buffer)
     Rect bounds;                // of the buffer: holds every non-blank pixel of the subimage
-    double bounds_seconds = 0;  // the time finding `bounds` took
+    double bounds_seconds = 0;  // the time finding `bounds` took, and reordering (interleaved)
     Rect found;                 // of the image: holds every non-blank pixel of the subimage
   };
 
@@ -148,6 +148,7 @@ class Layout {
     const std::int64_t n = width_ * height_;
     const P* from = source ? source : image.data();
     if (interleaved_) {
+      Stopwatch clock;  // the search and the reorder are the first round's encoding work
       const Rect found = bounding_rect(ImageView<P>(from, width_, height_), bounds);
       passes.bounds_scanned += bounds.area();
       const auto [lo, hi] =
@@ -159,7 +160,7 @@ class Layout {
           passes.cleared += n;
         }
       }
-      return Start{nullptr, hi > lo ? Rect{lo, 0, hi, 1} : Rect{}, 0, found};
+      return Start{nullptr, hi > lo ? Rect{lo, 0, hi, 1} : Rect{}, bounds_seconds + clock.lap(), found};
     }
     if constexpr (operator_of<P> == Operator::depth) {
       if (source) {

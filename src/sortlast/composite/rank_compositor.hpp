@@ -49,7 +49,7 @@ class RankCompositor {
 
   // Starts a frame: the image holds this rank's subimage, with every non-blank pixel inside
   // `bounds` (the whole image when not known); finding them took `bounds_seconds` (counted as
-  // encoding of the first round, and only for the encodings that send rectangles). Resets the
+  // encoding of the first round, as is an interleaved layout's reorder). Resets the
   // statistics. The encodings that send rectangles find the bounding rectangle of each region
   // of the first round as they reach it, inside `bounds`: each send's as it is encoded, the
   // kept region's as the first message is combined (or when it is next needed), so that no
@@ -238,7 +238,8 @@ class RankCompositor {
     outer_ = bounds_;
     finding_ = uses_rect(encoding_) && !plan().rounds.empty();
     dirty_ = intersect(in.bounds, whole);
-    if (uses_rect(encoding_) && !stats_.stages.empty()) stats_.stages[0].t_encode += in.bounds_seconds;
+    // What the layout's start took (a search for the bounds, a reorder) is round 1's encoding.
+    if (!stats_.stages.empty()) stats_.stages[0].t_encode += in.bounds_seconds;
     if (!in.source) return;
     source_ = in.source;
     stale_ = stale;
