@@ -174,7 +174,9 @@ class WireEngine final : public FrameEngine<P> {
   // only the order changes.
   void build(const std::vector<int>& order) {
     const int ranks = comm_.size(), me = comm_.rank();
-    install(plan_for_rank(options_, ranks, me, width_, height_, FormatOf<P>::value, order, content_), order);
+    RankPlan plan = plan_for_rank(options_, ranks, me, width_, height_, FormatOf<P>::value, order, content_);
+    order_ = order;
+    install(std::move(plan));
   }
 
   // Shares `bounds`, this rank's bounding rectangle, with every rank (one reduction), and plans
@@ -197,14 +199,14 @@ class WireEngine final : public FrameEngine<P> {
     if (same) return seconds;
     RankPlan next = plan_for_rank(options_, comm_.size(), comm_.rank(), width_, height_, FormatOf<P>::value, order_,
                                   content_);
-    if (next.plan != plan_.plan || next.pieces != plan_.pieces) install(std::move(next), order_);
+    if (next.plan != plan_.plan || next.pieces != plan_.pieces) install(std::move(next));
     return seconds;
   }
 
-  void install(RankPlan plan, const std::vector<int>& order) {
+  // Makes `plan` (for order_) this rank's, and sizes every buffer for it.
+  void install(RankPlan plan) {
     const int ranks = comm_.size(), me = comm_.rank();
     plan_ = std::move(plan);
-    if (&order != &order_) order_ = order;
     const EncodingKind kind = options_.method.encoding;
     if (rank_) rank_->set_plan(plan_.plan);
     else rank_.emplace(image_, width_, height_, plan_.plan, kind, me);
