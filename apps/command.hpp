@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "sortlast/comm/communicator.hpp"
+#include "sortlast/composite/method.hpp"
 #include "sortlast/render/threads.hpp"
 
 namespace sortlast::app {
@@ -52,9 +53,7 @@ struct CompositingChoice {
 };
 
 inline void add_compositing_options(CLI::App* sub, CompositingChoice& choice) {
-  sub->add_option("--method", choice.method,
-                  "serial, bs, bsbr, bslc, bsbrc, or <bs|bsi|radixk|direct>-<full|br|rle|brc|auto>")
-      ->capture_default_str();
+  sub->add_option("--method", choice.method, sortlast::method_choices())->capture_default_str();
   sub->add_option("--remainder", choice.remainder,
                   "how bs and bsi run on a process count that is not a power of two: telescope or fold")
       ->capture_default_str();

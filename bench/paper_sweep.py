@@ -54,11 +54,11 @@ RANKS = [2, 4, 8, 16, 32, 64]
 
 # The methods, in one place. "paper" is the paper's four; "default" adds the adaptive encoding on
 # binary swap (bs-auto, whose goal is to match the better of bsbr and bsbrc) and, for every schedule
-# the binary knows beyond the paper's two, its rectangle + run-length and adaptive encodings; "all"
+# the binary knows beyond the binary-swap ones, its rectangle + run-length and adaptive encodings; "all"
 # is every name `sortlast composite --help` accepts. Only names the binary accepts are ever run.
 PAPER_METHODS = ["bs", "bsbr", "bslc", "bsbrc"]
-PAPER_ALIASES = {"bs-full": "bs", "bs-br": "bsbr", "bsi-rle": "bslc", "bs-brc": "bsbrc"}
-PAPER_SCHEDULES = ["bs", "bsi"]
+PAPER_ALIASES = {"bs-full": "bs", "bs-br": "bsbr", "bsir-rle": "bslc", "bs-brc": "bsbrc"}
+BINARY_SWAP_SCHEDULES = ["bs", "bsi", "bsir"]
 LATER_ENCODINGS = ["brc", "auto"]
 ADAPTIVE = "bs-auto"
 WIRE_FORMATS = ["half", "rgba8"]
@@ -135,7 +135,7 @@ def accepted_methods(sortlast):
 
 def choose_methods(spec, sortlast):
     accepted, schedules = accepted_methods(sortlast)
-    later = [s for s in schedules if s not in PAPER_SCHEDULES]
+    later = [s for s in schedules if s not in BINARY_SWAP_SCHEDULES]
     chosen = []
     for part in spec.split(","):
         if part == "paper":

@@ -139,7 +139,7 @@ class PyCompositor {
  private:
   // (piece, region) of a frame kept distributed: the pixels of the region's rectangle as a new
   // (y1 - y0, x1 - x0, C) array, those outside this rank's piece (stride > 1) zero, and the
-  // region as a dict of x0, y0, x1, y1, phase, stride.
+  // region as a dict of x0, y0, x1, y1, phase, stride, rows.
   static py::tuple distributed(const sl::Frame& frame, const py::dtype& dtype, int channels) {
     const sl::Region& r = frame.region;
     const py::ssize_t rows = r.y1 - r.y0, columns = r.x1 - r.x0;
@@ -150,10 +150,11 @@ class PyCompositor {
     for (std::int64_t y = r.y0; y < r.y1; ++y) {
       const std::byte* row = frame.pixels.data() + static_cast<std::size_t>(y * frame.width) * pixel;
       std::byte* to = out + static_cast<std::size_t>((y - r.y0) * columns) * pixel;
-      if (r.stride == 1) {
+      if (r.stride == 1 || (r.rows && y % r.stride == r.phase)) {
         std::memcpy(to, row + static_cast<std::size_t>(r.x0) * pixel, static_cast<std::size_t>(columns) * pixel);
         continue;
       }
+      if (r.rows) continue;
       for (std::int64_t x = r.x0; x < r.x1; ++x)
         if ((y * frame.width + x) % r.stride == r.phase)
           std::memcpy(to + static_cast<std::size_t>(x - r.x0) * pixel, row + static_cast<std::size_t>(x) * pixel, pixel);
@@ -165,6 +166,7 @@ class PyCompositor {
     region["y1"] = r.y1;
     region["phase"] = r.phase;
     region["stride"] = r.stride;
+    region["rows"] = r.rows;
     return py::make_tuple(std::move(piece), std::move(region));
   }
 

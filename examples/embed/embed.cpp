@@ -48,7 +48,7 @@ float check(const sortlast::api::Frame& frame, const std::vector<int>& order, in
   for (std::int64_t y = r.y0; y < r.y1; ++y)
     for (std::int64_t x = r.x0; x < r.x1; ++x) {
       const std::int64_t i = y * frame.width + x;
-      if (i % r.stride != r.phase) continue;
+      if ((r.rows ? y : i) % r.stride != r.phase) continue;
       const Rgba want = expected(order, half, background, static_cast<int>(x), static_cast<int>(y));
       for (std::size_t c = 0; c < 4; ++c)
         worst = std::max(worst, std::abs(got[static_cast<std::size_t>(4 * i) + c] - want[c]));

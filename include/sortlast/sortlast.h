@@ -63,9 +63,10 @@ sl_compositor* sl_compositor_create_with(MPI_Comm comm, int width, int height, s
                                          const sl_options* options);
 
 /* The pixels a rank holds after a frame kept distributed: those of [x0, x1) x [y0, y1) whose
- * index y * width + x is congruent to `phase` modulo `stride` (1 except for bslc and bsi-*). */
+ * index y * width + x (whose row y, when `rows` is 1) is congruent to `phase` modulo `stride`
+ * (stride 1 except for the interleaved methods: bsi-* over pixels, bslc and bsir-* over rows). */
 typedef struct {
-  int64_t x0, y0, x1, y1, phase, stride;
+  int64_t x0, y0, x1, y1, phase, stride, rows;
 } sl_region;
 
 /* Composites one frame collectively, as sl_composite, but leaves each rank its own piece of the

@@ -54,11 +54,13 @@ class Error : public std::runtime_error {
 };
 
 // The pixels a rank holds after compositing: those of the rectangle [x0, x1) x [y0, y1) whose
-// row-major index y * width + x is congruent to `phase` modulo `stride` (stride 1 for every
-// method but the interleaved ones, bslc and bsi-*).
+// row-major index y * width + x (whose row y, when `rows`) is congruent to `phase` modulo
+// `stride` (stride 1 for every method but the interleaved ones: bsi-* over pixels, bslc and
+// bsir-* over rows).
 struct Region {
   std::int64_t x0 = 0, y0 = 0, x1 = 0, y1 = 0;
   std::int64_t phase = 0, stride = 1;
+  bool rows = false;
 };
 
 // Where a frame's result goes: the whole image to rank `root` of the communicator, or, with
@@ -71,7 +73,7 @@ struct Target {
 // How a compositor composites.
 struct Options {
   // A method name of `sortlast composite --method`: bs, bsbr, bslc, bsbrc, radixk, direct,
-  // <bs|bsi|radixk|direct>-<full|br|rle|brc|auto>, or serial (the gather-everything reference).
+  // <bs|bsi|bsir|radixk|direct>-<full|br|rle|brc|auto>, or serial (the gather-everything reference).
   std::string method = "bsbrc";
   // Empty: none (the result stays transparent where nothing was drawn). Otherwise one
   // premultiplied value per channel (0..1, also for rgba8), composited behind the result.

@@ -72,9 +72,9 @@ class Compositor:
         `order` lists the ranks front to back (None: rank order). Returns a new array on `root`
         (of shape (0, 0, C) for a 0 x 0 compositor) and None elsewhere. With keep_distributed,
         nothing is gathered: every rank gets (piece, region), region a dict of x0, y0, x1, y1,
-        phase, stride and piece the (y1 - y0, x1 - x0, C) pixels of its rectangle, of which those
-        whose index y * width + x is congruent to phase modulo stride are this rank's part of the
-        result (the others are zero). A C-contiguous array of the format's dtype is read without
+        phase, stride, rows and piece the (y1 - y0, x1 - x0, C) pixels of its rectangle, of which
+        those whose index y * width + x (whose row y, when rows) is congruent to phase modulo
+        stride are this rank's part of the result (the others are zero). A C-contiguous array of the format's dtype is read without
         a copy. A bad image, order, root or keep_distributed on any rank raises the same Error on
         every rank.
         """

@@ -84,17 +84,17 @@ def test_wire_formats_round_within_their_tolerance_and_send_less():
         assert sent["rgba8"] < sent["half"] < sent["native"]
 
 
-@pytest.mark.parametrize("method", ["bsbrc", "bslc", "radixk", "direct-rle", "serial"])
+@pytest.mark.parametrize("method", ["bsbrc", "bslc", "bsi-rle", "radixk", "direct-rle", "serial"])
 def test_pieces_kept_distributed_make_the_gathered_image(method):
     reference, _ = gathered(method=method)
     c = sortlast.Compositor(WORLD, WIDTH, HEIGHT, method=method)
     piece, region = c.composite(image(), keep_distributed=True)
-    assert set(region) == {"x0", "y0", "x1", "y1", "phase", "stride"}
+    assert set(region) == {"x0", "y0", "x1", "y1", "phase", "stride", "rows"}
     assert piece.shape == (region["y1"] - region["y0"], region["x1"] - region["x0"], 4)
     whole = np.zeros((HEIGHT, WIDTH, 4), np.float32)
     owned = np.zeros((HEIGHT, WIDTH), np.int32)
     ys, xs = np.mgrid[region["y0"] : region["y1"], region["x0"] : region["x1"]]
-    mine = (ys * WIDTH + xs) % region["stride"] == region["phase"]
+    mine = (ys if region["rows"] else ys * WIDTH + xs) % region["stride"] == region["phase"]
     whole[region["y0"] : region["y1"], region["x0"] : region["x1"]] = np.where(mine[..., None], piece, 0)
     owned[region["y0"] : region["y1"], region["x0"] : region["x1"]] = mine
     assert np.all(piece[~mine] == 0)

@@ -137,7 +137,7 @@ static void pieces_make_the_image(const char* method) {
   for (int64_t y = g.y0; y < g.y1; ++y)
     for (int64_t x = g.x0; x < g.x1; ++x) {
       const int64_t i = y * WIDTH + x;
-      if ((i - g.phase) % g.stride != 0) continue;
+      if (((g.rows ? y : i) - g.phase) % g.stride != 0) continue;
       owned[i] = 1;
       memcpy(&piece[4 * i], (const float*)result + 4 * i, 4 * sizeof(float));
     }
@@ -212,8 +212,8 @@ int main(int argc, char** argv) {
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   options_change_what_they_should();
-  const char* methods[] = {"bsbrc", "bslc", "radixk", "direct-brc"};
-  for (int k = 0; k < 4; ++k) pieces_make_the_image(methods[k]);
+  const char* methods[] = {"bsbrc", "bslc", "bsi-rle", "radixk", "direct-brc"};
+  for (size_t k = 0; k < sizeof methods / sizeof methods[0]; ++k) pieces_make_the_image(methods[k]);
   bad_values_refused();
   int any = 0;
   MPI_Allreduce(&failures, &any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);

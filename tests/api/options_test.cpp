@@ -134,7 +134,7 @@ void pieces_make_the_image(const std::string& method) {
     for (std::int64_t y = g.y0; y < g.y1; ++y)
       for (std::int64_t x = g.x0; x < g.x1; ++x) {
         const std::int64_t i = y * kWidth + x;
-        if ((i - g.phase) % g.stride != 0) continue;
+        if (((g.rows ? y : i) - g.phase) % g.stride != 0) continue;
         owned[static_cast<std::size_t>(i)] = 1;
         for (int k = 0; k < 4; ++k)
           piece[static_cast<std::size_t>(4 * i + k)] = f.pixels_as<float>()[static_cast<std::size_t>(4 * i + k)];
@@ -198,7 +198,7 @@ int main(int argc, char** argv) {
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   try {
     options_change_what_they_should();
-    for (const char* method : {"bsbrc", "bs", "bslc", "bsi-brc", "radixk-rle", "direct", "serial"}) pieces_make_the_image(method);
+    for (const char* method : {"bsbrc", "bs", "bslc", "bsi-rle", "bsi-brc", "radixk-rle", "direct", "serial"}) pieces_make_the_image(method);
     bad_values_refused();
   } catch (const std::exception& e) {
     fail(std::string("the test itself: ") + e.what());

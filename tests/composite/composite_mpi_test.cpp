@@ -175,7 +175,7 @@ TEST(WireFormats, CompactPixelsCostBoundedErrorAndExactlyTheirShareOfBytes) {
 TEST(AdaptiveEncoding, NeverReceivesMoreThanRectangleOrRectangleRunLength) {
   auto comm = make_world_communicator();
   const std::vector<int> order = shuffled_order(comm->size());
-  for (const char* schedule : {"bs", "bsi", "radixk", "direct"})
+  for (const char* schedule : {"bs", "bsi", "bsir", "radixk", "direct"})
     for (bool blank_ranks : {false, true}) {
       const auto run = [&](const char* encoding) {
         const std::string name = std::string(schedule) + "-" + encoding;

@@ -297,7 +297,7 @@ TEST(Compositor, SecondCallMakesNoCopyInOrOutAndDecodesNothingInTheGather) {
   const std::int64_t n = kWidth * kHeight;
   const bool power_of_two = (p & (p - 1)) == 0;
   const Image<RGBA32> a = frame_image(me, 0), b = frame_image(me, 1);
-  for (const char* name : {"bs", "bsbr", "bsbrc", "bslc", "bsi-full", "radixk-auto", "direct-brc"}) {
+  for (const char* name : {"bs", "bsbr", "bsbrc", "bslc", "bsi-rle", "bsi-full", "radixk-auto", "direct-brc"}) {
     Compositor<RGBA32> compositor(*comm, kWidth, kHeight, {parse_method(name), {}});
     // Parts by content plan again (and allocate) when the rectangles change: b twice for them.
     const bool by_content = parts_by_content({parse_method(name), {}}) && p > 1;
@@ -327,6 +327,11 @@ TEST(Compositor, SecondCallMakesNoCopyInOrOutAndDecodesNothingInTheGather) {
       if (!bounding_rect(b).empty()) {
         EXPECT_LT(c.bounds_scanned, n) << name;
       }
+    }
+    // The interleaved rows (bslc) read the caller's pixels where they lie and land every piece
+    // in place: nothing reordered, searched, copied in or copied in the gather.
+    if (std::string(name) == "bslc") {
+      EXPECT_EQ(c.reordered + c.gather_copied, 0) << name;
     }
     if (std::string(name) == "bs" && power_of_two && p > 1) {
       const Plan plan = compositor_plan(*comm, name);

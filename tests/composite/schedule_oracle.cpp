@@ -119,6 +119,9 @@ std::vector<Plan> oracle_plans(const ScheduleOptions& options, std::int64_t widt
   switch (options.kind) {
     case ScheduleKind::halves: add_binary_rounds(plans, order, split_tiles, whole, options.remainder, 0); break;
     case ScheduleKind::interleaved: add_binary_rounds(plans, order, split_interleaved, whole, options.remainder, 0); break;
+    case ScheduleKind::interleaved_rows:
+      add_binary_rounds(plans, order, split_interleaved_rows, whole, options.remainder, 0);
+      break;
     case ScheduleKind::radix_k: add_radix_rounds(plans, order, radix_factors(options, ranks), split_tiles, whole, 0); break;
     case ScheduleKind::direct: {
       const int k = ranks;

@@ -264,6 +264,13 @@ TEST(RegionIntersect, ChineseRemainder) {
   const Region d{{0, 0, 10, 10}, 2, 3};
   EXPECT_EQ(intersect(a, d), (Region{{0, 0, 10, 10}, 5, 6}));
   EXPECT_EQ(intersect(Region{{0, 0, 5, 5}, 0, 1}, Region{{3, 3, 8, 8}, 0, 1}), (Region{{3, 3, 5, 5}, 0, 1}));
+  // Regions of rows: the same arithmetic on the row index; a plain rectangle keeps the other's rows.
+  const Region ra{{0, 0, 10, 10}, 1, 2, true}, rb{{0, 0, 10, 10}, 3, 4, true};
+  EXPECT_EQ(intersect(ra, rb), (Region{{0, 0, 10, 10}, 3, 4, true}));
+  EXPECT_TRUE(is_empty(intersect(ra, Region{{0, 0, 10, 10}, 0, 4, true})));
+  EXPECT_EQ(intersect(Region{{2, 2, 6, 6}, 0, 1}, rb), (Region{{2, 2, 6, 6}, 3, 4, true}));
+  EXPECT_EQ(intersect(rb, Region{{2, 2, 6, 6}, 0, 1}), (Region{{2, 2, 6, 6}, 3, 4, true}));
+  EXPECT_THROW(intersect(a, ra), std::logic_error);
 }
 
 // Each rank's own plan, computed alone, is its entry in the full set; final_regions is every
@@ -302,11 +309,11 @@ TEST(Schedules, EachRanksOwnPlanEqualsItsEntryInTheFullSet) {
 TEST(Methods, NamesAndAliases) {
   EXPECT_EQ(parse_method("bs"), parse_method("bs-full"));
   EXPECT_EQ(parse_method("bsbr"), parse_method("bs-br"));
-  EXPECT_EQ(parse_method("bslc"), parse_method("bsi-rle"));
+  EXPECT_EQ(parse_method("bslc"), parse_method("bsir-rle"));
   EXPECT_EQ(parse_method("bsbrc"), parse_method("bs-brc"));
   EXPECT_EQ(parse_method("radixk"), parse_method("radixk-full"));
   for (const std::string& name : all_method_names()) EXPECT_EQ(method_name(parse_method(name)), name);
-  EXPECT_EQ(all_method_names().size(), 1u + 4u * 5u);
+  EXPECT_EQ(all_method_names().size(), 1u + 5u * 5u);
   EXPECT_THROW(parse_method("bsx"), std::invalid_argument);
   EXPECT_THROW(parse_method("radixk-zip"), std::invalid_argument);
   EXPECT_EQ(parse_wire_format("half"), WireFormat::half);

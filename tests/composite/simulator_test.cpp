@@ -110,6 +110,41 @@ TEST(Simulator, PartsByContentCompositeNothingWhereEachRankKeepsItsOwn) {
   EXPECT_THROW(parse_part_choice("nearest"), std::invalid_argument);
 }
 
+// The interleaved schedules spread an object clustered in a few rows over every rank, by pixels
+// (bsi) or by rows (bslc, bsir); the halves schedule leaves the ranks whose tiles miss it idle.
+// Eight ranks draw the same block over the top quarter of the image; each rank's pixels
+// composited in all rounds, and in the last, are counted.
+TEST(Simulator, InterleavedSchedulesBalanceAnObjectInFewRows) {
+  constexpr std::int64_t w = 64, h = 64;
+  constexpr int ranks = 8;
+  for (const char* name : {"bslc", "bsir-brc", "bsi-rle", "bsi-brc", "bsbrc"}) {
+    std::vector<Image<RGBA32>> subimages;
+    for (int r = 0; r < ranks; ++r) {
+      Image<RGBA32> image(w, h);
+      for (std::int64_t y = 0; y < h / 4; ++y)
+        for (std::int64_t x = 0; x < w; ++x) image.at(x, y) = RGBA32{{0.1f, 0.1f, 0.1f, 0.25f}};
+      subimages.push_back(std::move(image));
+    }
+    const SimulationResult<RGBA32> got = simulate(std::move(subimages), {parse_method(name), {}});
+    std::vector<std::int64_t> work, last;
+    for (const RankStats& rank : got.all) {
+      std::int64_t n = 0;
+      for (const StageStats& stage : rank.stages) n += stage.pixels_composited;
+      work.push_back(n);
+      last.push_back(rank.stages.back().pixels_composited);
+    }
+    const auto [least, most] = std::minmax_element(work.begin(), work.end());
+    const auto [least_last, most_last] = std::minmax_element(last.begin(), last.end());
+    if (std::string(name) == "bsbrc") {
+      EXPECT_EQ(*least_last, 0) << name;  // the premise: the block leaves a halves tile idle
+    } else {
+      EXPECT_EQ(*least, *most) << name;  // every rank composites as many of the block's pixels
+      EXPECT_EQ(*least_last, *most_last) << name;
+      EXPECT_GT(*least_last, 0) << name;
+    }
+  }
+}
+
 // The interleaved schedule with full or rle runs on the pixels reordered once: every region of
 // the plan a rank works on is one contiguous range of the reordered row, holding exactly the
 // pixels of the region it replaces, and the final pieces of all ranks tile the row; the

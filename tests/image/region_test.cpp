@@ -23,19 +23,23 @@ std::vector<std::int64_t> expected(const Region& region, const Rect& clip, std::
   const Rect r = intersect(region.rect, clip);
   for (std::int64_t y = r.y0; y < r.y1; ++y)
     for (std::int64_t x = r.x0; x < r.x1; ++x)
-      if ((y * width + x) % region.stride == region.phase) out.push_back(y * width + x);
+      if ((region.rows ? y : y * width + x) % region.stride == region.phase) out.push_back(y * width + x);
   return out;
 }
 
+// Regions of pixels and of rows (stride 1 only of pixels, as schedules make them).
 TEST(RegionTest, SpansMatchTheDefinition) {
   const std::int64_t width = 13, height = 7;
-  for (std::int64_t stride : {1, 2, 3, 4, 8, 16, 32, 64, 128})
-    for (std::int64_t phase = 0; phase < stride; phase += std::max<std::int64_t>(1, stride / 5))
-      for (const Rect clip : {Rect{0, 0, width, height}, Rect{2, 1, 11, 6}, Rect{5, 3, 6, 4}, Rect{}}) {
-        const Region region{{0, 0, width, height}, phase, stride};
-        EXPECT_EQ(visited(region, clip, width), expected(region, clip, width)) << stride << " " << phase;
-        EXPECT_EQ(pixel_count(region, clip, width), static_cast<std::int64_t>(expected(region, clip, width).size()));
-      }
+  for (bool rows : {false, true})
+    for (std::int64_t stride : {1, 2, 3, 4, 8, 16, 32, 64, 128})
+      for (std::int64_t phase = 0; phase < stride; phase += std::max<std::int64_t>(1, stride / 5))
+        for (const Rect clip : {Rect{0, 0, width, height}, Rect{2, 1, 11, 6}, Rect{5, 3, 6, 4}, Rect{}}) {
+          const Region region{{0, 0, width, height}, phase, stride, rows && stride > 1};
+          const std::vector<std::int64_t> want = expected(region, clip, width);
+          EXPECT_EQ(visited(region, clip, width), want) << stride << " " << phase << " rows " << rows;
+          EXPECT_EQ(pixel_count(region, clip, width), static_cast<std::int64_t>(want.size()))
+              << stride << " " << phase << " rows " << rows;
+        }
 }
 
 TEST(RegionTest, SubRectangleOfAnImage) {

@@ -167,7 +167,7 @@ int sl_composite_distributed(sl_compositor* c, const void* pixels, const int* or
     const sortlast::api::Frame frame = c->compositor.composite(pixels, ranks_of(c, order), {0, true});
     *piece = frame.pixels.data();
     const sortlast::api::Region& r = frame.region;
-    *region = sl_region{r.x0, r.y0, r.x1, r.y1, r.phase, r.stride};
+    *region = sl_region{r.x0, r.y0, r.x1, r.y1, r.phase, r.stride, r.rows ? 1 : 0};
   });
 }
 

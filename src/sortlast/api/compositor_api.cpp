@@ -48,7 +48,7 @@ sortlast::PixelFormat internal_format(PixelFormat format) {
 
 
 Region public_region(const sortlast::Region& r) {
-  return {r.rect.x0, r.rect.y0, r.rect.x1, r.rect.y1, r.phase, r.stride};
+  return {r.rect.x0, r.rect.y0, r.rect.x1, r.rect.y1, r.phase, r.stride, r.rows};
 }
 
 // One background value in the pixel's channel type: 0..1 as is for floats, scaled to 0..255 and

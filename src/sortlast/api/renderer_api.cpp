@@ -183,7 +183,7 @@ class Renderer::Impl {
     if (!pixels.empty() && !settings_.background.empty()) pixels = behind(pixels, region, frame.width);
     out.pixels = {reinterpret_cast<const float*>(pixels.data()), pixels.size() * 4};
     if (!pixels.empty()) out.region = {region.rect.x0, region.rect.y0, region.rect.x1, region.rect.y1, region.phase,
-                                       region.stride};
+                                       region.stride, region.rows};
     return out;
   }
 

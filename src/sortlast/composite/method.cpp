@@ -16,7 +16,7 @@ struct Alias {
 constexpr std::array<Alias, 4> kPaperNames{{
     {"bs", ScheduleKind::halves, EncodingKind::full},
     {"bsbr", ScheduleKind::halves, EncodingKind::rect},
-    {"bslc", ScheduleKind::interleaved, EncodingKind::run_length},
+    {"bslc", ScheduleKind::interleaved_rows, EncodingKind::run_length},
     {"bsbrc", ScheduleKind::halves, EncodingKind::rect_run_length},
 }};
 
@@ -46,8 +46,12 @@ Method parse_method(std::string_view name) {
     for (const EncodingTraits& e : kEncodingTraits)
       if (name == composed_name(s, e)) return Method{false, s.kind, e.kind};
   }
-  throw std::invalid_argument("unknown method '" + std::string(name) + "' (expected serial, bs, bsbr, bslc, bsbrc, or <" +
-                              listed(kScheduleTraits, "|", "|") + ">-<" + listed(kEncodingTraits, "|", "|") + ">)");
+  throw std::invalid_argument("unknown method '" + std::string(name) + "' (expected " + method_choices() + ")");
+}
+
+std::string method_choices() {
+  return "serial, " + listed(kPaperNames, ", ", ", ") + ", or <" + listed(kScheduleTraits, "|", "|") + ">-<" +
+         listed(kEncodingTraits, "|", "|") + ">";
 }
 
 std::string method_name(const Method& method) {

@@ -20,13 +20,17 @@ struct Method {
 };
 
 // Accepts the paper's names (bs, bsbr, bslc, bsbrc), `serial`, and `<schedule>-<encoding>` with
-// schedules bs, bsi, radixk, direct and encodings full, br, rle, brc, auto. A bare schedule name
+// schedules bs, bsi, bsir, radixk, direct and encodings full, br, rle, brc, auto. A bare schedule name
 // (radixk, direct) means its `full` encoding. Throws std::invalid_argument otherwise.
 Method parse_method(std::string_view name);
 
 // The canonical name: the paper's name where there is one (bs, bsbr, bslc, bsbrc), else the
 // `<schedule>-<encoding>` form.
 std::string method_name(const Method& method);
+
+// The names parse_method accepts, as users read them: "serial, bs, bsbr, bslc, bsbrc, or
+// <bs|bsi|...>-<full|br|...>", from the schedule and encoding tables.
+std::string method_choices();
 
 // Every method name parse_method accepts in canonical form: serial, the paper's four, then each
 // other schedule x encoding, from the schedule and encoding tables.

@@ -28,18 +28,24 @@
 
 namespace sortlast {
 
-// Where the pixels of `region`, a residue class of the whole width x height image (stride > 1),
-// lie in a row-major image of P: the byte offset of the first and the layout. Throws
-// std::logic_error for a strided region of part of the image (no schedule makes one).
+// Where the pixels of `region`, a residue class of the whole width x height image (stride > 1)
+// of pixels or of rows, lie in a row-major image of P: the byte offset of the first and the
+// layout (every stride-th pixel, or every stride-th row). Throws std::logic_error for a strided
+// region of part of the image (no schedule makes one).
 template <class P>
 std::pair<std::size_t, StridedBytes> class_layout(const Region& region, std::int64_t width, std::int64_t height) {
   constexpr std::size_t px = sizeof(P);
   if (region.rect != Rect{0, 0, width, height})
     throw std::logic_error("a strided piece that is not a residue class of the whole image");
+  const auto s = static_cast<std::size_t>(region.stride);
+  if (region.rows) {
+    const std::int64_t count = region.phase < height ? (height - 1 - region.phase) / region.stride + 1 : 0;
+    const auto row = static_cast<std::size_t>(width) * px;
+    return {static_cast<std::size_t>(region.phase) * row, StridedBytes{row, s * row, static_cast<std::size_t>(count)}};
+  }
   const std::int64_t n = width * height;
   const std::int64_t count = region.phase < n ? (n - 1 - region.phase) / region.stride + 1 : 0;
-  return {static_cast<std::size_t>(region.phase) * px,
-          StridedBytes{px, static_cast<std::size_t>(region.stride) * px, static_cast<std::size_t>(count)}};
+  return {static_cast<std::size_t>(region.phase) * px, StridedBytes{px, s * px, static_cast<std::size_t>(count)}};
 }
 
 template <class P>
@@ -194,7 +200,7 @@ class PieceGatherer {
     if (piece.stride > 1) {
       const auto [at, layout] = class_layout<P>(piece, width_, height_);
       handles_[posted++] = comm.post_send_strided(root, base + at, layout, tag);
-      passes.gather_moved += static_cast<std::int64_t>(layout.count);
+      passes.gather_moved += static_cast<std::int64_t>(layout.bytes() / sizeof(P));
     } else if (in_place(r)) {
       handles_[posted++] = comm.post_send(root, std::span(base + (r.empty() ? 0 : offset_of(r)), bytes), tag);
       passes.gather_moved += r.area();

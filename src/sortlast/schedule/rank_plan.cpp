@@ -149,6 +149,15 @@ std::vector<Region> binary_pieces(int members, SplitFn split, const Region& owne
   return pieces;
 }
 
+SplitFn binary_split(ScheduleKind kind) {
+  switch (kind) {
+    case ScheduleKind::halves: return split_tiles;
+    case ScheduleKind::interleaved: return split_interleaved;
+    case ScheduleKind::interleaved_rows: return split_interleaved_rows;
+    default: throw std::invalid_argument("schedule '" + std::string(schedule_name(kind)) + "' is not binary-swap");
+  }
+}
+
 Plan make_plan(const ScheduleOptions& options, std::int64_t width, std::int64_t height, std::span<const int> order,
                int rank) {
   const int ranks = static_cast<int>(order.size());
@@ -162,8 +171,9 @@ Plan make_plan(const ScheduleOptions& options, std::int64_t width, std::int64_t 
   int rounds = 0;
   switch (options.kind) {
     case ScheduleKind::halves:
-    case ScheduleKind::interleaved: {
-      const SplitFn split = options.kind == ScheduleKind::halves ? split_tiles : split_interleaved;
+    case ScheduleKind::interleaved:
+    case ScheduleKind::interleaved_rows: {
+      const SplitFn split = binary_split(options.kind);
       add_binary_rounds_of(plan, order, me, split, whole, options.remainder);
       rounds = binary_round_count(ranks);
       break;
@@ -198,7 +208,10 @@ std::vector<Region> final_regions(const ScheduleOptions& options, std::int64_t w
   std::vector<Region> by_position;
   switch (options.kind) {
     case ScheduleKind::halves: by_position = binary_pieces(ranks, split_tiles, whole, options.remainder); break;
-    case ScheduleKind::interleaved: by_position = binary_pieces(ranks, split_interleaved, whole, options.remainder); break;
+    case ScheduleKind::interleaved:
+    case ScheduleKind::interleaved_rows:
+      by_position = binary_pieces(ranks, binary_split(options.kind), whole, options.remainder);
+      break;
     case ScheduleKind::radix_k:
       by_position = radix_pieces(ranks, radix_factors(options, ranks), split_tiles, whole, order, options.content);
       break;

@@ -96,8 +96,12 @@ std::vector<Region> final_regions(const ScheduleOptions& options, std::int64_t w
 
 // Splits a region into k parts for the k members of a round, part j for member j.
 using SplitFn = std::vector<Region> (*)(const Region& owned, int k);
-std::vector<Region> split_tiles(const Region& owned, int k);        // halves_schedule.cpp
-std::vector<Region> split_interleaved(const Region& owned, int k);  // interleaved_schedule.cpp
+std::vector<Region> split_tiles(const Region& owned, int k);             // halves_schedule.cpp
+std::vector<Region> split_interleaved(const Region& owned, int k);       // interleaved_schedule.cpp
+std::vector<Region> split_interleaved_rows(const Region& owned, int k);  // interleaved_schedule.cpp
+// The split of a binary schedule (halves, interleaved, interleaved_rows); throws
+// std::invalid_argument for any other kind (rank_plan.cpp).
+SplitFn binary_split(ScheduleKind kind);
 
 // The radix of each round for `ranks` under `options` (its radix, or default_radix). Throws
 // std::invalid_argument for a non-positive radix or one whose product is not `ranks`.

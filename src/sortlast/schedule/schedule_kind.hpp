@@ -12,6 +12,7 @@ namespace sortlast {
 enum class ScheduleKind {
   halves,       // `bs`: binary-swap, the owned rectangle split in two halves at every stage
   interleaved,  // `bsi`: binary-swap over interleaved pixels (static load balance)
+  interleaved_rows,  // `bsir`: binary-swap over interleaved rows (the same balance, by rows)
   radix_k,      // `radixk`: rounds of k partners, each owning 1/k of the group's rectangle
   direct,       // `direct`: direct-send, one round in which every rank owns 1/P of the image
   count         // not a kind: the number of kinds (keep it last)
@@ -28,6 +29,7 @@ inline constexpr std::size_t kScheduleKindCount = static_cast<std::size_t>(Sched
 inline constexpr std::array<ScheduleTraits, kScheduleKindCount> kScheduleTraits{{
     {ScheduleKind::halves, "bs", true},
     {ScheduleKind::interleaved, "bsi", true},
+    {ScheduleKind::interleaved_rows, "bsir", true},
     {ScheduleKind::radix_k, "radixk", false},
     {ScheduleKind::direct, "direct", false},
 }};
