@@ -137,6 +137,37 @@ TEST(Compositor, KeptDistributedPiecesReassembleToSerial) {
   }
 }
 
+// The pieces of the interleaved rows travel cropped to the rows from their first non-blank one
+// to their last: frames whose objects span other rows, a blank frame and a frame of every row
+// in turn, each against serial, so that what an earlier frame left in the rows outside a crop
+// is cleared. On the root a frame of few rows moves fewer pixels than the pieces hold.
+TEST(Compositor, RowPiecesTravelCroppedToTheirRowsAcrossFrames) {
+  auto comm = make_world_communicator();
+  const int p = comm->size(), me = comm->rank();
+  const std::vector<int> order = shuffled(p, 12);
+  const auto band = [&](std::int64_t y0, std::int64_t y1) {  // this rank's block in rows [y0, y1)
+    Image<RGBA32> image(kWidth, kHeight);
+    const float a = 0.2f + 0.1f * static_cast<float>(me % 5);
+    for (std::int64_t y = y0; y < y1; ++y)
+      for (std::int64_t x = 3 + me % 7; x < kWidth - 2; ++x) image.at(x, y) = RGBA32{{0.5f * a, 0.3f * a, 0.1f * a, a}};
+    return image;
+  };
+  const std::vector<Image<RGBA32>> frames{band(5, 21), band(30, 41), Image<RGBA32>(kWidth, kHeight),
+                                          frame_image(me, 0), band(0, 3), band(40, 43)};
+  for (const char* name : {"bslc", "bsir-full", "bsir-brc", "bsir-auto"}) {
+    Compositor<RGBA32> compositor(*comm, kWidth, kHeight, {parse_method(name), order});
+    for (std::size_t f = 0; f < frames.size(); ++f) {
+      const Image<RGBA32> expected = composite(*comm, frames[f], {parse_method("serial"), order}).image;
+      const auto& frame = compositor.composite(std::span<const RGBA32>(frames[f].data(), frames[f].pixels().size()));
+      if (me != 0) continue;
+      EXPECT_LE(max_difference(as_image(frame.image), expected), 1e-6) << name << " frame " << f;
+      if (f == 1 && p > 1) {  // 11 of 43 rows: the root receives at most the others' share of them
+        EXPECT_LE(frame.passes.gather_moved, 11 * kWidth) << name;
+      }
+    }
+  }
+}
+
 TEST(Compositor, GathersOnAnyRoot) {
   auto comm = make_world_communicator();
   const int p = comm->size();

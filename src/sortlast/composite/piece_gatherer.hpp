@@ -4,8 +4,9 @@
 // the sender and copied into place by the root as soon as the piece has arrived, while the
 // others still travel. A residue class of the image travels as one strided message. A piece can
 // travel cropped to its sender's bounding rectangle (or to the whole rows that rectangle spans,
-// which land in place): a 32-byte header first, so that the root knows where the pixels go
-// before they arrive.
+// which land in place), and a class of rows cropped to the rows from its first non-blank one to
+// its last: a 32-byte header first, so that the root knows where the pixels go before they
+// arrive.
 //
 // One contiguous message rather than a strided MPI type or a message per row: MPI moves a
 // contiguous message with one copy, the receiver's, as soon as the sender has posted it, while
@@ -35,14 +36,18 @@ namespace sortlast {
 template <class P>
 std::pair<std::size_t, StridedBytes> class_layout(const Region& region, std::int64_t width, std::int64_t height) {
   constexpr std::size_t px = sizeof(P);
+  const auto s = static_cast<std::size_t>(region.stride);
+  if (region.rows) {  // the class's rows of a band of whole rows (the whole image, or a crop of it)
+    const Rect& r = region.rect;
+    if (r.x0 != 0 || r.x1 != width || r.y0 < 0 || r.y1 > height)
+      throw std::logic_error("a class of rows that is not one of whole rows of the image");
+    const std::int64_t first = r.y0 + ((region.phase - r.y0) % region.stride + region.stride) % region.stride;
+    const std::int64_t count = first < r.y1 ? (r.y1 - 1 - first) / region.stride + 1 : 0;
+    const auto row = static_cast<std::size_t>(width) * px;
+    return {static_cast<std::size_t>(first) * row, StridedBytes{row, s * row, static_cast<std::size_t>(count)}};
+  }
   if (region.rect != Rect{0, 0, width, height})
     throw std::logic_error("a strided piece that is not a residue class of the whole image");
-  const auto s = static_cast<std::size_t>(region.stride);
-  if (region.rows) {
-    const std::int64_t count = region.phase < height ? (height - 1 - region.phase) / region.stride + 1 : 0;
-    const auto row = static_cast<std::size_t>(width) * px;
-    return {static_cast<std::size_t>(region.phase) * row, StridedBytes{row, s * row, static_cast<std::size_t>(count)}};
-  }
   const std::int64_t n = width * height;
   const std::int64_t count = region.phase < n ? (n - 1 - region.phase) / region.stride + 1 : 0;
   return {static_cast<std::size_t>(region.phase) * px, StridedBytes{px, s * px, static_cast<std::size_t>(count)}};
@@ -108,13 +113,17 @@ class PieceGatherer {
       if (c.index == Communicator::kNoneCompleted) break;
       const std::size_t r = c.index % ranks;
       if (c.index < ranks && cropped(r)) {  // a header
+        const Region& piece = pieces_[r];
         const Rect crop = received_rect(r, c.bytes);
-        clear_around(image, pieces_[r].rect, crop, stale, passes);
+        if (piece.rows) clear_rows_around(image, piece, crop, stale, passes);
+        else clear_around(image, piece.rect, crop, stale, passes);
         if (crop.empty()) {
           arrived(static_cast<int>(r));
           continue;
         }
-        post_piece_receive(comm, r, image, Region{crop, 0, 1}, kPixelsTag, passes);
+        post_piece_receive(comm, r, image, Region{crop, piece.rows ? piece.phase : 0, piece.rows ? piece.stride : 1,
+                                                  piece.rows},
+                           kPixelsTag, passes);
         dirty = unite(dirty, crop);
         continue;
       }
@@ -127,7 +136,13 @@ class PieceGatherer {
   }
 
  private:
-  bool cropped(std::size_t r) const { return crop_ && pieces_[r].stride == 1 && !pieces_[r].rect.empty(); }
+  // Pieces of stride 1 travel cropped when crop_ says so; classes of rows always do (a search of
+  // their blank rows at the top and the bottom, which then do not travel).
+  bool cropped(std::size_t r) const {
+    const Region& piece = pieces_[r];
+    if (piece.rect.empty()) return false;
+    return piece.stride == 1 ? crop_ : piece.rows;
+  }
 
   // Whether a rectangle of the image is one run of memory: whole rows, or one row.
   bool in_place(const Rect& r) const { return r.empty() || (r.x0 == 0 && r.x1 == width_) || r.height() == 1; }
@@ -188,11 +203,12 @@ class PieceGatherer {
     int tag = kPieceTag;
     Region piece = pieces_[me];
     if (cropped(me)) {
-      const Rect crop = whole_rows_if_cheaper(intersect(bounds, piece.rect), piece.rect, dirty);
+      const Rect crop = piece.rows ? nonblank_rows(image, piece, bounds, passes)
+                                   : whole_rows_if_cheaper(intersect(bounds, piece.rect), piece.rect, dirty);
       headers_[me] = crop.empty() ? std::array<std::int64_t, 4>{} : std::array{crop.x0, crop.y0, crop.x1, crop.y1};
       handles_[posted++] = comm.post_send(root, std::as_bytes(std::span(headers_[me])), kPieceTag);
       if (crop.empty()) return comm.wait_all(std::span(handles_.data(), posted));
-      piece = Region{crop, 0, 1};
+      piece = piece.rows ? Region{crop, piece.phase, piece.stride, true} : Region{crop, 0, 1};
       tag = kPixelsTag;
     }
     const Rect& r = piece.rect;
@@ -221,10 +237,44 @@ class PieceGatherer {
     const auto& h = headers_[r];
     const Rect crop{h[0], h[1], h[2], h[3]};
     if (bytes == sizeof(h) && crop == Rect{}) return crop;
-    if (bytes != sizeof(h) || crop.x0 >= crop.x1 || crop.y0 >= crop.y1 || !pieces_[r].rect.contains(crop))
+    const bool rows_ok = !pieces_[r].rows || (crop.x0 == 0 && crop.x1 == width_);
+    if (bytes != sizeof(h) || crop.x0 >= crop.x1 || crop.y0 >= crop.y1 || !pieces_[r].rect.contains(crop) || !rows_ok)
       throw WireError("gather: piece from rank " + std::to_string(r) + ": a header of " + std::to_string(bytes) +
                       " bytes whose rectangle is not a non-empty part of the piece");
     return crop;
+  }
+
+  // The whole rows from the first row of `piece` (a class of rows) holding a non-blank pixel to
+  // the last, within `bounds` (empty when there is none). Reads the blank rows above and below.
+  Rect nonblank_rows(const Image<P>& image, const Region& piece, const Rect& bounds, PixelPasses& passes) const {
+    const Rect band = intersect(piece.rect, Rect{0, bounds.y0, width_, bounds.y1});
+    if (band.empty() || bounds.empty()) return Rect{};
+    const std::int64_t s = piece.stride;
+    const std::int64_t top = band.y0 + ((piece.phase - band.y0) % s + s) % s;
+    const auto blank_row = [&](std::int64_t y) {
+      passes.bounds_scanned += bounds.width();
+      return all_blank(image.data() + y * width_ + bounds.x0, bounds.width());
+    };
+    std::int64_t y0 = top;
+    while (y0 < band.y1 && blank_row(y0)) y0 += s;
+    if (y0 >= band.y1) return Rect{};
+    std::int64_t y1 = top + (band.y1 - 1 - top) / s * s;  // the class's last row in the band
+    while (y1 > y0 && blank_row(y1)) y1 -= s;
+    return Rect{0, y0, width_, y1 + 1};
+  }
+
+  // Sets blank the rows of `piece` (a class of rows) outside the band `hole` (whole rows, or
+  // empty) that may be non-blank (inside `stale`).
+  static void clear_rows_around(Image<P>& image, const Region& piece, const Rect& hole, const Rect& stale,
+                                PixelPasses& passes) {
+    const Rect area = intersect(piece.rect, stale);
+    const std::int64_t w = image.width(), s = piece.stride;
+    if (area.empty()) return;
+    for (std::int64_t y = area.y0 + ((piece.phase - area.y0) % s + s) % s; y < area.y1; y += s) {
+      if (!hole.empty() && y >= hole.y0 && y < hole.y1) continue;
+      std::fill(image.data() + y * w + area.x0, image.data() + y * w + area.x1, P{});
+      passes.cleared += area.width();
+    }
   }
 
   // Sets blank the pixels of `piece` outside `hole` that may be non-blank (inside `stale`).
