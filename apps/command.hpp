@@ -55,7 +55,7 @@ struct CompositingChoice {
 inline void add_compositing_options(CLI::App* sub, CompositingChoice& choice) {
   sub->add_option("--method", choice.method, sortlast::method_choices())->capture_default_str();
   sub->add_option("--remainder", choice.remainder,
-                  "how bs and bsi run on a process count that is not a power of two: telescope or fold")
+                  "how bs, bsi and bsir run on a process count that is not a power of two: telescope or fold")
       ->capture_default_str();
   sub->add_option("--radix", choice.radix, "radixk: the k of each round, multiplying to the number of ranks (default: from P)")
       ->delimiter(',')
