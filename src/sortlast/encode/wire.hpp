@@ -182,11 +182,23 @@ inline void combine_span(P* image, const Span& span, const std::byte* src, Combi
   }
 }
 
-// Copies the pixels of `span` from `base` (a buffer of the image's size) into `image`.
+// Copies the pixels of `span` from `base` (a buffer of the image's size) into `image`. A
+// contiguous span of "over" pixels goes block by block (kBlankBlock pixels): a block that is
+// blank in both is left as it is, read but not written. Mostly blank images (the rounds'
+// regions of a sparse subimage, whose working image is mostly blank too) so cost a read of
+// each, not a read, a write and the write's fetch of the destination.
 template <class P>
 inline void copy_span(P* image, const P* base, const Span& span) {
   if (span.step == 1) {
-    std::copy(base + span.start, base + span.start + span.count, image + span.start);
+    const P* from = base + span.start;
+    P* to = image + span.start;
+    std::int64_t i = 0;
+    if constexpr (operator_of<P> == Operator::over) {
+      constexpr std::int64_t block = kBlankBlock<P>;
+      for (; i + block <= span.count; i += block)
+        if (!all_blank(from + i, block) || !all_blank(to + i, block)) std::copy(from + i, from + i + block, to + i);
+    }
+    std::copy(from + i, from + span.count, to + i);
     return;
   }
   for (std::int64_t i = 0, at = span.start; i < span.count; ++i, at += span.step) image[at] = base[at];
