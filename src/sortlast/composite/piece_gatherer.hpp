@@ -41,7 +41,7 @@ std::pair<std::size_t, StridedBytes> class_layout(const Region& region, std::int
     const Rect& r = region.rect;
     if (r.x0 != 0 || r.x1 != width || r.y0 < 0 || r.y1 > height)
       throw std::logic_error("a class of rows that is not one of whole rows of the image");
-    const std::int64_t first = r.y0 + ((region.phase - r.y0) % region.stride + region.stride) % region.stride;
+    const std::int64_t first = first_row_from(region, r.y0);
     const std::int64_t count = first < r.y1 ? (r.y1 - 1 - first) / region.stride + 1 : 0;
     const auto row = static_cast<std::size_t>(width) * px;
     return {static_cast<std::size_t>(first) * row, StridedBytes{row, s * row, static_cast<std::size_t>(count)}};
@@ -121,9 +121,7 @@ class PieceGatherer {
           arrived(static_cast<int>(r));
           continue;
         }
-        post_piece_receive(comm, r, image, Region{crop, piece.rows ? piece.phase : 0, piece.rows ? piece.stride : 1,
-                                                  piece.rows},
-                           kPixelsTag, passes);
+        post_piece_receive(comm, r, image, cropped_to(piece, crop), kPixelsTag, passes);
         dirty = unite(dirty, crop);
         continue;
       }
@@ -142,6 +140,12 @@ class PieceGatherer {
     const Region& piece = pieces_[r];
     if (piece.rect.empty()) return false;
     return piece.stride == 1 ? crop_ : piece.rows;
+  }
+
+  // What of `piece` travels when it is cropped to `crop`: the rectangle (stride 1), or the
+  // piece's rows within the band `crop` (a class of rows).
+  static Region cropped_to(const Region& piece, const Rect& crop) {
+    return piece.rows ? Region{crop, piece.phase, piece.stride, true} : Region{crop, 0, 1};
   }
 
   // Whether a rectangle of the image is one run of memory: whole rows, or one row.
@@ -208,7 +212,7 @@ class PieceGatherer {
       headers_[me] = crop.empty() ? std::array<std::int64_t, 4>{} : std::array{crop.x0, crop.y0, crop.x1, crop.y1};
       handles_[posted++] = comm.post_send(root, std::as_bytes(std::span(headers_[me])), kPieceTag);
       if (crop.empty()) return comm.wait_all(std::span(handles_.data(), posted));
-      piece = piece.rows ? Region{crop, piece.phase, piece.stride, true} : Region{crop, 0, 1};
+      piece = cropped_to(piece, crop);
       tag = kPixelsTag;
     }
     const Rect& r = piece.rect;
@@ -250,7 +254,7 @@ class PieceGatherer {
     const Rect band = intersect(piece.rect, Rect{0, bounds.y0, width_, bounds.y1});
     if (band.empty() || bounds.empty()) return Rect{};
     const std::int64_t s = piece.stride;
-    const std::int64_t top = band.y0 + ((piece.phase - band.y0) % s + s) % s;
+    const std::int64_t top = first_row_from(piece, band.y0);
     const auto blank_row = [&](std::int64_t y) {
       passes.bounds_scanned += bounds.width();
       return all_blank(image.data() + y * width_ + bounds.x0, bounds.width());
@@ -268,9 +272,9 @@ class PieceGatherer {
   static void clear_rows_around(Image<P>& image, const Region& piece, const Rect& hole, const Rect& stale,
                                 PixelPasses& passes) {
     const Rect area = intersect(piece.rect, stale);
-    const std::int64_t w = image.width(), s = piece.stride;
+    const std::int64_t w = image.width();
     if (area.empty()) return;
-    for (std::int64_t y = area.y0 + ((piece.phase - area.y0) % s + s) % s; y < area.y1; y += s) {
+    for (std::int64_t y = first_row_from(piece, area.y0); y < area.y1; y += piece.stride) {
       if (!hole.empty() && y >= hole.y0 && y < hole.y1) continue;
       std::fill(image.data() + y * w + area.x0, image.data() + y * w + area.x1, P{});
       passes.cleared += area.width();

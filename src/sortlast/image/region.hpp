@@ -33,6 +33,13 @@ struct Region {
 
 inline Region whole_image(std::int64_t width, std::int64_t height) { return {{0, 0, width, height}, 0, 1}; }
 
+// The first row at or below row `y` that `region`, a region of rows, holds (ignoring its
+// rectangle's bottom).
+inline std::int64_t first_row_from(const Region& region, std::int64_t y) {
+  const std::int64_t s = region.stride;
+  return y + ((region.phase - y) % s + s) % s;
+}
+
 // The pixels of `region` in row `y` restricted to columns [x0, x1), as one span (count may be 0).
 inline Span row_span(const Region& region, std::int64_t image_width, std::int64_t y, std::int64_t x0,
                      std::int64_t x1) {

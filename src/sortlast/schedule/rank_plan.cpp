@@ -173,8 +173,7 @@ Plan make_plan(const ScheduleOptions& options, std::int64_t width, std::int64_t 
     case ScheduleKind::halves:
     case ScheduleKind::interleaved:
     case ScheduleKind::interleaved_rows: {
-      const SplitFn split = binary_split(options.kind);
-      add_binary_rounds_of(plan, order, me, split, whole, options.remainder);
+      add_binary_rounds_of(plan, order, me, binary_split(options.kind), whole, options.remainder);
       rounds = binary_round_count(ranks);
       break;
     }
@@ -207,7 +206,7 @@ std::vector<Region> final_regions(const ScheduleOptions& options, std::int64_t w
   const Region whole = whole_image(width, height);
   std::vector<Region> by_position;
   switch (options.kind) {
-    case ScheduleKind::halves: by_position = binary_pieces(ranks, split_tiles, whole, options.remainder); break;
+    case ScheduleKind::halves:
     case ScheduleKind::interleaved:
     case ScheduleKind::interleaved_rows:
       by_position = binary_pieces(ranks, binary_split(options.kind), whole, options.remainder);
