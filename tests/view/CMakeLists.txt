@@ -36,4 +36,8 @@ if(TARGET sortlast)
            COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_view_command.py
                    --sortlast $<TARGET_FILE:sortlast> --mpirun "${_mpirun}")
   set_tests_properties(view.command PROPERTIES TIMEOUT 600 LABELS mpi)
+  # Both check that every rank exits within 2 s of SIGINT to mpirun. Run side by side under
+  # AddressSanitizer on 2 cores, they once missed it (a rank killed by mpirun before it could
+  # report; 2026-12-18, the fresh clone's asan-mpi phase), so they never run at once.
+  set_tests_properties(view.browser_ranks view.command PROPERTIES RESOURCE_LOCK view_ranks_signals)
 endif()
