@@ -42,7 +42,7 @@ std::pair<std::size_t, StridedBytes> class_layout(const Region& region, std::int
     if (r.x0 != 0 || r.x1 != width || r.y0 < 0 || r.y1 > height)
       throw std::logic_error("a class of rows that is not one of whole rows of the image");
     const std::int64_t first = first_row_from(region, r.y0);
-    const std::int64_t count = first < r.y1 ? (r.y1 - 1 - first) / region.stride + 1 : 0;
+    const std::int64_t count = width > 0 ? pixel_count(region, width) / width : 0;
     const auto row = static_cast<std::size_t>(width) * px;
     return {static_cast<std::size_t>(first) * row, StridedBytes{row, s * row, static_cast<std::size_t>(count)}};
   }
