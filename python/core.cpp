@@ -48,9 +48,9 @@ class PyCompositor {
   // arguments are unusable refuses it, so that every rank raises the same Error.
   PyCompositor(std::int64_t comm_f, const py::object& width, const py::object& height, const std::string& format,
                const std::string& method, std::optional<std::vector<double>> background, const py::object& remainder,
-               const py::object& radix, const py::object& wire)
+               const py::object& radix, const py::object& wire, const py::object& rounding)
       : compositor_(make(MPI_Comm_f2c(static_cast<MPI_Fint>(comm_f)), width, height, format, method,
-                         background.value_or(std::vector<double>{}), remainder, radix, wire)) {}
+                         background.value_or(std::vector<double>{}), remainder, radix, wire, rounding)) {}
 
   // Takes this rank's part in making a compositor with the others while refusing it for `reason`.
   [[noreturn]] static void refuse_creation(std::int64_t comm_f, const std::string& reason) {
@@ -130,6 +130,10 @@ class PyCompositor {
     d["rank_bytes_received"] = s.rank_bytes_received;
     d["rank_t_comp"] = s.rank_t_comp;
     d["rank_t_comm"] = s.rank_t_comm;
+    d["rank_t_encode"] = s.rank_t_encode;
+    d["rank_t_composite"] = s.rank_t_composite;
+    d["rank_t_gather"] = s.rank_t_gather;
+    d["rank_t_frame"] = s.rank_t_frame;
     d["input_copied"] = input_copied_;
     return d;
   }
@@ -172,7 +176,8 @@ class PyCompositor {
 
   static sl::Compositor make(MPI_Comm comm, const py::object& width, const py::object& height,
                              const std::string& format, const std::string& method, std::vector<double> background,
-                             const py::object& remainder, const py::object& radix, const py::object& wire) {
+                             const py::object& remainder, const py::object& radix, const py::object& wire,
+                             const py::object& rounding) {
     std::int64_t w = 0, h = 0;
     try {
       w = width.cast<std::int64_t>();
@@ -192,8 +197,11 @@ class PyCompositor {
       sl::Compositor::refuse_creation(comm, "remainder must be a str (\"telescope\" or \"fold\"), got " + what_is(remainder));
     if (!py::isinstance<py::str>(wire))
       sl::Compositor::refuse_creation(comm, "wire must be a str (\"native\", \"half\" or \"rgba8\"), got " + what_is(wire));
+    if (!py::isinstance<py::str>(rounding))
+      sl::Compositor::refuse_creation(comm, "rounding must be a str (\"nearest\" or \"down\"), got " + what_is(rounding));
     options.remainder = remainder.cast<std::string>();
     options.wire = wire.cast<std::string>();
+    options.rounding = rounding.cast<std::string>();
     try {
       if (!radix.is_none()) options.radix = radix.cast<std::vector<int>>();
     } catch (const py::cast_error&) {
@@ -214,10 +222,11 @@ PYBIND11_MODULE(_core, m) {
   m.def("formats", &formats, "Every pixel format: name -> (channels, NumPy dtype name)");
   py::class_<PyCompositor>(m, "Compositor")
       .def(py::init<std::int64_t, const py::object&, const py::object&, const std::string&, const std::string&,
-                    std::optional<std::vector<double>>, const py::object&, const py::object&, const py::object&>(),
+                    std::optional<std::vector<double>>, const py::object&, const py::object&, const py::object&,
+                    const py::object&>(),
            py::arg("comm_f"), py::arg("width"), py::arg("height"), py::arg("format"), py::arg("method"),
            py::arg("background") = py::none(), py::arg("remainder") = "telescope", py::arg("radix") = py::none(),
-           py::arg("wire") = "native")
+           py::arg("wire") = "native", py::arg("rounding") = "nearest")
       .def_static("refuse_creation", &PyCompositor::refuse_creation, py::arg("comm_f"), py::arg("reason"))
       .def("composite", &PyCompositor::composite, py::arg("image"), py::arg("order") = py::none(),
            py::arg("root") = 0, py::arg("keep_distributed") = false)

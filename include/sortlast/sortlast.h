@@ -57,6 +57,8 @@ int sl_options_set_remainder(sl_options* options, const char* remainder);
 int sl_options_set_radix(sl_options* options, const int* radix, int rounds);
 /* "native", "half" or "rgba8": how pixels travel between ranks (compositing is unchanged). */
 int sl_options_set_wire(sl_options* options, const char* wire);
+/* "nearest" or "down": how "over" rounds rgba8 pixels (sortlast::api::Options::rounding). */
+int sl_options_set_rounding(sl_options* options, const char* rounding);
 
 /* sl_compositor_create with all of `options` (NULL: the defaults); the same contract. */
 sl_compositor* sl_compositor_create_with(MPI_Comm comm, int width, int height, sl_format format,
@@ -84,6 +86,7 @@ typedef struct {
   int stages;
   int64_t rank_bytes_sent, rank_bytes_received;
   double rank_t_comp, rank_t_comm;
+  double rank_t_encode, rank_t_composite, rank_t_gather, rank_t_frame;
 } sl_stats;
 
 /* Writes the last frame's statistics of `c` to `stats`, of which the caller passes the size

@@ -89,6 +89,10 @@ struct Options {
   // or "rgba8" (8 bits per channel). Compositing stays in the pixel format; only what is sent is
   // rounded. rgbaz32 takes native only; rgba8 pixels take native or rgba8.
   std::string wire = "native";
+  // How "over" rounds 8-bit (rgba8) pixels: "nearest" (each product of a channel and a
+  // transmittance to the nearest value) or "down" (to the value below, as compositors that
+  // truncate do, so that their 8-bit images can be matched). Other formats take "nearest" only.
+  std::string rounding = "nearest";
   // The operator is not an option: "over" for the colour formats, depth for rgbaz32.
 };
 
@@ -124,6 +128,10 @@ struct Stats {
   int stages = 0;               // compositing stages this rank ran
   std::int64_t rank_bytes_sent = 0, rank_bytes_received = 0;
   double rank_t_comp = 0, rank_t_comm = 0;
+  // This rank's own split of rank_t_comp into finding rectangles and encoding (rank_t_encode) and
+  // decoding and compositing (rank_t_composite); its time gathering the image (rank_t_gather)
+  // and from the call's common start until its part was done (rank_t_frame).
+  double rank_t_encode = 0, rank_t_composite = 0, rank_t_gather = 0, rank_t_frame = 0;
 };
 
 // A compositor for width x height images of one pixel format on a communicator: collective over

@@ -58,13 +58,14 @@ class Compositor:
     "fold") is how binary-swap runs on a process count that is not a power of two; `radix`, for
     the radixk methods, the k of each round (their product the number of ranks; None: a
     default); `wire` ("native", "half" or "rgba8") how pixels travel between ranks, compositing
-    staying in `format`. A bad or differing value on any rank raises the same Error on every rank.
+    staying in `format`; `rounding` ("nearest" or "down") how "over" rounds rgba8 pixels. A bad or
+    differing value on any rank raises the same Error on every rank.
     """
 
     def __init__(self, comm, width, height, format="rgba32", method="bsbrc", background=None,
-                 remainder="telescope", radix=None, wire="native"):
+                 remainder="telescope", radix=None, wire="native", rounding="nearest"):
         self._core = _CoreCompositor(_handle(comm), width, height, str(format), str(method), background,
-                                     remainder, radix, wire)
+                                     remainder, radix, wire, rounding)
 
     def composite(self, image, order=None, root=0, keep_distributed=False):
         """Composites this rank's (H, W, C) array with every other rank's, collectively.

@@ -40,7 +40,8 @@ def largest(value):
 def test_every_statistic_is_in_stats():
     _, stats = gathered()
     for key in ["t_comp", "t_comm", "t_total", "t_gather", "t_frame", "m_max", "bytes_sent", "stages",
-                "rank_bytes_sent", "rank_bytes_received", "rank_t_comp", "rank_t_comm"]:
+                "rank_bytes_sent", "rank_bytes_received", "rank_t_comp", "rank_t_comm", "rank_t_encode",
+                "rank_t_composite", "rank_t_gather", "rank_t_frame"]:
         assert key in stats, key
     if RANK == 0 and RANKS > 1:
         assert stats["t_frame"] > 0 and stats["bytes_sent"] > 0
@@ -127,6 +128,29 @@ def test_bad_values_are_refused_on_every_rank():
     refused(lambda: make(method="radixk", radix=[RANKS + 1]), f"radix {RANKS + 1} multiplies to {RANKS + 1}")
     refused(lambda: make(method="radixk", radix="4"), "radix must be a sequence of ints or None")
     refused(lambda: make(method="bsbrc", radix=[RANKS]), "a radix is for the radixk methods, not for method 'bsbrc'")
+    refused(lambda: make(rounding="down"), 'rounding "down" is for rgba8 pixels')
+    refused(lambda: make(format="rgba8", rounding=1), "rounding must be a str")
+
+
+def test_rgba8_rounds_down_when_asked():
+    """Two ranks' 8-bit pixels: "down" gives front + floor((255 - a) * back / 255), "nearest" the
+    rounded value; the two differ."""
+    if RANKS != 2:
+        return
+    a = np.full((HEIGHT, WIDTH, 4), 200, np.uint8)
+    a[..., :3] = [150, 90, 17]
+    b = np.full((HEIGHT, WIDTH, 4), 255, np.uint8)
+    b[..., :3] = [201, 77, 3]
+    mine = a if RANK == 0 else b
+    results = {}
+    for rounding in ["nearest", "down"]:
+        c = sortlast.Compositor(WORLD, WIDTH, HEIGHT, format="rgba8", method="bs", rounding=rounding)
+        results[rounding] = c.composite(mine)
+    if RANK == 0:
+        t = (255 - a[..., 3:].astype(int)) * b.astype(int)
+        np.testing.assert_array_equal(results["down"], np.minimum(255, a + t // 255))
+        np.testing.assert_array_equal(results["nearest"], np.minimum(255, a + (t + 127) // 255))
+        assert np.any(results["down"] != results["nearest"])
     refused(lambda: make(format="rgbaz32", wire="half"), "wire format 'half' would round the depth")
     c = make()
     refused(lambda: c.composite(image(), keep_distributed="yes"), "keep_distributed must be True or False")

@@ -178,6 +178,11 @@ static void bad_values_refused(void) {
   sl_options_destroy(o);
 
   o = sl_options_create();
+  sl_options_set_rounding(o, "down"); /* for rgba8 pixels only; these are rgba32 */
+  refused("rounding down of float pixels", o);
+  sl_options_destroy(o);
+
+  o = sl_options_create();
   const int too_many[1] = {ranks + 1};
   sl_options_set_method(o, "radixk");
   sl_options_set_radix(o, too_many, 1);

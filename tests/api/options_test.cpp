@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -172,6 +174,74 @@ void refused(const std::string& what, const sl::Options& options, const std::str
   if (low != high) fail(what + ": the ranks' messages differ");
 }
 
+// rgba8 with rounding "down": each over rounds its product down, so the image is the one of a
+// reference that blends front to back with floor((255 - a) * back / 255), exactly, while
+// "nearest" gives the rounded reference exactly; the ranks' images are opaque enough that the
+// two differ. The statistics split rank_t_comp into encoding and compositing.
+void rgba8_rounding() {
+  auto pixels_of = [](int r) {
+    std::vector<std::uint8_t> p(static_cast<std::size_t>(4 * kWidth * kHeight), 0);
+    for (std::int64_t i = 0; i < kWidth * kHeight; ++i) {
+      const auto a = static_cast<std::uint8_t>(40 + 37 * ((i + 3 * r) % 6));
+      for (int k = 0; k < 3; ++k) p[static_cast<std::size_t>(4 * i + k)] = static_cast<std::uint8_t>((a * (k + 1 + r)) % (a + 1));
+      p[static_cast<std::size_t>(4 * i + 3)] = a;
+    }
+    return p;
+  };
+  for (const char* rounding : {"nearest", "down"}) {
+    try {
+      sl::Compositor c(MPI_COMM_WORLD, kWidth, kHeight, sl::PixelFormat::rgba8, {.method = "bs", .rounding = rounding});
+      const std::vector<std::uint8_t> mine = pixels_of(rank);
+      const sl::Frame f = c.composite(std::span<const std::uint8_t>(mine));
+      const sl::Stats& st = c.stats();
+      if (std::abs(st.rank_t_encode + st.rank_t_composite - st.rank_t_comp) > 1e-9 || st.rank_t_frame <= 0 ||
+          st.rank_t_gather < 0)
+        fail(std::string("rounding ") + rounding + ": rank_t_encode + rank_t_composite != rank_t_comp, or no rank_t_frame");
+      if (rank != 0) continue;
+      const bool down = std::string(rounding) == "down";
+      // Binary swap's association: pairs, then pairs of pairs; a remainder of one rank (P = 3, 5)
+      // telescopes in behind. The reference blends in the same association, so only the rounding
+      // can differ. Other remainders associate otherwise and are not checked here.
+      int power = 1;
+      while (power * 2 <= ranks) power *= 2;
+      if (ranks - power > 1) continue;
+      auto over8 = [&](const std::vector<int>& front, const std::vector<int>& back) {
+        std::vector<int> out(front.size());
+        for (std::size_t i = 0; i < front.size(); i += 4)
+          for (std::size_t k = 0; k < 4; ++k) {
+            const int t = (255 - front[i + 3]) * back[i + k];
+            out[i + k] = std::min(255, front[i + k] + (down ? t / 255 : (t + 127) / 255));
+          }
+        return out;
+      };
+      std::vector<std::vector<int>> level;
+      for (int r = 0; r < power; ++r) {
+        const auto p = pixels_of(r);
+        level.emplace_back(p.begin(), p.end());
+      }
+      while (level.size() > 1) {
+        std::vector<std::vector<int>> next;
+        for (std::size_t i = 0; i < level.size(); i += 2) next.push_back(over8(level[i], level[i + 1]));
+        level = next;
+      }
+      std::vector<int> want = level[0];
+      if (ranks > power) {
+        const auto p = pixels_of(power);
+        want = over8(want, std::vector<int>(p.begin(), p.end()));
+      }
+      const std::span<const std::uint8_t> got = f.pixels_as<std::uint8_t>();
+      for (std::size_t i = 0; i < got.size(); ++i)
+        if (got[i] != want[i]) {
+          fail(std::string("rounding ") + rounding + ": channel " + std::to_string(i) + " is " + std::to_string(got[i]) +
+               ", the reference " + std::to_string(want[i]));
+          break;
+        }
+    } catch (const std::exception& e) {
+      fail(std::string("rounding ") + rounding + ": " + e.what());
+    }
+  }
+}
+
 void bad_values_refused() {
   const int last = ranks - 1;
   refused("an unknown remainder", {.remainder = "zigzag"}, "unknown remainder strategy 'zigzag' (expected telescope or fold)");
@@ -186,6 +256,11 @@ void bad_values_refused() {
   refused("different radixes", {.method = "radixk", .radix = {rank == last ? 1 : ranks, rank == last ? ranks : 1}},
           "ranks disagree on the method and options");
   refused("different wires", {.wire = rank == 0 ? "half" : "native"}, "ranks disagree on the method and options");
+  refused("an unknown rounding", {.rounding = "sideways"}, "unknown rounding 'sideways' (expected nearest or down)",
+          sl::PixelFormat::rgba8);
+  refused("rounding down of float pixels", {.rounding = "down"}, "rounding \"down\" is for rgba8 pixels");
+  refused("different roundings", {.rounding = rank == last ? "down" : "nearest"}, "ranks disagree on the method and options",
+          sl::PixelFormat::rgba8);
   refused("different remainders", {.remainder = rank == last ? "fold" : "telescope"},
           "ranks disagree on the method and options");
 }
@@ -199,6 +274,7 @@ int main(int argc, char** argv) {
   try {
     options_change_what_they_should();
     for (const char* method : {"bsbrc", "bs", "bslc", "bsi-rle", "bsi-brc", "radixk-rle", "direct", "serial"}) pieces_make_the_image(method);
+    rgba8_rounding();
     bad_values_refused();
   } catch (const std::exception& e) {
     fail(std::string("the test itself: ") + e.what());

@@ -13,12 +13,13 @@ namespace sortlast {
 namespace {
 
 // Runs `kernel` of over_rgba8 on `front` x `back` both ways and compares every pixel with the
-// scalar over<RGBA8>, from a source at byte offset 1 (unaligned).
-void expect_kernel_matches_scalar(OverKernel kernel, const std::vector<RGBA8>& front, const std::vector<RGBA8>& back,
+// scalar over of P (RGBA8 or RGBA8Floor), from a source at byte offset 1 (unaligned).
+template <class P>
+void expect_kernel_matches_scalar(OverKernel kernel, const std::vector<P>& front, const std::vector<P>& back,
                                   const char* what) {
   std::vector<std::byte> src(4 * front.size() + 1);
   if (!front.empty()) std::memcpy(src.data() + 1, front.data(), 4 * front.size());  // none for an empty tail
-  std::vector<RGBA8> in_front = back, behind = back;
+  std::vector<P> in_front = back, behind = back;
   over_rgba8(in_front.data(), src.data() + 1, front.size(), true, kernel);
   over_rgba8(behind.data(), src.data() + 1, front.size(), false, kernel);
   for (std::size_t i = 0; i < front.size(); ++i) {
@@ -27,19 +28,30 @@ void expect_kernel_matches_scalar(OverKernel kernel, const std::vector<RGBA8>& f
   }
 }
 
-// The vector kernels equal the scalar one bit for bit: every (front alpha, front channel, back
-// channel) triple once (2^24 pixels, premultiplied or not), random pixels with 0 and 255 made
-// common, and every run length up to 40 (the scalar tails).
-TEST(Over, Rgba8VectorKernelsEqualTheScalarKernelExactly) {
+template <class P>
+P eight(std::uint8_t a, std::uint8_t b, std::uint8_t c, std::uint8_t d) {
+  P p{};
+  p.c[0] = a;
+  p.c[1] = b;
+  p.c[2] = c;
+  p.c[3] = d;
+  return p;
+}
+
+// The vector kernels equal the scalar one bit for bit, for both roundings: every (front alpha,
+// front channel, back channel) triple once (2^24 pixels, premultiplied or not), random pixels
+// with 0 and 255 made common, and every run length up to 40 (the scalar tails).
+template <class P>
+void vector_kernels_equal_the_scalar_kernel() {
   for (OverKernel kernel : {OverKernel::best, OverKernel::sse2, OverKernel::avx2}) {
-    std::vector<RGBA8> front(256 * 256), back(256 * 256);
+    std::vector<P> front(256 * 256), back(256 * 256);
     for (int a = 0; a < 256; ++a) {
       for (int c = 0; c < 256; ++c)
         for (int b = 0; b < 256; ++b) {
           const auto i = static_cast<std::size_t>(c * 256 + b);
           const auto u8 = [](int v) { return static_cast<std::uint8_t>(v & 0xff); };
-          front[i] = RGBA8{{u8(c), u8(255 - c), u8(c ^ 0x5a), u8(a)}};
-          back[i] = RGBA8{{u8(b), u8(b ^ 0xa5), u8(255 - b), u8(b)}};
+          front[i] = eight<P>(u8(c), u8(255 - c), u8(c ^ 0x5a), u8(a));
+          back[i] = eight<P>(u8(b), u8(b ^ 0xa5), u8(255 - b), u8(b));
         }
       expect_kernel_matches_scalar(kernel, front, back, "exhaustive");
       if (::testing::Test::HasFatalFailure()) return;
@@ -50,14 +62,32 @@ TEST(Over, Rgba8VectorKernelsEqualTheScalarKernelExactly) {
       return static_cast<std::uint8_t>(r == 0 ? 0 : r == 1 ? 255 : rng() % 256);
     };
     for (std::size_t n = 0; n <= 40; ++n) {
-      std::vector<RGBA8> f(n), b(n);
+      std::vector<P> f(n), b(n);
       for (std::size_t i = 0; i < n; ++i) {
-        f[i] = RGBA8{{channel(), channel(), channel(), channel()}};
-        b[i] = RGBA8{{channel(), channel(), channel(), channel()}};
+        f[i] = eight<P>(channel(), channel(), channel(), channel());
+        b[i] = eight<P>(channel(), channel(), channel(), channel());
       }
       expect_kernel_matches_scalar(kernel, f, b, "random");
     }
   }
+}
+
+TEST(Over, Rgba8VectorKernelsEqualTheScalarKernelExactly) { vector_kernels_equal_the_scalar_kernel<RGBA8>(); }
+TEST(Over, Rgba8FloorVectorKernelsEqualTheScalarKernelExactly) { vector_kernels_equal_the_scalar_kernel<RGBA8Floor>(); }
+
+// Rounded down: front + floor((255 - front.alpha) * back / 255) for every pair of bytes, where
+// rounding to nearest gives the nearest value.
+TEST(Over, Rgba8FloorRoundsDownAndRgba8ToNearest) {
+  for (int a = 0; a < 256; ++a)
+    for (int b = 0; b < 256; ++b) {
+      const auto front = static_cast<std::uint8_t>(a / 3), alpha = static_cast<std::uint8_t>(a);
+      const auto back = static_cast<std::uint8_t>(b);
+      const int t = (255 - a) * b;
+      const RGBA8Floor down = over(eight<RGBA8Floor>(front, 0, 0, alpha), eight<RGBA8Floor>(back, 0, 0, 0));
+      const RGBA8 near = over(eight<RGBA8>(front, 0, 0, alpha), eight<RGBA8>(back, 0, 0, 0));
+      ASSERT_EQ(down.c[0], std::min(255, front + t / 255)) << a << " " << b;
+      ASSERT_EQ(near.c[0], std::min(255, front + (t + 127) / 255)) << a << " " << b;
+    }
 }
 
 TEST(Over, FloatFollowsTheFormula) {

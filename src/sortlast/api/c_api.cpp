@@ -113,6 +113,9 @@ int sl_options_set_remainder(sl_options* o, const char* remainder) {
 int sl_options_set_wire(sl_options* o, const char* wire) {
   return set_text(o, &sortlast::api::Options::wire, wire, "sl_options_set_wire");
 }
+int sl_options_set_rounding(sl_options* o, const char* rounding) {
+  return set_text(o, &sortlast::api::Options::rounding, rounding, "sl_options_set_rounding");
+}
 int sl_options_set_background(sl_options* o, const double* values, int count) {
   return set_list(o, &sortlast::api::Options::background, values, count, "sl_options_set_background");
 }
@@ -179,7 +182,9 @@ int sl_get_stats(const sl_compositor* c, sl_stats* stats, size_t stats_size) {
                      s.t_frame,         s.m_max,
                      s.bytes_sent,      s.stages,
                      s.rank_bytes_sent, s.rank_bytes_received,
-                     s.rank_t_comp,     s.rank_t_comm};
+                     s.rank_t_comp,     s.rank_t_comm,
+                     s.rank_t_encode,   s.rank_t_composite,
+                     s.rank_t_gather,   s.rank_t_frame};
   std::memcpy(stats, &all, std::min(stats_size, sizeof all));
   return 0;
 }

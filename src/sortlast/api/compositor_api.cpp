@@ -136,7 +136,8 @@ std::int64_t options_hash(const Options& options) {
   const std::string text =
       canonical(options.method, parse_method, method_name) + '\0' +
       canonical(options.remainder, parse_remainder, remainder_name) + '\0' +
-      canonical(options.wire, parse_wire_format, wire_format_name) + '\0' + std::to_string(options.radix.size()) +
+      canonical(options.wire, parse_wire_format, wire_format_name) + '\0' + options.rounding + '\0' +
+      std::to_string(options.radix.size()) +
       '\0' + std::to_string(options.background.size()) + '\0';
   return agreement_hash(bytes_of(options.background), agreement_hash(bytes_of(options.radix), agreement_hash(text)));
 }
@@ -338,6 +339,12 @@ class Typed final : public Compositor::Impl {
     s.rank_bytes_received = frame.stats.bytes_received();
     s.rank_t_comp = frame.stats.t_comp();
     s.rank_t_comm = frame.stats.t_comm();
+    for (const StageStats& stage : frame.stats.stages) {
+      s.rank_t_encode += stage.t_encode;
+      s.rank_t_composite += stage.t_composite;
+    }
+    s.rank_t_gather = frame.stats.t_gather;
+    s.rank_t_frame = frame.stats.t_frame;
     stats_ = s;
   }
 
@@ -363,6 +370,13 @@ std::unique_ptr<Compositor::Impl> make_typed(Communicator& c, std::int64_t width
   error = size_problem(width, height, name, pixel_bytes(format));
   if (!error.empty()) return nullptr;
   try {
+    if (options.rounding == "down") {
+      if (format != PixelFormat::rgba8)
+        throw Error("rounding \"down\" is for rgba8 pixels; " + std::string(name) + " pixels round to nearest");
+      return std::make_unique<Typed<RGBA8Floor>>(c, width, height, format, options);
+    }
+    if (options.rounding != "nearest")
+      throw Error("unknown rounding '" + options.rounding + "' (expected nearest or down)");
     return visit_format(internal_format(format), [&](auto pixel) -> std::unique_ptr<Compositor::Impl> {
       return std::make_unique<Typed<decltype(pixel)>>(c, width, height, format, options);
     });

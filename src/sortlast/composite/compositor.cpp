@@ -456,12 +456,14 @@ template class Compositor<GA64>;
 template class Compositor<RGBA32>;
 template class Compositor<GA32>;
 template class Compositor<RGBA8>;
+template class Compositor<RGBA8Floor>;
 template class Compositor<RGBAZ32>;
 
 template CompositeResult<GA64> composite(Communicator&, Image<GA64>, const CompositeOptions&);
 template CompositeResult<RGBA32> composite(Communicator&, Image<RGBA32>, const CompositeOptions&);
 template CompositeResult<GA32> composite(Communicator&, Image<GA32>, const CompositeOptions&);
 template CompositeResult<RGBA8> composite(Communicator&, Image<RGBA8>, const CompositeOptions&);
+template CompositeResult<RGBA8Floor> composite(Communicator&, Image<RGBA8Floor>, const CompositeOptions&);
 template CompositeResult<RGBAZ32> composite(Communicator&, Image<RGBAZ32>, const CompositeOptions&);
 
 }  // namespace sortlast

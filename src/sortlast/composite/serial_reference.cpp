@@ -51,6 +51,7 @@ template CompositeResult<GA64> serial_composite(Communicator&, Image<GA64>, cons
 template CompositeResult<RGBA32> serial_composite(Communicator&, Image<RGBA32>, const std::vector<int>&);
 template CompositeResult<GA32> serial_composite(Communicator&, Image<GA32>, const std::vector<int>&);
 template CompositeResult<RGBA8> serial_composite(Communicator&, Image<RGBA8>, const std::vector<int>&);
+template CompositeResult<RGBA8Floor> serial_composite(Communicator&, Image<RGBA8Floor>, const std::vector<int>&);
 template CompositeResult<RGBAZ32> serial_composite(Communicator&, Image<RGBAZ32>, const std::vector<int>&);
 
 }  // namespace sortlast

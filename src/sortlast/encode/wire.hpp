@@ -126,7 +126,7 @@ template <class P, class W, Combine mode>
 inline void combine_span(P* image, const Span& span, const std::byte* src) {
   P* dst = image + span.start;
   const auto n = static_cast<std::size_t>(span.count);
-  if constexpr (std::is_same_v<P, RGBA8> && std::is_same_v<W, RGBA8> &&
+  if constexpr (is_rgba8<P> && std::is_same_v<W, P> &&
                 (mode == Combine::incoming_in_front || mode == Combine::incoming_behind)) {
     if (span.step == 1) return over_rgba8(dst, src, n, mode == Combine::incoming_in_front);
   }
@@ -147,7 +147,7 @@ inline void combine_span_from(P* image, const P* base, const Span& span, const s
   const auto n = static_cast<std::size_t>(span.count);
   if constexpr (mode == Combine::replace) {
     return combine_span<P, W, mode>(image, span, src);
-  } else if constexpr (std::is_same_v<P, RGBA8> && std::is_same_v<W, RGBA8>) {
+  } else if constexpr (is_rgba8<P> && std::is_same_v<W, P>) {
     if (span.step == 1) {
       std::copy(under, under + n, dst);
       return over_rgba8(dst, src, n, mode == Combine::incoming_in_front);

@@ -39,6 +39,12 @@ using RGBA8 = Pixel<std::uint8_t, 4>;  // premultiplied colour + opacity as 8-bi
 
 static_assert(sizeof(GA64) == 16 && sizeof(RGBA32) == 16 && sizeof(GA32) == 8 && sizeof(RGBA8) == 4);
 
+// RGBA8 whose "over" rounds each product down instead of to nearest (see over below): the same
+// bytes, for callers that must match compositors with that arithmetic. Not a format of its own:
+// the rgba8 format composited with the rounding option "down" (composite/method.hpp).
+struct RGBA8Floor : RGBA8 {};
+static_assert(sizeof(RGBA8Floor) == 4);
+
 // A fragment of opaque geometry for depth compositing: premultiplied colour and opacity as
 // float32 (c[0..3]), then its depth (c[4]; smaller is nearer, +inf is the background). Blank when
 // the opacity is 0 or the depth is +inf. All-zero bytes are therefore blank, and all-zero is the
@@ -87,6 +93,14 @@ template <class P> struct FormatOf;
   };
 SORTLAST_PIXEL_FORMATS(SORTLAST_FORMAT_OF)
 #undef SORTLAST_FORMAT_OF
+template <>
+struct FormatOf<RGBA8Floor> {
+  static constexpr PixelFormat value = PixelFormat::rgba8;
+};
+
+// The 8-bit pixel types (RGBA8 and RGBA8Floor), which share the vector "over" kernels.
+template <class P>
+inline constexpr bool is_rgba8 = std::is_same_v<P, RGBA8> || std::is_same_v<P, RGBA8Floor>;
 
 // How two pixels combine: `over` in visibility order (the colour formats), or `depth`, where the
 // nearer fragment wins and the order only breaks ties (rgbaz32). Each format has exactly one.
@@ -223,20 +237,31 @@ inline Pixel<T, N> over(const Pixel<T, N>& front, const Pixel<T, N>& back) {
   return out;
 }
 
-// 8-bit channels: front + round((255 - front.alpha) * back / 255), which saturates at 255 only if
-// the inputs were not premultiplied.
-template <>
-inline RGBA8 over(const RGBA8& front, const RGBA8& back) {
+// The bias of the 8-bit "over" below: with s = (255 - front.alpha) * back + bias,
+// (s + (s >> 8)) >> 8 is round(product / 255) for bias 128 and floor(product / 255) for bias 1
+// (both exact for every product of two bytes).
+template <class P>
+inline constexpr std::uint16_t kOverBias = std::is_same_v<P, RGBA8Floor> ? 1 : 128;
+
+// 8-bit channels: front + round((255 - front.alpha) * back / 255) (RGBA8), or rounded down
+// (RGBA8Floor); the sum saturates at 255, which only inputs that are not premultiplied reach.
+template <class P>
+inline P over8(const P& front, const P& back) {
   // 16-bit arithmetic throughout (255 * 255 + 128 + 254 < 65536), which vectorises well.
-  RGBA8 out;
+  P out;
   const std::uint16_t transmit = static_cast<std::uint16_t>(255u - front.c[3]);
   for (int i = 0; i < 4; ++i) {
-    const auto scaled = static_cast<std::uint16_t>(transmit * back.c[i] + 128u);
+    const auto scaled = static_cast<std::uint16_t>(transmit * back.c[i] + kOverBias<P>);
     const auto v = static_cast<std::uint16_t>(front.c[i] + ((scaled + (scaled >> 8)) >> 8));
     out.c[i] = static_cast<std::uint8_t>(v > 255u ? 255u : v);
   }
   return out;
 }
+template <>
+inline RGBA8 over(const RGBA8& front, const RGBA8& back) {
+  return over8(front, back);
+}
+inline RGBA8Floor over(const RGBA8Floor& front, const RGBA8Floor& back) { return over8(front, back); }
 
 // The depth operator: the nearer of two depth pixels, `front` (the one earlier in the order, by
 // default the lower rank) on equal depths. A blank pixel never wins over a non-blank one, so
