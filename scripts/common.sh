@@ -11,10 +11,13 @@ SORTLAST_RUN_PACKAGES=(cmake ninja-build g++ pkg-config libopenmpi-dev openmpi-b
 # What building and running every test needs on top (scripts/test): GoogleTest, Google Benchmark,
 # Python with NumPy, mpi4py and pytest for the command-line and Python tests, ccache for the
 # objects the release, asan and embed builds share, and Chromium with its driver and Selenium for
-# the viewer's test in a real browser.
+# the viewer's test in a real browser; and ParaView, whose IceT headers (paraview-dev) sortlast's
+# IceT libraries are built against (src/icet/) and whose pvbatch tests them (tests/icet/: under
+# Xvfb, with Mesa's software OpenGL, the screenshots read with Pillow).
 SORTLAST_BUILD_PACKAGES=("${SORTLAST_RUN_PACKAGES[@]}" libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-dev python3-venv python3-pip python3-mpi4py python3-pytest ccache
-  chromium chromium-driver python3-selenium)
+  chromium chromium-driver python3-selenium
+  paraview python3-paraview paraview-dev xvfb libgl1-mesa-dri python3-pil)
 
 # What scripts/fuzz needs on top: clang with libFuzzer and the sanitizer runtimes, clang's OpenMP
 # runtime (find_package(OpenMP) under clang finds libomp, not GCC's libgomp), and llvm-symbolizer

@@ -1,0 +1,37 @@
+# IceT 2.2 as Debian's ParaView 5.11 ships it: the headers (paraview-dev), which the IceT-compatible
+# library of src/icet/ is built against, and the libraries (paraview), which bench/icet_peer links.
+# Searched in -DSORTLAST_ICET_ROOT=<folder holding usr/> (scripts/get-peers unpacks one there), then
+# in /usr. Sets SORTLAST_ICET_INCLUDE_DIR, SORTLAST_ICET_CORE_LIBRARY, SORTLAST_ICET_MPI_LIBRARY
+# (each -NOTFOUND when absent) and SORTLAST_ICET_HEADERS_FOUND, SORTLAST_ICET_LIBRARIES_FOUND.
+set(SORTLAST_ICET_ROOT "" CACHE PATH "Folder with usr/include/paraview-5.11 and usr/lib of IceT (scripts/get-peers); empty: the system's")
+set(_icet_prefixes)
+if(SORTLAST_ICET_ROOT)
+  list(APPEND _icet_prefixes "${SORTLAST_ICET_ROOT}/usr")
+endif()
+list(APPEND _icet_prefixes /usr)
+set(_icet_include_hints)
+set(_icet_lib_hints)
+foreach(prefix IN LISTS _icet_prefixes)
+  list(APPEND _icet_include_hints "${prefix}/include/paraview-5.11/vtkicet/src/include")
+  list(APPEND _icet_lib_hints "${prefix}/lib/${CMAKE_LIBRARY_ARCHITECTURE}" "${prefix}/lib")
+endforeach()
+# Searched afresh whenever the root changes.
+if(NOT "${SORTLAST_ICET_ROOT}" STREQUAL "${_SORTLAST_ICET_ROOT_SEARCHED}")
+  unset(SORTLAST_ICET_INCLUDE_DIR CACHE)
+  unset(SORTLAST_ICET_CORE_LIBRARY CACHE)
+  unset(SORTLAST_ICET_MPI_LIBRARY CACHE)
+  set(_SORTLAST_ICET_ROOT_SEARCHED "${SORTLAST_ICET_ROOT}" CACHE INTERNAL "")
+endif()
+find_path(SORTLAST_ICET_INCLUDE_DIR IceT.h PATHS ${_icet_include_hints} NO_DEFAULT_PATH)
+find_library(SORTLAST_ICET_CORE_LIBRARY vtkIceTCore-pv5.11 PATHS ${_icet_lib_hints} NO_DEFAULT_PATH)
+find_library(SORTLAST_ICET_MPI_LIBRARY vtkIceTMPI-pv5.11 PATHS ${_icet_lib_hints} NO_DEFAULT_PATH)
+if(SORTLAST_ICET_INCLUDE_DIR AND EXISTS "${SORTLAST_ICET_INCLUDE_DIR}/IceTMPI.h")
+  set(SORTLAST_ICET_HEADERS_FOUND TRUE)
+else()
+  set(SORTLAST_ICET_HEADERS_FOUND FALSE)
+endif()
+if(SORTLAST_ICET_HEADERS_FOUND AND SORTLAST_ICET_CORE_LIBRARY AND SORTLAST_ICET_MPI_LIBRARY)
+  set(SORTLAST_ICET_LIBRARIES_FOUND TRUE)
+else()
+  set(SORTLAST_ICET_LIBRARIES_FOUND FALSE)
+endif()
