@@ -130,6 +130,16 @@ def test_bad_values_are_refused_on_every_rank():
     refused(lambda: make(method="bsbrc", radix=[RANKS]), "a radix is for the radixk methods, not for method 'bsbrc'")
     refused(lambda: make(rounding="down"), 'rounding "down" is for rgba8 pixels')
     refused(lambda: make(format="rgba8", rounding=1), "rounding must be a str")
+    refused(lambda: make(format="rgbaz32", wire="half"), "wire format 'half' would round the depth")
+    c = make()
+    refused(lambda: c.composite(image(), keep_distributed="yes"), "keep_distributed must be True or False")
+    if RANKS > 1:
+        refused(lambda: make(wire="half" if RANK == 0 else "native"), "ranks disagree on the method and options")
+        refused(lambda: make(method="radixk", radix=[RANKS, 1] if RANK == 0 else [1, RANKS]),
+                "ranks disagree on the method and options")
+        refused(lambda: c.composite(image(), keep_distributed=RANK == 0), "ranks disagree on where the result goes")
+    out = c.composite(image())  # still usable after the refused frames
+    assert (out is not None) == (RANK == 0)
 
 
 def test_rgba8_rounds_down_when_asked():
@@ -151,13 +161,3 @@ def test_rgba8_rounds_down_when_asked():
         np.testing.assert_array_equal(results["down"], np.minimum(255, a + t // 255))
         np.testing.assert_array_equal(results["nearest"], np.minimum(255, a + (t + 127) // 255))
         assert np.any(results["down"] != results["nearest"])
-    refused(lambda: make(format="rgbaz32", wire="half"), "wire format 'half' would round the depth")
-    c = make()
-    refused(lambda: c.composite(image(), keep_distributed="yes"), "keep_distributed must be True or False")
-    if RANKS > 1:
-        refused(lambda: make(wire="half" if RANK == 0 else "native"), "ranks disagree on the method and options")
-        refused(lambda: make(method="radixk", radix=[RANKS, 1] if RANK == 0 else [1, RANKS]),
-                "ranks disagree on the method and options")
-        refused(lambda: c.composite(image(), keep_distributed=RANK == 0), "ranks disagree on where the result goes")
-    out = c.composite(image())  # still usable after the refused frames
-    assert (out is not None) == (RANK == 0)

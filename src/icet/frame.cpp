@@ -234,9 +234,12 @@ class FrameRun {
         if (display == plan_.rank) mine = no_data(tile);
         continue;
       }
+      // Making the compositor's input reads the render buffer once, as IceT's compression of it
+      // does: timed with the compression, inside ICET_COMPOSITE_TIME (IceT's sequential strategy
+      // times no buffer read either).
       const double read_start = wall_time();
       const void* input = input_of(pixels, tile);
-      add_time(s_, ICET_BUFFER_READ_TIME, wall_time() - read_start);
+      add_time(s_, ICET_COMPRESS_TIME, wall_time() - read_start);
 
       Compositing::Key key{tile.width, tile.height, plan_.layout, plan_.method.method, plan_.method.remainder,
                            plan_.background};
@@ -278,6 +281,7 @@ class FrameRun {
       // Case 0: nothing of this rank's geometry in the tile.
       if (!plan_.empty_images) return out;
       projection = tile_projection(s_, t);  // rendered for the renderer's sake, and ignored
+      floating_rendered_ = false;          // the render buffer no longer holds a floating viewport
       draw(projection, readback);
       return out;
     }
@@ -301,28 +305,10 @@ class FrameRun {
       // Case 3: a floating viewport, rendered once per frame for every tile it overlaps.
       const Viewport rendered{c.x, c.y, pw, ph};
       readback = {0, 0, c.width, c.height};
-      if (c.x < tile.x) {
-        out.screen.x = tile.x - c.x;
-        out.screen.width = std::min(c.width - out.screen.x, tile.width);
-        out.target.x = 0;
-        out.target.width = out.screen.width;
-      } else {
-        out.target.x = c.x - tile.x;
-        out.target.width = std::min(tile.width - out.target.x, c.width);
-        out.screen.x = 0;
-        out.screen.width = out.target.width;
-      }
-      if (c.y < tile.y) {
-        out.screen.y = tile.y - c.y;
-        out.screen.height = std::min(c.height - out.screen.y, tile.height);
-        out.target.y = 0;
-        out.target.height = out.screen.height;
-      } else {
-        out.target.y = c.y - tile.y;
-        out.target.height = std::min(tile.height - out.target.y, c.height);
-        out.screen.y = 0;
-        out.screen.height = out.target.height;
-      }
+      floating_span(c.x, c.width, tile.x, tile.width, out.screen.x, out.target.x, out.screen.width);
+      floating_span(c.y, c.height, tile.y, tile.height, out.screen.y, out.target.y, out.screen.height);
+      out.target.width = out.screen.width;
+      out.target.height = out.screen.height;
       out.source = &c_.render_buffer;
       if (floating_rendered_) return out;
       floating_rendered_ = true;
@@ -336,6 +322,22 @@ class FrameRun {
     draw(projection, readback);
     out.source = &c_.render_buffer;
     return out;
+  }
+
+  // One axis of a floating viewport's part of a tile, from the contained extent [c, c + cn) and
+  // the tile's [t, t + tn): where it starts in the render buffer (screen) and in the tile
+  // (target), and its length.
+  static void floating_span(IceTInt c, IceTInt cn, IceTInt t, IceTInt tn, IceTInt& screen, IceTInt& target,
+                            IceTInt& n) {
+    if (c < t) {
+      screen = t - c;
+      n = std::min(cn - screen, tn);
+      target = 0;
+    } else {
+      target = c - t;
+      n = std::min(tn - target, cn);
+      screen = 0;
+    }
   }
 
   Matrix matrix_of_state(IceTEnum pname) const {

@@ -85,6 +85,27 @@ Image* color_of(IceTImage image, const char* function, bool want_float) {
   return i;
 }
 
+// The image a copy reads, after the checks IceT makes: `format_ok` (the format to copy into is of
+// the right type, else `format_problem`), an image with the data, a buffer to copy into.
+const Image* copy_source(IceTImage image, const void* out, bool format_ok, const std::string& format_problem,
+                         bool depth, const char* function) {
+  if (!format_ok) {
+    error(ICET_INVALID_ENUM, function, format_problem);
+    return nullptr;
+  }
+  const Image* i = Image::of(image, function);
+  if (i == nullptr ||
+      (depth ? i->depth_format() == ICET_IMAGE_DEPTH_NONE : i->color_format() == ICET_IMAGE_COLOR_NONE)) {
+    error(ICET_INVALID_OPERATION, function, depth ? "the image has no depth data" : "the image has no colour data");
+    return nullptr;
+  }
+  if (out == nullptr) {
+    error(ICET_INVALID_VALUE, function, "the buffer to copy into is null");
+    return nullptr;
+  }
+  return i;
+}
+
 Image* depth_of(IceTImage image, const char* function) {
   Image* i = Image::of(image, function);
   if (i == nullptr) return nullptr;
@@ -157,20 +178,10 @@ const IceTFloat* icetImageGetDepthcf(const IceTImage image) {
 }
 
 void icetImageCopyColorub(const IceTImage image, IceTUByte* out, IceTEnum out_format) {
-  const char* fn = "icetImageCopyColorub";
-  if (out_format != ICET_IMAGE_COLOR_RGBA_UBYTE) {
-    error(ICET_INVALID_ENUM, fn, "colour format " + hex(out_format) + " is not of type ubyte");
-    return;
-  }
-  const Image* i = Image::of(image, fn);
-  if (i == nullptr || i->color_format() == ICET_IMAGE_COLOR_NONE) {
-    error(ICET_INVALID_OPERATION, fn, "the image has no colour data");
-    return;
-  }
-  if (out == nullptr) {
-    error(ICET_INVALID_VALUE, fn, "the buffer to copy into is null");
-    return;
-  }
+  const Image* i = copy_source(image, out, out_format == ICET_IMAGE_COLOR_RGBA_UBYTE,
+                               "colour format " + hex(out_format) + " is not of type ubyte", false,
+                               "icetImageCopyColorub");
+  if (i == nullptr) return;
   const auto n = static_cast<std::size_t>(i->pixels());
   switch (i->color_format()) {
     case ICET_IMAGE_COLOR_RGBA_UBYTE: std::memcpy(out, i->color(), n * 4); break;
@@ -190,20 +201,11 @@ void icetImageCopyColorub(const IceTImage image, IceTUByte* out, IceTEnum out_fo
 }
 
 void icetImageCopyColorf(const IceTImage image, IceTFloat* out, IceTEnum out_format) {
-  const char* fn = "icetImageCopyColorf";
-  if (out_format != ICET_IMAGE_COLOR_RGBA_FLOAT && out_format != ICET_IMAGE_COLOR_RGB_FLOAT) {
-    error(ICET_INVALID_ENUM, fn, "colour format " + hex(out_format) + " is not of type float");
-    return;
-  }
-  const Image* i = Image::of(image, fn);
-  if (i == nullptr || i->color_format() == ICET_IMAGE_COLOR_NONE) {
-    error(ICET_INVALID_OPERATION, fn, "the image has no colour data");
-    return;
-  }
-  if (out == nullptr) {
-    error(ICET_INVALID_VALUE, fn, "the buffer to copy into is null");
-    return;
-  }
+  const Image* i = copy_source(image, out,
+                               out_format == ICET_IMAGE_COLOR_RGBA_FLOAT || out_format == ICET_IMAGE_COLOR_RGB_FLOAT,
+                               "colour format " + hex(out_format) + " is not of type float", false,
+                               "icetImageCopyColorf");
+  if (i == nullptr) return;
   const auto n = static_cast<std::size_t>(i->pixels());
   const IceTEnum in_format = i->color_format();
   const std::size_t out_channels = out_format == ICET_IMAGE_COLOR_RGBA_FLOAT ? 4 : 3;
@@ -227,20 +229,10 @@ void icetImageCopyColorf(const IceTImage image, IceTFloat* out, IceTEnum out_for
 }
 
 void icetImageCopyDepthf(const IceTImage image, IceTFloat* out, IceTEnum out_format) {
-  const char* fn = "icetImageCopyDepthf";
-  if (out_format != ICET_IMAGE_DEPTH_FLOAT) {
-    error(ICET_INVALID_ENUM, fn, "depth format " + hex(out_format) + " is not of type float");
-    return;
-  }
-  const Image* i = Image::of(image, fn);
-  if (i == nullptr || i->depth_format() == ICET_IMAGE_DEPTH_NONE) {
-    error(ICET_INVALID_OPERATION, fn, "the image has no depth data");
-    return;
-  }
-  if (out == nullptr) {
-    error(ICET_INVALID_VALUE, fn, "the buffer to copy into is null");
-    return;
-  }
+  const Image* i = copy_source(image, out, out_format == ICET_IMAGE_DEPTH_FLOAT,
+                               "depth format " + hex(out_format) + " is not of type float", true,
+                               "icetImageCopyDepthf");
+  if (i == nullptr) return;
   std::memcpy(out, i->depth(), static_cast<std::size_t>(i->pixels()) * sizeof(IceTFloat));
 }
 
