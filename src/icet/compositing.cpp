@@ -34,19 +34,18 @@ sortlast::api::PixelFormat pixel_format(Layout layout) {
   }
 }
 
-MethodChoice method_for(IceTEnum strategy, IceTEnum single_image) {
+MethodChoice method_for(IceTEnum single_image) {
   MethodChoice c;
   if (const char* env = std::getenv("SORTLAST_ICET_METHOD"); env != nullptr && *env != '\0') {
     c.method = env;
-    c.from_environment = true;
     return c;
   }
   // IceT's strategies composite the images of a round pairwise, in a binary tree over the
   // composite order, and sortlast's binary swap associates "over" the same way: with 8-bit
   // pixels rounded down as IceT rounds them, its images are IceT's to the bit (radix-k would
   // combine a round's images in order, which rounds differently in the last bit). So every
-  // strategy maps onto bsbrc, with the folded remainder where IceT folds.
-  (void)strategy;
+  // strategy maps onto bsbrc, with the folded remainder where IceT folds (icetStrategy only
+  // decides how the tiles share the ranks, and every tile is composited in turn here).
   c.method = "bsbrc";
   if (single_image == ICET_SINGLE_IMAGE_STRATEGY_BSWAP_FOLDING) c.remainder = "fold";
   return c;

@@ -31,14 +31,13 @@ enum class Layout {
 Layout layout_of(IceTEnum mode, IceTEnum color_format, IceTEnum depth_format, std::string& problem);
 sortlast::api::PixelFormat pixel_format(Layout layout);
 
-// The sortlast method (and remainder) for IceT's strategy and single-image strategy, or the one
+// The sortlast method (and remainder) for IceT's single-image strategy, or the one
 // $SORTLAST_ICET_METHOD names. docs/icet.md tabulates the mapping.
 struct MethodChoice {
   std::string method;
   std::string remainder = "telescope";
-  bool from_environment = false;
 };
-MethodChoice method_for(IceTEnum strategy, IceTEnum single_image_strategy);
+MethodChoice method_for(IceTEnum single_image_strategy);
 
 // A context's compositors and buffers, kept across frames.
 class Compositing {

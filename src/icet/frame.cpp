@@ -118,7 +118,7 @@ Plan plan_frame(const IceTContext ctx, const State& s, bool prerendered, std::st
   if (s.boolean(ICET_ORDERED_COMPOSITE))
     for (IceTInt r : s.integers(ICET_COMPOSITE_ORDER)) p.order.push_back(r);
   const auto strategy = static_cast<IceTEnum>(s.integer(ICET_STRATEGY));
-  p.method = method_for(strategy, static_cast<IceTEnum>(s.integer(ICET_SINGLE_IMAGE_STRATEGY)));
+  p.method = method_for(static_cast<IceTEnum>(s.integer(ICET_SINGLE_IMAGE_STRATEGY)));
   const auto bg = s.integers(ICET_TRUE_BACKGROUND_COLOR_WORD);
   p.layout = layout_of(p.mode, p.color, p.depth, problem);
   if (!problem.empty()) {
@@ -314,7 +314,7 @@ class FrameRun {
       floating_rendered_ = true;
       set_rendered_viewport(rendered);
       projection = multiply(viewport_projection(global_viewport(s_), rendered.x, rendered.y, rendered.width, rendered.height),
-                            matrix_of_state(ICET_PROJECTION_MATRIX));
+                            matrix_of(s_, ICET_PROJECTION_MATRIX));
       draw(projection, readback);
       return out;
     }
@@ -340,13 +340,6 @@ class FrameRun {
     }
   }
 
-  Matrix matrix_of_state(IceTEnum pname) const {
-    Matrix m = identity();
-    const auto d = s_.doubles(pname);
-    if (d.size() >= 16) std::copy(d.begin(), d.begin() + 16, m.begin());
-    return m;
-  }
-
   void set_rendered_viewport(const Viewport& v) {
     const IceTInt values[4] = {v.x, v.y, v.width, v.height};
     s_.set_integers(ICET_RENDERED_VIEWPORT, values);
@@ -356,7 +349,7 @@ class FrameRun {
   void draw(const Matrix& projection, const Viewport& readback) {
     const IceTInt pw = s_.integer(ICET_PHYSICAL_RENDER_WIDTH), ph = s_.integer(ICET_PHYSICAL_RENDER_HEIGHT);
     c_.render_buffer.resize(pw, ph, plan_.color, plan_.depth);
-    const Matrix modelview = matrix_of_state(ICET_MODELVIEW_MATRIX);
+    const Matrix modelview = matrix_of(s_, ICET_MODELVIEW_MATRIX);
     IceTFloat background[4];
     icetGetFloatv(ICET_BACKGROUND_COLOR, background);
     const IceTInt viewport[4] = {readback.x, readback.y, readback.width, readback.height};

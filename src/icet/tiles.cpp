@@ -86,7 +86,7 @@ static Matrix ortho(IceTDouble left, IceTDouble right, IceTDouble bottom, IceTDo
   return m;
 }
 
-static Matrix matrix_of(const State& s, IceTEnum pname) {
+Matrix matrix_of(const State& s, IceTEnum pname) {
   Matrix m = identity();
   const auto d = s.doubles(pname);
   if (d.size() >= 16) std::copy(d.begin(), d.begin() + 16, m.begin());

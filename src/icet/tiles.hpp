@@ -25,6 +25,9 @@ Viewport intersect(const Viewport& a, const Viewport& b);
 using Matrix = std::array<IceTDouble, 16>;
 Matrix multiply(const Matrix& a, const Matrix& b);  // a * b
 Matrix identity();
+// The matrix the state holds in `pname` (ICET_PROJECTION_MATRIX, ICET_MODELVIEW_MATRIX), or the
+// identity when it holds none.
+Matrix matrix_of(const State& s, IceTEnum pname);
 
 // No tiles, a 0 x 0 global viewport and physical render size (icetResetTiles).
 void reset_tiles(State& s);

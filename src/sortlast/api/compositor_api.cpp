@@ -339,10 +339,8 @@ class Typed final : public Compositor::Impl {
     s.rank_bytes_received = frame.stats.bytes_received();
     s.rank_t_comp = frame.stats.t_comp();
     s.rank_t_comm = frame.stats.t_comm();
-    for (const StageStats& stage : frame.stats.stages) {
-      s.rank_t_encode += stage.t_encode;
-      s.rank_t_composite += stage.t_composite;
-    }
+    s.rank_t_encode = frame.stats.t_encode();
+    s.rank_t_composite = frame.stats.t_composite();
     s.rank_t_gather = frame.stats.t_gather;
     s.rank_t_frame = frame.stats.t_frame;
     stats_ = s;

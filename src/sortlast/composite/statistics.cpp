@@ -11,6 +11,18 @@ double RankStats::t_comp() const {
   return t;
 }
 
+double RankStats::t_encode() const {
+  double t = 0;
+  for (const StageStats& s : stages) t += s.t_encode;
+  return t;
+}
+
+double RankStats::t_composite() const {
+  double t = 0;
+  for (const StageStats& s : stages) t += s.t_composite;
+  return t;
+}
+
 double RankStats::t_comm() const {
   double t = 0;
   for (const StageStats& s : stages) t += s.t_comm;

@@ -26,7 +26,9 @@ struct RankStats {
   double t_frame = 0;   // seconds from the common start of the call until this rank's part was done
                         // (on the root: until it held the final image)
 
-  double t_comp() const;  // sum over stages of encode + composite
+  double t_comp() const;       // sum over stages of encode + composite
+  double t_encode() const;     // sum over stages of encode
+  double t_composite() const;  // sum over stages of composite
   double t_comm() const;  // sum over stages of communication
   std::int64_t bytes_sent() const;
   std::int64_t bytes_received() const;

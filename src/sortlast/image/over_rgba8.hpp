@@ -89,12 +89,13 @@ __attribute__((target("avx2"))) inline __m256i over_rgba8_x8(__m256i front, __m2
 template <class P>
 __attribute__((target("avx2"))) inline void over_rgba8_avx2(P* dst, const std::byte* src, std::size_t n,
                                                             bool in_front) {
+  constexpr std::uint16_t b = kOverBias<P>;
   std::size_t i = 0;
   for (; i + 8 <= n; i += 8) {
     auto* d = reinterpret_cast<__m256i*>(dst + i);
     const __m256i in = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(src + 4 * i));
     const __m256i mine = _mm256_loadu_si256(d);
-    _mm256_storeu_si256(d, in_front ? over_rgba8_x8<kOverBias<P>>(in, mine) : over_rgba8_x8<kOverBias<P>>(mine, in));
+    _mm256_storeu_si256(d, in_front ? over_rgba8_x8<b>(in, mine) : over_rgba8_x8<b>(mine, in));
   }
   over_rgba8_sse2(dst + i, src + 4 * i, n - i, in_front);
 }

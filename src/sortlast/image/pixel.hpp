@@ -41,7 +41,7 @@ static_assert(sizeof(GA64) == 16 && sizeof(RGBA32) == 16 && sizeof(GA32) == 8 &&
 
 // RGBA8 whose "over" rounds each product down instead of to nearest (see over below): the same
 // bytes, for callers that must match compositors with that arithmetic. Not a format of its own:
-// the rgba8 format composited with the rounding option "down" (composite/method.hpp).
+// the rgba8 format composited with the public Options' rounding "down" (api/compositor_api.cpp).
 struct RGBA8Floor : RGBA8 {};
 static_assert(sizeof(RGBA8Floor) == 4);
 
