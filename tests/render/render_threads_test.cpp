@@ -1,11 +1,12 @@
 // Threads inside a rank and the renderer's bookkeeping: the image does not depend on the thread
 // count (bit for bit), bricks rendered with threads still compose to the one-brick image, a
 // BrickRenderer reused across views equals render_brick, bad thread counts are refused, the
-// sample counts add up, and the brick takes about 4 bytes a voxel.
+// sample counts add up in one table of counters, and the brick takes about 4 bytes a voxel.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -122,6 +123,27 @@ TEST(RenderStats, SampleCountsAddUp) {
   EXPECT_EQ(on_stats.samples + on_stats.skipped_empty + on_stats.skipped_terminated,
             off_stats.samples + off_stats.skipped_terminated);
   EXPECT_GT(on_stats.samples_per_second(), 0.0);
+}
+
+// The ray counters are one list: kRayCounters names every field of RayCounts once, += adds each
+// of them, and RenderStats carries them under the same names.
+TEST(RenderStats, RayCountersAreOneTable) {
+  RayCounts a, b;
+  std::int64_t value = 1;
+  std::set<std::string> names;
+  for (const RayCounter& counter : kRayCounters) {
+    b.*counter.field = value++;
+    EXPECT_TRUE(names.insert(counter.name).second) << counter.name;
+  }
+  a += b;
+  a += b;
+  value = 1;
+  for (const RayCounter& counter : kRayCounters) EXPECT_EQ(a.*counter.field, 2 * value++) << counter.name;
+  RenderStats stats;
+  static_cast<RayCounts&>(stats) = a;
+  EXPECT_EQ(stats.rays, 2);
+  EXPECT_EQ(stats.lanes, a.lanes);
+  EXPECT_EQ(names.count("skipped_hull"), 1u);
 }
 
 // float32 voxels, one byte per 4^3 block and 16 bytes per box of the occupied hull: 4 + 1/64

@@ -52,13 +52,13 @@ inline void shade_scalar(const View& view, const float grad[8][3], const float f
 // `tile` into `image` one sample at a time (ray interval, block skipper, sample, shade,
 // accumulate), adding what it did to `counts`; `vox` is the brick's stored voxels.
 template <bool Shade, StoredVoxel T>
-void cast_tile_scalar(const View& view, const T* vox, const Rect& tile, Image<RGBA32>& image, Counts& counts) {
+void cast_tile_scalar(const View& view, const T* vox, const Rect& tile, Image<RGBA32>& image, RayCounts& counts) {
   const Brick& brick = *view.brick;
   const Table& table = *view.table;
   const std::int64_t nx = brick.dims[0], nxy = brick.dims[0] * brick.dims[1];
   const double* org = view.org;
   const TableEntry* entries = table.lookup.data();
-  Counts n;
+  RayCounts n;
   for (std::int64_t py = tile.y0; py < tile.y1; ++py) {
     RGBA32* row = image.data() + py * image.width();
     for (std::int64_t px = tile.x0; px < tile.x1; ++px) {
@@ -132,6 +132,9 @@ void cast_tile_scalar(const View& view, const T* vox, const Rect& tile, Image<RG
   }
   counts += n;
 }
+
+// The threads' ray counters merge as RayCounts do.
+#pragma omp declare reduction(add_counts : RayCounts : omp_out += omp_in)
 
 double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -283,14 +286,12 @@ void BrickRenderer::render_into(const Camera& camera, Image<RGBA32>& image, Rend
       project_hull(s.hull, s.brick->owned, camera, view.frame, state_->projected);
       view.hull = &s.projected;
     }
-    std::int64_t rays = 0, samples = 0, shaded = 0, skipped_empty = 0, skipped_terminated = 0, lanes = 0,
-                 skipped_hull = 0;
-#pragma omp parallel for schedule(dynamic) num_threads(s.options.threads) \
-    reduction(+ : rays, samples, shaded, skipped_empty, skipped_terminated, lanes, skipped_hull) if (s.options.threads > 1)
+    RayCounts counts;
+#pragma omp parallel for schedule(dynamic) num_threads(s.options.threads) reduction(add_counts : counts) \
+    if (s.options.threads > 1)
     for (std::int64_t t = 0; t < tiles; ++t) {
       const std::int64_t x0 = rect.x0 + (t % tiles_x) * kTile, y0 = rect.y0 + (t / tiles_x) * kTile;
       const Rect tile{x0, y0, std::min(x0 + kTile, rect.x1), std::min(y0 + kTile, rect.y1)};
-      Counts counts;
       if (simd) {
         cast_tile_simd(view, s.shade, tile, image, counts);
       } else {
@@ -299,21 +300,8 @@ void BrickRenderer::render_into(const Camera& camera, Image<RGBA32>& image, Rend
           else cast_tile_scalar<false>(view, voxels.data(), tile, image, counts);
         });
       }
-      rays += counts.rays;
-      samples += counts.samples;
-      shaded += counts.shaded;
-      skipped_empty += counts.skipped_empty;
-      skipped_terminated += counts.skipped_terminated;
-      lanes += counts.lanes;
-      skipped_hull += counts.skipped_hull;
     }
-    local.rays = rays;
-    local.samples = samples;
-    local.shaded = shaded;
-    local.skipped_empty = skipped_empty;
-    local.skipped_terminated = skipped_terminated;
-    local.lanes = lanes;
-    local.skipped_hull = skipped_hull;
+    static_cast<RayCounts&>(local) = counts;
     local.renderer = simd ? simd_target_name() : "scalar";
   }
   local.seconds = now() - start;

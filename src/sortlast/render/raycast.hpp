@@ -20,6 +20,7 @@
 #pragma once
 
 #include <cstdint>
+#include <iterator>
 #include <memory>
 #include <string>
 
@@ -55,7 +56,9 @@ struct RenderOptions {
 
 inline constexpr int kMaxRenderThreads = 1024;
 
-struct RenderStats {
+// What a brick's rays did, the one list of the ray counters: the casters add to one, the
+// threads' sets merge with +=, and kRayCounters names every field for whoever reports them.
+struct RayCounts {
   std::int64_t rays = 0;      // rays cast (pixels inside the brick's projected rectangle)
   std::int64_t samples = 0;   // samples interpolated inside the brick
   std::int64_t shaded = 0;    // of those, samples with non-zero opacity (coloured and shaded)
@@ -65,6 +68,37 @@ struct RenderStats {
   std::int64_t skipped_terminated = 0;  // owned lattice samples after early ray termination
   std::int64_t lanes = 0;     // SIMD lanes of the packets sampled: samples plus the lanes past the
                               // ray's end, past termination or in transparent blocks (0 for scalar)
+
+  // Adds every counter of `c` to this one's; returns this.
+  RayCounts& operator+=(const RayCounts& c);
+};
+
+// One counter of RayCounts: its name in reports (the field's own name) and the field.
+struct RayCounter {
+  const char* name;
+  std::int64_t RayCounts::*field;
+};
+
+// Every field of RayCounts, in declaration order (checked by the compiler against the struct's size).
+inline constexpr RayCounter kRayCounters[] = {
+    {"rays", &RayCounts::rays},
+    {"samples", &RayCounts::samples},
+    {"shaded", &RayCounts::shaded},
+    {"skipped_empty", &RayCounts::skipped_empty},
+    {"skipped_hull", &RayCounts::skipped_hull},
+    {"skipped_terminated", &RayCounts::skipped_terminated},
+    {"lanes", &RayCounts::lanes},
+};
+static_assert(sizeof(RayCounts) == std::size(kRayCounters) * sizeof(std::int64_t),
+              "kRayCounters lists every field of RayCounts");
+
+inline RayCounts& RayCounts::operator+=(const RayCounts& c) {
+  for (const RayCounter& counter : kRayCounters) this->*counter.field += c.*counter.field;
+  return *this;
+}
+
+// A view's counters (RayCounts: rays, samples, ...) and what else it measured.
+struct RenderStats : RayCounts {
   const char* renderer = "scalar";  // "scalar", or the SIMD target that cast the rays ("AVX2")
   Rect rect;                  // the pixels rays were cast for
   int threads = 1;            // threads that cast them

@@ -507,7 +507,7 @@ struct LaneScan {
 // shade step where a lane is visible, and the accumulate step across the lanes (a product
 // scan), which stops at the scalar renderer's termination sample.
 template <bool Shade, StoredVoxel T>
-void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGBA32>& image, Counts& counts) {
+void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGBA32>& image, RayCounts& counts) {
   const DF df;
   const DI di;
   const std::size_t lanes = hn::Lanes(df);
@@ -533,7 +533,7 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
   // The occupied hull's bounds for each ray of the tile (raycast_steps.hpp).
   double hull_near[kTile * kTile], hull_far[kTile * kTile];
   if (view.hull) tile_hull(*view.hull, tile, hull_near, hull_far);
-  Counts n;
+  RayCounts n;
   for (std::int64_t py = tile.y0; py < tile.y1; ++py) {
     RGBA32* row = image.data() + py * image.width();
     for (std::int64_t px = tile.x0; px < tile.x1; ++px) {
@@ -759,7 +759,7 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
 }
 
 // cast_tile_simd for this target.
-void CastTile(const View& view, bool shade, const Rect& tile, Image<RGBA32>& image, Counts& counts) {
+void CastTile(const View& view, bool shade, const Rect& tile, Image<RGBA32>& image, RayCounts& counts) {
   view.brick->voxels.visit([&](auto voxels) {
     if (shade) cast_tile_lanes<true>(view, voxels.data(), tile, image, counts);
     else cast_tile_lanes<false>(view, voxels.data(), tile, image, counts);
@@ -787,7 +787,7 @@ bool simd_can_cast(const Brick& brick) {
   return brick.voxel_count() >= 4 && bytes < (std::int64_t{1} << 31) - 16;
 }
 
-void cast_tile_simd(const View& view, bool shade, const Rect& tile, Image<RGBA32>& image, Counts& counts) {
+void cast_tile_simd(const View& view, bool shade, const Rect& tile, Image<RGBA32>& image, RayCounts& counts) {
   HWY_DYNAMIC_DISPATCH(CastTile)(view, shade, tile, image, counts);
 }
 

@@ -8,11 +8,11 @@
 
 #include "sortlast/image/image.hpp"
 #include "sortlast/partition/brick.hpp"
+#include "sortlast/render/raycast.hpp"
 
 namespace sortlast::raycast {
 
 struct View;
-struct Counts;
 
 // True when the SIMD renderer can cast `brick`: at least 2 stored voxels a side and 4 in all,
 // and every byte offset of its voxels fits in 32 bits (the lanes' gather offsets).
@@ -21,7 +21,7 @@ bool simd_can_cast(const Brick& brick);
 // Casts the rays of the pixels of `tile` into `image` like the scalar renderer, with packets
 // of samples along each ray as SIMD lanes; `shade` as the transfer function says. Adds what it
 // did to `counts`. Needs simd_can_cast(*view.brick).
-void cast_tile_simd(const View& view, bool shade, const Rect& tile, Image<RGBA32>& image, Counts& counts);
+void cast_tile_simd(const View& view, bool shade, const Rect& tile, Image<RGBA32>& image, RayCounts& counts);
 
 // The name of the instruction set the SIMD renderer runs on in this process ("AVX2", "SSE4").
 const char* simd_target_name();

@@ -459,24 +459,6 @@ struct View {
   }
 };
 
-// What a set of rays counted.
-struct Counts {
-  std::int64_t rays = 0, samples = 0, shaded = 0, skipped_empty = 0, skipped_terminated = 0;
-  std::int64_t lanes = 0;  // SIMD lanes sampled (see RenderStats::lanes)
-  std::int64_t skipped_hull = 0;  // of skipped_empty, outside the occupied hull (see RenderStats)
-
-  Counts& operator+=(const Counts& c) {
-    rays += c.rays;
-    samples += c.samples;
-    shaded += c.shaded;
-    skipped_empty += c.skipped_empty;
-    skipped_terminated += c.skipped_terminated;
-    lanes += c.lanes;
-    skipped_hull += c.skipped_hull;
-    return *this;
-  }
-};
-
 // One pixel's ray in voxel coordinates, o + t d, and the lattice samples t_k = t0 + k dt of it
 // that the brick owns: k_begin..k_end; k_last is the ray's last sample in the whole domain,
 // whose step is cut short at t_exit. `light` points back to the eye (the headlight).
