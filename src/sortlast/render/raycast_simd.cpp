@@ -500,36 +500,340 @@ struct LaneScan {
   }
 };
 
-// The SIMD renderer's tile loop on voxels of type T. Per ray: the scalar renderer's interval;
-// then packets of Lanes(DF) consecutive lattice samples: the block test of every lane (a
-// packet wholly in transparent blocks is skipped, and where it lies deep in empty space the
-// scalar block skipper jumps the cube around it), the sample step, the transfer lookup, the
-// shade step where a lane is visible, and the accumulate step across the lanes (a product
-// scan), which stops at the scalar renderer's termination sample.
-template <bool Shade, StoredVoxel T>
-void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGBA32>& image, RayCounts& counts) {
+// What the packets of one tile share: the brick's lanes, the block skipper, the transfer
+// table's constants as lane values and the lane scan.
+struct TileLanes {
+  const View& view;
+  const Table& table;
+  BrickLanes bl;
+  PacketBlocks blocks;
+  const std::uint64_t* records;  // the brick's VoxelRecords when shaded samples read them, else null
+  VF iota, vmin, scale, last_entry;
+  VF stored_from_owned[3];  // own_lo - origin: 0, or 1 where a ghost layer is stored below
+  float t_stop;             // the transmittance at which a ray stops
+  LaneScan scan;
+
+  HWY_INLINE TileLanes(const View& v, bool shade)
+      : view(v),
+        table(*v.table),
+        bl(v),
+        blocks(*v.blocks),
+        // Shaded integer bricks sample their VoxelRecords (voxels with gradients), when made.
+        records(shade && v.records && !v.records->empty() ? v.records->records.data() : nullptr),
+        t_stop(1.0f - v.termination) {
+    const DF df;
+    iota = hn::Iota(df, 0.0f);
+    vmin = hn::Set(df, table.vmin);
+    scale = hn::Set(df, table.scale);
+    last_entry = hn::Set(df, static_cast<float>(table.last));
+    for (int a = 0; a < 3; ++a) stored_from_owned[a] = hn::Set(df, static_cast<float>(v.own_lo[a] - v.org[a]));
+  }
+};
+
+// One ray's packets: the run of samples the hull leaves, and the position of sample k
+// relative to the owned box, own_begin + (k - k_begin) step, as lanes and for one lane.
+struct RayLanes {
+  const Ray& ray;
+  Run run;
+  VF own_begin[3], step[3], light[3];
+  float own_begin_1[3], step_1[3];
+  // A packet's lanes lie in blocks at most `crossed` blocks from its first lane's on every axis
+  // (with a margin for the rounding of the positions), so when the first lane's block is at
+  // distance `crossed` + 1 or more from any block that is not transparent, so are they all:
+  // one lookup tests the packet.
+  int crossed;
+
+  // Sample k at own_begin + (k - k_begin) step, a function of k alone: the packets may start
+  // anywhere and every sample is the same (with skipping or without). Only the accumulate
+  // step's rounding follows where the packets start (a few units in the last place): aligning
+  // them to a fixed grid of k made the CT head 8 % slower.
+  HWY_INLINE RayLanes(const View& view, const Ray& r, Run samples) : ray(r), run(samples) {
+    const DF df;
+    float span = 0;
+    const double t_begin = ray.t0 + static_cast<double>(ray.k_begin) * view.dt;
+    for (int a = 0; a < 3; ++a) {
+      own_begin_1[a] = static_cast<float>(ray.o[a] + t_begin * ray.d[a] - view.own_lo[a]);
+      step_1[a] = static_cast<float>(ray.d[a] * view.dt);
+      own_begin[a] = hn::Set(df, own_begin_1[a]);
+      step[a] = hn::Set(df, step_1[a]);
+      light[a] = hn::Set(df, ray.light[a]);
+      span = std::max(span, static_cast<float>(hn::Lanes(df) - 1) * std::abs(step_1[a]));
+    }
+    crossed = 1 + static_cast<int>((span + 0.02f) / static_cast<float>(kBlock));
+  }
+
+  // Sample k's position on axis a, as the lane of any packet holding it computes it (the index
+  // k - k_begin is exact as a float).
+  HWY_INLINE float position(int a, std::int64_t k) const { return own_begin_1[a] + static_cast<float>(k - ray.k_begin) * step_1[a]; }
+
+  // The block of sample k and its distance (PacketBlocks::reach_at).
+  HWY_INLINE int reach_at(const PacketBlocks& blocks, std::int64_t k, std::int32_t block[3]) const {
+    const float at[3] = {position(0, k), position(1, k), position(2, k)};
+    return blocks.reach_at(at, block);
+  }
+
+  // The jump from sample k in `block`, at distance `reach` > 1 from any block that is not
+  // transparent: over the cube of transparent blocks around it (reach - 1 blocks each way),
+  // left where the first axis reaches its far face. Returns the sample after the last one whose
+  // position, as the packets compute it, is still inside the cube by a margin for rounding, and
+  // at least `after_packet` (the end of a packet known to be transparent).
+  HWY_INLINE std::int64_t jump(std::int64_t k, int reach, const std::int32_t block[3], std::int64_t after_packet) const {
+    const float around = static_cast<float>(reach - 1);
+    float exit = std::numeric_limits<float>::infinity(), lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = (static_cast<float>(block[a]) - around) * static_cast<float>(kBlock);
+      hi[a] = (static_cast<float>(block[a]) + around + 1.0f) * static_cast<float>(kBlock);
+      if (step_1[a] != 0.0f) exit = std::min(exit, ((step_1[a] > 0.0f ? hi[a] : lo[a]) - position(a, k)) / step_1[a]);
+    }
+    if (!(exit > static_cast<float>(after_packet - k) && exit < 1.0e9f)) return after_packet;
+    const std::int64_t resume = std::min(k + static_cast<std::int64_t>(exit), run.last + 1);
+    for (int a = 0; a < 3; ++a) {
+      const float last = position(a, resume - 1);
+      if (!(last >= lo[a] + 1e-3f && last <= hi[a] - 1e-3f)) return after_packet;
+    }
+    return std::max(after_packet, resume);
+  }
+};
+
+// The positions of the packet of samples first.. (relative to the owned box, and stored
+// voxel coordinates).
+HWY_INLINE void packet_positions(const TileLanes& tl, const RayLanes& rl, std::int64_t first, VF own[3], VF q[3]) {
+  const DF df;
+  const VF index = hn::Add(hn::Set(df, static_cast<float>(first - rl.ray.k_begin)), tl.iota);
+  for (int a = 0; a < 3; ++a) {
+    own[a] = hn::Add(rl.own_begin[a], hn::Mul(index, rl.step[a]));
+    q[a] = hn::Add(own[a], tl.stored_from_owned[a]);
+  }
+}
+
+// The block test and jump on the packet first..after - 1, first on its first lane: far
+// enough into empty space, the packet and the cube of transparent blocks around it are
+// skipped; in a block that is not transparent, every lane is sampled (a lane in a transparent
+// block then adds nothing, and counts as a sample); in between, every lane's block is looked
+// up and `taken` loses the lanes in transparent blocks. True when the packet is skipped: then
+// `first` is the sample to go on from, and the samples passed over are counted.
+HWY_INLINE bool skip_blocks(const TileLanes& tl, const RayLanes& rl, const VF own[3], std::int64_t& first,
+                            std::int64_t after, MF& taken, RayCounts& n) {
   const DF df;
   const DI di;
-  const std::size_t lanes = hn::Lanes(df);
-  constexpr std::size_t kMax = hn::MaxLanes(DF());
-  const Table& table = *view.table;
-  const BrickLanes bl(view);
-  const PacketBlocks blocks(*view.blocks);
-  const bool skipping = blocks.distance != nullptr;
-  // Shaded integer bricks sample their VoxelRecords (voxels with gradients), when made.
-  const std::uint64_t* records =
-      Shade && view.records && !view.records->empty() ? view.records->records.data() : nullptr;
-  const VF iota = hn::Iota(df, 0.0f);
-  const VF zero = hn::Zero(df);
-  const VF vmin = hn::Set(df, table.vmin), scale = hn::Set(df, table.scale), half = hn::Set(df, 0.5f);
-  const VF last_entry = hn::Set(df, static_cast<float>(table.last));
-  const float t_stop = 1.0f - view.termination;  // the transmittance at which a ray stops
-  VF stored_from_owned[3];  // own_lo - origin: 0, or 1 where a ghost layer is stored below
-  for (int a = 0; a < 3; ++a) stored_from_owned[a] = hn::Set(df, static_cast<float>(view.own_lo[a] - view.org[a]));
-  const LaneScan scan;
+  if (!tl.blocks.distance) return false;
+  std::int32_t block[3];
+  const int first_reach = rl.reach_at(tl.blocks, first, block);
+  if (first_reach == 0) return false;
+  std::int64_t next;
+  if (first_reach > rl.crossed) {
+    next = rl.jump(first, first_reach, block, after);
+  } else {
+    taken = hn::And(taken, hn::RebindMask(df, hn::Eq(tl.blocks.reach(own), hn::Zero(di))));
+    if (!hn::AllFalse(df, taken)) return false;
+    // Deep in empty space: the cube of transparent blocks around the last lane.
+    const int last_reach = rl.reach_at(tl.blocks, after - 1, block);
+    next = last_reach > 1 ? rl.jump(after - 1, last_reach, block, after) : after;
+  }
+  n.skipped_empty += next - first;
+  first = next;
+  return true;
+}
+
+// A packet's transfer lookup: each lane's entry (Table::index) and its opacity and colour.
+struct Lookup {
+  VI entry;
+  VF alpha, r, g, b;
+};
+
+// The transfer lookup's first part: the entries of the trilinear values and their opacities
+// (and colours where one load holds them all). Entry e is (alpha, r, g, b) at 4 e of the table:
+// on AVX2 one 16-byte load a lane, elsewhere the pairs (alpha, r) here and (g, b) in
+// lookup_colours, only when a lane shows.
+HWY_INLINE void lookup_opacities(const TileLanes& tl, VF value, Lookup& s) {
+  const DF df;
+  VF at = hn::Add(hn::Mul(hn::Sub(value, tl.vmin), tl.scale), hn::Set(df, 0.5f));
+  at = hn::Min(hn::IfThenElseZero(hn::Gt(at, hn::Zero(df)), at), tl.last_entry);
+  s.entry = truncate_in_range(at);
+#if HWY_TARGET == HWY_AVX2
+  const DI di;
+  HWY_ALIGN std::int32_t entries[8];
+  hn::Store(s.entry, di, entries);
+  VI w[4];
+  load_quads(reinterpret_cast<const std::int32_t*>(tl.table.opacity_rgb.data()), entries, 4, w);
+  s.alpha = hn::BitCast(df, w[0]);
+  s.r = hn::BitCast(df, w[1]);
+  s.g = hn::BitCast(df, w[2]);
+  s.b = hn::BitCast(df, w[3]);
+#else
+  load_float_pairs(tl.table.opacity_rgb.data(), hn::ShiftLeft<1>(s.entry), s.alpha, s.r);
+#endif
+}
+
+// The transfer lookup's second part: the colours lookup_opacities left (none on AVX2).
+HWY_INLINE void lookup_colours(const TileLanes& tl, Lookup& s) {
+#if HWY_TARGET != HWY_AVX2
+  const DI di;
+  load_float_pairs(tl.table.opacity_rgb.data(), hn::Add(hn::ShiftLeft<1>(s.entry), hn::Set(di, 1)), s.g, s.b);
+#else
+  (void)tl;
+  (void)s;
+#endif
+}
+
+// The first `live` lanes whose opacity is not zero (and whose value is a number).
+template <StoredVoxel T>
+HWY_INLINE MF visible_lanes(const TileLanes& tl, const Packet& p, const Lookup& s, std::size_t live) {
+  const DF df;
+  MF visible = hn::And(hn::FirstN(df, tl.view.simd_fault ? live - 1 : live), hn::Gt(s.alpha, hn::Zero(df)));
+  if constexpr (std::is_floating_point_v<T>) visible = hn::AndNot(hn::IsNaN(p.value), visible);
+  return visible;
+}
+
+// The shade step on a packet's colours: the gradients from the voxel records or from the
+// voxels (for the lanes of `visible` at the brick's faces), then shade_lanes.
+template <StoredVoxel T>
+HWY_INLINE void shade_packet(const TileLanes& tl, const T* vox, const RayLanes& rl, const Packet& p, MF visible,
+                             Lookup& s) {
+  VF grad[8][3];
+  if (tl.records) {
+    record_gradients(p, grad);
+    shade_lanes(tl.view, p, grad, 0.5f, rl.light, s.r, s.g, s.b);
+  } else {
+    corner_gradients(tl.view, tl.bl, vox, p, visible, grad);
+    shade_lanes(tl.view, p, grad, 1.0f, rl.light, s.r, s.g, s.b);
+  }
+}
+
+// The opacities the packet first..after - 1 adds: zero where a lane is not visible (its colours
+// are zeroed too: a NaN voxel's gradient would make them NaN), and for the ray's last sample in
+// the domain only the part of its step inside it (last_step_alpha).
+HWY_INLINE VF packet_opacities(const TileLanes& tl, const Ray& ray, std::int64_t first, std::int64_t after,
+                               MF visible, Lookup& s) {
+  const DF df;
+  const DI di;
+  VF av = hn::IfThenElseZero(visible, s.alpha);
+  s.r = hn::IfThenElseZero(visible, s.r);
+  s.g = hn::IfThenElseZero(visible, s.g);
+  s.b = hn::IfThenElseZero(visible, s.b);
+  if (ray.k_last >= first && ray.k_last < after) {
+    constexpr std::size_t kMax = hn::MaxLanes(DF());
+    HWY_ALIGN float a_lane[kMax];
+    HWY_ALIGN std::int32_t entry_lane[kMax];
+    const auto j = static_cast<std::size_t>(ray.k_last - first);
+    hn::Store(av, df, a_lane);
+    hn::Store(s.entry, di, entry_lane);
+    if (a_lane[j] > 0.0f) {
+      a_lane[j] = last_step_alpha(tl.view, ray, tl.table.kappa[static_cast<std::size_t>(entry_lane[j])]);
+      av = hn::Load(df, a_lane);
+    }
+  }
+  return av;
+}
+
+// A ray's colour so far, per lane (reduced once at the ray's end), and its transmittance.
+struct Accumulator {
+  VF r, g, b;
+  float t = 1;
+};
+
+// The accumulate step, front to back, across the lanes at once: lane j's sample weighs
+// t * alpha_j * prod_{i<j} (1 - alpha_i), and the transmittance after it is
+// t * prod_{i<=j} (1 - alpha_i), a product scan over the lanes that does not wait for the
+// previous packet (only the final multiplication by t does). The ray stops at the first lane
+// whose transmittance after it reaches t_stop, as the scalar renderer does. The rounding differs
+// from the scalar renderer's running opacity by far less than the tolerance of 1/255. Returns
+// the lanes taken, up to the termination sample (`live` when the ray goes on); `terminated` says
+// whether it stopped.
+HWY_INLINE std::size_t accumulate(const TileLanes& tl, VF av, const Lookup& s, std::size_t live, Accumulator& acc,
+                                  bool& terminated) {
+  const DF df;
   const VF one = hn::Set(df, 1.0f);
-  HWY_ALIGN float a_lane[kMax];
-  HWY_ALIGN std::int32_t entry_lane[kMax];
+  const VF after_lane = tl.scan.inclusive(hn::Sub(one, av));
+  const VF t_now = hn::Set(df, acc.t);
+  const VF t_after = hn::Mul(t_now, after_lane);
+  const MF stops = hn::And(hn::FirstN(df, live), hn::Le(t_after, hn::Set(df, tl.t_stop)));
+  const intptr_t stop_lane = hn::FindFirstTrue(df, stops);
+  terminated = stop_lane >= 0;
+  const std::size_t end = terminated ? static_cast<std::size_t>(stop_lane) + 1 : live;
+  const VF weight = hn::IfThenElseZero(hn::FirstN(df, end), hn::Mul(hn::Mul(t_now, tl.scan.exclusive(after_lane)), av));
+  acc.r = hn::MulAdd(weight, s.r, acc.r);
+  acc.g = hn::MulAdd(weight, s.g, acc.g);
+  acc.b = hn::MulAdd(weight, s.b, acc.b);
+  acc.t = hn::ExtractLane(t_after, end - 1);
+  return end;
+}
+
+// Counts the first `end` lanes of a packet, of which `taken_end` (a mask within them) are
+// samples: the others were in transparent blocks.
+HWY_INLINE void count_lanes(MF taken_end, std::size_t end, RayCounts& n) {
+  const auto taken_count = static_cast<std::int64_t>(hn::CountTrue(DF(), taken_end));
+  n.samples += taken_count;
+  n.skipped_empty += static_cast<std::int64_t>(end) - taken_count;
+}
+
+// One packet of the ray, from sample `first` on: block test and jump, sample, transfer lookup,
+// shade where a lane is visible, accumulate. Moves `first` past what it took or skipped; true
+// when the ray stopped (its samples after the termination counted).
+template <bool Shade, StoredVoxel T>
+HWY_INLINE bool cast_packet(const TileLanes& tl, const T* vox, const RayLanes& rl, std::int64_t& first,
+                            Accumulator& acc, RayCounts& n) {
+  const DF df;
+  const std::size_t lanes = hn::Lanes(df);
+  const auto live = static_cast<std::size_t>(std::min<std::int64_t>(static_cast<std::int64_t>(lanes), rl.run.last - first + 1));
+  const std::int64_t after = first + static_cast<std::int64_t>(live);
+  VF own[3], q[3];
+  packet_positions(tl, rl, first, own, q);
+  MF taken = hn::FirstN(df, live);  // live lanes outside transparent blocks (or all of them)
+  if (skip_blocks(tl, rl, own, first, after, taken, n)) return false;
+  n.lanes += static_cast<std::int64_t>(lanes);
+  Packet p;
+  if (Shade && tl.records) sample_records<T>(tl.bl, tl.records, q, p);
+  else sample_lanes(tl.bl, vox, q, p);
+  Lookup s;
+  lookup_opacities(tl, p.value, s);
+  const MF visible = visible_lanes<T>(tl, p, s, live);
+  if (hn::AllFalse(df, visible)) {
+    count_lanes(taken, live, n);
+    first = after;
+    return false;
+  }
+  lookup_colours(tl, s);
+  if constexpr (Shade) shade_packet(tl, vox, rl, p, visible, s);
+  const VF av = packet_opacities(tl, rl.ray, first, after, visible, s);
+  bool terminated = false;
+  const std::size_t end = accumulate(tl, av, s, live, acc, terminated);
+  const MF done = hn::FirstN(df, end);
+  n.shaded += static_cast<std::int64_t>(hn::CountTrue(df, hn::And(visible, done)));
+  count_lanes(hn::And(taken, done), end, n);
+  if (terminated) {
+    n.skipped_terminated += rl.ray.k_end - (first + static_cast<std::int64_t>(end) - 1);
+    return true;
+  }
+  first = after;
+  return false;
+}
+
+// One ray's samples `run` (what the hull leaves of its interval) in packets of Lanes(DF)
+// consecutive lattice samples; writes its pixel when it gathered any opacity.
+template <bool Shade, StoredVoxel T>
+HWY_INLINE void cast_ray_lanes(const TileLanes& tl, const T* vox, const Ray& ray, Run run, RGBA32& pixel,
+                               RayCounts& n) {
+  const DF df;
+  const RayLanes rl(tl.view, ray, run);
+  Accumulator acc{hn::Zero(df), hn::Zero(df), hn::Zero(df)};
+  bool stopped = false;  // by the termination
+  for (std::int64_t first = run.first; first <= run.last;)
+    if (cast_packet<Shade>(tl, vox, rl, first, acc, n)) {
+      stopped = true;
+      break;
+    }
+  if (!stopped) count_outside_hull(n, ray.k_end - run.last);
+  if (acc.t < 1.0f)
+    pixel = RGBA32{{hn::GetLane(hn::SumOfLanes(df, acc.r)), hn::GetLane(hn::SumOfLanes(df, acc.g)),
+                    hn::GetLane(hn::SumOfLanes(df, acc.b)), 1.0f - acc.t}};
+}
+
+// The SIMD renderer's tile loop on voxels of type T. Per ray: the scalar renderer's interval,
+// the hull clip, then the ray's packets (cast_ray_lanes).
+template <bool Shade, StoredVoxel T>
+void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGBA32>& image, RayCounts& counts) {
+  const TileLanes tl(view, Shade);
   // The occupied hull's bounds for each ray of the tile (raycast_steps.hpp).
   double hull_near[kTile * kTile], hull_far[kTile * kTile];
   if (view.hull) tile_hull(*view.hull, tile, hull_near, hull_far);
@@ -540,219 +844,13 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
       Ray ray;
       if (!ray_interval(view, px, py, ray)) continue;
       ++n.rays;
-      // The samples k_from..k_to that the hull leaves: those before and after it are in
-      // transparent blocks. A sample more each way covers the rounding of the parameters.
-      std::int64_t k_from = ray.k_begin, k_to = ray.k_end;
+      Run run{ray.k_begin, ray.k_end};
       if (view.hull) {
-        const std::size_t i = static_cast<std::size_t>((py - tile.y0) * tile.width() + (px - tile.x0));
-        const double lo = static_cast<double>(ray.k_begin), hi = static_cast<double>(ray.k_end);
-        if (hull_near[i] <= hull_far[i]) {
-          k_from = static_cast<std::int64_t>(std::clamp(std::floor((hull_near[i] - ray.t0) * view.inv_dt) - 1.0, lo, hi + 1.0));
-          k_to = static_cast<std::int64_t>(std::clamp(std::ceil((hull_far[i] - ray.t0) * view.inv_dt) + 1.0, lo - 1.0, hi));
-        } else {
-          k_from = ray.k_end + 1;
-        }
-        if (k_from > k_to) {
-          n.skipped_empty += ray.k_end - ray.k_begin + 1;
-          n.skipped_hull += ray.k_end - ray.k_begin + 1;
-          continue;
-        }
-        n.skipped_empty += k_from - ray.k_begin;
-        n.skipped_hull += k_from - ray.k_begin;
+        const auto i = static_cast<std::size_t>((py - tile.y0) * tile.width() + (px - tile.x0));
+        run = hull_run(view, ray, hull_near[i], hull_far[i], n);
+        if (run.first > run.last) continue;
       }
-      // Sample k at own_begin + (k - k_begin) step, a function of k alone: the packets may
-      // start anywhere and every sample is the same (with skipping or without). Only the
-      // accumulate step's rounding follows where the packets start (a few units in the last
-      // place): aligning them to a fixed grid of k made the CT head 8 % slower.
-      VF own_begin[3], step[3], l[3];
-      float own_begin_1[3], step_1[3], span = 0;  // the same for one lane
-      const double t_begin = ray.t0 + static_cast<double>(ray.k_begin) * view.dt;
-      for (int a = 0; a < 3; ++a) {
-        own_begin_1[a] = static_cast<float>(ray.o[a] + t_begin * ray.d[a] - view.own_lo[a]);
-        step_1[a] = static_cast<float>(ray.d[a] * view.dt);
-        own_begin[a] = hn::Set(df, own_begin_1[a]);
-        step[a] = hn::Set(df, step_1[a]);
-        l[a] = hn::Set(df, ray.light[a]);
-        span = std::max(span, static_cast<float>(lanes - 1) * std::abs(step_1[a]));
-      }
-      // A packet's lanes lie in blocks at most `crossed` blocks from its first lane's on every
-      // axis (with a margin for the rounding of the positions), so when the first lane's block
-      // is at distance `crossed` + 1 or more from any block that is not transparent, so are
-      // they all: one lookup tests the packet.
-      const int crossed = 1 + static_cast<int>((span + 0.02f) / static_cast<float>(kBlock));
-      // Sample k's position on axis a relative to the owned box, as lane k - first of the
-      // packet starting at `first` computes it (index k - k_begin exact as a float).
-      const auto position = [&](int a, std::int64_t k) {
-        return own_begin_1[a] + static_cast<float>(k - ray.k_begin) * step_1[a];
-      };
-      // From sample k in `block`, at distance `reach` > 1 from any block that is not
-      // transparent: the cube of transparent blocks around it (reach - 1 blocks each way), left
-      // where the first axis reaches its far face. The jump goes up to the last sample whose
-      // position, as the packets compute it, is still inside the cube by a margin for rounding,
-      // and at least to `after` (the end of a packet known to be transparent).
-      const auto jump = [&](std::int64_t k, int reach, const std::int32_t block[3], std::int64_t after_packet) {
-        const float around = static_cast<float>(reach - 1);
-        float exit = std::numeric_limits<float>::infinity(), lo[3], hi[3];
-        for (int a = 0; a < 3; ++a) {
-          lo[a] = (static_cast<float>(block[a]) - around) * static_cast<float>(kBlock);
-          hi[a] = (static_cast<float>(block[a]) + around + 1.0f) * static_cast<float>(kBlock);
-          if (step_1[a] != 0.0f) exit = std::min(exit, ((step_1[a] > 0.0f ? hi[a] : lo[a]) - position(a, k)) / step_1[a]);
-        }
-        if (!(exit > static_cast<float>(after_packet - k) && exit < 1.0e9f)) return after_packet;
-        const std::int64_t resume = std::min(k + static_cast<std::int64_t>(exit), k_to + 1);
-        for (int a = 0; a < 3; ++a) {
-          const float last = position(a, resume - 1);
-          if (!(last >= lo[a] + 1e-3f && last <= hi[a] - 1e-3f)) return after_packet;
-        }
-        return std::max(after_packet, resume);
-      };
-      float t = 1;  // the transmittance left
-      bool stopped = false;  // by the termination
-      VF acc_r = zero, acc_g = zero, acc_b = zero;  // colour so far, per lane
-      for (std::int64_t first = k_from; first <= k_to;) {
-        const auto live = static_cast<std::size_t>(std::min<std::int64_t>(static_cast<std::int64_t>(lanes), k_to - first + 1));
-        const std::int64_t after = first + static_cast<std::int64_t>(live);
-        const VF index = hn::Add(hn::Set(df, static_cast<float>(first - ray.k_begin)), iota);
-        VF own[3], q[3];
-        for (int a = 0; a < 3; ++a) {
-          own[a] = hn::Add(own_begin[a], hn::Mul(index, step[a]));
-          q[a] = hn::Add(own[a], stored_from_owned[a]);
-        }
-        MF taken = hn::FirstN(df, live);  // live lanes outside transparent blocks (or all of them)
-        // The block test, first on the first lane: far enough into empty space, the packet
-        // (and the cube of transparent blocks around it) is skipped; in a block that is not
-        // transparent, every lane is sampled (a lane in a transparent block then adds nothing,
-        // and counts as a sample); in between, every lane's block is looked up.
-        std::int32_t first_block[3] = {0, 0, 0};
-        const int first_reach = [&] {
-          if (!skipping) return 0;
-          const float at[3] = {position(0, first), position(1, first), position(2, first)};
-          return blocks.reach_at(at, first_block);
-        }();
-        if (first_reach > crossed) {
-          const std::int64_t next = jump(first, first_reach, first_block, after);
-          n.skipped_empty += next - first;
-          first = next;
-          continue;
-        }
-        if (first_reach > 0) {
-          const VI reach = blocks.reach(own);
-          taken = hn::And(taken, hn::RebindMask(df, hn::Eq(reach, hn::Zero(di))));
-          if (hn::AllFalse(df, taken)) {
-            // Deep in empty space: the cube of transparent blocks around the last lane.
-            const std::int64_t last = after - 1;
-            const float at[3] = {position(0, last), position(1, last), position(2, last)};
-            std::int32_t block[3];
-            const int last_reach = blocks.reach_at(at, block);
-            const std::int64_t next = last_reach > 1 ? jump(last, last_reach, block, after) : after;
-            n.skipped_empty += next - first;
-            first = next;
-            continue;
-          }
-        }
-        n.lanes += static_cast<std::int64_t>(lanes);
-        Packet p;
-        if (records) sample_records<T>(bl, records, q, p);
-        else sample_lanes(bl, vox, q, p);
-        // The transfer lookup: Table::index on every lane, then the opacities.
-        VF at = hn::Add(hn::Mul(hn::Sub(p.value, vmin), scale), half);
-        at = hn::Min(hn::IfThenElseZero(hn::Gt(at, zero), at), last_entry);
-        const VI entry = truncate_in_range(at);
-        // Entry e is (alpha, r, g, b) at 4 e of the table: on AVX2 one 16-byte load a lane,
-        // elsewhere the pairs (alpha, r) and (g, b) gathered, the second only when a lane shows.
-        VF alpha, r, g, b;
-#if HWY_TARGET == HWY_AVX2
-        {
-          HWY_ALIGN std::int32_t entries[8];
-          hn::Store(entry, di, entries);
-          VI w[4];
-          load_quads(reinterpret_cast<const std::int32_t*>(table.opacity_rgb.data()), entries, 4, w);
-          alpha = hn::BitCast(df, w[0]);
-          r = hn::BitCast(df, w[1]);
-          g = hn::BitCast(df, w[2]);
-          b = hn::BitCast(df, w[3]);
-        }
-#else
-        const VI pair = hn::ShiftLeft<1>(entry);
-        load_float_pairs(table.opacity_rgb.data(), pair, alpha, r);
-#endif
-        MF visible = hn::And(hn::FirstN(df, view.simd_fault ? live - 1 : live), hn::Gt(alpha, zero));
-        if constexpr (std::is_floating_point_v<T>) visible = hn::AndNot(hn::IsNaN(p.value), visible);
-        if (hn::AllFalse(df, visible)) {
-          const auto taken_count = static_cast<std::int64_t>(hn::CountTrue(df, taken));
-          n.samples += taken_count;
-          n.skipped_empty += static_cast<std::int64_t>(live) - taken_count;
-          first = after;
-          continue;
-        }
-#if HWY_TARGET != HWY_AVX2
-        load_float_pairs(table.opacity_rgb.data(), hn::Add(pair, hn::Set(di, 1)), g, b);
-#endif
-        if constexpr (Shade) {
-          VF grad[8][3];
-          if (records) {
-            record_gradients(p, grad);
-            shade_lanes(view, p, grad, 0.5f, l, r, g, b);
-          } else {
-            corner_gradients(view, bl, vox, p, visible, grad);
-            shade_lanes(view, p, grad, 1.0f, l, r, g, b);
-          }
-        }
-        // Lanes that are not visible add nothing (their colours are zeroed too: a NaN voxel's
-        // gradient would make them NaN).
-        VF av = hn::IfThenElseZero(visible, alpha);
-        r = hn::IfThenElseZero(visible, r);
-        g = hn::IfThenElseZero(visible, g);
-        b = hn::IfThenElseZero(visible, b);
-        // The ray's last owned sample weighs only the part of its step inside the brick.
-        if (ray.k_last >= first && ray.k_last < after) {
-          const auto j = static_cast<std::size_t>(ray.k_last - first);
-          hn::Store(av, df, a_lane);
-          hn::Store(entry, di, entry_lane);
-          if (a_lane[j] > 0.0f) {
-            a_lane[j] = partial_step_alpha(table.kappa[static_cast<std::size_t>(entry_lane[j])],
-                                           ray.t_exit - (ray.t0 + static_cast<double>(ray.k_last) * view.dt));
-            av = hn::Load(df, a_lane);
-          }
-        }
-        // The accumulate step, front to back, across the lanes at once: lane j's sample weighs
-        // t * alpha_j * prod_{i<j} (1 - alpha_i), and the transmittance after it is
-        // t * prod_{i<=j} (1 - alpha_i), a product scan over the lanes that does not wait for
-        // the previous packet (only the final multiplication by t does). The ray stops at the
-        // first lane whose transmittance after it reaches t_stop, as the scalar renderer does;
-        // its colour is summed per lane and reduced once at the ray's end. The rounding differs
-        // from the scalar renderer's running opacity by far less than the tolerance of 1/255.
-        const VF after_lane = scan.inclusive(hn::Sub(one, av));
-        const VF t_now = hn::Set(df, t);
-        const VF t_after = hn::Mul(t_now, after_lane);
-        const MF stops = hn::And(hn::FirstN(df, live), hn::Le(t_after, hn::Set(df, t_stop)));
-        const intptr_t stop_lane = hn::FindFirstTrue(df, stops);
-        const bool terminated = stop_lane >= 0;
-        const std::size_t end = terminated ? static_cast<std::size_t>(stop_lane) + 1 : live;  // lanes up to the termination sample
-        const MF done = hn::FirstN(df, end);
-        const VF weight = hn::IfThenElseZero(done, hn::Mul(hn::Mul(t_now, scan.exclusive(after_lane)), av));
-        acc_r = hn::MulAdd(weight, r, acc_r);
-        acc_g = hn::MulAdd(weight, g, acc_g);
-        acc_b = hn::MulAdd(weight, b, acc_b);
-        t = hn::ExtractLane(t_after, end - 1);
-        n.shaded += static_cast<std::int64_t>(hn::CountTrue(df, hn::And(visible, done)));
-        const auto taken_count = static_cast<std::int64_t>(hn::CountTrue(df, hn::And(taken, done)));
-        n.samples += taken_count;
-        n.skipped_empty += static_cast<std::int64_t>(end) - taken_count;
-        if (terminated) {
-          n.skipped_terminated += ray.k_end - (first + static_cast<std::int64_t>(end) - 1);
-          stopped = true;
-          break;
-        }
-        first = after;
-      }
-      if (!stopped) {  // the samples after the hull
-        n.skipped_empty += ray.k_end - k_to;
-        n.skipped_hull += ray.k_end - k_to;
-      }
-      if (t < 1.0f)
-        row[px] = RGBA32{{hn::GetLane(hn::SumOfLanes(df, acc_r)), hn::GetLane(hn::SumOfLanes(df, acc_g)),
-                          hn::GetLane(hn::SumOfLanes(df, acc_b)), 1.0f - t}};
+      cast_ray_lanes<Shade>(tl, vox, ray, run, row[px], n);
     }
   }
   counts += n;

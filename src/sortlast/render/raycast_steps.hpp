@@ -552,18 +552,6 @@ inline double block_exit(const View& view, const Ray& ray, std::int64_t k, doubl
   return std::floor((box_exit(o, ray.inv_d, blo, bhi) - ray.t0) * view.inv_dt - 1e-6);
 }
 
-// The sample after the transparent cube around sample k (see block_exit), at least k + 1 and
-// at most ray.k_end + 1; `jumped` gets how many samples that passes over, k included.
-inline std::int64_t jump_transparent(const View& view, const Ray& ray, std::int64_t k, std::int64_t& jumped) {
-  double reach = 0;
-  const double next = block_exit(view, ray, k, reach);
-  const std::int64_t resume = reach > 0 && next > static_cast<double>(k + 1)
-                                  ? static_cast<std::int64_t>(std::min(next, static_cast<double>(ray.k_end + 1)))
-                                  : k + 1;
-  jumped = resume - k;
-  return resume;
-}
-
 // The block skipper: from sample k on, jumps over the samples of transparent blocks (adding
 // them to `skipped`), up to the last lattice sample before each one's exit, and returns the
 // samples of the next other block up to its exit, to be taken without looking at the blocks
@@ -589,6 +577,35 @@ inline Run next_run(const View& view, const Ray& ray, std::int64_t k, std::int64
 // through a sample of extinction `kappa`.
 inline float partial_step_alpha(float kappa, double s) {
   return static_cast<float>(-std::expm1(-static_cast<double>(kappa) * s));
+}
+
+// The opacity of the ray's last sample in the whole domain (ray.k_last), of extinction
+// `kappa`: only the part of its step before the ray leaves the domain counts.
+inline float last_step_alpha(const View& view, const Ray& ray, float kappa) {
+  return partial_step_alpha(kappa, ray.t_exit - (ray.t0 + static_cast<double>(ray.k_last) * view.dt));
+}
+
+// RayCounts `count` samples as skipped outside the occupied hull (and so as skipped empty).
+inline void count_outside_hull(RayCounts& n, std::int64_t count) {
+  n.skipped_empty += count;
+  n.skipped_hull += count;
+}
+
+// The hull clip step: of the samples of `ray`, those that the occupied hull leaves, from its
+// bounds `near`..`far` for this ray (near > far when no box covers it), a sample more each way
+// for the rounding of the parameters. RayCounts the samples before them (all of them when the run
+// is empty) as outside the hull; those after it are the caller's to count.
+inline Run hull_run(const View& view, const Ray& ray, double near, double far, RayCounts& n) {
+  if (!(near <= far)) {
+    count_outside_hull(n, ray.k_end - ray.k_begin + 1);
+    return {ray.k_end + 1, ray.k_end};
+  }
+  const double lo = static_cast<double>(ray.k_begin), hi = static_cast<double>(ray.k_end);
+  const Run run{static_cast<std::int64_t>(std::clamp(std::floor((near - ray.t0) * view.inv_dt) - 1.0, lo, hi + 1.0)),
+                static_cast<std::int64_t>(std::clamp(std::ceil((far - ray.t0) * view.inv_dt) + 1.0, lo - 1.0, hi))};
+  if (run.first > run.last) count_outside_hull(n, ray.k_end - ray.k_begin + 1);
+  else count_outside_hull(n, run.first - ray.k_begin);
+  return run;
 }
 
 // The eight corner gradients of one cell (corner c at offset (c & 1, c >> 1 & 1, c >> 2 & 1)),
