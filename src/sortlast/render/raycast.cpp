@@ -48,16 +48,111 @@ inline void shade_scalar(const View& view, const float grad[8][3], const float f
   b = std::min(1.0f, b * factor + spec);
 }
 
+// One sample of the scalar renderer: its cell (stored coordinates and the index of its voxel
+// (0, 0, 0)), its fractions within the cell and its trilinear value.
+struct ScalarSample {
+  std::int64_t cell[3], base;
+  float f[3];
+  float value;
+};
+
+// The cell whose corner values the scalar renderer's samples share while they stay in it.
+struct CornerCache {
+  std::int64_t cell = -1;  // the index of its voxel (0, 0, 0), -1 for none yet
+  float value[8] = {};     // corner j at offset (j & 1, j >> 1 & 1, j >> 2 & 1)
+};
+
+// The sample step of the scalar renderer (the mirror of sample_lanes): sample k of `ray` from
+// the brick's stored voxels `vox`, reading its cell's corners into `corners` when it is not the
+// cell they hold.
+template <StoredVoxel T>
+inline ScalarSample sample_scalar(const View& view, const T* vox, const Ray& ray, std::int64_t k, CornerCache& corners) {
+  const std::int64_t nx = view.brick->dims[0], nxy = view.brick->dims[0] * view.brick->dims[1];
+  const double t = ray.t0 + static_cast<double>(k) * view.dt;
+  ScalarSample s;
+  for (int a = 0; a < 3; ++a) {
+    const double q = ray.o[a] + t * ray.d[a] - view.org[a];
+    s.cell[a] = static_cast<std::int64_t>(q);
+    s.f[a] = static_cast<float>(q - static_cast<double>(s.cell[a]));
+  }
+  s.base = s.cell[0] + nx * s.cell[1] + nxy * s.cell[2];
+  float* c = corners.value;
+  if (s.base != corners.cell) {
+    const std::int64_t at[8] = {0, 1, nx, nx + 1, nxy, nxy + 1, nxy + nx, nxy + nx + 1};
+    for (int j = 0; j < 8; ++j) c[j] = static_cast<float>(vox[s.base + at[j]]);
+    corners.cell = s.base;
+  }
+  const float fx = s.f[0], fy = s.f[1], fz = s.f[2];
+  const float c00 = c[0] + fx * (c[1] - c[0]), c10 = c[2] + fx * (c[3] - c[2]);
+  const float c01 = c[4] + fx * (c[5] - c[4]), c11 = c[6] + fx * (c[7] - c[6]);
+  const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
+  s.value = c0 + fz * (c1 - c0);
+  return s;
+}
+
+// A ray's premultiplied colour and opacity so far, in the scalar renderer.
+struct ScalarAccumulator {
+  float r = 0, g = 0, b = 0, a = 0;
+};
+
+// The accumulate step of the scalar renderer (the mirror of accumulate): a sample of opacity
+// `alpha` and colour (r, g, b) added front to back; true when the ray's opacity reaches the
+// termination there.
+inline bool accumulate_scalar(const View& view, float alpha, float r, float g, float b, ScalarAccumulator& acc) {
+  const float w = (1.0f - acc.a) * alpha;
+  acc.r += w * r;
+  acc.g += w * g;
+  acc.b += w * b;
+  acc.a += w;
+  return acc.a >= view.termination;
+}
+
+// One ray of the scalar renderer, one sample at a time: block skipper, sample, transfer lookup,
+// shade, accumulate. Writes its pixel when it gathered any opacity; `vox` is the brick's
+// stored voxels.
+template <bool Shade, StoredVoxel T>
+void cast_ray_scalar(const View& view, const T* vox, const Ray& ray, RGBA32& pixel, RayCounts& n) {
+  const Table& table = *view.table;
+  CornerCache corners;
+  std::int64_t cached_cell = -1;  // the cell whose corner gradients `grad` holds
+  float grad[8][3] = {};
+  ScalarAccumulator acc;
+  bool done = false;
+  for (std::int64_t k = ray.k_begin; k <= ray.k_end && !done;) {
+    const Run run = next_run(view, ray, k, n.skipped_empty);
+    for (k = run.first; k <= run.last; ++k) {
+      ++n.samples;
+      const ScalarSample s = sample_scalar(view, vox, ray, k, corners);
+      if constexpr (std::is_floating_point_v<T>)
+        if (std::isnan(s.value)) continue;  // a non-finite voxel among the corners: transparent
+      const TableEntry& e = table.lookup[static_cast<std::size_t>(table.index(s.value))];
+      float a = e.alpha;
+      if (a <= 0.0f) continue;
+      ++n.shaded;
+      if (k == ray.k_last) a = last_step_alpha(view, ray, e.kappa);
+      float r = e.r, g = e.g, b = e.b;
+      if constexpr (Shade) {
+        if (s.base != cached_cell) {
+          cell_gradients(*view.brick, vox, view.volume_dims, s.cell, grad);
+          cached_cell = s.base;
+        }
+        shade_scalar(view, grad, s.f, ray.light, r, g, b);
+      }
+      if (accumulate_scalar(view, a, r, g, b, acc)) {
+        n.skipped_terminated += ray.k_end - k;
+        done = true;
+        break;
+      }
+    }
+  }
+  if (acc.a > 0.0f) pixel = RGBA32{{acc.r, acc.g, acc.b, acc.a}};
+}
+
 // The scalar renderer, kept as the oracle of the SIMD one: casts the rays of the pixels of
-// `tile` into `image` one sample at a time (ray interval, block skipper, sample, shade,
-// accumulate), adding what it did to `counts`; `vox` is the brick's stored voxels.
+// `tile` into `image` (ray interval, then cast_ray_scalar), adding what it did to `counts`;
+// `vox` is the brick's stored voxels.
 template <bool Shade, StoredVoxel T>
 void cast_tile_scalar(const View& view, const T* vox, const Rect& tile, Image<RGBA32>& image, RayCounts& counts) {
-  const Brick& brick = *view.brick;
-  const Table& table = *view.table;
-  const std::int64_t nx = brick.dims[0], nxy = brick.dims[0] * brick.dims[1];
-  const double* org = view.org;
-  const TableEntry* entries = table.lookup.data();
   RayCounts n;
   for (std::int64_t py = tile.y0; py < tile.y1; ++py) {
     RGBA32* row = image.data() + py * image.width();
@@ -65,69 +160,7 @@ void cast_tile_scalar(const View& view, const T* vox, const Rect& tile, Image<RG
       Ray ray;
       if (!ray_interval(view, px, py, ray)) continue;
       ++n.rays;
-      const double* o = ray.o;
-      const double* d = ray.d;
-      std::int64_t corner_cell = -1;  // the cell whose corner values `corner` holds
-      float corner[8] = {};
-      std::int64_t cached_cell = -1;  // the cell whose corner gradients `grad` holds
-      float grad[8][3] = {};
-      float cr = 0, cg = 0, cb = 0, ca = 0;
-      bool done = false;
-      for (std::int64_t k = ray.k_begin; k <= ray.k_end && !done;) {
-        const Run run = next_run(view, ray, k, n.skipped_empty);
-        for (k = run.first; k <= run.last; ++k) {
-          const double t = ray.t0 + static_cast<double>(k) * view.dt;
-          const double p0 = o[0] + t * d[0], p1 = o[1] + t * d[1], p2 = o[2] + t * d[2];
-          ++n.samples;
-          const double q0 = p0 - org[0], q1 = p1 - org[1], q2 = p2 - org[2];
-          const auto ix = static_cast<std::int64_t>(q0), iy = static_cast<std::int64_t>(q1),
-                     iz = static_cast<std::int64_t>(q2);
-          const float f[3] = {static_cast<float>(q0 - static_cast<double>(ix)),
-                              static_cast<float>(q1 - static_cast<double>(iy)),
-                              static_cast<float>(q2 - static_cast<double>(iz))};
-          const float fx = f[0], fy = f[1], fz = f[2];
-          const std::int64_t base = ix + nx * iy + nxy * iz;
-          if (base != corner_cell) {  // a new cell: its corners as floats, for all its samples
-            const T* c = vox + base;
-            const std::int64_t at[8] = {0, 1, nx, nx + 1, nxy, nxy + 1, nxy + nx, nxy + nx + 1};
-            for (int j = 0; j < 8; ++j) corner[j] = static_cast<float>(c[at[j]]);
-            corner_cell = base;
-          }
-          const float c00 = corner[0] + fx * (corner[1] - corner[0]);
-          const float c10 = corner[2] + fx * (corner[3] - corner[2]);
-          const float c01 = corner[4] + fx * (corner[5] - corner[4]);
-          const float c11 = corner[6] + fx * (corner[7] - corner[6]);
-          const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
-          const float value = c0 + fz * (c1 - c0);
-          if constexpr (std::is_floating_point_v<T>)
-            if (std::isnan(value)) continue;  // a non-finite voxel among the corners: transparent
-          const TableEntry& e = entries[table.index(value)];
-          float a = e.alpha;
-          if (a <= 0.0f) continue;
-          ++n.shaded;
-          if (k == ray.k_last) a = partial_step_alpha(e.kappa, ray.t_exit - t);
-          float r = e.r, g = e.g, b = e.b;
-          if constexpr (Shade) {
-            if (base != cached_cell) {
-              const std::int64_t cell[3] = {ix, iy, iz};
-              cell_gradients(brick, vox, view.volume_dims, cell, grad);
-              cached_cell = base;
-            }
-            shade_scalar(view, grad, f, ray.light, r, g, b);
-          }
-          const float w = (1.0f - ca) * a;
-          cr += w * r;
-          cg += w * g;
-          cb += w * b;
-          ca += w;
-          if (ca >= view.termination) {
-            n.skipped_terminated += ray.k_end - k;
-            done = true;
-            break;
-          }
-        }
-      }
-      if (ca > 0.0f) row[px] = RGBA32{{cr, cg, cb, ca}};
+      cast_ray_scalar<Shade>(view, vox, ray, row[px], n);
     }
   }
   counts += n;
