@@ -1,6 +1,6 @@
+#include "sortlast/base/clock.hpp"
 #include "sortlast/partition/brick.hpp"
 
-#include <chrono>
 #include <cstring>
 #include <stdexcept>
 
@@ -9,10 +9,6 @@ namespace sortlast {
 namespace {
 
 constexpr int kBrickTag = 3101;
-
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 // Flat little helpers for the description broadcast.
 void put(Bytes& out, const void* p, std::size_t n) {
@@ -75,7 +71,7 @@ VolumeInfo volume_info(const Volume& volume) {
 }
 
 Partition distribute_volume(Communicator& comm, const Volume* volume_on_root, int ghost) {
-  const double start = now();
+  const double start = seconds_now();
   Partition part;
   const bool root = comm.rank() == 0;
   if (root && !volume_on_root) throw std::invalid_argument("rank 0 must pass the volume");
@@ -102,7 +98,7 @@ Partition distribute_volume(Communicator& comm, const Volume* volume_on_root, in
   part.info.source.assign(reinterpret_cast<const char*>(desc.data()) + pos, desc.size() - pos);
 
   part.tree = KdTree::build(part.info.dims, comm.size(), part.info.spacing);
-  const double read_start = now();
+  const double read_start = seconds_now();
   if (root) {
     for (int r = 1; r < comm.size(); ++r) {
       const Brick b = extract_brick(*volume_on_root, part.tree.brick(r), ghost);
@@ -127,8 +123,8 @@ Partition distribute_volume(Communicator& comm, const Volume* volume_on_root, in
     b.voxels = VoxelArray(std::vector<float>(static_cast<std::size_t>(b.voxel_count())));
     if (!data.empty()) std::memcpy(b.voxels.values<float>().data(), data.data(), data.size());
   }
-  part.read_seconds = now() - read_start;
-  part.seconds = now() - start;
+  part.read_seconds = seconds_now() - read_start;
+  part.seconds = seconds_now() - start;
   return part;
 }
 

@@ -1,7 +1,7 @@
+#include "sortlast/base/clock.hpp"
 #include "sortlast/partition/read_partition.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
@@ -14,10 +14,6 @@ namespace {
 
 constexpr int kSlabTag = 3102;
 constexpr std::byte kSlabData{0}, kSlabError{1};
-
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 
 Dims3 box_size(const Box3& b) {
@@ -138,7 +134,7 @@ std::string agreed_error(Communicator& comm, const std::string& error) {
 }
 
 Partition read_partition(Communicator& comm, const VolumeRequest& request, const ReadOptions& options) {
-  const double start = now();
+  const double start = seconds_now();
   Partition part;
   VolumeSource source;
   std::string error = attempt([&] { source = resolve_volume(request.spec, request.data_dir, request.raw); });
@@ -153,7 +149,7 @@ Partition read_partition(Communicator& comm, const VolumeRequest& request, const
   const Box3 s = stored_voxels(b.owned, part.info.dims, options.ghost);
   b.origin = s.lo;
   b.dims = box_size(s);
-  const double read_start = now();
+  const double read_start = seconds_now();
   error = attempt([&] {
     if (source.synthetic) {
       part.read.how = "generated per brick";
@@ -170,7 +166,7 @@ Partition read_partition(Communicator& comm, const VolumeRequest& request, const
       else receive_slabs(comm, source.layout, options, b, part.read);
     }
   });
-  part.read_seconds = now() - read_start;
+  part.read_seconds = seconds_now() - read_start;
   if (const std::string agreed = agreed_error(comm, error); !agreed.empty()) throw std::runtime_error(agreed);
 
   // Whole-volume facts, over the voxels this rank counts (every voxel is counted by exactly one
@@ -190,7 +186,7 @@ Partition read_partition(Communicator& comm, const VolumeRequest& request, const
   part.info.max_value = lo <= hi ? static_cast<float>(hi) : 0.0f;
   part.info.nan_voxels = comm.sum(counts.nan_voxels);
   part.info.infinite_voxels = comm.sum(counts.infinite_voxels);
-  part.seconds = now() - start;
+  part.seconds = seconds_now() - start;
   return part;
 }
 

@@ -1,6 +1,6 @@
+#include "sortlast/base/clock.hpp"
 #include "sortlast/pipeline/scene_bricks.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -11,10 +11,6 @@
 
 namespace sortlast {
 namespace {
-
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 // Zero voxels stored as `type` (one of the caller's voxel types).
 VoxelArray zero_voxels(VoxelType type, std::int64_t count) {
@@ -63,7 +59,7 @@ void census_box(const T* values, const Box3& from, const Box3& box, VoxelCensus&
 SceneBricks::SceneBricks(Partition partition) : part_(std::move(partition)) {}
 
 SceneBricks::SceneBricks(Communicator& comm, const CallerBrickSpec& spec, const void* voxels) : rank_(comm.rank()) {
-  const double start = now();
+  const double start = seconds_now();
   std::string error;
   if (voxels == nullptr && !spec.voxels.empty())
     error = "rank " + std::to_string(comm.rank()) + " gives its brick's voxels as a null pointer";
@@ -83,7 +79,7 @@ SceneBricks::SceneBricks(Communicator& comm, const CallerBrickSpec& spec, const 
   if (stored.empty()) b.dims = {0, 0, 0};
   b.voxels = zero_voxels(layout_->type(), box_voxels(stored));
   reload(comm, voxels);
-  part_.seconds = now() - start;
+  part_.seconds = seconds_now() - start;
 }
 
 SceneBricks::~SceneBricks() = default;

@@ -1,7 +1,8 @@
 #include "sortlast/render/raycast.hpp"
 
+#include "sortlast/base/clock.hpp"
+
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <ctime>
 #include <limits>
@@ -169,15 +170,6 @@ void cast_tile_scalar(const View& view, const T* vox, const Rect& tile, Image<RG
 // The threads' ray counters merge as RayCounts do.
 #pragma omp declare reduction(add_counts : RayCounts : omp_out += omp_in)
 
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-double cpu_now() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 }  // namespace
 
@@ -236,13 +228,13 @@ Renderer parse_renderer(const std::string& text) {
 
 BrickRenderer::BrickRenderer(const Brick& brick, const VolumeInfo& info, const TransferFunction& tf,
                              const RenderOptions& options) {
-  const double start = now(), cpu_start = cpu_now();
+  const double start = seconds_now(), cpu_start = process_cpu_seconds();
   const double dt = checked_step(options, info);
   const double min_spacing = std::min({info.spacing[0], info.spacing[1], info.spacing[2]});
   const double unit = tf.opacity_unit > 0 ? tf.opacity_unit : min_spacing;
   state_ = std::make_unique<State>(brick, info, tf, options, dt, unit);
-  state_->prepare_seconds = now() - start;
-  state_->prepare_cpu_seconds = cpu_now() - cpu_start;
+  state_->prepare_seconds = seconds_now() - start;
+  state_->prepare_cpu_seconds = process_cpu_seconds() - cpu_start;
 }
 
 BrickRenderer::~BrickRenderer() = default;
@@ -279,7 +271,7 @@ Image<RGBA32> BrickRenderer::render(const Camera& camera, RenderStats* stats) co
 }
 
 void BrickRenderer::render_into(const Camera& camera, Image<RGBA32>& image, RenderStats* stats) const {
-  const double start = now(), cpu_start = cpu_now();
+  const double start = seconds_now(), cpu_start = process_cpu_seconds();
   const State& s = *state_;
   if (image.width() != camera.width || image.height() != camera.height) image = Image<RGBA32>(camera.width, camera.height);
   RenderStats local;
@@ -337,8 +329,8 @@ void BrickRenderer::render_into(const Camera& camera, Image<RGBA32>& image, Rend
     static_cast<RayCounts&>(local) = counts;
     local.renderer = simd ? simd_target_name() : "scalar";
   }
-  local.seconds = now() - start;
-  local.cpu_seconds = cpu_now() - cpu_start;
+  local.seconds = seconds_now() - start;
+  local.cpu_seconds = process_cpu_seconds() - cpu_start;
   if (stats) *stats = local;
 }
 
