@@ -23,8 +23,11 @@
 
 namespace sortlast::api {
 
-// The voxel types of the caller's bricks.
+// The voxel types of the caller's bricks, and the one list of them (in enumerator order) with
+// their names, which are NumPy's dtype names; C's sl_voxel_type is checked against it.
 enum class VoxelType { uint8, int8, uint16, int16, float32 };
+std::span<const VoxelType> voxel_types();
+std::string_view voxel_type_name(VoxelType type);  // "uint8", ...; throws Error for another value
 
 // A box of voxels: [lo, hi) half-open global voxel indices per axis (x, y, z).
 struct Box {
@@ -63,33 +66,63 @@ struct TransferPoint {
 };
 
 // How a Renderer renders. `transfer_points`, when not empty, replace `transfer`. The compositing
-// fields (method, background, remainder, radix, wire) mean what those of Options mean.
+// fields (method, parts, background, remainder, radix, wire, rounding) mean what those of Options
+// mean. Every field but the size and the transfer function is a row of settings_table(), which
+// gives its help and checks; `sortlast render` and `sortlast view` take the same rows as flags,
+// C takes them by name (sl_renderer_set) and Python as keyword arguments.
 struct RenderSettings {
   std::int64_t width = 768, height = 768;    // 1..16384 each
   std::string transfer = "ct-skin";          // a preset (ct-skin, ct-bone, mri, cube), JSON text or a file
   std::vector<TransferPoint> transfer_points;
   bool shading = true;                       // headlight shading, for transfer_points
-  std::string method = "bsbrc";              // a compositing method, as in Options
+  std::string method = "radixk-auto";        // a compositing method, as in Options
   int threads = 0;                           // ray-casting threads per rank (0..1024); 0: the rank's share of its node
   double step = 0.5;                         // sample distance, fraction of the smallest spacing
+  double termination = 0.999;                // a ray stops in a brick once its opacity there reaches this
+  std::string renderer = "simd";             // simd or scalar (the reference)
+  bool compact_memory = false;               // no per-voxel gradient records (slower, 8 B a voxel smaller)
+  std::string split = "views";               // how a volume the ranks read is cut: views or longest
+  std::string format = "rgba32";             // the pixel format while compositing
   bool skip_empty_ranks = true;              // ranks with nothing to show sit compositing out
   std::vector<double> background = {};       // empty, or premultiplied r, g, b, opacity (0..1) behind the frame
+  std::string parts = "auto";                // as in Options
   std::string remainder = "telescope";       // as in Options
   std::vector<int> radix = {};               // as in Options (radixk methods only)
   std::string wire = "native";               // as in Options
+  std::string rounding = "nearest";          // as in Options (format rgba8 only)
 };
+
+// The settings' vocabulary: every row of options_table() (the compositing options) and then one
+// per rendering field of RenderSettings that is one value (all but the size and the transfer
+// function). Every front end reads its options from these rows.
+std::span<const SettingInfo> settings_table();
+// The row called `name`; throws Error for a name that is not one ("unknown setting 'x'").
+const SettingInfo& setting_info(std::string_view name);
+// The words a word setting takes (empty for any other), for the front ends' menus.
+std::vector<std::string> setting_choices(std::string_view name);
+// The value of setting `name` in `s` as text: words as they are, numbers in the shortest form
+// that reads back equal, flags as true or false, lists comma-separated ("" for none).
+std::string setting_text(const RenderSettings& s, std::string_view name);
+// Sets setting `name` of `s` from `text` (the form setting_text writes; flags also take 1, 0,
+// yes, no, on and off), after checking the value alone (its type, range or word). Throws Error
+// naming the setting as `spelled` (default: its name), such as "--step must be in (0, 100]".
+void set_setting(RenderSettings& s, std::string_view name, std::string_view text, std::string_view spelled = {});
+// The compositing fields of `s`, and `s` with those of `o`.
+Options options_of(const RenderSettings& s);
+RenderSettings with_options(RenderSettings s, const Options& o);
 
 // Where the eye is, as `sortlast render --azimuth --elevation --zoom --perspective`: azimuth 0,
 // elevation 0 looks along -y with +z up; zoom 1 fits the volume.
 struct View {
   double azimuth = 0, elevation = 0, zoom = 1;
   bool perspective = false;
+  bool operator==(const View&) const = default;
 };
 
 // What the last frame measured: times are the largest over ranks, on the frame's root (also when
 // kept distributed) and zero elsewhere; the rank_ fields are this rank's.
 struct RenderStats {
-  double t_frame = 0;      // render and composite, from a common start
+  double t_frame = 0;      // the whole wait: render, composite and the result made ready, from a common start
   double t_render = 0;     // ray casting
   double t_composite = 0;  // the compositor's wall time
   std::int64_t samples = 0;       // over all ranks
@@ -149,8 +182,13 @@ class Renderer {
   void set_size(std::int64_t width, std::int64_t height);
   // The compositing method (as RenderSettings::method; a radix given before must still fit it).
   void set_method(const std::string& method);
-  // Every compositing option: method, background, remainder, radix and wire format.
+  // Every compositing option: the fields of Options.
   void set_options(const Options& options);
+  // Every setting at once but the transfer function (see set_transfer), which is kept: those of
+  // settings_table() and the size. `split` cannot change (it cut the bricks already).
+  void set_settings(const RenderSettings& settings);
+  // One setting of settings_table() by name, its value as text (as set_setting takes it).
+  void set(std::string_view name, std::string_view text);
   // Ray-casting threads of this rank, 1..1024, or 0 for the rank's share of its node; the ranks
   // may pass different counts. The transfer tables are kept.
   void set_threads(int threads);

@@ -60,6 +60,12 @@ int sl_options_set_wire(sl_options* options, const char* wire);
 /* "nearest" or "down": how "over" rounds rgba8 pixels (sortlast::api::Options::rounding). */
 int sl_options_set_rounding(sl_options* options, const char* rounding);
 
+/* Any option by the name of its row in sortlast::api::options_table() ("method", "parts",
+ * "remainder", "radix", "wire", "rounding", "background"; docs/options.md lists them), its value
+ * as text: a word, a number, true or false, or a comma-separated list ("4,2"). The value is
+ * checked at once: a bad one returns non-zero and makes the compositor fail with its message. */
+int sl_options_set(sl_options* options, const char* name, const char* value);
+
 /* sl_compositor_create with all of `options` (NULL: the defaults); the same contract. */
 sl_compositor* sl_compositor_create_with(MPI_Comm comm, int width, int height, sl_format format,
                                          const sl_options* options);
@@ -122,7 +128,7 @@ typedef struct {
 
 /* Makes a renderer of width x height images of the bricks over a duplicate of `comm`, with the
  * transfer function `transfer` (a preset: "ct-skin", "ct-bone", "mri", "cube", or JSON text; NULL
- * means "ct-skin"), the compositing `method` (NULL: "bsbrc") and `threads` ray-casting threads per
+ * means "ct-skin"), the compositing `method` (NULL: the default, "radixk-auto") and `threads` ray-casting threads per
  * rank (0: the rank's share of its node). Collective, after MPI_Init. Returns NULL on every rank
  * on error (bricks that overlap, leave a hole or lie outside the volume, a NULL brick or voxels),
  * having printed the same message on stderr on every rank. */
@@ -154,6 +160,14 @@ int sl_renderer_set_method(sl_renderer* r, const char* method);
 int sl_renderer_set_options(sl_renderer* r, const sl_options* options);
 /* Ray-casting threads of this rank (1..1024; 0: its share of the node); ranks may differ. */
 int sl_renderer_set_threads(sl_renderer* r, int threads);
+/* Any setting by the name of its row in sortlast::api::settings_table() (the compositing options
+ * above, then "format", "skip_empty_ranks", "step", "termination", "renderer", "compact_memory",
+ * "threads", "shading"; docs/options.md), its value as text, as sl_options_set takes it. */
+int sl_renderer_set(sl_renderer* r, const char* name, const char* value);
+/* The value of setting `name` as text into `out` (room for `size` bytes, zero-terminated);
+ * returns the text's length, or -1 (with the message in sl_renderer_error) for an unknown name,
+ * a NULL argument or too little room. Not collective. */
+int sl_renderer_get(sl_renderer* r, const char* name, char* out, size_t size);
 /* A new transfer function: a preset or JSON text, as for sl_renderer_create (NULL: "ct-skin"). */
 int sl_renderer_set_transfer(sl_renderer* r, const char* transfer);
 /* The image size in use; returns 0, or non-zero for a NULL argument. Not collective. */

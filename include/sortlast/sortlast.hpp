@@ -74,7 +74,7 @@ struct Target {
 struct Options {
   // A method name of `sortlast composite --method`: bs, bsbr, bslc, bsbrc, radixk, direct,
   // <bs|bsi|bsir|radixk|direct>-<full|br|rle|brc|auto>, or serial (the gather-everything reference).
-  std::string method = "bsbrc";
+  std::string method = "radixk-auto";
   // Empty: none (the result stays transparent where nothing was drawn). Otherwise one
   // premultiplied value per channel (0..1, also for rgba8), composited behind the result.
   std::vector<double> background = {};
@@ -93,8 +93,35 @@ struct Options {
   // transmittance to the nearest value) or "down" (to the value below, as compositors that
   // truncate do, so that their 8-bit images can be matched). Other formats take "nearest" only.
   std::string rounding = "nearest";
+  // radixk-* and direct-*: which part of a round each rank keeps: "fixed", "content" (the part its
+  // pixels cover most, from the ranks' shared bounding rectangles) or "auto" (content unless the
+  // encoding is full). Other schedules take auto or fixed.
+  std::string parts = "auto";
   // The operator is not an option: "over" for the colour formats, depth for rgbaz32.
 };
+
+// The compositing options' vocabulary, one row per field of Options: the command's flags, the C
+// setters (sl_options_set), Python's keyword arguments and the viewer's settings are read from
+// these rows (and the Renderer's settings add theirs, see render.hpp's settings_table).
+enum class SettingType { word, integer, number, flag, integers, numbers };
+struct SettingInfo {
+  std::string_view name;   // the field, the C name, the Python keyword, the viewer's field; the
+                           // command's flag is --name with '-' for '_'
+  SettingType type;
+  std::string_view help;   // one line, as the command's --help shows it
+  bool compositing;        // a field of Options (else of RenderSettings only)
+  bool per_frame;          // may change between frames (else only when a Renderer is made)
+};
+std::span<const SettingInfo> options_table();
+// The words a word option takes (empty for any other), for menus and checks.
+std::vector<std::string> option_choices(std::string_view name);
+// The value of option `name` in `o` as text: words as they are, numbers in the shortest form that
+// reads back equal, flags as true or false, lists comma-separated ("" for none).
+std::string option_text(const Options& o, std::string_view name);
+// Sets option `name` of `o` from `text` (the form option_text writes; flags also take 1, 0, yes,
+// no, on and off), after checking the value alone (its type, range or word). Throws Error naming
+// the option as `spelled` (default: its name), as in "--wire must be native, half or rgba8".
+void set_option(Options& o, std::string_view name, std::string_view text, std::string_view spelled = {});
 
 // The result of one frame: views into the compositor's own buffer (on a single rank without a
 // background, into the caller's pixels themselves), valid until the compositor's next call.

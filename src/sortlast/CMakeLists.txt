@@ -54,6 +54,7 @@ target_sources(sortlast_compositing PRIVATE
 target_sources(sortlast_compositing PRIVATE
   api/compositor_api.cpp
   api/c_api.cpp
+  api/option_table.cpp
 )
 
 if(SORTLAST_BUILD_RENDER)

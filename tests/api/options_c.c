@@ -195,6 +195,20 @@ static void bad_values_refused(void) {
   sl_options_destroy(o);
 
   o = sl_options_create();
+  if (sl_options_set(o, "wire", "float8") == 0) fail("sl_options_set checks the value at once");
+  refused("a wire format sl_options_set refused", o);
+  sl_options_destroy(o);
+
+  o = sl_options_create();
+  if (sl_options_set(o, "method", "bs") != 0 || sl_options_set(o, "remainder", "fold") != 0 ||
+      sl_options_set(o, "radix", "") != 0 || sl_options_set(o, "background", "0,0,0,1") != 0)
+    fail("sl_options_set takes every row's text");
+  sl_compositor* named = sl_compositor_create_with(MPI_COMM_WORLD, WIDTH, HEIGHT, SL_RGBA32, o);
+  if (named == NULL) fail("options set by name make a compositor");
+  sl_compositor_destroy(named);
+  sl_options_destroy(o);
+
+  o = sl_options_create();
   if (sl_options_set_wire(o, NULL) == 0 || sl_options_set_radix(o, too_many, -1) == 0) fail("NULL or negative refused");
   refused("a NULL wire format", o);
   sl_options_destroy(o);

@@ -175,8 +175,26 @@ int main(int argc, char** argv) {
   check(strstr(sl_renderer_error(r), "unknown method 'no-such-method'") != NULL, "the message names the method", rank);
   check(sl_renderer_set_method(r, rank == size - 1 ? NULL : "bs") != 0, "a NULL method on one rank is refused", rank);
   check(strstr(sl_renderer_error(r), "NULL method") != NULL, "the message names the NULL method", rank);
-  check(sl_renderer_set_threads(r, -3) != 0 && strstr(sl_renderer_error(r), "threads -3") != NULL,
+  check(sl_renderer_set_threads(r, -3) != 0 && strstr(sl_renderer_error(r), "threads must be in 0..1024") != NULL,
         "negative threads are refused", rank);
+  /* Any setting of the table by name: 8-bit compositing and a finer step, read back as set. */
+  char text[32];
+  check(sl_renderer_set(r, "format", "rgba8") == 0 && sl_renderer_set(r, "step", "0.25") == 0, sl_renderer_error(r),
+        rank);
+  check(sl_renderer_get(r, "step", text, sizeof text) == 4 && strcmp(text, "0.25") == 0, "step reads back as set", rank);
+  check(sl_render(r, 35, 20, 1, 0, 0, again) == 0, sl_renderer_error(r), rank);
+  if (rank == 0) {
+    double worst = 0;
+    for (int i = 0; i < W * H * 4; ++i) worst = fmax(worst, fabs(again[i] * 255.0 - round(again[i] * 255.0)));
+    check(worst <= 1e-3, "an rgba8 frame holds 8-bit values", rank);
+  }
+  check(sl_renderer_set(r, "step", rank == 0 ? "0" : "0.5") != 0 && strstr(sl_renderer_error(r), "step must be in") != NULL,
+        "a bad step on rank 0 is refused on every rank", rank);
+  check(sl_renderer_set(r, "colour", "red") != 0 && strstr(sl_renderer_error(r), "unknown setting 'colour'") != NULL,
+        "an unknown setting is refused", rank);
+  check(sl_renderer_get(r, "step", text, 2) == -1, "too little room is refused", rank);
+  check(sl_renderer_set(r, "format", "rgba32") == 0 && sl_renderer_set(r, "step", "0.5") == 0, sl_renderer_error(r),
+        rank);
   /* Every option through sl_options: an opaque black background. */
   sl_options* o = sl_options_create();
   const double black[4] = {0, 0, 0, 1};

@@ -601,7 +601,7 @@ TEST(RendererSettings, SetOptionsTakesEveryCompositingOption) {
   EXPECT_TRUE(contains(error_of([&] { g.renderer.set_options(o); }), "background value 2"));
   o = sl::Options{};
   o.wire = "morse";
-  EXPECT_TRUE(contains(error_of([&] { g.renderer.set_options(o); }), "unknown wire format 'morse'"));
+  EXPECT_TRUE(contains(error_of([&] { g.renderer.set_options(o); }), "wire must be native, half or rgba8, not 'morse'"));
   o = sl::Options{};
   o.remainder = "drop";
   EXPECT_TRUE(contains(error_of([&] { g.renderer.set_options(o); }), "drop"));

@@ -123,6 +123,19 @@ int sl_options_set_radix(sl_options* o, const int* radix, int rounds) {
   return set_list(o, &sortlast::api::Options::radix, radix, rounds, "sl_options_set_radix");
 }
 
+int sl_options_set(sl_options* o, const char* name, const char* value) {
+  if (o == nullptr) return 1;
+  if (name == nullptr || value == nullptr) return refuse_option(o, "sl_options_set was given a NULL string");
+  try {
+    sortlast::api::set_option(o->options, name, value);
+  } catch (const std::bad_alloc&) {
+    return refuse_option(o, "sl_options_set ran out of memory");
+  } catch (const std::exception& e) {
+    return refuse_option(o, e.what());
+  }
+  return 0;
+}
+
 sl_compositor* sl_compositor_create_with(MPI_Comm comm, int width, int height, sl_format format,
                                          const sl_options* options) {
   try {

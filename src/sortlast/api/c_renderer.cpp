@@ -20,17 +20,14 @@ namespace {
 
 namespace sl = sortlast::api;
 
-sl::VoxelType from_c(sl_voxel_type type) {
-  switch (type) {
-    case SL_UINT8: return sl::VoxelType::uint8;
-    case SL_INT8: return sl::VoxelType::int8;
-    case SL_UINT16: return sl::VoxelType::uint16;
-    case SL_INT16: return sl::VoxelType::int16;
-    case SL_FLOAT32: return sl::VoxelType::float32;
-  }
-  // Left to the Renderer, which refuses it on every rank alike.
-  return static_cast<sl::VoxelType>(type);
-}
+// sl_voxel_type is the public list of voxel types (render.hpp's voxel_types), value for value.
+static_assert(SL_UINT8 == static_cast<int>(sl::VoxelType::uint8) && SL_INT8 == static_cast<int>(sl::VoxelType::int8) &&
+              SL_UINT16 == static_cast<int>(sl::VoxelType::uint16) &&
+              SL_INT16 == static_cast<int>(sl::VoxelType::int16) &&
+              SL_FLOAT32 == static_cast<int>(sl::VoxelType::float32));
+
+// Any other value is left to the Renderer, which refuses it on every rank alike.
+sl::VoxelType from_c(sl_voxel_type type) { return static_cast<sl::VoxelType>(type); }
 
 // Runs `call`, turning an exception into r->error; returns 0 on success.
 template <class F>
@@ -126,6 +123,26 @@ int sl_renderer_set_options(sl_renderer* r, const sl_options* options) {
 
 int sl_renderer_set_threads(sl_renderer* r, int threads) {
   return guarded(r, [&] { r->renderer.set_threads(threads); });
+}
+
+int sl_renderer_set(sl_renderer* r, const char* name, const char* value) {
+  return guarded(r, [&] {
+    if (name == nullptr || value == nullptr) r->renderer.refuse_settings("sl_renderer_set was given a NULL string");
+    r->renderer.set(name, value);
+  });
+}
+
+int sl_renderer_get(sl_renderer* r, const char* name, char* out, size_t size) {
+  int length = -1;
+  const int failed = guarded(r, [&] {
+    if (name == nullptr || out == nullptr) throw sl::Error("sl_renderer_get was given a NULL pointer");
+    const std::string text = sl::setting_text(r->renderer.settings(), name);
+    if (text.size() + 1 > size)
+      throw sl::Error("sl_renderer_get: " + std::string(name) + " needs " + std::to_string(text.size() + 1) + " bytes");
+    std::memcpy(out, text.c_str(), text.size() + 1);
+    length = static_cast<int>(text.size());
+  });
+  return failed ? -1 : length;
 }
 
 int sl_renderer_set_transfer(sl_renderer* r, const char* transfer) {

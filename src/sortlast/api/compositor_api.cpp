@@ -124,22 +124,19 @@ std::string canonical(const std::string& name, Parse parse, Print print) {
   }
 }
 
-template <class T>
-std::string_view bytes_of(const std::vector<T>& values) {
-  return {reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T)};
-}
-
-// The hash of a compositor's options: method, remainder and wire format in canonical form, the
-// background and the radix. Text fields end in a zero byte, so that no two lists hash alike by
-// moving bytes between fields.
+// The hash of a compositor's options: every row of options_table() as text (the method, the
+// remainder and the wire format in canonical form, so that aliases agree). Each value ends in a
+// zero byte, so that no two options hash alike by moving bytes between fields.
 std::int64_t options_hash(const Options& options) {
-  const std::string text =
-      canonical(options.method, parse_method, method_name) + '\0' +
-      canonical(options.remainder, parse_remainder, remainder_name) + '\0' +
-      canonical(options.wire, parse_wire_format, wire_format_name) + '\0' + options.rounding + '\0' +
-      std::to_string(options.radix.size()) +
-      '\0' + std::to_string(options.background.size()) + '\0';
-  return agreement_hash(bytes_of(options.background), agreement_hash(bytes_of(options.radix), agreement_hash(text)));
+  std::string text;
+  for (const SettingInfo& info : options_table()) {
+    std::string value = option_text(options, info.name);
+    if (info.name == "method") value = canonical(value, parse_method, method_name);
+    if (info.name == "remainder") value = canonical(value, parse_remainder, remainder_name);
+    if (info.name == "wire") value = canonical(value, parse_wire_format, wire_format_name);
+    text += value + '\0';
+  }
+  return agreement_hash(text);
 }
 
 // Throws the agreed Error on every rank when `fields` or the ranks' errors do not agree.

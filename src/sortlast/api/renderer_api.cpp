@@ -1,14 +1,16 @@
 // The public C++ rendering API (include/sortlast/render.hpp): a shell over the frame loop of
 // pipeline/. It maps the public names onto the internal ones and turns every internal exception
 // into api::Error; every check that can fail on some ranks only is agreed before it throws.
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <optional>
+#include <variant>
 
 #include <nlohmann/json.hpp>
 
+#include "sortlast/api/frame_settings.hpp"
 #include "sortlast/api/translating.hpp"
+#include "sortlast/base/clock.hpp"
 #include "sortlast/comm/agreement.hpp"
 #include "sortlast/comm/mpi_comm.hpp"
 #include "sortlast/composite/method.hpp"
@@ -24,22 +26,9 @@
 namespace sortlast::api {
 namespace {
 
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
-
-sortlast::VoxelType internal_type(VoxelType type) {
-  switch (type) {
-    case VoxelType::uint8: return sortlast::VoxelType::uint8;
-    case VoxelType::int8: return sortlast::VoxelType::int8;
-    case VoxelType::uint16: return sortlast::VoxelType::uint16;
-    case VoxelType::int16: return sortlast::VoxelType::int16;
-    case VoxelType::float32: return sortlast::VoxelType::float32;
-  }
-  throw Error("unknown voxel type " + std::to_string(static_cast<int>(type)) +
-              " (expected uint8, int8, uint16, int16 or float32)");
-}
+// The volume layer's voxel type of the same name.
+sortlast::VoxelType internal_type(VoxelType type) { return parse_voxel_type(voxel_type_name(type)); }
 
 // Runs `step` on every rank and throws the first failing rank's message on all of them.
 template <class F>
@@ -75,25 +64,18 @@ TransferFunction transfer_of(std::span<const TransferPoint> points, bool shading
   return parse_transfer_function(json.dump(), "the transfer function's control points");
 }
 
-// The compositing API's options that `s` holds.
-Options options_of(const RenderSettings& s) {
-  Options o;
-  o.method = s.method;
-  o.background = s.background;
-  o.remainder = s.remainder;
-  o.radix = s.radix;
-  o.wire = s.wire;
-  return o;
-}
-
-// The internal compositing options of `s` (see compositing_options).
-CompositeOptions compositing_of(const RenderSettings& s) { return compositing_options(options_of(s)); }
-
 // Whether `a` and `b` composite alike (size and compositing options; the background is the
 // Renderer's own, behind the result).
 bool same_compositing(const RenderSettings& a, const RenderSettings& b) {
-  return a.width == b.width && a.height == b.height && a.method == b.method && a.remainder == b.remainder &&
-         a.wire == b.wire && a.radix == b.radix;
+  return a.width == b.width && a.height == b.height && a.method == b.method && a.parts == b.parts &&
+         a.remainder == b.remainder && a.wire == b.wire && a.radix == b.radix;
+}
+
+// Whether frames of `a` and `b` need the same frame loop: its pixel type and rendering options
+// (the size, compositing options and threads a loop changes in place).
+bool same_loop(const RenderSettings& a, const RenderSettings& b) {
+  return a.format == b.format && a.rounding == b.rounding && a.step == b.step && a.termination == b.termination &&
+         a.renderer == b.renderer && a.compact_memory == b.compact_memory && a.skip_empty_ranks == b.skip_empty_ranks;
 }
 
 template <class T>
@@ -101,12 +83,13 @@ std::string_view bytes_of(const std::vector<T>& values) {
   return {reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T)};
 }
 
-// The hash of the compositing options of `s`, which every rank must share. Text fields end in a
-// zero byte, so that no two settings hash alike by moving bytes between fields.
+// The hash of the settings of `s` that every rank must share (all but the threads). Each field's
+// text ends in a zero byte, so that no two settings hash alike by moving bytes between fields.
 std::int64_t compositing_hash(const RenderSettings& s) {
-  const std::string text = s.method + '\0' + s.remainder + '\0' + s.wire + '\0' + std::to_string(s.radix.size()) +
-                           '\0' + std::to_string(s.background.size()) + '\0';
-  return agreement_hash(bytes_of(s.background), agreement_hash(bytes_of(s.radix), agreement_hash(text)));
+  std::string text;
+  for (const SettingInfo& info : settings_table())
+    if (info.name != "threads") text += setting_text(s, info.name) + '\0';
+  return agreement_hash(text);
 }
 
 // Throws one agreed Error on every rank when the ranks' sizes or compositing options in `s`
@@ -116,13 +99,108 @@ void agree_on(Communicator& comm, const RenderSettings* s, std::string_view erro
   using Value = std::optional<std::int64_t>;
   const AgreedField fields[] = {{"the image width", s ? Value(s->width) : std::nullopt},
                                 {"the image height", s ? Value(s->height) : std::nullopt},
-                                {"the compositing options", s ? Value(compositing_hash(*s)) : std::nullopt, nullptr, true}};
+                                {"the settings", s ? Value(compositing_hash(*s)) : std::nullopt, nullptr, true}};
   if (const std::string message = disagreement(comm, fields, error); !message.empty()) throw Error(message);
 }
 
 }  // namespace
 
+std::span<const VoxelType> voxel_types() {
+  static constexpr VoxelType kTypes[] = {VoxelType::uint8, VoxelType::int8, VoxelType::uint16, VoxelType::int16,
+                                         VoxelType::float32};
+  return kTypes;
+}
+
+std::string_view voxel_type_name(VoxelType type) {
+  static constexpr std::string_view kNames[] = {"uint8", "int8", "uint16", "int16", "float32"};
+  const auto at = static_cast<std::size_t>(type);
+  if (at < std::size(kNames)) return kNames[at];
+  std::string list;
+  for (const std::string_view name : kNames) list += (list.empty() ? "" : ", ") + std::string(name);
+  throw Error("unknown voxel type " + std::to_string(static_cast<int>(type)) + " (expected " + list + ")");
+}
+
+// The frame loops of the pixel types a Renderer composites in (settings' format and rounding).
+using AnyLoop = std::variant<std::monostate, FrameLoop<RGBA32>, FrameLoop<RGBA8>, FrameLoop<RGBA8Floor>,
+                             FrameLoop<GA32>, FrameLoop<GA64>>;
+
+// Calls f with a pixel of the type that `s` composites in.
+template <class F>
+void visit_pixel_type(const RenderSettings& s, F&& f) {
+  const sortlast::PixelFormat format = parse_format(s.format);
+  if (format == sortlast::PixelFormat::rgba8 && s.rounding == "down") return f(RGBA8Floor{});
+  if (s.rounding != "nearest" && format != sortlast::PixelFormat::rgba8)
+    throw Error("rounding " + s.rounding + " is for format rgba8, not " + s.format);
+  visit_format(format, [&](auto pixel) {
+    using P = decltype(pixel);
+    if constexpr (std::is_same_v<P, RGBAZ32>) throw Error("format rgbaz32 is for depth compositing, not rendering");
+    else f(pixel);
+  });
+}
+
 class Renderer::Impl {
+  // (First, the helpers whose return types the calls below deduce.)
+  // Calls f with the frame loop in use.
+  template <class F>
+  decltype(auto) with_loop(F&& f) {
+    return std::visit(
+        [&](auto& loop) -> decltype(f(std::get<FrameLoop<RGBA32>>(loop_))) {
+          if constexpr (std::is_same_v<std::decay_t<decltype(loop)>, std::monostate>)
+            throw Error("the renderer was not made");
+          else return f(loop);
+        },
+        loop_);
+  }
+
+  // A new frame loop of settings_' pixel type over the bricks (collective; checked already).
+  void make_loop() {
+    loop_.emplace<std::monostate>();  // the old loop goes first, with its compositor
+    visit_pixel_type(settings_, [&](auto pixel) {
+      loop_.emplace<FrameLoop<decltype(pixel)>>(*comm_, *bricks_, current_tf_, checked_);
+    });
+  }
+
+  // One frame through `loop`: render, composite, the result as RGBA32 with the background.
+  template <class P>
+  RenderedFrame render_with(FrameLoop<P>& loop, const View& view, Target target) {
+    comm_->barrier();
+    const double start = seconds_now();
+    Subimage* s = nullptr;
+    agreed(*comm_, [&] { s = &loop.render({view.azimuth, view.elevation, view.zoom, view.perspective}); });
+    stats_.rank_t_render = s->stats.seconds;
+    stats_.rank_rendered = bricks_->owns_samples();
+    const std::int64_t samples = s->stats.samples;
+    const CompositeFrame<P>& frame = loop.composite({target.root, target.keep_distributed});
+    stats_.ranks_compositing = loop.ranks_compositing();
+    RenderedFrame out;
+    out.width = frame.width;
+    out.height = frame.height;
+    std::span<const P> pixels;
+    sortlast::Region region;
+    if (target.keep_distributed) {
+      pixels = frame.pixels;
+      region = frame.piece;
+    } else if (!frame.image.empty()) {
+      pixels = frame.image;
+      region = whole_image(frame.width, frame.height);
+    }
+    std::span<const RGBA32> rgba = as_rgba32(pixels, region, frame.width);
+    if (!rgba.empty() && !settings_.background.empty()) rgba = behind(rgba, region, frame.width);
+    out.pixels = {reinterpret_cast<const float*>(rgba.data()), rgba.size() * 4};
+    if (!rgba.empty()) out.region = {region.rect.x0, region.rect.y0, region.rect.x1, region.rect.y1, region.phase,
+                                     region.stride, region.rows};
+    const double t_frame = comm_->max(seconds_now() - start);
+    const double t_render = comm_->max(stats_.rank_t_render);
+    const double t_composite = comm_->max(frame.t_frame);
+    const std::int64_t samples_all = comm_->sum(samples);
+    const bool root = comm_->rank() == target.root;
+    stats_.t_frame = root ? t_frame : 0;
+    stats_.t_render = root ? t_render : 0;
+    stats_.samples = root ? samples_all : 0;
+    stats_.t_composite = root ? t_composite : 0;
+    return out;
+  }
+
  public:
   Impl(MPI_Comm base, RenderSettings settings) : comm_(make_communicator(base)), settings_(std::move(settings)) {}
 
@@ -133,13 +211,9 @@ class Renderer::Impl {
     if (settings_.transfer_points.empty()) tf = transfer_of(*comm_, settings_.transfer);
     else agreed(*comm_, [&] { tf = transfer_of(settings_.transfer_points, settings_.shading); });
     current_tf_ = tf;
-    const std::string error = attempt([&] {
-      checked_ = frame_settings(settings_);
-      // Checks what the renderer checks, before the collective compositor is made.
-      (void)BrickRenderer(Brick{}, bricks_->info(), tf, checked_.rendering);
-    });
+    const std::string error = attempt([&] { checked_ = checked_settings(settings_); });
     agree_on(*comm_, &settings_, error);
-    loop_.emplace(*comm_, *bricks_, tf, checked_);
+    make_loop();
   }
 
   RenderedFrame render(const View& view, Target target) {
@@ -150,41 +224,7 @@ class Renderer::Impl {
       if (!std::isfinite(view.azimuth) || !std::isfinite(view.elevation))
         throw Error("azimuth and elevation must be finite numbers of degrees");
     });
-    comm_->barrier();
-    const double start = now();
-    Subimage* s = nullptr;
-    agreed(*comm_, [&] { s = &loop_->render({view.azimuth, view.elevation, view.zoom, view.perspective}); });
-    stats_.rank_t_render = s->stats.seconds;
-    stats_.rank_rendered = bricks_->owns_samples();
-    const std::int64_t samples = s->stats.samples;
-    const CompositeFrame<RGBA32>& frame =
-        loop_->composite({target.root, target.keep_distributed});
-    stats_.ranks_compositing = loop_->ranks_compositing();
-    const double t_frame = comm_->max(now() - start);
-    const double t_render = comm_->max(stats_.rank_t_render);
-    const std::int64_t samples_all = comm_->sum(samples);
-    const bool root = comm_->rank() == target.root;
-    stats_.t_frame = root ? t_frame : 0;
-    stats_.t_render = root ? t_render : 0;
-    stats_.samples = root ? samples_all : 0;
-    stats_.t_composite = root ? frame.t_frame : 0;
-    RenderedFrame out;
-    out.width = frame.width;
-    out.height = frame.height;
-    std::span<const RGBA32> pixels;
-    sortlast::Region region;
-    if (target.keep_distributed) {
-      pixels = frame.pixels;
-      region = frame.piece;
-    } else if (!frame.image.empty()) {
-      pixels = frame.image;
-      region = whole_image(frame.width, frame.height);
-    }
-    if (!pixels.empty() && !settings_.background.empty()) pixels = behind(pixels, region, frame.width);
-    out.pixels = {reinterpret_cast<const float*>(pixels.data()), pixels.size() * 4};
-    if (!pixels.empty()) out.region = {region.rect.x0, region.rect.y0, region.rect.x1, region.rect.y1, region.phase,
-                                       region.stride, region.rows};
-    return out;
+    return with_loop([&](auto& loop) { return render_with(loop, view, target); });
   }
 
   void update(const void* voxels) {
@@ -195,51 +235,59 @@ class Renderer::Impl {
         throw Error("rank " + std::to_string(comm_->rank()) + " gives its brick's voxels as a null pointer");
     });
     bricks_->reload(*comm_, voxels_);
-    loop_->prepare(current_tf_);
+    with_loop([&](auto& loop) { loop.prepare(current_tf_); });
   }
 
   void set_transfer(TransferFunction tf, const std::string& spec, std::span<const TransferPoint> points,
                     bool shading) {
     current_tf_ = tf;
-    loop_->prepare(current_tf_);
+    with_loop([&](auto& loop) { loop.prepare(current_tf_); });
     settings_.transfer = spec;
     settings_.transfer_points.assign(points.begin(), points.end());
     settings_.shading = shading;
   }
 
-  // Makes the frames to come with `next` (its size, compositing options, background and threads;
-  // the transfer function and step are kept), after every rank checked it and the ranks agreed
-  // on the size and options. On an error every rank throws it and keeps the settings it had. The
-  // compositor is made anew only when the size or the compositing options change.
+  // Makes the frames to come with `next` (all but its transfer function, which is kept), after
+  // every rank checked it and the ranks agreed on it. On an error every rank throws it and keeps
+  // the settings it had. The size, the compositing options and the threads change the frame
+  // loop in place (its compositor made anew only for a new size or options); the pixel format
+  // and the rendering options make a new loop.
   void reconfigure(RenderSettings next) {
     next.transfer = settings_.transfer;
     next.transfer_points = settings_.transfer_points;
     next.shading = settings_.shading;
-    next.step = settings_.step;
-    next.skip_empty_ranks = settings_.skip_empty_ranks;
     FrameSettings fs;
+    const bool renew = !same_loop(next, settings_);
     bool reshaped = false, threaded = false;
     const std::string error = attempt([&] {
-      fs = frame_settings(next);
-      if (!same_compositing(next, settings_)) {
-        loop_->reshape(fs.width, fs.height, fs.compositing);
-        reshaped = true;
-      }
-      if (fs.rendering.threads != checked_.rendering.threads) {
-        loop_->set_threads(fs.rendering.threads);
-        threaded = true;
-      }
+      if (next.split != settings_.split)
+        throw Error("split is chosen when the renderer is made (it cuts the bricks), not between frames");
+      fs = checked_settings(next);
+      if (renew) return;
+      with_loop([&](auto& loop) {
+        if (!same_compositing(next, settings_)) {
+          loop.reshape(fs.width, fs.height, fs.compositing);
+          reshaped = true;
+        }
+        if (fs.rendering.threads != checked_.rendering.threads) {
+          loop.set_threads(fs.rendering.threads);
+          threaded = true;
+        }
+      });
     });
     try {
       agree_on(*comm_, &next, error);
     } catch (const Error&) {
       // Back to the settings before, on the ranks that had taken the new ones.
-      if (reshaped) loop_->reshape(checked_.width, checked_.height, checked_.compositing);
-      if (threaded) loop_->set_threads(checked_.rendering.threads);
+      with_loop([&](auto& loop) {
+        if (reshaped) loop.reshape(checked_.width, checked_.height, checked_.compositing);
+        if (threaded) loop.set_threads(checked_.rendering.threads);
+      });
       throw;
     }
     settings_ = std::move(next);
     checked_ = fs;
+    if (renew) make_loop();
   }
 
   // This rank's part in a reconfigure() of the others that it refuses, for `reason`.
@@ -266,32 +314,45 @@ class Renderer::Impl {
   void keep_voxels(const void* voxels) { voxels_ = voxels; }
 
  private:
-  // The frame loop's settings for `s`, checked on this rank: the size, the compositing options on
-  // this communicator, the background and the thread count. Throws Error naming what is wrong.
-  FrameSettings frame_settings(const RenderSettings& s) const {
+  // The frame loop's settings for `s`, checked on this rank: every setting's value, the size,
+  // the compositing options on this communicator, the background, the pixel type and what the
+  // ray caster checks. Throws Error naming what is wrong.
+  FrameSettings checked_settings(const RenderSettings& s) const {
+    for (const SettingInfo& info : settings_table()) {
+      RenderSettings copy = s;
+      set_setting(copy, info.name, setting_text(s, info.name));  // each value's own check
+    }
     if (s.width < 1 || s.width > kMostPixels || s.height < 1 || s.height > kMostPixels)
       throw Error("image size " + std::to_string(s.width) + "x" + std::to_string(s.height) + " is not in 1.." +
                   std::to_string(kMostPixels) + " each way");
-    if (s.threads < 0 || s.threads > kMaxRenderThreads)
-      throw Error("threads " + std::to_string(s.threads) + " is not in 0.." + std::to_string(kMaxRenderThreads) +
-                  " (0: the rank's share of its node)");
-    if (!s.background.empty()) {
-      if (s.background.size() != 4)
-        throw Error("background has " + std::to_string(s.background.size()) +
-                    " values but the rendered pixels have 4 channels (premultiplied r, g, b, opacity)");
-      for (const double v : s.background)
-        if (!(v >= 0 && v <= 1)) throw Error("background value " + std::to_string(v) + " is not in 0..1");
-    }
-    FrameSettings fs;
-    fs.width = s.width;
-    fs.height = s.height;
-    fs.compositing = compositing_of(s);
-    fs.rendering.step = s.step;
-    fs.skip_empty_ranks = s.skip_empty_ranks;
-    fs.rendering.threads = s.threads > 0 ? s.threads : default_render_threads(ranks_on_this_node());
+    if (!s.background.empty() && s.background.size() != 4)
+      throw Error("background has " + std::to_string(s.background.size()) +
+                  " values but the rendered pixels have 4 channels (premultiplied r, g, b, opacity)");
+    visit_pixel_type(s, [](auto) {});
+    FrameSettings fs = frame_settings_of(s);
     if (!fs.compositing.method.serial)
-      (void)plan_for(fs.compositing, comm_->size(), comm_->rank(), fs.width, fs.height, sortlast::PixelFormat::rgba32);
+      (void)plan_for(fs.compositing, comm_->size(), comm_->rank(), fs.width, fs.height, parse_format(s.format));
+    (void)BrickRenderer(Brick{}, bricks_->info(), current_tf_, fs.rendering);
     return fs;
+  }
+
+  // `pixels` (width wide) as RGBA32 where `region` is: themselves, or converted into a buffer of
+  // the Renderer's (made again only when the image size changes).
+  template <class P>
+  std::span<const RGBA32> as_rgba32(std::span<const P> pixels, const sortlast::Region& region, std::int64_t width) {
+    if constexpr (std::is_same_v<P, RGBA32>) {
+      return pixels;
+    } else {
+      if (pixels.empty()) return {};
+      if (converted_.size() != pixels.size()) converted_ = PixelBuffer<RGBA32>(pixels.size());
+      for_each_span(region, region.rect, width, [&](const Span& sp) {
+        for (std::int64_t i = 0; i < sp.count; ++i) {
+          const auto at = static_cast<std::size_t>(sp.start + i * sp.step);
+          converted_[at] = rgba32_of(pixels[at]);
+        }
+      });
+      return converted_;
+    }
   }
 
   // `pixels` (width wide) with the background composited behind those of `region`, in a buffer
@@ -315,11 +376,11 @@ class Renderer::Impl {
   RenderSettings settings_;
   FrameSettings checked_;
   std::unique_ptr<SceneBricks> bricks_;
-  std::optional<FrameLoop<RGBA32>> loop_;
+  AnyLoop loop_;
   TransferFunction current_tf_;
   const void* voxels_ = nullptr;
   RenderStats stats_;
-  PixelBuffer<RGBA32> with_background_;
+  PixelBuffer<RGBA32> converted_, with_background_;
 };
 
 Renderer::Renderer(MPI_Comm comm, const BrickSource& brick, RenderSettings settings) {
@@ -407,13 +468,18 @@ void Renderer::set_method(const std::string& method) {
 }
 
 void Renderer::set_options(const Options& options) {
+  translating([&] { impl_->reconfigure(with_options(impl_->settings(), options)); });
+}
+
+void Renderer::set_settings(const RenderSettings& settings) {
+  translating([&] { impl_->reconfigure(settings); });
+}
+
+void Renderer::set(std::string_view name, std::string_view text) {
   translating([&] {
     RenderSettings next = impl_->settings();
-    next.method = options.method;
-    next.background = options.background;
-    next.remainder = options.remainder;
-    next.radix = options.radix;
-    next.wire = options.wire;
+    const std::string error = attempt([&] { set_setting(next, name, text); });
+    if (!error.empty()) impl_->refuse_settings(error);
     impl_->reconfigure(std::move(next));
   });
 }

@@ -23,13 +23,14 @@ decltype(auto) translating(F&& f) {
   }
 }
 
-// The internal compositing options of `options`: method, remainder, wire format and radix (the
+// The internal compositing options of `options`: method, parts, remainder, wire format and radix (the
 // operator is the caller's, from its pixel type). Throws Error for an unknown name (through the
 // parsers' std::invalid_argument, see translating) or a radix without a radixk method.
 inline CompositeOptions compositing_options(const Options& options) {
   CompositeOptions o{parse_method(options.method)};
   o.remainder = parse_remainder(options.remainder);
   o.wire = parse_wire_format(options.wire);
+  o.parts = parse_part_choice(options.parts);
   if (!options.radix.empty() && (o.method.serial || o.method.schedule != ScheduleKind::radix_k))
     throw Error("a radix is for the radixk methods, not for method '" + method_name(o.method) + "'");
   o.radix = options.radix;

@@ -9,7 +9,7 @@ target_link_libraries(sortlast_pipeline
 # The public rendering API (include/sortlast/render.hpp and the sl_renderer_* functions of
 # sortlast.h) over it: sortlast::renderer, installed and exported with the static libraries
 # under it (cmake/install.cmake).
-add_library(sortlast_renderer ../api/renderer_api.cpp ../api/c_renderer.cpp)
+add_library(sortlast_renderer ../api/renderer_api.cpp ../api/c_renderer.cpp ../api/settings_table.cpp)
 add_library(sortlast::renderer ALIAS sortlast_renderer)
 set_target_properties(sortlast_renderer PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME renderer)
 target_link_libraries(sortlast_renderer

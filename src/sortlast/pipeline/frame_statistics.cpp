@@ -146,6 +146,7 @@ nlohmann::json render_statistics_json(const RunRecord& run) {
                     {"stored_voxel_type", voxel_type_name(part.brick.voxels.stored_type())},
                     {"stored_bytes_per_voxel", part.brick.voxels.bytes_per_voxel()}};
   json["view"] = run.view;
+  json["settings"] = run.settings;
   json["order"] = run.last_order;
   json["frames"] = frames["frames"];
   json["frame_summary"] = frames["frame_summary"];

@@ -63,6 +63,7 @@ struct RunRecord {
   std::vector<FrameTimes> times;         // every frame, t_render the largest over ranks
   std::vector<int> last_order;           // the last frame's visibility order
   nlohmann::json view;                   // the view's settings, as given
+  nlohmann::json settings;               // every setting of the run's table, by name
   std::string renderer;                  // the ray caster chosen: "simd" or "scalar"
   double orbit = 0, t_loop = 0, t_read = 0;
   double t_composite = 0;                // one frame: its compositing wall time
