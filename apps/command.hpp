@@ -3,7 +3,14 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <deque>
+#include <initializer_list>
+#include <span>
+#include <string_view>
+#include <cmath>
 #include <cstdint>
+#include <type_traits>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -11,9 +18,13 @@
 #include <string>
 #include <vector>
 
+#include "sortlast/api/translating.hpp"
 #include "sortlast/comm/communicator.hpp"
+#include "sortlast/image/pixel.hpp"
 #include "sortlast/composite/method.hpp"
 #include "sortlast/render/threads.hpp"
+#include "sortlast/render/transfer_function.hpp"
+#include "sortlast/sortlast.hpp"
 
 namespace sortlast::app {
 
@@ -43,30 +54,101 @@ inline std::string check_output_folder(const std::string& path, const char* opti
   return {};
 }
 
-// The options that choose how compositing runs, shared by the commands that composite.
-struct CompositingChoice {
-  std::string method = "bsbrc";
-  std::string remainder = "telescope";
-  std::vector<int> radix;
-  std::string wire = "native";
-  std::string parts = "auto";
+// The rows of a settings table (sortlast.hpp's options_table, render.hpp's settings_table) as
+// flags: --name with '-' for '_' (and --wire-format beside --wire). What was given is kept as
+// text and applied after parsing, on every rank alike, by the table's own parser and checks.
+class SettingFlags {
+ public:
+  // How --help names a value of `type`.
+  static const char* type_name(api::SettingType type) {
+    switch (type) {
+      case api::SettingType::word: return "WORD";
+      case api::SettingType::integer: return "INT";
+      case api::SettingType::number: return "FLOAT";
+      case api::SettingType::flag: return "";
+      case api::SettingType::integers: return "INT,...";
+      case api::SettingType::numbers: return "FLOAT,...";
+    }
+    return "TEXT";
+  }
+  // Adds a flag for each of `rows` but those named in `except`, showing the default that
+  // `default_text(name)` gives.
+  template <class DefaultText>
+  void add(CLI::App* sub, std::span<const api::SettingInfo> rows, DefaultText default_text,
+           std::initializer_list<std::string_view> except = {}) {
+    for (const api::SettingInfo& info : rows) {
+      if (std::find(except.begin(), except.end(), info.name) != except.end()) continue;
+      Slot& slot = slots_.emplace_back();
+      slot.name = std::string(info.name);
+      slot.flag = "--" + slot.name;
+      std::replace(slot.flag.begin(), slot.flag.end(), '_', '-');
+      std::string names = slot.flag + (info.name == "wire" ? ",--wire-format" : "");
+      std::string help(info.help);
+      if (info.name == "method") help = "compositing method: " + method_choices();
+      const std::string fallback = default_text(info.name);
+      if (info.type == api::SettingType::flag) {
+        if (fallback == "true") help += " (on by default; " + slot.flag + "=false turns it off)";
+        slot.option = sub->add_flag(names, slot.text, help);
+      } else {
+        slot.option = sub->add_option(names, slot.text, help)->type_name(type_name(info.type));
+        if (!fallback.empty()) slot.option->default_str(fallback);
+      }
+    }
+  }
+  // Calls set(name, text, flag) for each flag given, in the table's order.
+  template <class Set>
+  void apply(Set&& set) const {
+    for (const Slot& slot : slots_)
+      if (slot.option->count() > 0) set(slot.name, slot.text, slot.flag);
+  }
+  // Whether the flag of setting `name` was given.
+  bool given(std::string_view name) const {
+    for (const Slot& slot : slots_)
+      if (slot.name == name) return slot.option->count() > 0;
+    return false;
+  }
+
+ private:
+  struct Slot {
+    std::string name, flag, text;
+    CLI::Option* option = nullptr;
+  };
+  std::deque<Slot> slots_;  // CLI11 keeps pointers to each text
 };
 
-inline void add_compositing_options(CLI::App* sub, CompositingChoice& choice) {
-  sub->add_option("--method", choice.method, sortlast::method_choices())->capture_default_str();
-  sub->add_option("--remainder", choice.remainder,
-                  "how bs, bsi and bsir run on a process count that is not a power of two: telescope or fold")
-      ->capture_default_str();
-  sub->add_option("--radix", choice.radix, "radixk: the k of each round, multiplying to the number of ranks (default: from P)")
-      ->delimiter(',')
-      ->allow_extra_args(false);
-  sub->add_option("--wire-format", choice.wire, "pixels on the wire: native, half or rgba8 (compositing stays in --format)")
-      ->capture_default_str();
-  sub->add_option("--parts", choice.parts,
-                  "radixk and direct: which part of a round each rank keeps: fixed, content (the part its pixels "
-                  "cover most, from the ranks' shared bounding rectangles) or auto (content unless the encoding "
-                  "is full)")
-      ->capture_default_str();
+// The compositing options of the table as flags, and their values once parsed.
+struct CompositingChoice {
+  api::Options options;
+  SettingFlags flags;
+  // The options with the given flags applied; throws api::Error naming the flag at fault.
+  api::Options parsed() const {
+    api::Options o = options;
+    flags.apply([&](const std::string& name, const std::string& text, const std::string& flag) {
+      api::set_option(o, name, text, flag);
+    });
+    return o;
+  }
+};
+
+inline void add_compositing_options(CLI::App* sub, CompositingChoice& choice,
+                                    std::initializer_list<std::string_view> except = {}) {
+  const api::Options defaults;
+  choice.flags.add(sub, api::options_table(), [defaults](std::string_view name) { return api::option_text(defaults, name); },
+                   except);
+}
+
+// Composites `background` (one premultiplied value per channel of P, or none) behind every pixel.
+template <class P>
+void put_behind(std::span<P> pixels, const std::vector<double>& background) {
+  if (background.empty()) return;
+  using T = typename P::channel_type;
+  P b{};
+  for (int c = 0; c < P::channels; ++c) {
+    const double v = background[static_cast<std::size_t>(c)];
+    if constexpr (std::is_same_v<T, std::uint8_t>) b.c[c] = static_cast<T>(std::lround(v * 255));
+    else b.c[c] = static_cast<T>(v);
+  }
+  for (P& p : pixels) p = over(p, b);
 }
 
 // The options that choose what is rendered and from where, shared by render and simulate.
@@ -78,12 +160,19 @@ struct ViewChoice {
   bool perspective = false;
 };
 
+// The help of --transfer: the presets, or a file.
+inline std::string transfer_help() {
+  std::string names;
+  for (const std::string& p : transfer_presets()) names += p + ", ";
+  return "transfer function: " + names + "or a JSON file";
+}
+
 inline void add_view_options(CLI::App* sub, ViewChoice& view) {
   sub->add_option("--volume", view.volume,
                   "ct-head, mri-head, brainsmall, cube[:N|:XxYxZ], sphere[:...], marschner-lobb[:...], or a "
                   ".nrrd/.nhdr/.nii/.nii.gz/.den file")
       ->capture_default_str();
-  sub->add_option("--transfer", view.transfer, "transfer function: ct-skin, ct-bone, mri, cube, or a JSON file")
+  sub->add_option("--transfer", view.transfer, transfer_help())
       ->capture_default_str();
   sub->add_option("--size", view.size, "image width and height in pixels")->capture_default_str();
   sub->add_option("--azimuth", view.azimuth, "degrees about the volume's z axis (0: the eye on +y looking along -y; 90: the eye on +x)")
@@ -95,6 +184,7 @@ inline void add_view_options(CLI::App* sub, ViewChoice& view) {
 
 // Each registers a subcommand on `app` and writes its runner into `runner` when selected.
 void add_composite_command(CLI::App& app, CommandRunner& runner);
+void add_options_command(CLI::App& app, CommandRunner& runner);
 void add_render_command(CLI::App& app, CommandRunner& runner);
 void add_simulate_command(CLI::App& app, CommandRunner& runner);
 #ifdef SORTLAST_WITH_VIEW

@@ -66,21 +66,21 @@ void write_piece(const std::string& folder, int rank, const CompositeFrame<P>& f
   write_file_atomically(base.string() + ".json", std::as_bytes(std::span(text)));
 }
 
-CompositeOptions options_from(const CompositeArgs& args, const Method& method) {
-  CompositeOptions options{method, {}, parse_remainder(args.remainder), args.radix, parse_wire_format(args.wire)};
+CompositeOptions options_from(const CompositeArgs& args) {
+  CompositeOptions options = api::compositing_options(args.parsed());
   options.op = parse_operator(args.op);
-  options.parts = parse_part_choice(args.parts);
   return options;
 }
 
 template <class P>
-std::string composite_and_write(Communicator& comm, const NpyArray& input, const CompositeArgs& args, const Method& method,
+std::string composite_and_write(Communicator& comm, const NpyArray& input, const CompositeArgs& args,
                                 PixelFormat format) {
   const std::string& name = args.images[static_cast<std::size_t>(comm.rank())];
   Image<P> local;
   if (any_rank_failed(comm, attempt([&] { local = image_from_npy<P>(input, name); }))) return "failed";
   const std::int64_t width = local.width(), height = local.height();
-  const CompositeOptions options = options_from(args, method);
+  const CompositeOptions options = options_from(args);
+  const Method& method = options.method;
   if (any_rank_failed(comm, attempt([&] {
         if (!method.serial) plan_for(options, comm.size(), comm.rank(), width, height, format);
       })))
@@ -102,7 +102,8 @@ std::string composite_and_write(Communicator& comm, const NpyArray& input, const
   if (any_rank_failed(comm, error)) return "failed";
   error = comm.rank() != 0 ? std::string() : attempt([&] {
     if (!target.keep_distributed) {
-      const Image<P> final_image = compositor->release_image();
+      Image<P> final_image = compositor->release_image();
+      if constexpr (!std::is_same_v<P, RGBAZ32>) put_behind(std::span<P>(final_image.data(), final_image.pixels().size()), args.parsed().background);
       write_npy(args.out, npy_from_image(final_image, input.type));
       if (!args.png.empty()) write_png(args.png, final_image);
     }
@@ -118,17 +119,15 @@ std::string composite_and_write(Communicator& comm, const NpyArray& input, const
 
 int run(Communicator& comm, const CompositeArgs& args) {
   const int ranks = comm.size();
-  Method method;
   std::string error = attempt([&] {
     if (static_cast<int>(args.images.size()) != ranks)
       throw std::invalid_argument("composite got " + std::to_string(args.images.size()) + " images for " +
                                   std::to_string(ranks) + " ranks: pass exactly one image per rank, front to back");
-    method = parse_method(args.method);
-    parse_remainder(args.remainder);
-    parse_wire_format(args.wire);
-    parse_operator(args.op);
-    parse_part_choice(args.parts);
+    const api::Options options = args.parsed();
+    (void)options_from(args);
     if (!args.format.empty()) parse_format(args.format);
+    if (!options.background.empty() && parse_operator(args.op) == Operator::depth)
+      throw std::invalid_argument("--background is for --operator over, not depth");
     if (args.out.empty() == args.keep_distributed.empty())
       throw std::invalid_argument("composite needs exactly one of --out (gather the final image on rank 0) and "
                                   "--keep-distributed DIR (one piece per rank)");
@@ -159,6 +158,10 @@ int run(Communicator& comm, const CompositeArgs& args) {
     if (op != Operator::depth && format == PixelFormat::rgbaz32)
       throw std::invalid_argument(name + ": RGBA + depth images (format rgbaz32) are composited with --operator depth, not " +
                                   std::string(operator_name(op)));
+    const std::size_t given = args.parsed().background.size();
+    if (given != 0 && given != static_cast<std::size_t>(channels))
+      throw std::invalid_argument(name + ": --background has " + std::to_string(given) + " values but the image has " +
+                                  std::to_string(channels) + " channels");
     const std::int64_t clamped = check_pixel_values(input, name, args.sanitize);
     if (clamped > 0) {
       std::fprintf(stderr, "sortlast: warning: %s: --sanitize clamped %lld values (NaN, infinite, negative or opacity above 1)\n",
@@ -170,7 +173,7 @@ int run(Communicator& comm, const CompositeArgs& args) {
   if (any_rank_failed(comm, check_same_shape(comm, input, args))) return 1;
 
   const std::string failed = visit_format(format, [&](auto pixel) {
-    return composite_and_write<decltype(pixel)>(comm, input, args, method, format);
+    return composite_and_write<decltype(pixel)>(comm, input, args, format);
   });
   return failed.empty() ? 0 : 1;
 }
@@ -180,7 +183,7 @@ int run(Communicator& comm, const CompositeArgs& args) {
 void add_composite_command(CLI::App& app, CommandRunner& runner) {
   auto args = std::make_shared<CompositeArgs>();
   CLI::App* sub = app.add_subcommand("composite", "composite one subimage per rank (.npy, front to back) into one image");
-  add_compositing_options(sub, *args);
+  add_compositing_options(sub, *args, {"rounding"});
   sub->add_option("--format", args->format,
                   "pixel format while compositing: ga64, rgba32, ga32, rgba8, rgbaz32 (default: from the input)");
   sub->add_option("--operator", args->op,

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   sortlast::app::CommandRunner runner;
   sortlast::app::add_composite_command(app, runner);
+  sortlast::app::add_options_command(app, runner);
   sortlast::app::add_render_command(app, runner);
   sortlast::app::add_simulate_command(app, runner);
 #ifdef SORTLAST_WITH_VIEW

@@ -9,7 +9,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -20,6 +19,9 @@
 #include <type_traits>
 
 #include "command.hpp"
+#include "sortlast/api/frame_settings.hpp"
+#include "sortlast/api/settings_json.hpp"
+#include "sortlast/base/clock.hpp"
 #include "sortlast/composite/compositor.hpp"
 #include "sortlast/io/atomic_file.hpp"
 #include "sortlast/io/frame_paths.hpp"
@@ -44,13 +46,8 @@
 namespace sortlast::app {
 namespace {
 
-struct RenderArgs : CompositingChoice, ViewChoice {
-  std::string format = "rgba32";
-  double step = 0.5;
-  double termination = 0.999;  // RenderOptions::termination
-  std::string renderer = "simd";
-  bool compact_memory = false;
-  std::string split = "views";  // how the k-d tree picks its axes: views or longest
+struct RenderArgs : ViewChoice {
+  SettingFlags settings;  // the rows of api::settings_table()
   std::string out = "sortlast.png";
   std::string npy, stats, data_dir;
   std::string raw_dims, raw_type, raw_endian = "little";
@@ -64,12 +61,17 @@ struct RenderArgs : CompositingChoice, ViewChoice {
   bool orbit_given = false;  // else 360 / frames
   std::string movie;
   double movie_fps = 24;
-  int threads = 0;  // when not given: default_render_threads
-  bool threads_given = false;
 };
 
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+// The settings of the run: the table's defaults, the given flags and the size. Throws api::Error
+// naming the flag at fault.
+api::RenderSettings settings_of(const RenderArgs& args) {
+  api::RenderSettings s;
+  args.settings.apply([&](const std::string& name, const std::string& text, const std::string& flag) {
+    api::set_setting(s, name, text, flag);
+  });
+  s.width = s.height = args.size;
+  return s;
 }
 
 class Progress {
@@ -142,9 +144,10 @@ class FrameProgressBar {
 
 // What is decided once for all frames, before the volume is read.
 struct FramePlan {
+  api::RenderSettings settings;
+  FrameSettings frame;  // of `settings`
   Method method;
   PixelFormat format{};
-  CompositeOptions options;
   FramePaths png, npy;  // the names of each frame's --out and --npy
   double orbit = 0;     // degrees of azimuth from one frame to the next
 };
@@ -163,153 +166,212 @@ std::string frame_range(const FramePaths& paths, std::int64_t frames) {
   return paths.path(0) + " ... " + paths.path(frames - 1);
 }
 
-// Renders, composites and writes every frame (the azimuth turning by plan.orbit), then the
-// statistics. Collective; returns the exit code, the same on every rank.
+// The frames of one run, step by step: every rank renders and composites each frame (the azimuth
+// turning by plan.orbit); rank 0 hands each to its writer thread, then the statistics are
+// gathered and written. Every step is collective and returns "" or this rank's error, which the
+// caller agrees on with any_rank_failed.
 template <class P>
-int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& plan, const SceneBricks& bricks,
-                  const TransferFunction& tf, const RenderOptions& render_options, double t_read,
-                  const Progress& progress) {
-  const bool one_frame = args.frames == 1;
-  const std::int64_t width = args.size, height = args.size;
-  const Partition& part = bricks.partition();
+class FrameRun {
+ public:
+  FrameRun(Communicator& comm, const RenderArgs& args, const FramePlan& plan, const SceneBricks& bricks,
+           const Progress& progress)
+      : comm_(comm), args_(args), plan_(plan), bricks_(bricks), progress_(progress),
+        bar_(comm.rank() == 0 && !args.quiet && args.frames > 1, args.frames) {
+    run_.method = plan.method;
+    run_.format = plan.format;
+    run_.width = run_.height = args.size;
+    run_.part = &bricks.partition();
+    run_.times.resize(static_cast<std::size_t>(args.frames));
+  }
+
   // One frame loop for all frames: its renderer's tables and empty-space blocks are built once,
-  // and frame 0's t_render includes that preparation (as render_brick's does). Rank 0's movie is
-  // started before the first frame, so that a failing ffmpeg costs no rendering.
-  std::optional<FrameLoop<P>> loop;
-  std::unique_ptr<MovieWriter> movie;
-  std::string error = attempt([&] { loop.emplace(comm, bricks, tf, FrameSettings{width, height, plan.options, render_options}); });
-  if (comm.rank() == 0 && !args.movie.empty() && error.empty())
-    error = attempt([&] { movie = std::make_unique<MovieWriter>(args.movie, width, height, args.movie_fps); });
-  if (any_rank_failed(comm, error)) return 1;
-  // Rank 0's writer thread, made after the movie it writes to (and so ended before it).
-  std::optional<FrameWriter> writer;
-  if (comm.rank() == 0) writer.emplace();
+  // and frame 0's t_render includes that preparation. Rank 0's movie is started before the first
+  // frame, so that a failing ffmpeg costs no rendering; its writer thread after the movie it
+  // writes to (and so ended before it).
+  bool start(const TransferFunction& tf) {
+    std::string error = attempt([&] { loop_.emplace(comm_, bricks_, tf, plan_.frame); });
+    if (comm_.rank() == 0 && !args_.movie.empty() && error.empty())
+      error = attempt([&] { movie_ = std::make_unique<MovieWriter>(args_.movie, args_.size, args_.size, args_.movie_fps); });
+    if (any_rank_failed(comm_, error)) return false;
+    if (comm_.rank() == 0) writer_.emplace();
+    loop_start_ = seconds_now();
+    return true;
+  }
 
-  const FrameProgressBar bar(comm.rank() == 0 && !args.quiet && !one_frame, args.frames);
-  RunRecord run;
-  run.method = plan.method;
-  run.format = plan.format;
-  run.width = width;
-  run.height = height;
-  run.part = &part;
-  run.times.resize(static_cast<std::size_t>(args.frames));
-  SubimageStats mine;  // this rank's subimage of the last frame
-  const double loop_start = now();
-  for (std::int64_t f = 0; f < args.frames; ++f) {
-    FrameTimes& t = run.times[static_cast<std::size_t>(f)];
-    // A common start, as the library Renderer's, so that t_frame means the same in both.
-    comm.barrier();
-    const double frame_start = now();
-    t.azimuth = args.azimuth + static_cast<double>(f) * plan.orbit;
-    Subimage& sub = loop->render({t.azimuth, args.elevation, args.zoom, args.perspective});
-    const std::vector<int>& order = sub.order;
+  // Frame f: render, the subimages when asked, composite, hand the image to the writer.
+  bool frame(std::int64_t f) {
+    FrameTimes& t = run_.times[static_cast<std::size_t>(f)];
+    comm_.barrier();  // a common start, as the library Renderer's, so that t_frame means the same
+    const double frame_start = seconds_now();
+    Subimage& sub = render(f, t);
+    if (!args_.save_subimages.empty() && any_rank_failed(comm_, save_subimage(sub))) return false;
+    // Before compositing, the ranks agree on whether rank 0 wrote the previous frames.
+    std::string error = writer_ ? writer_->error() : std::string();
+    if (any_rank_failed(comm_, error)) return false;
+    const CompositeFrame<P>& composited = composite(f, t);
+    t.t_frame = seconds_now() - frame_start;
+    if (comm_.rank() == 0) error = attempt([&] { hand_off(f, composited.image); });
+    if (any_rank_failed(comm_, error)) return false;
+    t.t_wall = seconds_now() - frame_start;
+    bar_.update(f + 1, seconds_now() - loop_start_);
+    return true;
+  }
+
+  // Waits for rank 0's files and movie, then gathers and writes the statistics.
+  bool finish(double t_read) {
+    std::string error;
+    if (writer_) error = writer_->finish();
+    if (movie_ && error.empty()) error = attempt([&] { movie_->commit(); });
+    run_.t_loop = seconds_now() - loop_start_;
+    if (any_rank_failed(comm_, error)) return false;
+    for (FrameTimes& t : run_.times) {
+      t.t_render = comm_.max(t.t_render);
+      t.t_frame = comm_.max(t.t_frame);
+    }
+    mine_.peak_rss_bytes = static_cast<double>(peak_resident_bytes());
+    run_.subimages = gather_subimage_stats(comm_, mine_);
+    report_memory();
+    if (comm_.rank() == 0 && !args_.stats.empty()) error = attempt([&] { write_statistics(t_read); });
+    return !any_rank_failed(comm_, error);
+  }
+
+  const RunRecord& record() const { return run_; }
+
+ private:
+  Subimage& render(std::int64_t f, FrameTimes& t) {
+    t.azimuth = args_.azimuth + static_cast<double>(f) * plan_.orbit;
+    Subimage& sub = loop_->render({t.azimuth, args_.elevation, args_.zoom, args_.perspective});
     t.t_render = sub.stats.seconds;
-    if (f + 1 == args.frames) {
-      mine = subimage_stats(sub.image, part, sub.stats);
-      run.last_order = order;
+    if (f + 1 == args_.frames) {
+      mine_ = subimage_stats(sub.image, bricks_.partition(), sub.stats);
+      run_.last_order = sub.order;
     }
-    if (one_frame) {
-      const double t_render = comm.max(sub.stats.seconds);
-      progress.line("render: %lldx%lld %s in %.3f s (slowest rank, %d thread%s each)", static_cast<long long>(width),
-                    static_cast<long long>(height), std::string(format_name(plan.format)).c_str(), t_render,
-                    render_options.threads, render_options.threads == 1 ? "" : "s");
+    if (args_.frames == 1) {
+      const int threads = plan_.frame.rendering.threads;
+      progress_.line("render: %lldx%lld %s in %.3f s (slowest rank, %d thread%s each)",
+                     static_cast<long long>(args_.size), static_cast<long long>(args_.size),
+                     std::string(format_name(plan_.format)).c_str(), comm_.max(sub.stats.seconds), threads,
+                     threads == 1 ? "" : "s");
     }
+    return sub;
+  }
 
-    // The subimages themselves, for compositing elsewhere: sub_<position>.npy, front to back.
-    if (!args.save_subimages.empty()) {
-      error = attempt([&] {
-        const std::size_t position =
-            static_cast<std::size_t>(std::find(order.begin(), order.end(), comm.rank()) - order.begin());
-        char name[32];
-        std::snprintf(name, sizeof name, "sub_%03zu.npy", position);
-        write_npy(std::filesystem::path(args.save_subimages) / name, npy_from_image(sub.image, NpyType::float32));
-      });
-      if (any_rank_failed(comm, error)) return 1;
-      progress.line("wrote %d subimages (front to back) to %s", comm.size(), args.save_subimages.c_str());
-    }
+  // The subimages themselves, for compositing elsewhere: sub_<position>.npy, front to back.
+  std::string save_subimage(const Subimage& sub) {
+    const std::string error = attempt([&] {
+      const std::vector<int>& order = sub.order;
+      const std::size_t position =
+          static_cast<std::size_t>(std::find(order.begin(), order.end(), comm_.rank()) - order.begin());
+      char name[32];
+      std::snprintf(name, sizeof name, "sub_%03zu.npy", position);
+      write_npy(std::filesystem::path(args_.save_subimages) / name, npy_from_image(sub.image, NpyType::float32));
+    });
+    if (error.empty())
+      progress_.line("wrote %d subimages (front to back) to %s", comm_.size(), args_.save_subimages.c_str());
+    return error;
+  }
 
-    // Compositing phase, with one compositor for all frames and repetitions (each call starts
-    // with a barrier). Before it the ranks agree on whether rank 0 wrote the previous frames.
-    if (writer && error.empty()) error = writer->error();
-    if (any_rank_failed(comm, error)) return 1;
+  // One compositor for all frames and repetitions (each call starts with a barrier); the last
+  // repetition hands the subimage over instead of copying it.
+  const CompositeFrame<P>& composite(std::int64_t f, FrameTimes& t) {
     const CompositeFrame<P>* composited = nullptr;
-    for (int i = 0; i < args.repeat; ++i) {
-      const double start = now();
-      // The last repetition hands the subimage over instead of copying it.
-      composited = &loop->composite({}, i + 1 == args.repeat);
-      if (one_frame) run.t_composite = comm.max(now() - start);
-      run.runs.push_back(composited->summary);
+    for (int i = 0; i < args_.repeat; ++i) {
+      const double start = seconds_now();
+      composited = &loop_->composite({}, i + 1 == args_.repeat);
+      if (args_.frames == 1) run_.t_composite = comm_.max(seconds_now() - start);
+      run_.runs.push_back(composited->summary);
     }
     t.summary = composited->summary;
-    t.t_frame = now() - frame_start;
-    if (f + 1 == args.frames) run.last_all = composited->all;
-    if (one_frame)
-      progress.line("composite: %s over %d ranks in %.3f s", method_name(plan.method).c_str(), comm.size(),
-                    run.t_composite);
-
-    // Output of the frame: rank 0 converts it for display and hands it to its writer thread,
-    // which compresses, writes and syncs the files while the next frame is rendered.
-    if (comm.rank() == 0 && error.empty())
-      error = attempt([&] {
-        const std::span<const P> image = composited->image;
-        std::vector<std::uint8_t> rgb;
-        if (!args.out.empty() || movie) rgb = display_rgb(image);
-        std::optional<NpyArray> npy;
-        if (!args.npy.empty()) {
-          Image<P> copy(width, height);
-          std::copy(image.begin(), image.end(), copy.data());
-          npy = npy_from_image(copy, plan.format == PixelFormat::ga64 ? NpyType::float64 : NpyType::float32);
-        }
-        const std::string png_path = args.out.empty() ? "" : plan.png.path(f);
-        const std::string npy_path = args.npy.empty() ? "" : plan.npy.path(f);
-        writer->submit([rgb = std::move(rgb), npy = std::move(npy), png_path, npy_path, width, height,
-                        movie = movie.get()] {
-          if (!png_path.empty()) write_png(png_path, width, height, 3, rgb.data());
-          if (npy) write_npy(npy_path, *npy);
-          if (movie) movie->add_frame(rgb);
-        });
-      });
-    t.t_wall = now() - frame_start;
-    bar.update(f + 1, now() - loop_start);
+    if (f + 1 == args_.frames) run_.last_all = composited->all;
+    if (args_.frames == 1)
+      progress_.line("composite: %s over %d ranks in %.3f s", method_name(plan_.method).c_str(), comm_.size(),
+                     run_.t_composite);
+    return *composited;
   }
-  if (writer && error.empty()) error = writer->finish();
-  if (movie && error.empty()) error = attempt([&] { movie->commit(); });
-  const double t_loop = now() - loop_start;
-  if (any_rank_failed(comm, error)) return 1;
 
-  // Statistics: every frame's times as the largest over ranks, the last frame's subimages.
-  for (FrameTimes& t : run.times) {
-    t.t_render = comm.max(t.t_render);
-    t.t_frame = comm.max(t.t_frame);
+  // Rank 0: the frame over the background, converted for display and handed to the writer
+  // thread, which compresses, writes and syncs the files while the next frame is rendered.
+  void hand_off(std::int64_t f, std::span<const P> image) {
+    std::vector<P> behind;
+    if constexpr (!std::is_same_v<P, RGBAZ32>) {
+      if (!plan_.settings.background.empty()) {
+        RGBA32 b;
+        for (int c = 0; c < 4; ++c) b.c[c] = static_cast<float>(plan_.settings.background[static_cast<std::size_t>(c)]);
+        const P back = convert_pixel<P>(b);
+        behind.resize(image.size());
+        std::transform(image.begin(), image.end(), behind.begin(), [&](const P& p) { return over(p, back); });
+        image = behind;
+      }
+    }
+    std::vector<std::uint8_t> rgb;
+    if (!args_.out.empty() || movie_) rgb = display_rgb(image);
+    std::optional<NpyArray> npy;
+    if (!args_.npy.empty()) {
+      Image<P> copy(args_.size, args_.size);
+      std::copy(image.begin(), image.end(), copy.data());
+      npy = npy_from_image(copy, plan_.format == PixelFormat::ga64 ? NpyType::float64 : NpyType::float32);
+    }
+    const std::string png_path = args_.out.empty() ? "" : plan_.png.path(f);
+    const std::string npy_path = args_.npy.empty() ? "" : plan_.npy.path(f);
+    writer_->submit([rgb = std::move(rgb), npy = std::move(npy), png_path, npy_path, side = args_.size,
+                     movie = movie_.get()] {
+      if (!png_path.empty()) write_png(png_path, side, side, 3, rgb.data());
+      if (npy) write_npy(npy_path, *npy);
+      if (movie) movie->add_frame(rgb);
+    });
   }
-  mine.peak_rss_bytes = static_cast<double>(peak_resident_bytes());
-  run.subimages = gather_subimage_stats(comm, mine);
-  const std::vector<SubimageStats>& subimages = run.subimages;
-  if (!subimages.empty()) {
+
+  void report_memory() const {
+    const std::vector<SubimageStats>& subimages = run_.subimages;
+    if (subimages.empty()) return;
     const auto [lo, hi] = std::minmax_element(subimages.begin(), subimages.end(), [](const auto& a, const auto& b) {
       return a.peak_rss_bytes < b.peak_rss_bytes;
     });
-    progress.line("memory: peak RSS %.1f MiB on rank 0, max %.1f MiB (rank %d), min %.1f MiB (rank %d)",
-                  subimages[0].peak_rss_bytes / 1048576.0, hi->peak_rss_bytes / 1048576.0,
-                  static_cast<int>(hi - subimages.begin()), lo->peak_rss_bytes / 1048576.0,
-                  static_cast<int>(lo - subimages.begin()));
+    progress_.line("memory: peak RSS %.1f MiB on rank 0, max %.1f MiB (rank %d), min %.1f MiB (rank %d)",
+                   subimages[0].peak_rss_bytes / 1048576.0, hi->peak_rss_bytes / 1048576.0,
+                   static_cast<int>(hi - subimages.begin()), lo->peak_rss_bytes / 1048576.0,
+                   static_cast<int>(lo - subimages.begin()));
   }
-  if (comm.rank() == 0 && !args.stats.empty())
-    error = attempt([&] {
-      run.view = {{"transfer", args.transfer}, {"azimuth", args.azimuth}, {"elevation", args.elevation},
-                  {"zoom", args.zoom}, {"perspective", args.perspective}, {"step", args.step},
-                  {"termination", args.termination}};
-      run.orbit = plan.orbit;
-      run.t_loop = t_loop;
-      run.t_read = t_read;
-      run.renderer = args.renderer;
-      const std::string text = render_statistics_json(run).dump(2) + "\n";
-      write_file_atomically(args.stats, std::as_bytes(std::span(text)));
-    });
-  if (any_rank_failed(comm, error)) return 1;
-  if (!one_frame)
+
+  void write_statistics(double t_read) {
+    run_.view = {{"transfer", args_.transfer}, {"azimuth", args_.azimuth}, {"elevation", args_.elevation},
+                 {"zoom", args_.zoom}, {"perspective", args_.perspective}};
+    run_.settings = api::settings_json(plan_.settings);
+    run_.orbit = plan_.orbit;
+    run_.t_read = t_read;
+    run_.renderer = plan_.settings.renderer;
+    const std::string text = render_statistics_json(run_).dump(2) + "\n";
+    write_file_atomically(args_.stats, std::as_bytes(std::span(text)));
+  }
+
+  Communicator& comm_;
+  const RenderArgs& args_;
+  const FramePlan& plan_;
+  const SceneBricks& bricks_;
+  const Progress& progress_;
+  const FrameProgressBar bar_;
+  std::optional<FrameLoop<P>> loop_;
+  std::unique_ptr<MovieWriter> movie_;
+  std::optional<FrameWriter> writer_;
+  RunRecord run_;
+  SubimageStats mine_;  // this rank's subimage of the last frame
+  double loop_start_ = 0;
+};
+
+// Renders, composites and writes every frame, then the statistics. Collective; returns the exit
+// code, the same on every rank.
+template <class P>
+int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& plan, const SceneBricks& bricks,
+                  const TransferFunction& tf, double t_read, const Progress& progress) {
+  FrameRun<P> frames(comm, args, plan, bricks, progress);
+  if (!frames.start(tf)) return 1;
+  for (std::int64_t f = 0; f < args.frames; ++f)
+    if (!frames.frame(f)) return 1;
+  if (!frames.finish(t_read)) return 1;
+  const RunRecord& run = frames.record();
+  if (args.frames > 1)
     progress.line("%lld frames in %.3f s, %.2f frames per second (median render %.3f s, composite %.3f s)",
-                  static_cast<long long>(args.frames), t_loop, static_cast<double>(args.frames) / t_loop,
+                  static_cast<long long>(args.frames), run.t_loop, static_cast<double>(args.frames) / run.t_loop,
                   median_of(run.times, [](const FrameTimes& t) { return t.t_render; }),
                   median_of(run.times, [](const FrameTimes& t) { return t.summary.t_frame; }));
   if (!args.out.empty()) progress.line("wrote %s", frame_range(plan.png, args.frames).c_str());
@@ -319,61 +381,57 @@ int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& p
   return 0;
 }
 
-int run(Communicator& comm, const RenderArgs& args) {
-  const Progress progress(comm, args.quiet);
-  // Checks every rank makes alike (so they agree), then rank 0's checks of its files.
-  Method method;
-  PixelFormat format{};
-  CompositeOptions options;
-  std::optional<RawSpec> raw;
-  FramePaths png_paths, npy_paths;
-  double orbit = 0;
-  std::string error = attempt([&] {
-    method = parse_method(args.method);
-    format = parse_format(args.format);
-    check_operator(Operator::over, format);  // volume rendering composites with over only
-    options = CompositeOptions{method, {}, parse_remainder(args.remainder), args.radix, parse_wire_format(args.wire)};
-    options.parts = parse_part_choice(args.parts);
-    // The compositor's own checks of the process count and options, before any work.
-    if (!method.serial) plan_for(options, comm.size(), comm.rank(), args.size, args.size, format);
-    if (args.size < 1 || args.size > 16384) throw std::invalid_argument("--size must be in 1..16384");
-    if (!(args.zoom > 0)) throw std::invalid_argument("--zoom must be positive");
-    if (!(args.step > 0) || args.step > 100) throw std::invalid_argument("--step must be in (0, 100]");
-    if (!(args.termination > 0) || args.termination > 1)
-      throw std::invalid_argument("--termination must be in (0, 1]");
-    if (args.threads_given && (args.threads < 1 || args.threads > kMaxRenderThreads))
-      throw std::invalid_argument("--threads must be in 1.." + std::to_string(kMaxRenderThreads) + ", not " +
-                                  std::to_string(args.threads));
-    raw = raw_spec(args);
-    (void)parse_renderer(args.renderer);
-    if (args.split != "views" && args.split != "longest")
-      throw std::invalid_argument("--split must be views or longest, not " + args.split);
-    if (args.frames < 1 || args.frames > 1000000)
-      throw std::invalid_argument("--frames must be in 1..1000000, not " + std::to_string(args.frames));
-    if (!std::isfinite(args.azimuth)) throw std::invalid_argument("--azimuth must be a finite number of degrees");
-    if (args.orbit_given && !std::isfinite(args.orbit))
-      throw std::invalid_argument("--orbit must be a finite number of degrees per frame");
-    orbit = args.orbit_given ? args.orbit : 360.0 / static_cast<double>(args.frames);
-    if (args.frames > 1 && args.repeat > 1) throw std::invalid_argument("--repeat needs --frames 1");
-    if (args.frames > 1 && !args.save_subimages.empty()) throw std::invalid_argument("--save-subimages needs --frames 1");
-    if (!(args.movie_fps > 0) || args.movie_fps > 1000) throw std::invalid_argument("--movie-fps must be in (0, 1000]");
-    if (!args.out.empty()) png_paths = FramePaths(args.out, args.frames, "--out");
-    if (!args.npy.empty()) npy_paths = FramePaths(args.npy, args.frames, "--npy");
-  });
-  if (error.empty() && comm.rank() == 0) {
-    const std::string first_png = args.out.empty() ? "" : png_paths.path(0);
-    const std::string first_npy = args.npy.empty() ? "" : npy_paths.path(0);
-    for (const auto& [path, option] : {std::pair{first_png, "--out"}, {first_npy, "--npy"}, {args.stats, "--stats"},
-                                       {args.movie, "--movie"}})
-      if (error.empty()) error = check_output_folder(path, option);
-    if (error.empty() && !args.movie.empty())
-      if (const std::string missing = attempt([] { (void)find_ffmpeg(); }); !missing.empty())
-        error = "--movie " + args.movie + ": " + missing;
-    if (error.empty() && !args.save_subimages.empty() && !std::filesystem::is_directory(args.save_subimages))
-      error = "--save-subimages " + args.save_subimages + ": not a folder";
-  }
+// The plan of the run (settings, method, format, file names, orbit) after every check that the
+// ranks make alike. Throws naming the option at fault.
+FramePlan plan_of(Communicator& comm, const RenderArgs& args) {
+  FramePlan plan;
+  plan.settings = settings_of(args);
+  plan.frame = api::frame_settings_of(plan.settings);
+  plan.method = plan.frame.compositing.method;
+  plan.format = parse_format(plan.settings.format);
+  if (plan.settings.rounding != "nearest")
+    throw std::invalid_argument("--rounding " + plan.settings.rounding + " is for sortlast composite and the APIs");
+  if (plan.settings.background.size() != 0 && plan.settings.background.size() != 4)
+    throw std::invalid_argument("--background takes 4 values (premultiplied r, g, b, opacity), not " +
+                                std::to_string(plan.settings.background.size()));
+  // The compositor's own checks of the process count and options, before any work.
+  if (!plan.method.serial) plan_for(plan.frame.compositing, comm.size(), comm.rank(), args.size, args.size, plan.format);
+  if (args.size < 1 || args.size > 16384) throw std::invalid_argument("--size must be in 1..16384");
+  if (!(args.zoom > 0)) throw std::invalid_argument("--zoom must be positive");
+  if (args.frames < 1 || args.frames > 1000000)
+    throw std::invalid_argument("--frames must be in 1..1000000, not " + std::to_string(args.frames));
+  if (!std::isfinite(args.azimuth)) throw std::invalid_argument("--azimuth must be a finite number of degrees");
+  if (args.orbit_given && !std::isfinite(args.orbit))
+    throw std::invalid_argument("--orbit must be a finite number of degrees per frame");
+  plan.orbit = args.orbit_given ? args.orbit : 360.0 / static_cast<double>(args.frames);
+  if (args.frames > 1 && args.repeat > 1) throw std::invalid_argument("--repeat needs --frames 1");
+  if (args.frames > 1 && !args.save_subimages.empty()) throw std::invalid_argument("--save-subimages needs --frames 1");
+  if (!(args.movie_fps > 0) || args.movie_fps > 1000) throw std::invalid_argument("--movie-fps must be in (0, 1000]");
+  if (!args.out.empty()) plan.png = FramePaths(args.out, args.frames, "--out");
+  if (!args.npy.empty()) plan.npy = FramePaths(args.npy, args.frames, "--npy");
+  return plan;
+}
+
+// Rank 0's checks of the files it will write: "" or the first problem.
+std::string check_output_files(const RenderArgs& args, const FramePlan& plan) {
+  std::string error;
+  const std::string first_png = args.out.empty() ? "" : plan.png.path(0);
+  const std::string first_npy = args.npy.empty() ? "" : plan.npy.path(0);
+  for (const auto& [path, option] : {std::pair{first_png, "--out"}, {first_npy, "--npy"}, {args.stats, "--stats"},
+                                     {args.movie, "--movie"}})
+    if (error.empty()) error = check_output_folder(path, option);
+  if (error.empty() && !args.movie.empty())
+    if (const std::string missing = attempt([] { (void)find_ffmpeg(); }); !missing.empty())
+      error = "--movie " + args.movie + ": " + missing;
+  if (error.empty() && !args.save_subimages.empty() && !std::filesystem::is_directory(args.save_subimages))
+    error = "--save-subimages " + args.save_subimages + ": not a folder";
+  return error;
+}
+
+// The transfer function of --transfer, read on rank 0 and broadcast; false on every rank when
+// `error` (this rank's so far) or the reading failed on any rank.
+bool read_transfer(Communicator& comm, const RenderArgs& args, std::string error, TransferFunction& tf) {
   Bytes tf_text;
-  TransferFunction tf;
   if (error.empty() && comm.rank() == 0) {
     error = attempt([&] {
       const std::string text = transfer_function_text(args.transfer);
@@ -382,33 +440,37 @@ int run(Communicator& comm, const RenderArgs& args) {
       std::memcpy(tf_text.data(), text.data(), text.size());
     });
   }
-  if (any_rank_failed(comm, error)) return 1;
+  if (any_rank_failed(comm, error)) return false;
   comm.broadcast(tf_text, 0);
   if (comm.rank() != 0)
     tf = parse_transfer_function(std::string_view(reinterpret_cast<const char*>(tf_text.data()), tf_text.size()),
                                  "--transfer " + args.transfer);
+  return true;
+}
 
-  // Partitioning phase: every rank reads its own brick; whole-volume facts are reduced.
-  Partition part;
-  error = attempt([&] {
-    // The k-d tree cuts the planes this run's rays cross least (an orbit about z: the z axis).
-    // The views repeat after a whole turn of azimuth, so one turn's frames stand for them all.
-    const double turn = orbit == 0 ? 1.0 : std::ceil(360.0 / std::fabs(orbit)) + 1.0;
-    const std::int64_t distinct = turn < static_cast<double>(args.frames) ? static_cast<std::int64_t>(turn) : args.frames;
-    std::vector<ViewSpec> views;
-    for (std::int64_t f = 0; f < distinct; ++f)
-      views.push_back({args.azimuth + static_cast<double>(f) * orbit, args.elevation, args.zoom, args.perspective});
-    ReadOptions read_options;
-    if (args.split == "views") read_options.rays_along = rays_along(views);
-    part = read_partition(comm, {args.volume, resolve_data_dir(args.data_dir, source_data_dir()), raw}, read_options);
-    const std::int64_t non_finite = part.info.nan_voxels + part.info.infinite_voxels;
-    if (args.strict && non_finite > 0)
-      throw std::runtime_error(part.info.source + ": " + std::to_string(part.info.nan_voxels) + " NaN and " +
-                               std::to_string(part.info.infinite_voxels) + " infinite voxels (refused by --strict)");
-  });
-  if (any_rank_failed(comm, error)) return 1;
-  const double t_read = comm.max(part.read_seconds);
+// The partitioning phase: every rank reads its own brick, cut (with split "views") on the planes
+// this run's rays cross least; the views repeat after a whole turn of azimuth, so one turn's
+// frames stand for them all. Throws naming the problem.
+Partition read_bricks(Communicator& comm, const RenderArgs& args, const FramePlan& plan, const std::optional<RawSpec>& raw) {
+  const double turn = plan.orbit == 0 ? 1.0 : std::ceil(360.0 / std::fabs(plan.orbit)) + 1.0;
+  const std::int64_t distinct = turn < static_cast<double>(args.frames) ? static_cast<std::int64_t>(turn) : args.frames;
+  std::vector<ViewSpec> views;
+  for (std::int64_t f = 0; f < distinct; ++f)
+    views.push_back({args.azimuth + static_cast<double>(f) * plan.orbit, args.elevation, args.zoom, args.perspective});
+  ReadOptions read_options;
+  if (plan.settings.split == "views") read_options.rays_along = rays_along(views);
+  Partition part = read_partition(comm, {args.volume, resolve_data_dir(args.data_dir, source_data_dir()), raw}, read_options);
+  const std::int64_t non_finite = part.info.nan_voxels + part.info.infinite_voxels;
+  if (args.strict && non_finite > 0)
+    throw std::runtime_error(part.info.source + ": " + std::to_string(part.info.nan_voxels) + " NaN and " +
+                             std::to_string(part.info.infinite_voxels) + " infinite voxels (refused by --strict)");
+  return part;
+}
+
+// The progress lines of the partitioning phase. Collective (reductions).
+void report_bricks(Communicator& comm, const Partition& part, double t_read, const Progress& progress) {
   const std::int64_t most_voxels = comm.max(part.brick.voxel_count()), fewest_voxels = comm.min(part.brick.voxel_count());
+  const double t_partition = comm.max(part.seconds);
   progress.line("read %s: %s voxels, spacing %g %g %g, values %g..%g, %lld NaN and %lld infinite voxels "
                 "(rendered transparent), in %.3f s",
                 part.info.source.c_str(), dims_string(part.info.dims).c_str(), part.info.spacing[0],
@@ -419,7 +481,26 @@ int run(Communicator& comm, const RenderArgs& args) {
                 "in %.3f s",
                 comm.size(), part.read.how.c_str(), static_cast<long long>(fewest_voxels),
                 static_cast<long long>(most_voxels), std::string(voxel_type_name(part.brick.voxels.stored_type())).c_str(),
-                part.brick.voxels.bytes_per_voxel(), comm.max(part.seconds));
+                part.brick.voxels.bytes_per_voxel(), t_partition);
+}
+
+int run(Communicator& comm, const RenderArgs& args) {
+  const Progress progress(comm, args.quiet);
+  // Checks every rank makes alike (so they agree), then rank 0's checks of its files.
+  FramePlan plan;
+  std::optional<RawSpec> raw;
+  std::string error = attempt([&] {
+    plan = plan_of(comm, args);
+    raw = raw_spec(args);
+  });
+  if (error.empty() && comm.rank() == 0) error = check_output_files(args, plan);
+  TransferFunction tf;
+  if (!read_transfer(comm, args, error, tf)) return 1;
+
+  Partition part;
+  if (any_rank_failed(comm, attempt([&] { part = read_bricks(comm, args, plan, raw); }))) return 1;
+  const double t_read = comm.max(part.read_seconds);
+  report_bricks(comm, part, t_read, progress);
 
   // Rendering phase, then compositing and output, for every frame.
   const VolumeFrame frame{part.info.dims, part.info.spacing};
@@ -427,17 +508,11 @@ int run(Communicator& comm, const RenderArgs& args) {
     (void)make_camera({args.azimuth, args.elevation, args.zoom, args.perspective}, frame, args.size, args.size);
   });
   if (any_rank_failed(comm, error)) return 1;
-  RenderOptions render_options;
-  render_options.step = args.step;
-  render_options.termination = static_cast<float>(args.termination);
-  render_options.renderer = parse_renderer(args.renderer);
-  render_options.voxel_records = !args.compact_memory;
-  render_options.threads = args.threads_given ? args.threads : default_render_threads(ranks_on_this_node());
-  warn_if_threads_exceed_cores(comm, render_options.threads, "sortlast render");
-  const FramePlan plan{method, format, options, png_paths, npy_paths, orbit};
+  if (args.settings.given("threads"))
+    warn_if_threads_exceed_cores(comm, plan.frame.rendering.threads, "sortlast render");
   const SceneBricks bricks(std::move(part));
-  return visit_format(format, [&](auto pixel) {
-    return render_frames<decltype(pixel)>(comm, args, plan, bricks, tf, render_options, t_read, progress);
+  return visit_format(plan.format, [&](auto pixel) {
+    return render_frames<decltype(pixel)>(comm, args, plan, bricks, tf, t_read, progress);
   });
 }
 
@@ -447,26 +522,9 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
   auto args = std::make_shared<RenderArgs>();
   CLI::App* sub = app.add_subcommand("render", "sort-last parallel volume rendering: partition, ray-cast, composite");
   add_view_options(sub, *args);
-  add_compositing_options(sub, *args);
-  sub->add_option("--format", args->format, "pixel format while compositing: ga64, rgba32, ga32, rgba8")
-      ->capture_default_str();
-  sub->add_option("--step", args->step, "sample distance as a fraction of the smallest voxel spacing")
-      ->capture_default_str();
-  sub->add_option("--termination", args->termination,
-                  "a ray stops in a brick once its opacity there reaches this, in (0, 1] (VTK's fixed-point ray "
-                  "caster stops at 1 - 255/32767, about 0.9922)")
-      ->capture_default_str();
-  sub->add_option("--renderer", args->renderer,
-                  "simd: packets of samples on the CPU's widest instruction set; scalar: one sample at a time "
-                  "(the reference)")
-      ->capture_default_str();
-  sub->add_option("--split", args->split,
-                  "how the k-d bricks are cut: views (each cut on the longer axes that this run's rays cross least, "
-                  "so that an orbit about z cuts z) or longest (the physically longest axis)")
-      ->capture_default_str();
-  sub->add_flag("--compact-memory", args->compact_memory,
-                "shade from the compact voxels alone: without the SIMD renderer's voxel records (each integer voxel "
-                "with its gradient, 8 bytes a voxel, made once per brick), slower and 8 bytes a voxel smaller");
+  const api::RenderSettings defaults;
+  args->settings.add(sub, api::settings_table(), [defaults](std::string_view name) { return api::setting_text(defaults, name); },
+                     {"shading"});
   sub->add_option("--out", args->out, "final image as PNG (over black); empty for none")->capture_default_str();
   sub->add_option("--npy", args->npy, "also write the final image as .npy (H, W, channels)");
   sub->add_option("--stats", args->stats, "write statistics as JSON");
@@ -480,9 +538,6 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
   sub->add_option("--repeat", args->repeat, "composite the same subimages this many times; times are medians")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
-  sub->add_option("--threads", args->threads,
-                  "threads casting rays in each rank (default: the rank's cores, its affinity mask shared "
-                  "among the ranks on its node)");
   sub->add_option("--frames", args->frames,
                   "render this many frames, the azimuth turning by --orbit degrees from each to the next; --out "
                   "and --npy take a pattern such as orbit/frame_%04d.png, else get _0000, _0001, ... before "
@@ -494,7 +549,6 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
   sub->add_flag("--quiet", args->quiet, "no progress lines, no progress bar");
   sub->add_flag("--strict", args->strict, "refuse a volume with NaN or infinite voxels (else they are transparent)");
   sub->callback([args, sub, orbit, &runner] {
-    args->threads_given = sub->count("--threads") > 0;
     args->orbit_given = orbit->count() > 0;
     runner = [args](Communicator& comm) { return run(comm, *args); };
   });

@@ -24,11 +24,10 @@
 namespace sortlast::app {
 namespace {
 
-struct SimulateArgs : ViewChoice {
+struct SimulateArgs : ViewChoice, CompositingChoice {
   std::vector<int> ranks{2, 4, 8, 16, 32, 64};
   std::vector<std::string> methods{"bs", "bsbr", "bslc", "bsbrc"};
   std::string format = "rgba32";
-  std::string remainder = "telescope", wire = "native";
   std::string data_dir, stats, csv, npy;
   bool quiet = false;
 };
@@ -92,7 +91,10 @@ nlohmann::json simulate_ranks(const SimulateArgs& args, const Volume& volume, co
       cases.push_back({{"ranks", ranks}, {"method", method_name(method)}, {"skipped", "memory"}});
       continue;
     }
-    const CompositeOptions options{method, order, parse_remainder(args.remainder), {}, parse_wire_format(args.wire)};
+    api::Options chosen = args.parsed();
+    chosen.method = method_name(method);
+    CompositeOptions options = api::compositing_options(chosen);
+    options.order = order;
     std::vector<Image<P>> copies;
     for (std::size_t b = 0; b < subimages.size(); ++b) copies.push_back(sparse_copy(subimages[b], rects[b]));
     const SimulationResult<P> result = simulate(std::move(copies), options);
@@ -130,6 +132,7 @@ int run(Communicator& comm, const SimulateArgs& args) {
     for (int p : args.ranks)
       if (p < 1 || p > 65536) throw std::invalid_argument("--ranks " + std::to_string(p) + " is not in 1..65536");
     for (const std::string& m : args.methods) parse_method(m);
+    (void)args.parsed();
     const PixelFormat format = parse_format(args.format);
     check_operator(Operator::over, format);  // volume rendering composites with over only
     const TransferFunction tf = parse_transfer_function(transfer_function_text(args.transfer), "--transfer " + args.transfer);
@@ -138,7 +141,8 @@ int run(Communicator& comm, const SimulateArgs& args) {
     const Camera camera = make_camera({args.azimuth, args.elevation, args.zoom, args.perspective}, frame, args.size, args.size);
 
     nlohmann::json out{{"volume", volume.source}, {"transfer", args.transfer}, {"size", args.size},
-                       {"format", format_name(format)}, {"remainder", args.remainder}, {"wire_format", args.wire},
+                       {"format", format_name(format)}, {"remainder", args.parsed().remainder}, {"wire_format", args.parsed().wire},
+                       {"parts", args.parsed().parts},
                        {"networks", {{{"name", sp2_network().name}, {"latency", sp2_network().latency},
                                       {"seconds_per_byte", sp2_network().seconds_per_byte}},
                                      {{"name", cluster_network().name}, {"latency", cluster_network().latency},
@@ -184,8 +188,8 @@ void add_simulate_command(CLI::App& app, CommandRunner& runner) {
       ->allow_extra_args(false);
   add_view_options(sub, *args);
   sub->add_option("--format", args->format, "pixel format while compositing")->capture_default_str();
-  sub->add_option("--remainder", args->remainder, "telescope or fold")->capture_default_str();
-  sub->add_option("--wire-format", args->wire, "native, half or rgba8")->capture_default_str();
+  // --methods lists the methods; the background and the 8-bit rounding change no byte counts.
+  add_compositing_options(sub, *args, {"method", "background", "rounding"});
   sub->add_option("--data-dir", args->data_dir, "as for render");
   sub->add_option("--stats", args->stats, "write everything measured as JSON");
   sub->add_option("--csv", args->csv, "write one row per process count and method as CSV");

@@ -18,6 +18,7 @@ namespace {
 
 struct ViewArgs {
   view::SessionOptions session;
+  SettingFlags settings;  // the rows of api::settings_table(), into session.settings
   std::string size = "768";
   int port = 8080;
 };
@@ -44,9 +45,13 @@ int run(Communicator& comm, ViewArgs args) {
     const auto [w, h] = parse_size(args.size);
     args.session.width = w;
     args.session.height = h;
+    args.settings.apply([&](const std::string& name, const std::string& text, const std::string& flag) {
+      api::set_setting(args.session.settings, name, text, flag);
+    });
   });
   if (any_rank_failed(comm, error)) return 1;
-  if (args.session.threads > 0) warn_if_threads_exceed_cores(comm, args.session.threads, "sortlast view");
+  if (args.session.settings.threads > 0)
+    warn_if_threads_exceed_cores(comm, args.session.settings.threads, "sortlast view");
   args.session.port = static_cast<std::uint16_t>(args.port);
   const view::StopSignals signals;
   const int code = view::run_view_session(MPI_COMM_WORLD, args.session, [&] { return signals.requested(); });
@@ -71,7 +76,7 @@ void add_view_command(CLI::App& app, CommandRunner& runner) {
                   "ct-head, mri-head, brainsmall, cube[:N|:XxYxZ], sphere[:...], marschner-lobb[:...], or a "
                   ".nrrd/.nhdr/.nii/.nii.gz/.den file")
       ->capture_default_str();
-  sub->add_option("--transfer", s.transfer, "transfer function at start: ct-skin, ct-bone, mri, cube, or a JSON file")
+  sub->add_option("--transfer", s.transfer, transfer_help() + " (at start)")
       ->capture_default_str();
   sub->add_option("--port", args->port, "TCP port of the page; 0 takes any free port (the printed address has it)")
       ->check(CLI::Range(0, 65535))
@@ -82,10 +87,9 @@ void add_view_command(CLI::App& app, CommandRunner& runner) {
       ->capture_default_str();
   sub->add_option("--size", args->size, "image size at start, N or WxH (the page chooses its own from then on)")
       ->capture_default_str();
-  sub->add_option("--method", s.method, "compositing method at start (the page lists the others)")->capture_default_str();
-  sub->add_option("--threads", s.threads,
-                  "ray-casting threads per rank at start (default: the rank's cores, shared among the ranks on its "
-                  "node)");
+  const api::RenderSettings defaults;
+  args->settings.add(sub, api::settings_table(), [defaults](std::string_view name) { return api::setting_text(defaults, name); },
+                     {"shading"});
   sub->add_option("--data-dir", s.data_dir, "folder of the named volumes (else $SORTLAST_DATA, else the source tree's data/)");
   sub->callback([args, &runner] { runner = [args](Communicator& comm) { return run(comm, *args); }; });
 }

@@ -32,3 +32,8 @@ add_test(NAME cli.threads_within_cores_no_warning
          COMMAND ${SORTLAST_MPIRUN} --bind-to core -n 2 $<TARGET_FILE:sortlast> render --volume cube:24x20x16
                  --size 32 --threads 1 --out "" --quiet)
 set_tests_properties(cli.threads_within_cores_no_warning PROPERTIES LABELS mpi TIMEOUT 120 FAIL_REGULAR_EXPRESSION "warning")
+# The settings table in every command, and docs/options.md as its one listing.
+add_test(NAME cli.options
+         COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_options_cli.py
+                 --sortlast $<TARGET_FILE:sortlast> --docs ${PROJECT_SOURCE_DIR}/docs/options.md)
+set_tests_properties(cli.options PROPERTIES TIMEOUT 300)

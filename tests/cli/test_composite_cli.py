@@ -139,9 +139,9 @@ def test_errors(args, folder):
     cases = [
         (4, paths[:3], "composite got 3 images for 4 ranks"),
         (3, ["--method", "radixk", "--radix", "2,2"] + paths[:3], "radix 2,2 multiplies to 4, not to the 3 ranks"),
-        (2, ["--wire-format", "zip"] + paths[:2], "unknown wire format 'zip'"),
-        (2, ["--remainder", "squash"] + paths[:2], "unknown remainder strategy 'squash'"),
-        (2, ["--parts", "nearest"] + paths[:2], "unknown part choice 'nearest'"),
+        (2, ["--wire-format", "zip"] + paths[:2], "--wire must be native, half or rgba8, not 'zip'"),
+        (2, ["--remainder", "squash"] + paths[:2], "--remainder must be telescope or fold, not 'squash'"),
+        (2, ["--parts", "nearest"] + paths[:2], "--parts must be auto, fixed or content, not 'nearest'"),
         (2, ["--method", "bsbrc", "--parts", "content"] + paths[:2],
          "parts by content need the radixk or direct schedule, not method 'bsbrc'"),
         (4, [paths[0], paths[1], small, paths[3]], "small.npy has shape \\(8, 8, 4\\) float32 but"),

@@ -121,7 +121,7 @@ def test_termination(args, folder):
         samples = {t: sum(s["samples"] for s in stats[t]["subimages"]) for t in stats}
         for termination in ("0.9", "0.5"):
             what = f"termination {termination} P={ranks}"
-            check(stats[termination]["view"]["termination"] == float(termination), f"{what}: statistics' view")
+            check(stats[termination]["settings"]["termination"] == float(termination), f"{what}: statistics' settings")
             error = float(np.abs(images[termination] - images["1"]).max())
             check(0 < error <= ranks * (1 - float(termination)) + 1e-6, f"{what}: image moved by {error}")
             check(samples[termination] < samples["1"], f"{what}: {samples[termination]} samples, {samples['1']} at 1")
