@@ -3,6 +3,8 @@
 // arrive as their Fortran handles (comm.py2f()), turned back into an MPI_Comm here.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+
+#include "settings_table.hpp"
 #include <pybind11/stl.h>
 
 #include <sortlast/sortlast.hpp>
@@ -42,15 +44,16 @@ std::string what_is(const py::handle& value) {
   return "an array of shape " + shape + " and dtype " + std::string(py::str(a.dtype()));
 }
 
+using Settings = std::vector<std::pair<std::string, std::string>>;  // (name, text) of a table's rows
+
 class PyCompositor {
  public:
   // A compositor on the communicator whose Fortran handle is `comm_f`; collective. A rank whose
   // arguments are unusable refuses it, so that every rank raises the same Error.
+  // `options` are (name, text) of options_table()'s rows, as sortlast/_settings.py makes them.
   PyCompositor(std::int64_t comm_f, const py::object& width, const py::object& height, const std::string& format,
-               const std::string& method, std::optional<std::vector<double>> background, const py::object& remainder,
-               const py::object& radix, const py::object& wire, const py::object& rounding)
-      : compositor_(make(MPI_Comm_f2c(static_cast<MPI_Fint>(comm_f)), width, height, format, method,
-                         background.value_or(std::vector<double>{}), remainder, radix, wire, rounding)) {}
+               const Settings& options)
+      : compositor_(make(MPI_Comm_f2c(static_cast<MPI_Fint>(comm_f)), width, height, format, options)) {}
 
   // Takes this rank's part in making a compositor with the others while refusing it for `reason`.
   [[noreturn]] static void refuse_creation(std::int64_t comm_f, const std::string& reason) {
@@ -175,9 +178,7 @@ class PyCompositor {
   }
 
   static sl::Compositor make(MPI_Comm comm, const py::object& width, const py::object& height,
-                             const std::string& format, const std::string& method, std::vector<double> background,
-                             const py::object& remainder, const py::object& radix, const py::object& wire,
-                             const py::object& rounding) {
+                             const std::string& format, const Settings& texts) {
     std::int64_t w = 0, h = 0;
     try {
       w = width.cast<std::int64_t>();
@@ -187,25 +188,12 @@ class PyCompositor {
                                                 what_is(height));
     }
     sl::PixelFormat f{};
+    sl::Options options;
     try {
       f = sl::parse_pixel_format(format);
+      for (const auto& [name, text] : texts) sl::set_option(options, name, text);
     } catch (const sl::Error& e) {
       sl::Compositor::refuse_creation(comm, e.what());
-    }
-    sl::Options options{method, std::move(background)};
-    if (!py::isinstance<py::str>(remainder))
-      sl::Compositor::refuse_creation(comm, "remainder must be a str (\"telescope\" or \"fold\"), got " + what_is(remainder));
-    if (!py::isinstance<py::str>(wire))
-      sl::Compositor::refuse_creation(comm, "wire must be a str (\"native\", \"half\" or \"rgba8\"), got " + what_is(wire));
-    if (!py::isinstance<py::str>(rounding))
-      sl::Compositor::refuse_creation(comm, "rounding must be a str (\"nearest\" or \"down\"), got " + what_is(rounding));
-    options.remainder = remainder.cast<std::string>();
-    options.wire = wire.cast<std::string>();
-    options.rounding = rounding.cast<std::string>();
-    try {
-      if (!radix.is_none()) options.radix = radix.cast<std::vector<int>>();
-    } catch (const py::cast_error&) {
-      sl::Compositor::refuse_creation(comm, "radix must be a sequence of ints or None, got " + what_is(radix));
     }
     return sl::Compositor(comm, w, h, f, std::move(options));
   }
@@ -219,14 +207,12 @@ class PyCompositor {
 PYBIND11_MODULE(_core, m) {
   m.doc() = "sortlast's compositing library (use the sortlast package, not this module)";
   py::register_exception<sl::Error>(m, "Error", PyExc_ValueError);
+  m.def("options_table", [] { return sortlast_python::table_of(sl::options_table(), sl::option_choices); },
+        "The compositing options' rows: name, type, help, compositing, per_frame, choices");
   m.def("formats", &formats, "Every pixel format: name -> (channels, NumPy dtype name)");
   py::class_<PyCompositor>(m, "Compositor")
-      .def(py::init<std::int64_t, const py::object&, const py::object&, const std::string&, const std::string&,
-                    std::optional<std::vector<double>>, const py::object&, const py::object&, const py::object&,
-                    const py::object&>(),
-           py::arg("comm_f"), py::arg("width"), py::arg("height"), py::arg("format"), py::arg("method"),
-           py::arg("background") = py::none(), py::arg("remainder") = "telescope", py::arg("radix") = py::none(),
-           py::arg("wire") = "native", py::arg("rounding") = "nearest")
+      .def(py::init<std::int64_t, const py::object&, const py::object&, const std::string&, const Settings&>(),
+           py::arg("comm_f"), py::arg("width"), py::arg("height"), py::arg("format"), py::arg("options"))
       .def_static("refuse_creation", &PyCompositor::refuse_creation, py::arg("comm_f"), py::arg("reason"))
       .def("composite", &PyCompositor::composite, py::arg("image"), py::arg("order") = py::none(),
            py::arg("root") = 0, py::arg("keep_distributed") = false)

@@ -6,6 +6,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "settings_table.hpp"
+
 #include <sortlast/render.hpp>
 
 #include <array>
@@ -22,27 +24,30 @@ namespace {
 
 using Point = std::tuple<double, double, double, double, double>;  // value, r, g, b, opacity
 
+// The voxel type whose name is the array's dtype name (render.hpp's one list).
 sl::VoxelType voxel_type_of(const py::array& a) {
-  if (a.dtype().is(py::dtype::of<std::uint8_t>())) return sl::VoxelType::uint8;
-  if (a.dtype().is(py::dtype::of<std::int8_t>())) return sl::VoxelType::int8;
-  if (a.dtype().is(py::dtype::of<std::uint16_t>())) return sl::VoxelType::uint16;
-  if (a.dtype().is(py::dtype::of<std::int16_t>())) return sl::VoxelType::int16;
-  if (a.dtype().is(py::dtype::of<float>())) return sl::VoxelType::float32;
-  throw sl::Error("a brick of dtype " + std::string(py::str(a.dtype())) +
-                  " (expected uint8, int8, uint16, int16 or float32)");
+  const std::string dtype = py::str(py::object(a.dtype()));
+  std::string names;
+  for (const sl::VoxelType t : sl::voxel_types()) {
+    if (sl::voxel_type_name(t) == dtype) return t;
+    names += (names.empty() ? "" : ", ") + std::string(sl::voxel_type_name(t));
+  }
+  throw sl::Error("a brick of dtype " + dtype + " (expected " + names + ")");
 }
 
+using Settings = std::vector<std::pair<std::string, std::string>>;  // (name, text) of settings_table()'s rows
+
+// The settings of a new renderer: the size, the transfer function (a name or points) and the
+// table's settings given as text, each checked by its row (throwing Error naming it).
 sl::RenderSettings settings_of(std::int64_t width, std::int64_t height, const std::optional<std::string>& transfer,
-                               const std::optional<std::vector<Point>>& points, const std::string& method,
-                               int threads) {
+                               const std::optional<std::vector<Point>>& points, const Settings& texts) {
   sl::RenderSettings s;
   s.width = width;
   s.height = height;
   if (transfer) s.transfer = *transfer;
   if (points)
     for (const auto& [value, r, g, b, opacity] : *points) s.transfer_points.push_back({value, r, g, b, opacity});
-  s.method = method;
-  s.threads = threads;
+  for (const auto& [name, text] : texts) sl::set_setting(s, name, text);
   return s;
 }
 
@@ -99,17 +104,19 @@ class PyRenderer {
     py::gil_scoped_release unlocked;
     renderer_.set_size(width, height);
   }
-  void set_method(const std::string& method) {
+  // The named settings (as text), collectively; a rank whose texts its rows refuse takes its
+  // part in the others' change, which then fails on every rank with its message.
+  void set_settings(const Settings& texts) {
+    sl::RenderSettings next = renderer_.settings();
+    std::string problem;
+    try {
+      for (const auto& [name, text] : texts) sl::set_setting(next, name, text);
+    } catch (const sl::Error& e) {
+      problem = e.what();
+    }
     py::gil_scoped_release unlocked;
-    renderer_.set_method(method);
-  }
-  void set_options(const sl::Options& options) {
-    py::gil_scoped_release unlocked;
-    renderer_.set_options(options);
-  }
-  void set_threads(int threads) {
-    py::gil_scoped_release unlocked;
-    renderer_.set_threads(threads);
+    if (!problem.empty()) renderer_.refuse_settings(problem);
+    renderer_.set_settings(next);
   }
   // This rank's part in a setter of the others that it refuses (its arguments are unusable).
   void refuse_settings(const std::string& reason) {
@@ -117,14 +124,11 @@ class PyRenderer {
     renderer_.refuse_settings(reason);
   }
 
-  py::dict options() const {
-    const sl::Options o = renderer_.options();
+  // Every setting of the table, by name, as text (sortlast/_settings.py types them).
+  py::dict settings() const {
     py::dict d;
-    d["method"] = o.method;
-    d["background"] = o.background.empty() ? py::object(py::none()) : py::object(py::tuple(py::cast(o.background)));
-    d["remainder"] = o.remainder;
-    d["radix"] = py::tuple(py::cast(o.radix));
-    d["wire"] = o.wire;
+    for (const sl::SettingInfo& info : sl::settings_table())
+      d[py::str(std::string(info.name))] = sl::setting_text(renderer_.settings(), info.name);
     return d;
   }
 
@@ -157,44 +161,43 @@ PYBIND11_MODULE(_render, m) {
       .def(py::init([](std::int64_t comm_f, const py::array& array, std::array<std::int64_t, 3> lo,
                        std::array<std::int64_t, 3> hi, std::array<std::int64_t, 3> dims, std::array<double, 3> spacing,
                        int ghost, std::int64_t width, std::int64_t height, std::optional<std::string> transfer,
-                       std::optional<std::vector<Point>> points, const std::string& method, int threads) {
+                       std::optional<std::vector<Point>> points, const Settings& settings) {
              return new PyRenderer(comm_f, array, lo, hi, dims, spacing, ghost,
-                                   settings_of(width, height, transfer, points, method, threads));
+                                   settings_of(width, height, transfer, points, settings));
            }),
            py::arg("comm_f"), py::arg("array"), py::arg("lo"), py::arg("hi"), py::arg("dims"), py::arg("spacing"),
            py::arg("ghost"), py::arg("width"), py::arg("height"), py::arg("transfer"), py::arg("points"),
-           py::arg("method"), py::arg("threads"))
+           py::arg("settings"))
       .def(py::init([](std::int64_t comm_f, const std::string& volume, const std::string& data_dir,
                        std::array<double, 3> rays_along, std::int64_t width, std::int64_t height,
                        std::optional<std::string> transfer, std::optional<std::vector<Point>> points,
-                       const std::string& method, int threads) {
+                       const Settings& settings) {
              return new PyRenderer(comm_f, volume, data_dir, rays_along,
-                                   settings_of(width, height, transfer, points, method, threads));
+                                   settings_of(width, height, transfer, points, settings));
            }),
            py::arg("comm_f"), py::arg("volume"), py::arg("data_dir"), py::arg("rays_along"), py::arg("width"),
-           py::arg("height"),
-           py::arg("transfer"), py::arg("points"), py::arg("method"), py::arg("threads"))
+           py::arg("height"), py::arg("transfer"), py::arg("points"), py::arg("settings"))
       .def("render", &PyRenderer::render, py::arg("azimuth"), py::arg("elevation"), py::arg("zoom"),
            py::arg("perspective"), py::arg("root"))
       .def("update", &PyRenderer::update, py::arg("array") = py::none())
       .def("set_transfer", &PyRenderer::set_transfer, py::arg("transfer"), py::arg("points"))
       .def("set_size", &PyRenderer::set_size, py::arg("width"), py::arg("height"))
-      .def("set_method", &PyRenderer::set_method, py::arg("method"))
-      .def("set_options",
-           [](PyRenderer& r, const std::string& method, std::vector<double> background, const std::string& remainder,
-              std::vector<int> radix, const std::string& wire) {
-             r.set_options(sl::Options{method, std::move(background), remainder, std::move(radix), wire});
-           },
-           py::arg("method"), py::arg("background"), py::arg("remainder"), py::arg("radix"), py::arg("wire"))
-      .def("set_threads", &PyRenderer::set_threads, py::arg("threads"))
+      .def("set_settings", &PyRenderer::set_settings, py::arg("settings"))
       .def("refuse_settings", &PyRenderer::refuse_settings, py::arg("reason"))
-      .def_property_readonly("options", &PyRenderer::options)
+      .def_property_readonly("settings", &PyRenderer::settings)
       .def_property_readonly("width", [](const PyRenderer& r) { return r.get().width(); })
       .def_property_readonly("height", [](const PyRenderer& r) { return r.get().height(); })
       .def_property_readonly("threads", [](const PyRenderer& r) { return r.get().threads(); })
       .def_property_readonly("stats", &PyRenderer::stats)
       .def_property_readonly("rank", [](const PyRenderer& r) { return r.get().rank(); })
       .def_property_readonly("size", [](const PyRenderer& r) { return r.get().size(); });
+  m.def("settings_table", [] { return sortlast_python::table_of(sl::settings_table(), sl::setting_choices); },
+        "The Renderer's settings' rows: name, type, help, compositing, per_frame, choices");
+  m.def("voxel_types", [] {
+    std::vector<std::string> names;
+    for (const sl::VoxelType t : sl::voxel_types()) names.emplace_back(sl::voxel_type_name(t));
+    return names;
+  });
   m.def(
       "write_png",
       [](const std::string& path, const py::array& image) {

@@ -7,15 +7,17 @@ order and returns the result on the root rank.
     from mpi4py import MPI
     import numpy as np, sortlast
     image = np.zeros((480, 640, 4), np.float32)   # each rank draws its part, premultiplied
-    final = sortlast.composite(image, order=None, method="bsbrc")
+    final = sortlast.composite(image, order=None, method="radixk-auto")
     if final is not None: ...                      # rank 0
 """
 
+from . import _core, _settings
 from ._core import Error
 from ._core import Compositor as _CoreCompositor
 from ._core import formats as _formats
 
-__all__ = ["Compositor", "composite", "Error", "FORMATS", "format_of", "Renderer", "render", "write_png"]
+__all__ = ["Compositor", "composite", "Error", "FORMATS", "format_of", "options_table", "Renderer", "render",
+           "settings_table", "write_png"]
 
 # Pixel formats: name -> (channels, NumPy dtype name), from the library's one table. rgbaz32 is
 # RGBA + depth, composited by depth (the nearest fragment wins; no order needed).
@@ -53,19 +55,21 @@ def _handle(comm):
 class Compositor:
     """A compositor of width x height images of one format on `comm`, reused across frames.
 
-    Made collectively (every rank with the same arguments). `background`, if given, is one
-    premultiplied value per channel composited behind the result. `remainder` ("telescope" or
-    "fold") is how binary-swap runs on a process count that is not a power of two; `radix`, for
-    the radixk methods, the k of each round (their product the number of ranks; None: a
-    default); `wire` ("native", "half" or "rgba8") how pixels travel between ranks, compositing
-    staying in `format`; `rounding` ("nearest" or "down") how "over" rounds rgba8 pixels. A bad or
-    differing value on any rank raises the same Error on every rank.
+    Made collectively (every rank with the same arguments). The keyword `options` are the rows of
+    the library's options table (`options_table()`, docs/options.md): method, parts, remainder,
+    radix, wire, rounding and background, each as its row's type (a str, a number, a bool or a
+    sequence; None for a list is an empty one). `background`, if given, is one premultiplied value
+    per channel composited behind the result. A bad or differing value on any rank raises the
+    same Error on every rank.
     """
 
-    def __init__(self, comm, width, height, format="rgba32", method="bsbrc", background=None,
-                 remainder="telescope", radix=None, wire="native", rounding="nearest"):
-        self._core = _CoreCompositor(_handle(comm), width, height, str(format), str(method), background,
-                                     remainder, radix, wire, rounding)
+    def __init__(self, comm, width, height, format="rgba32", **options):
+        handle = _handle(comm)
+        try:
+            texts = _settings.texts(options_table(), options)
+        except (TypeError, ValueError) as e:
+            _CoreCompositor.refuse_creation(handle, str(e))  # raises on every rank
+        self._core = _CoreCompositor(handle, width, height, str(format), texts)
 
     def composite(self, image, order=None, root=0, keep_distributed=False):
         """Composites this rank's (H, W, C) array with every other rank's, collectively.
@@ -94,7 +98,12 @@ class Compositor:
     size = property(lambda self: self._core.size)
 
 
-def composite(image, order=None, method="bsbrc", comm=None, root=0):
+def options_table():
+    """The compositing options' rows: dicts of name, type, help, compositing, per_frame, choices."""
+    return _core.options_table()
+
+
+def composite(image, order=None, method="radixk-auto", comm=None, root=0):
     """Composites every rank's (H, W, 4) or (H, W, 2) premultiplied array with "over" in `order`,
     or every rank's (H, W, 5) RGBA + depth array by depth (the nearest fragment wins).
 
@@ -113,14 +122,14 @@ def composite(image, order=None, method="bsbrc", comm=None, root=0):
     height, width = image.shape[0], image.shape[1]
     key = (image.shape[2], str(image.dtype))
     if key in _WIDENED:
-        out = Compositor(comm, width, height, _WIDENED[key], method).composite(
+        out = Compositor(comm, width, height, _WIDENED[key], method=method).composite(
             np.ascontiguousarray(image, dtype=np.float32), order, root)
         return None if out is None else out.astype(image.dtype)
     try:
         format = format_of(image)
     except ValueError as e:
         _CoreCompositor.refuse_creation(_handle(comm), str(e))
-    return Compositor(comm, width, height, format, method).composite(image, order, root)
+    return Compositor(comm, width, height, format, method=method).composite(image, order, root)
 
 
-from .renderer import Renderer, render, write_png  # noqa: E402  (volume rendering, sortlast/renderer.py)
+from .renderer import Renderer, render, settings_table, write_png  # noqa: E402  (volume rendering, sortlast/renderer.py)

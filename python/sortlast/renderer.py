@@ -10,7 +10,7 @@ decomposition (a NumPy array, no ghost layer needed).
     image = r.render(azimuth=30, elevation=20)    # (H, W, 4) float32 on rank 0, None elsewhere
 """
 
-_VOXEL_DTYPES = ("uint8", "int8", "uint16", "int16", "float32")
+from . import _settings
 
 
 def _communicator(comm):
@@ -35,8 +35,11 @@ def _brick_error(volume, box, global_shape, spacing, ghost):
     """Why this rank's array cannot be its brick (None when it can): dtype, shape, box."""
     import numpy as np
 
-    if str(volume.dtype) not in _VOXEL_DTYPES:
-        return f"a brick of dtype {volume.dtype} (expected one of {', '.join(_VOXEL_DTYPES)})"
+    from . import _render
+
+    voxel_types = _render.voxel_types()
+    if str(volume.dtype) not in voxel_types:
+        return f"a brick of dtype {volume.dtype} (expected one of {', '.join(voxel_types)})"
     try:
         lo, hi = (tuple(int(v) for v in corner) for corner in box)
         dims = tuple(int(v) for v in global_shape)
@@ -71,20 +74,29 @@ class Renderer:
     0.5) for an orbit about z within 30 degrees of elevation); the k-d bricks are then cut on the
     planes the rays cross least. Default: cut the longest axis.
     `size` is (width, height); `transfer` a preset name or a list of (value, r, g, b, opacity) in
-    the volume's units. Errors raise ValueError with the same message on every rank. The image
-    size, transfer function, compositing method and options and threads can be changed between
-    frames (set_size, set_transfer, method, set_options, threads) without making a new Renderer.
-    `size` (the attribute) is the communicator's size; the image's is `image_size`.
+    the volume's units. The other keyword arguments are the rows of the settings table
+    (`settings_table()`, docs/options.md), each as its row's type: method, parts, remainder, radix,
+    wire, rounding, background, format, skip_empty_ranks, step, termination, renderer,
+    compact_memory, threads, split and shading. Errors raise ValueError with the same message on
+    every rank. The image size, transfer function and every setting but split can be changed
+    between frames (set_size, set_transfer, set, or the method and threads properties) without
+    making a new Renderer. `size` (the attribute) is the communicator's size; the image's is
+    `image_size`.
     """
 
     def __init__(self, volume, comm=None, box=None, global_shape=None, spacing=None, size=(768, 768),
-                 transfer="ct-skin", method="bsbrc", threads=None, ghost=0, data_dir=None, rays_along=None):
+                 transfer="ct-skin", ghost=0, data_dir=None, rays_along=None, **settings):
         from . import _render
 
         self._comm = _communicator(comm)
         width, height = (int(v) for v in size)
         names, points = (transfer, None) if isinstance(transfer, str) else (None, [tuple(map(float, p)) for p in transfer])
-        threads = 0 if threads is None else int(threads)
+        error, texts = None, []
+        try:
+            texts = _settings.texts(_render.settings_table(), settings)
+        except (TypeError, ValueError) as e:
+            error = str(e)
+        _agreed(self._comm, error)
         if isinstance(volume, str):
             along = (0.0, 0.0, 0.0) if rays_along is None else rays_along
             error = None
@@ -96,7 +108,7 @@ class Renderer:
                 error = f"rays_along must be 3 numbers in [0, 1], not {len(along)}"
             _agreed(self._comm, error)
             self._core = _render.Renderer(self._comm.py2f(), volume, data_dir or "", along, width, height, names,
-                                          points, method, threads)
+                                          points, texts)
             return
         _agreed(self._comm, None if rays_along is None else
                 "rays_along is for a volume the ranks read (a name or a path); bricks of arrays are cut already")
@@ -120,7 +132,7 @@ class Renderer:
         self._array = array
         lo, hi = (tuple(int(v) for v in corner) for corner in box)
         self._core = _render.Renderer(self._comm.py2f(), array, lo, hi, tuple(int(v) for v in global_shape), spacing,
-                                      int(ghost), width, height, names, points, method, threads)
+                                      int(ghost), width, height, names, points, texts)
 
     def render(self, azimuth=0, elevation=0, zoom=1, perspective=False, root=0, size=None):
         """One frame, collectively: an (H, W, 4) float32 premultiplied RGBA array on `root`, None elsewhere.
@@ -165,19 +177,29 @@ class Renderer:
     def image_size(self, size):
         self.set_size(size)
 
+    def set(self, **changes):
+        """Changes the named settings of the table (as the constructor takes them), keeping the
+        others, collectively; e.g. set(method="bslc", step=0.25). background=None composites
+        nothing behind; radix=None lets the library choose."""
+
+        def convert():
+            return _settings.texts(settings_table(), changes)
+
+        self._set(convert, self._core.set_settings)
+
+    @property
+    def settings(self):
+        """Every setting of the table, by name, as its row's Python type."""
+        return _settings.typed(settings_table(), self._core.settings)
+
     @property
     def method(self):
-        """The compositing method ("bsbrc", "radixk", ...); settable, collectively."""
-        return self._core.options["method"]
+        """The compositing method ("radixk-auto", "bslc", ...); settable, collectively."""
+        return self.settings["method"]
 
     @method.setter
     def method(self, method):
-        def convert():
-            if not isinstance(method, str):
-                raise TypeError(f"method must be a name such as 'bsbrc', not {method!r}")
-            return method
-
-        self._set(convert, self._core.set_method)
+        self.set(method=method)
 
     @property
     def threads(self):
@@ -187,39 +209,22 @@ class Renderer:
 
     @threads.setter
     def threads(self, threads):
-        def convert():
-            if threads is None:
-                return 0
-            if isinstance(threads, bool) or int(threads) != threads:
-                raise ValueError(f"threads must be a whole number, not {threads!r}")
-            return int(threads)
-
-        self._set(convert, self._core.set_threads)
+        self.set(threads=0 if threads is None else threads)
 
     @property
     def options(self):
-        """The compositing options: a dict of method, background (None or 4 premultiplied values),
-        remainder, radix and wire, as sortlast.Compositor takes them."""
-        return self._core.options
+        """The compositing options, as sortlast.Compositor takes them (the table's compositing rows)."""
+        compositing = {row["name"] for row in settings_table() if row["compositing"]}
+        return {k: v for k, v in self.settings.items() if k in compositing}
 
     def set_options(self, **changes):
-        """Changes the named compositing options (method, background, remainder, radix, wire),
-        keeping the others; background=None composites nothing behind."""
-
-        def convert():
-            o = dict(self._core.options)
-            unknown = sorted(set(changes) - set(o))
-            if unknown:
-                raise ValueError(f"unknown compositing option {unknown[0]!r} (expected one of {', '.join(o)})")
-            o.update(changes)
-            for name in ("method", "remainder", "wire"):
-                if not isinstance(o[name], str):
-                    raise TypeError(f"{name} must be a name, not {o[name]!r}")
-            background = () if o["background"] is None else tuple(float(v) for v in o["background"])
-            radix = () if o["radix"] is None else tuple(int(k) for k in o["radix"])
-            return o["method"], list(background), o["remainder"], list(radix), o["wire"]
-
-        self._set(convert, lambda o: self._core.set_options(*o))
+        """Changes the named compositing options, keeping the others (as set, for those rows)."""
+        compositing = {row["name"] for row in settings_table() if row["compositing"]}
+        unknown = sorted(set(changes) - compositing)
+        if unknown:
+            self._core.refuse_settings(f"unknown compositing option {unknown[0]!r} "
+                                       f"(expected one of {', '.join(sorted(compositing))})")
+        self.set(**changes)
 
     def update(self, volume=None):
         """The brick's voxels changed (in place, or in `volume` of the same shape and dtype): read them again."""
@@ -257,6 +262,12 @@ def render(volume, azimuth=0, elevation=0, zoom=1, perspective=False, **options)
     """One frame of `volume` (as Renderer takes it, with its keyword options), collectively:
     an (H, W, 4) float32 array on rank 0, None elsewhere."""
     return Renderer(volume, **options).render(azimuth, elevation, zoom, perspective)
+
+
+def settings_table():
+    """The Renderer's settings' rows: dicts of name, type, help, compositing, per_frame, choices."""
+    from . import _render
+    return _render.settings_table()
 
 
 def write_png(path, image):

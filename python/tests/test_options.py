@@ -121,9 +121,9 @@ def refused(call, want):
 
 def test_bad_values_are_refused_on_every_rank():
     make = lambda **o: sortlast.Compositor(WORLD, WIDTH, HEIGHT, **o)
-    refused(lambda: make(remainder="zigzag"), "unknown remainder strategy 'zigzag' (expected telescope or fold)")
+    refused(lambda: make(remainder="zigzag"), "remainder must be telescope or fold, not 'zigzag'")
     refused(lambda: make(remainder=3), "remainder must be a str")
-    refused(lambda: make(wire="float8"), "unknown wire format 'float8'")
+    refused(lambda: make(wire="float8"), "wire must be native, half or rgba8, not 'float8'")
     refused(lambda: make(wire=None), "wire must be a str")
     refused(lambda: make(method="radixk", radix=[RANKS + 1]), f"radix {RANKS + 1} multiplies to {RANKS + 1}")
     refused(lambda: make(method="radixk", radix="4"), "radix must be a sequence of ints or None")

@@ -197,13 +197,23 @@ def test_settings_change_between_frames(nrrd_path):
     r.set_options(background=None, wire="native")
     r.threads = None
     assert r.threads >= 1
+    # Every other setting of the table, by keyword: the pixel format, the caster and its step.
+    r.set(format="rgba8", renderer="scalar", step=0.25, termination=0.99, skip_empty_ranks=False)
+    s = r.settings
+    assert (s["format"], s["renderer"], s["step"], s["termination"], s["skip_empty_ranks"]) == \
+        ("rgba8", "scalar", 0.25, 0.99, False)
+    assert s["background"] == () and s["method"] == "bs"
+    eight_bit = r.render(**view)
+    r.set(format="rgba32", renderer="simd", step=0.5, termination=0.999, skip_empty_ranks=True)
     if WORLD.Get_rank() == 0:
         assert small.shape == (half[1], half[0], 4) and full.shape == (SIZE[1], SIZE[0], 4)
         assert np.abs(small - reference).max() <= 1 / 255
         assert np.abs(full - with_bs).max() <= 1e-5
         assert np.abs(opaque[..., 3] - 1).max() <= 1e-6
+        assert eight_bit.shape == full.shape and eight_bit[..., 3].max() > 0.1
+        assert np.abs(eight_bit - np.round(eight_bit * 255) / 255).max() <= 1e-6  # 8-bit values
     else:
-        assert small is None and full is None and opaque is None
+        assert small is None and full is None and opaque is None and eight_bit is None
 
 
 def message_of(call):
@@ -226,13 +236,16 @@ def test_bad_settings_are_refused_on_every_rank():
     assert "size must be (width, height)" in message_of(lambda: r.set_size("big" if rank == 0 else (20, 20)))
     bad_method = message_of(lambda: setattr(r, "method", "no-such-method"))
     assert "unknown method 'no-such-method'" in bad_method
-    assert "method must be a name" in message_of(lambda: setattr(r, "method", 3 if rank == size - 1 else "bs"))
-    assert "threads -2" in message_of(lambda: setattr(r, "threads", -2))
+    assert "method must be a str" in message_of(lambda: setattr(r, "method", 3 if rank == size - 1 else "bs"))
+    assert "threads must be in 0..1024" in message_of(lambda: setattr(r, "threads", -2))
+    assert "step must be in (0, 100]" in message_of(lambda: r.set(step=0))
+    assert "unknown setting 'colour'" in message_of(lambda: r.set(colour=1))
+    assert "split is chosen when the renderer is made" in message_of(lambda: r.set(split="longest"))
     assert "unknown compositing option 'colour'" in message_of(lambda: r.set_options(colour=(1, 1, 1, 1)))
     assert "background has 3 values" in message_of(lambda: r.set_options(background=(0, 0, 1)))
     if size > 1:
         assert "disagree on the image width" in message_of(lambda: r.set_size((20 + (rank == 0), 20)))
-    assert r.image_size == SIZE and r.method == "bsbrc"
+    assert r.image_size == SIZE and r.method == "radixk-auto"
     image = r.render()
     if rank == 0:
         assert image.shape == (SIZE[1], SIZE[0], 4) and image[..., 3].max() > 0.1
