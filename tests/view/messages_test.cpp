@@ -44,7 +44,7 @@ TEST(ParseRender, EveryField) {
   ASSERT_TRUE(std::holds_alternative<RenderRequest>(message));
   const auto& r = std::get<RenderRequest>(message);
   EXPECT_EQ(r.id, 7);
-  EXPECT_EQ(r.camera, (ViewCamera{30, -10.5, 1.5, true}));
+  EXPECT_EQ(r.camera, (api::View{30, -10.5, 1.5, true}));
   EXPECT_EQ(r.width, 640);
   EXPECT_EQ(r.height, 480);
   EXPECT_EQ(r.quality, Quality::preview);
@@ -181,12 +181,25 @@ TEST(ParseTransfer, Preset) {
                   "(none)") != std::string::npos);
 }
 
-TEST(ParseSettings, MethodAndThreads) {
+// A settings message names rows of the Renderer's table (api::settings_table), each in its row's
+// JSON type; they arrive by name, as set_setting's text.
+SettingsRequest settings_of(std::vector<std::pair<std::string, std::string>> values) { return SettingsRequest{values}; }
+
+TEST(ParseSettings, RowsOfTheTableInTheirTypes) {
   const auto s = std::get<SettingsRequest>(accepted(R"({"type": "settings", "method": "bsbrc", "threads": 8})"));
-  EXPECT_EQ(s.method, "bsbrc");
-  EXPECT_EQ(s.threads, 8);
+  EXPECT_EQ(s, settings_of({{"method", "bsbrc"}, {"threads", "8"}}));
   const auto only = std::get<SettingsRequest>(accepted(R"({"type": "settings", "threads": 1})"));
-  EXPECT_FALSE(only.method);
+  EXPECT_EQ(only, settings_of({{"threads", "1"}}));
+  const auto many = std::get<SettingsRequest>(accepted(
+      R"({"type": "settings", "step": 0.25, "skip_empty_ranks": false, "radix": [], "format": "rgba8", "background": [0, 0, 0, 1]})"));
+  EXPECT_EQ(many, settings_of({{"background", "0,0,0,1"}, {"format", "rgba8"}, {"radix", ""},
+                               {"skip_empty_ranks", "false"}, {"step", "0.25"}}));
+  refusal(R"({"type": "settings", "step": 0})");
+  refusal(R"({"type": "settings", "step": "fine"})");
+  refusal(R"({"type": "settings", "format": "rgba9"})");
+  refusal(R"({"type": "settings", "skip_empty_ranks": 1})");
+  refusal(R"({"type": "settings", "split": "longest"})");  // chosen when the renderer is made
+  refusal(R"({"type": "settings", "shading": true})");     // the page's points carry no shading
   refusal(R"({"type": "settings", "method": "icet"})");
   refusal(R"({"type": "settings", "threads": 0})");
   refusal(R"({"type": "settings", "threads": 9})");
@@ -231,8 +244,9 @@ TEST(MessageText, RoundTrips) {
       RenderRequest{12, {0.1, 1.0 / 3.0, 2.5, true}, 1024, 768, Quality::full},
       TransferRequest{{{-3.25, 0.1, 0.2, 0.3, 0.4}, {1e5, 1, 1, 1, 1}}, {}},
       TransferRequest{{}, "ct-skin"},
-      SettingsRequest{"bs", 3},
-      SettingsRequest{std::nullopt, 2},
+      settings_of({{"method", "bs"}, {"threads", "3"}}),
+      settings_of({{"threads", "2"}}),
+      settings_of({{"background", "0,0.5,0,1"}, {"step", "0.3333333333333333"}, {"termination", "0.99"}}),
       LatencyReport{5, 12.75},
   };
   for (const auto& m : messages) {
@@ -245,7 +259,7 @@ TEST(MessageText, RoundTrips) {
 
 TEST(FrameRequestText, RoundTripsAndRefusesForeignText) {
   FrameRequest request;
-  request.settings = SettingsRequest{"bsbrc", std::nullopt};
+  request.settings = settings_of({{"method", "bsbrc"}});
   request.transfer = TransferRequest{{}, "ct-bone"};
   request.render = RenderRequest{4, {10, 20, 2, false}, 256, 256, Quality::preview};
   EXPECT_EQ(frame_request_from_text(frame_request_text(request), test_rules()), request);
@@ -257,14 +271,15 @@ TEST(FrameRequestText, RoundTripsAndRefusesForeignText) {
 }
 
 TEST(ServerMessages, FrameAndError) {
-  const auto frame = frame_message(3, 320, 240, "jpeg", FrameStats{0.5, 0.25}, 0.01, 1234);
+  const auto frame = frame_message(3, 320, 240, "jpeg", FrameStats{0.5, 0.25, 0.875}, 0.01, 1234);
   EXPECT_EQ(frame["type"], "frame");
   EXPECT_EQ(frame["id"], 3);
   EXPECT_EQ(frame["width"], 320);
   EXPECT_EQ(frame["height"], 240);
   EXPECT_EQ(frame["format"], "jpeg");
   EXPECT_EQ(frame["t_render"], 0.5);
-  EXPECT_EQ(frame["t_frame"], 0.25);
+  EXPECT_EQ(frame["t_composite"], 0.25);
+  EXPECT_EQ(frame["t_frame"], 0.875);
   EXPECT_EQ(frame["bytes"], 1234);
   EXPECT_EQ(error_message("bad").dump(), R"({"message":"bad","type":"error"})");
   EXPECT_EQ(error_message("bad", 4)["id"], 4);
@@ -273,15 +288,15 @@ TEST(ServerMessages, FrameAndError) {
 TEST(RequestMailbox, NewestRenderWinsSettingsMergeTransferStays) {
   RequestMailbox box;
   EXPECT_FALSE(box.take(std::chrono::milliseconds(1)));
-  box.post(SettingsRequest{"bs", std::nullopt});
+  box.post(settings_of({{"method", "bs"}}));
   box.post(TransferRequest{{}, "ct-skin"});
   for (std::int64_t id = 0; id < 5; ++id) box.post(RenderRequest{id, {}, 64, 64, Quality::preview});
-  box.post(SettingsRequest{std::nullopt, 4});
+  box.post(settings_of({{"threads", "4"}}));
   box.post(LatencyReport{1, 2});
   const auto taken = box.take(std::chrono::milliseconds(1));
   ASSERT_TRUE(taken);
   EXPECT_EQ(taken->render->id, 4);
-  EXPECT_EQ(taken->settings, (SettingsRequest{"bs", 4}));
+  EXPECT_EQ(taken->settings, settings_of({{"method", "bs"}, {"threads", "4"}}));
   EXPECT_EQ(taken->transfer->preset, "ct-skin");
   EXPECT_EQ(box.superseded(), 4);
   EXPECT_FALSE(box.take(std::chrono::milliseconds(1)));

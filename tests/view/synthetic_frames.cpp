@@ -31,7 +31,7 @@ ViewSetup synthetic_setup() {
   return setup;
 }
 
-std::vector<std::uint8_t> synthetic_picture(const ViewCamera& camera, const std::vector<TransferPoint>& transfer,
+std::vector<std::uint8_t> synthetic_picture(const api::View& camera, const std::vector<TransferPoint>& transfer,
                                             std::int64_t width, std::int64_t height) {
   TransferPoint strongest{};
   for (const auto& p : transfer)

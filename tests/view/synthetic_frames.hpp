@@ -18,7 +18,7 @@ ViewSetup synthetic_setup();
 
 // An RGB picture of `width` x `height` that changes with every camera parameter and with the
 // transfer function's colours (a disc over stripes), rows top first.
-std::vector<std::uint8_t> synthetic_picture(const ViewCamera& camera, const std::vector<TransferPoint>& transfer,
+std::vector<std::uint8_t> synthetic_picture(const api::View& camera, const std::vector<TransferPoint>& transfer,
                                             std::int64_t width, std::int64_t height);
 
 // What the stand-in loop measured.

@@ -23,7 +23,7 @@ add_custom_command(
 add_library(sortlast_view messages.cpp request_mailbox.cpp frame_image.cpp transfer_points.cpp view_server.cpp
   ${_page_cpp})
 target_link_libraries(sortlast_view
-  PUBLIC sortlast_image sortlast_render nlohmann_json::nlohmann_json
+  PUBLIC sortlast_image sortlast_render sortlast_renderer nlohmann_json::nlohmann_json
   PRIVATE sortlast_io Boost::headers PkgConfig::TURBOJPEG Threads::Threads sortlast_warnings)
 target_include_directories(sortlast_view PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
 

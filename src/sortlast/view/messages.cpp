@@ -5,6 +5,8 @@
 #include <initializer_list>
 #include <stdexcept>
 
+#include "sortlast/api/settings_json.hpp"
+
 namespace sortlast::view {
 
 namespace {
@@ -141,11 +143,27 @@ TransferRequest parse_transfer(const json& m, const MessageRules& rules) {
 }
 
 SettingsRequest parse_settings(const json& m, const MessageRules& rules) {
-  only_fields(m, "settings", {"type", "method", "threads"});
   SettingsRequest s;
-  if (m.contains("method")) s.method = one_of(m["method"], "settings.method", rules.methods);
-  if (m.contains("threads")) s.threads = static_cast<int>(integer_in(m["threads"], "settings.threads", 1, rules.max_threads));
-  if (!s.method && !s.threads) refuse("settings: give \"method\" or \"threads\"");
+  for (const auto& [key, value] : m.items()) {
+    if (key == "type") continue;
+    const api::SettingInfo* info = nullptr;
+    for (const api::SettingInfo& row : api::settings_table())
+      if (row.name == key && row.per_frame && row.name != "shading") info = &row;
+    if (info == nullptr) refuse("settings: unknown field \"" + key + "\"");
+    std::string error;
+    const std::string text = api::setting_text_of_json(*info, value, error);
+    if (!error.empty()) refuse("settings." + error + ", not " + type_name(value));
+    try {
+      api::RenderSettings check;
+      api::set_setting(check, key, text, "settings." + key);
+    } catch (const api::Error& e) {
+      refuse(e.what());
+    }
+    if (key == "method") one_of(value, "settings.method", rules.methods);
+    if (key == "threads") integer_in(value, "settings.threads", 1, rules.max_threads);
+    s.values.emplace_back(key, text);
+  }
+  if (s.values.empty()) refuse("settings: give at least one setting, such as \"method\" or \"threads\"");
   return s;
 }
 
@@ -166,7 +184,7 @@ ClientMessage parse_object(const json& m, const MessageRules& rules) {
   return parse_latency(m);
 }
 
-json camera_json(const ViewCamera& c) {
+json camera_json(const api::View& c) {
   return {{"azimuth", c.azimuth}, {"elevation", c.elevation}, {"zoom", c.zoom}, {"perspective", c.perspective}};
 }
 
@@ -184,8 +202,11 @@ json message_json(const ClientMessage& message) {
           return {{"type", "transfer"}, {"points", transfer_points_json(m.points)}};
         } else if constexpr (std::is_same_v<M, SettingsRequest>) {
           json j = {{"type", "settings"}};
-          if (m.method) j["method"] = *m.method;
-          if (m.threads) j["threads"] = *m.threads;
+          api::RenderSettings s;
+          for (const auto& [name, text] : m.values) {
+            api::set_setting(s, name, text);
+            j[name] = api::setting_json(s, api::setting_info(name));
+          }
           return j;
         } else {
           return {{"type", "latency"}, {"id", m.id}, {"ms", m.milliseconds}};
@@ -256,7 +277,7 @@ FrameRequest frame_request_from_text(std::string_view text, const MessageRules& 
 nlohmann::json frame_message(std::int64_t id, std::int64_t width, std::int64_t height, std::string_view format,
                              const FrameStats& stats, double t_encode, std::size_t bytes) {
   return {{"type", "frame"},         {"id", id},           {"width", width},       {"height", height},
-          {"format", format},        {"t_render", stats.t_render}, {"t_frame", stats.t_frame},
+          {"format", format},        {"t_render", stats.t_render}, {"t_composite", stats.t_composite}, {"t_frame", stats.t_frame},
           {"t_encode", t_encode},    {"bytes", bytes}};
 }
 

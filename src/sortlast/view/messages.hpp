@@ -12,6 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sortlast/render.hpp"
+
 namespace sortlast::view {
 
 // The largest message the page may send; a longer one is answered with an error.
@@ -25,12 +27,6 @@ inline constexpr std::int64_t kMaxRequestId = (std::int64_t{1} << 53) - 1;
 enum class Quality { preview, full };  // preview: reduced resolution (half by default), JPEG; full: PNG
 std::string_view quality_name(Quality quality);
 
-// The camera as `sortlast render` takes it (render/camera.hpp's ViewSpec).
-struct ViewCamera {
-  double azimuth = 0, elevation = 0, zoom = 1;
-  bool perspective = false;
-  bool operator==(const ViewCamera&) const = default;
-};
 
 // A preview's resolution over the displayed one: by default, and the range a client may ask for.
 constexpr double kDefaultPreviewScale = 0.5, kMinPreviewScale = 0.25, kMaxPreviewScale = 1.0;
@@ -38,7 +34,7 @@ constexpr double kDefaultPreviewScale = 0.5, kMinPreviewScale = 0.25, kMaxPrevie
 // {"type": "render", ...}: one frame of `width` x `height` displayed pixels.
 struct RenderRequest {
   std::int64_t id = 0;
-  ViewCamera camera;
+  api::View camera;
   std::int64_t width = 0, height = 0;
   Quality quality = Quality::full;
   double scale = kDefaultPreviewScale;  // a preview's side over the displayed side
@@ -64,11 +60,11 @@ struct TransferRequest {
   bool operator==(const TransferRequest&) const = default;
 };
 
-// {"type": "settings", ...}: the compositing method and the threads per rank; each optional,
-// at least one given.
+// {"type": "settings", ...}: settings of the Renderer's table (api::settings_table) that may
+// change between frames, by name, each in the JSON type of its row (a word as a string, a flag as
+// a boolean, a list as an array); at least one. `values` holds them as set_setting's text.
 struct SettingsRequest {
-  std::optional<std::string> method;
-  std::optional<int> threads;
+  std::vector<std::pair<std::string, std::string>> values;
   bool operator==(const SettingsRequest&) const = default;
 };
 
@@ -121,8 +117,9 @@ FrameRequest frame_request_from_text(std::string_view text, const MessageRules& 
 
 // What the ranks measured of one frame, for the page's statistics.
 struct FrameStats {
-  double t_render = 0;  // seconds, the slowest rank's ray casting
-  double t_frame = 0;   // seconds, compositing
+  double t_render = 0;     // seconds, the slowest rank's ray casting
+  double t_composite = 0;  // seconds, the compositor's part
+  double t_frame = 0;      // seconds, the whole frame on the ranks (render, composite), from a common start
 };
 
 // The server's messages (docs/viewer.md): the header before a frame's image bytes, and an error.

@@ -1,5 +1,7 @@
 #include "sortlast/view/request_mailbox.hpp"
 
+#include <algorithm>
+
 #include <utility>
 #include <variant>
 
@@ -22,8 +24,13 @@ void RequestMailbox::post(const ClientMessage& message) {
       waiting_.transfer = *transfer;
     } else if (const auto* settings = std::get_if<SettingsRequest>(&message)) {
       SettingsRequest merged = waiting_.settings.value_or(SettingsRequest{});
-      if (settings->method) merged.method = settings->method;
-      if (settings->threads) merged.threads = settings->threads;
+      // A later value of a setting replaces the earlier one; the others wait with it.
+      for (const auto& [name, text] : settings->values) {
+        auto at = std::find_if(merged.values.begin(), merged.values.end(), [&](const auto& v) { return v.first == name; });
+        if (at == merged.values.end()) merged.values.emplace_back(name, text);
+        else at->second = text;
+      }
+      std::sort(merged.values.begin(), merged.values.end());  // by name, as parsed messages are
       waiting_.settings = merged;
     } else {
       return;

@@ -2,6 +2,8 @@
 // runs every socket; the frame loop's calls reach it through net::post.
 #include "sortlast/view/view_server.hpp"
 
+#include "sortlast/api/settings_json.hpp"
+
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
@@ -468,8 +470,20 @@ std::string ViewServer::Core::hello_text() {
   nlohmann::json transfer = setup.transfer.preset.empty()
                                 ? nlohmann::json{{"points", transfer_points_json(setup.transfer.points)}}
                                 : nlohmann::json{{"preset", setup.transfer.preset}};
+  // Every setting the page may change, with its row (for a control of the right kind) and value.
+  nlohmann::json settings = nlohmann::json::array();
+  for (const api::SettingInfo& info : api::settings_table()) {
+    if (!info.per_frame || info.name == "shading") continue;
+    const char* types[] = {"word", "integer", "number", "flag", "integers", "numbers"};
+    settings.push_back({{"name", info.name},
+                        {"type", types[static_cast<int>(info.type)]},
+                        {"help", info.help},
+                        {"choices", api::setting_choices(info.name)},
+                        {"value", api::setting_json(setup.settings, info)}});
+  }
   return nlohmann::json{
       {"type", "hello"},
+      {"settings", settings},
       {"volume", setup.volume},
       {"value_range", {setup.value_min, setup.value_max}},
       {"histogram", setup.histogram},
@@ -555,8 +569,11 @@ std::optional<FrameRequest> ViewServer::next_request(std::chrono::milliseconds t
   if (!request) return request;
   std::lock_guard lock(core_->mutex);
   if (request->settings) {
-    if (request->settings->method) core_->setup.method = *request->settings->method;
-    if (request->settings->threads) core_->setup.threads = *request->settings->threads;
+    for (const auto& [name, text] : request->settings->values) {
+      api::set_setting(core_->setup.settings, name, text);
+      if (name == "method") core_->setup.method = text;
+      if (name == "threads") core_->setup.threads = core_->setup.settings.threads;
+    }
   }
   if (request->transfer) core_->setup.transfer = *request->transfer;
   if (request->render) {

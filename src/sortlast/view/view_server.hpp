@@ -34,7 +34,8 @@ struct ViewSetup {
   std::string method;
   int threads = 1, max_threads = 1;    // ray-casting threads per rank
   int ranks = 1;
-  ViewCamera camera;                   // the view at start, unless the page's URL names one
+  api::RenderSettings settings;        // the settings at start: the page's settings panel
+  api::View camera;                   // the view at start, unless the page's URL names one
   std::int64_t width = 512, height = 512;
 };
 

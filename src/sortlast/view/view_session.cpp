@@ -1,6 +1,7 @@
 #include "sortlast/view/view_session.hpp"
 
 #include <algorithm>
+#include <array>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -49,12 +50,15 @@ std::string text_of(const Bytes& b) { return std::string(reinterpret_cast<const 
 
 // ---- the Renderer's per-request settings ----------------------------------------------------
 
-// The one place that names the Renderer's collective setters of size, method and threads.
+// The one place that names the Renderer's collective setters of size and settings.
 void use_size(api::Renderer& renderer, std::int64_t width, std::int64_t height) {
   if (renderer.width() != width || renderer.height() != height) renderer.set_size(width, height);
 }
-void use_method(api::Renderer& renderer, const std::string& method) { renderer.set_method(method); }
-void use_threads(api::Renderer& renderer, int threads) { renderer.set_threads(threads); }
+void use_settings(api::Renderer& renderer, const SettingsRequest& request) {
+  api::RenderSettings next = renderer.settings();
+  for (const auto& [name, text] : request.values) api::set_setting(next, name, text);
+  renderer.set_settings(next);
+}
 
 // ---- transfer functions ---------------------------------------------------------------------
 
@@ -119,24 +123,21 @@ class Session {
         throw std::invalid_argument("--size " + std::to_string(options_.width) + "x" + std::to_string(options_.height) +
                                     " is not in " + std::to_string(kMinImageSide) + ".." +
                                     std::to_string(kMaxImageSide) + " each way");
-      if (options_.threads < 0 || options_.threads > kMaxRenderThreads)
-        throw std::invalid_argument("--threads must be in 1.." + std::to_string(kMaxRenderThreads) +
-                                    " (or 0, the rank's share of its node), not " + std::to_string(options_.threads));
-      (void)parse_method(options_.method);
+      (void)parse_method(options_.settings.method);
     });
     if (any_rank_failed(*comm_, error)) return false;
 
     // Every rank reads its brick once; the Renderer's errors are the same on every rank.
-    api::RenderSettings settings;
+    api::RenderSettings settings = options_.settings;
     settings.width = options_.width;
     settings.height = options_.height;
     settings.transfer = options_.transfer;
-    settings.method = options_.method;
-    settings.threads = options_.threads;
     error = attempt([&] {
       // The page orbits about z (a horizontal drag turns the azimuth), mostly within 30 degrees
-      // of elevation: the bricks are cut for that.
-      renderer_.emplace(base_, api::VolumeSource{options_.volume, options_.data_dir, {1, 1, 0.5}}, settings);
+      // of elevation: with split "views" the bricks are cut for that.
+      const std::array<double, 3> along = settings.split == "views" ? std::array<double, 3>{1, 1, 0.5}
+                                                                    : std::array<double, 3>{0, 0, 0};
+      renderer_.emplace(base_, api::VolumeSource{options_.volume, options_.data_dir, along}, settings);
       histogram_ = renderer_->histogram(options_.histogram_bins);
     });
     if (any_rank_failed(*comm_, error)) return false;
@@ -157,8 +158,8 @@ class Session {
                           kMaxRenderThreads};
     error = attempt([&] {
       const auto& m = rules_.methods;
-      if (std::find(m.begin(), m.end(), method_name(parse_method(options_.method))) == m.end())
-        throw std::invalid_argument("--method " + options_.method + " does not run on " + std::to_string(ranks_) +
+      if (std::find(m.begin(), m.end(), method_name(parse_method(options_.settings.method))) == m.end())
+        throw std::invalid_argument("--method " + options_.settings.method + " does not run on " + std::to_string(ranks_) +
                                     " ranks");
       if (rank_ == 0) start_server();
     });
@@ -190,7 +191,8 @@ class Session {
       setup.transfer.points = transfer_points(tf, histogram_.min, histogram_.max);
     }
     setup.methods = rules_.methods;
-    setup.method = method_name(parse_method(options_.method));
+    setup.method = method_name(parse_method(options_.settings.method));
+    setup.settings = renderer_->settings();
     setup.threads = renderer_->threads();
     setup.max_threads = rules_.max_threads;
     setup.ranks = ranks_;
@@ -244,8 +246,7 @@ class Session {
     api::Renderer& r = *renderer_;
     const std::string error = attempt([&] {
       if (request.settings) {
-        if (request.settings->method) use_method(r, *request.settings->method);
-        if (request.settings->threads) use_threads(r, *request.settings->threads);
+        use_settings(r, *request.settings);
       }
       if (request.transfer) {
         if (!request.transfer->preset.empty()) {
@@ -260,14 +261,14 @@ class Session {
       if (!request.render) return;
       const RenderRequest& render = *request.render;
       use_size(r, render.render_width(), render.render_height());
-      const ViewCamera& c = render.camera;
+      const api::View& c = render.camera;
       const api::RenderedFrame frame = r.render(api::View{c.azimuth, c.elevation, c.zoom, c.perspective});
       if (rank_ != 0) return;
       const std::span<const RGBA32> pixels(reinterpret_cast<const RGBA32*>(frame.pixels.data()),
                                            frame.pixels.size() / 4);
       const std::vector<std::uint8_t> rgb = display_rgb(pixels);
       server_->send_frame(render, PixelView{rgb.data(), frame.width, frame.height, 3},
-                          FrameStats{r.stats().t_render, r.stats().t_composite});
+                          FrameStats{r.stats().t_render, r.stats().t_composite, r.stats().t_frame});
     });
     if (!error.empty() && rank_ == 0)
       server_->send_error(error, request.render ? std::optional(request.render->id) : std::nullopt);

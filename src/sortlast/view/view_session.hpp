@@ -12,6 +12,8 @@
 #include <functional>
 #include <string>
 
+#include "sortlast/render.hpp"
+
 namespace sortlast::view {
 
 struct SessionOptions {
@@ -21,8 +23,8 @@ struct SessionOptions {
   std::string bind = "127.0.0.1";
   std::uint16_t port = 8080;       // 0: any free port
   std::int64_t width = 768, height = 768;  // the size the ranks start with (the page asks for its own)
-  std::string method = "bsbrc";
-  int threads = 0;                 // ray-casting threads per rank; 0: the rank's share of its node
+  api::RenderSettings settings;     // every setting of the table at start (its size and transfer
+                                   // function are the fields above); the page changes them later
   int histogram_bins = 256;
   std::chrono::microseconds poll{2000};  // how often a waiting rank tests for the next request
 };

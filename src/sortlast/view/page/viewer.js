@@ -66,10 +66,61 @@
     }
   }
 
+  // One control per setting of the hello's table that has none above (method and threads have
+  // theirs): a menu for words, a box for flags, a field for numbers and lists. A change sends
+  // {"type": "settings", name: value} and asks for a frame; a refusal comes back as an error.
+  function fillSettings(rows) {
+    const box = $("settings");
+    box.textContent = "";
+    for (const row of rows || []) {
+      if (row.name === "method" || row.name === "threads") continue;
+      const label = document.createElement("label");
+      label.title = row.help;
+      label.append(`${row.name.replaceAll("_", " ")} `);
+      let input;
+      if (row.type === "word" && row.choices.length) {
+        input = document.createElement("select");
+        for (const c of row.choices) input.add(new Option(c, c));
+        input.value = row.value;
+      } else if (row.type === "flag") {
+        input = document.createElement("input");
+        input.type = "checkbox";
+        input.checked = row.value;
+      } else {
+        input = document.createElement("input");
+        input.type = row.type === "integer" || row.type === "number" ? "number" : "text";
+        if (row.type === "number") input.step = "any";
+        input.value = Array.isArray(row.value) ? row.value.join(",") : String(row.value);
+      }
+      input.id = `setting-${row.name}`;
+      input.addEventListener("change", (e) => {
+        const value = settingValue(row, e.target);
+        if (value === undefined) return showError(`${row.name}: not a ${row.type} value`);
+        send({ type: "settings", [row.name]: value });
+        requestFrame("full", e.timeStamp);
+      });
+      label.append(input);
+      box.append(label);
+    }
+  }
+
+  // The JSON value of a settings control, typed as its row says (undefined when it is not one).
+  function settingValue(row, input) {
+    if (row.type === "flag") return input.checked;
+    if (row.type === "word") return input.value;
+    if (row.type === "integer" || row.type === "number") {
+      const n = Number(input.value);
+      return input.value.trim() !== "" && Number.isFinite(n) ? n : undefined;
+    }
+    const items = input.value.split(",").map((v) => v.trim()).filter((v) => v !== "").map(Number);
+    return items.every(Number.isFinite) ? items : undefined;
+  }
+
   function onHello(m) {
     hello = m;
     $("volume").textContent = `${m.volume} · ${m.ranks} rank${m.ranks === 1 ? "" : "s"}`;
     fillSelect($("method"), m.methods, m.method);
+    fillSettings(m.settings);
     $("threads").max = m.max_threads;
     $("threads").value = m.threads;
     // The command's --size, when it is one of the page's choices and this is the first hello.
@@ -118,10 +169,10 @@
       send({ type: "latency", id: header.id, ms: Math.min(latency, 3.6e6) });
     }
     if (header.format === "jpeg" && previewScales.has(header.id))
-      adaptPreview(previewScales.get(header.id), (header.t_render + header.t_frame) * 1000);
+      adaptPreview(previewScales.get(header.id), header.t_frame * 1000);
     history.push({ t: now, latency, render: header.t_render * 1000, bytes: header.bytes });
     probe.drawn.push({ t: now, latency, format: header.format, render: header.t_render * 1000,
-                       composite: header.t_frame * 1000, width: header.width });
+                       composite: header.t_composite * 1000, frame: header.t_frame * 1000, width: header.width });
     if (probe.drawn.length > 1000) probe.drawn.shift();
     while (history.length && history[0].t < now - PLOT_SECONDS * 1000) history.shift();
     showStats(header, latency);
@@ -448,6 +499,7 @@
 
   function showStats(header, latency) {
     $("s-render").textContent = ms(header.t_render);
+    $("s-composite").textContent = ms(header.t_composite);
     $("s-frame").textContent = ms(header.t_frame);
     $("s-encode").textContent = ms(header.t_encode || 0);
     const now = performance.now();
