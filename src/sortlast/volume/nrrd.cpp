@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "sortlast/volume/file_bytes.hpp"
@@ -103,18 +104,30 @@ double vector_length(std::string_view v, const std::string& what) {
   return std::sqrt(sum);
 }
 
-}  // namespace
-
-VoxelLayout nrrd_layout(const std::filesystem::path& path) {
-  const std::string what = path.string();
-  const std::int64_t file_size = detail::file_size_checked(path);
-  const auto head = detail::read_bytes(path, 0, std::min(file_size, kMaxHeader));
-  const std::string_view text(reinterpret_cast<const char*>(head.data()), head.size());
-
-  // Walk the header line by line; `data_start` is just past the blank line that ends it.
-  std::size_t pos = 0;
-  std::int64_t data_start = -1;
+// The header's "field: value" lines by field name, and where attached data would start: just past
+// the blank line that ends the header, or -1 when there is none.
+struct NrrdHeader {
   std::map<std::string, std::string> fields;
+  std::int64_t data_start = -1;
+
+  // The value of field `name`, or null when the header lacks it.
+  const std::string* find(const char* name) const {
+    const auto it = fields.find(name);
+    return it == fields.end() ? nullptr : &it->second;
+  }
+  // The value of field `name`; throws, naming `what`, when the header lacks it.
+  const std::string& require(const char* name, const std::string& what) const {
+    const std::string* v = find(name);
+    if (!v) throw std::runtime_error(what + ": NRRD header lacks the \"" + std::string(name) + "\" field");
+    return *v;
+  }
+};
+
+// Reads the header of file `what` from `text`, its first bytes (at most kMaxHeader): checks the
+// magic line, skips comments and key/value pairs, and rejects bad or repeated field lines.
+NrrdHeader parse_header(std::string_view text, const std::string& what) {
+  NrrdHeader header;
+  std::size_t pos = 0;
   bool first = true;
   while (pos < text.size()) {
     const std::size_t nl = text.find('\n', pos);
@@ -131,7 +144,7 @@ VoxelLayout nrrd_layout(const std::filesystem::path& path) {
       continue;
     }
     if (line.empty()) {
-      data_start = static_cast<std::int64_t>(pos);
+      header.data_start = static_cast<std::int64_t>(pos);
       break;
     }
     if (line.front() == '#') continue;
@@ -142,41 +155,43 @@ VoxelLayout nrrd_layout(const std::filesystem::path& path) {
                                std::string(line.substr(0, 60)) + "\"");
     std::string key(trim(line.substr(0, colon)));
     const std::string value(trim(line.substr(colon + 2)));
-    if (fields.count(key)) throw std::runtime_error(what + ": field \"" + key + "\" given twice");
-    fields.emplace(std::move(key), value);
+    if (header.fields.count(key)) throw std::runtime_error(what + ": field \"" + key + "\" given twice");
+    header.fields.emplace(std::move(key), value);
   }
   if (first) throw std::runtime_error(what + ": empty file, not a NRRD file");
-  const auto field = [&](const char* name) -> const std::string* {
-    const auto it = fields.find(name);
-    return it == fields.end() ? nullptr : &it->second;
-  };
-  const auto require = [&](const char* name) -> const std::string& {
-    const std::string* v = field(name);
-    if (!v) throw std::runtime_error(what + ": NRRD header lacks the \"" + std::string(name) + "\" field");
-    return *v;
-  };
+  return header;
+}
 
-  const std::int64_t dimension = to_int(require("dimension"), what, "dimension");
+// Throws, naming `what`, unless the header's "dimension" is 3.
+void check_dimension(const NrrdHeader& header, const std::string& what) {
+  const std::int64_t dimension = to_int(header.require("dimension", what), what, "dimension");
   if (dimension != 3)
     throw std::runtime_error(what + ": NRRD dimension " + std::to_string(dimension) +
                              " is not supported (only 3)");
-  const VoxelType type = nrrd_type(require("type"), what);
+}
 
-  const auto size_words = words(require("sizes"));
+// The voxel counts of "sizes"; throws unless it gives 3 integers.
+Dims3 nrrd_sizes(const NrrdHeader& header, const std::string& what) {
+  const auto size_words = words(header.require("sizes", what));
   if (size_words.size() != 3)
     throw std::runtime_error(what + ": \"sizes\" must give 3 numbers");
   Dims3 dims{};
   for (int a = 0; a < 3; ++a) dims[a] = to_int(size_words[static_cast<std::size_t>(a)], what, "sizes");
+  return dims;
+}
 
+// The voxel spacing from "spacings" (absolute values, NaN read as 1) or else from the lengths of
+// "space directions" ("none" read as 1); 1 on every axis when the header gives neither.
+Vec3d nrrd_spacing(const NrrdHeader& header, const std::string& what) {
   Vec3d spacing{1, 1, 1};
-  if (const std::string* s = field("spacings")) {
+  if (const std::string* s = header.find("spacings")) {
     const auto w = words(*s);
     if (w.size() != 3) throw std::runtime_error(what + ": \"spacings\" must give 3 numbers");
     for (int a = 0; a < 3; ++a) {
       const double d = std::fabs(to_double(w[static_cast<std::size_t>(a)], what, "spacings"));
       spacing[a] = std::isnan(d) ? 1.0 : d;
     }
-  } else if (const std::string* s2 = field("space directions")) {
+  } else if (const std::string* s2 = header.find("space directions")) {
     const auto w = words(*s2);
     if (w.size() != 3) throw std::runtime_error(what + ": \"space directions\" must give 3 vectors");
     for (int a = 0; a < 3; ++a) {
@@ -184,88 +199,147 @@ VoxelLayout nrrd_layout(const std::filesystem::path& path) {
       spacing[a] = v == "none" ? 1.0 : vector_length(v, what);
     }
   }
-  validate_geometry(dims, spacing, what);
+  return spacing;
+}
 
-  std::string encoding = require("encoding");
+// The "encoding", "gz" spelled "gzip"; throws unless it is raw or gzip.
+std::string nrrd_encoding(const NrrdHeader& header, const std::string& what) {
+  std::string encoding = header.require("encoding", what);
   if (encoding == "gz") encoding = "gzip";
   if (encoding != "raw" && encoding != "gzip")
     throw std::runtime_error(what + ": NRRD encoding \"" + encoding +
                              "\" is not supported (raw and gzip are)");
+  return encoding;
+}
+
+// The byte order of "endian", little when absent; throws when it is absent for voxels of `type`
+// wider than one byte, or is neither little nor big.
+Endian nrrd_endian(const NrrdHeader& header, VoxelType type, const std::string& what) {
   Endian endian = Endian::little;
-  if (const std::string* e = field("endian")) {
+  if (const std::string* e = header.find("endian")) {
     if (*e == "little") endian = Endian::little;
     else if (*e == "big") endian = Endian::big;
     else throw std::runtime_error(what + ": bad endian \"" + *e + "\"");
   } else if (voxel_bytes(type) > 1) {
     throw std::runtime_error(what + ": NRRD header lacks the \"endian\" field");
   }
-  std::int64_t byte_skip = 0, line_skip = 0;
-  if (const std::string* s = field("byte skip")) byte_skip = to_int(*s, what, "byte skip");
-  if (const std::string* s = field("byteskip")) byte_skip = to_int(*s, what, "byteskip");
-  if (const std::string* s = field("line skip")) line_skip = to_int(*s, what, "line skip");
-  if (const std::string* s = field("lineskip")) line_skip = to_int(*s, what, "lineskip");
-  if (byte_skip < -1 || (byte_skip == -1 && encoding != "raw"))
-    throw std::runtime_error(what + ": bad byte skip " + std::to_string(byte_skip));
-  if (line_skip < 0) throw std::runtime_error(what + ": bad line skip " + std::to_string(line_skip));
+  return endian;
+}
 
-  // Where the data is: attached after the blank line, or in the detached data file.
-  std::filesystem::path data_path = path;
-  std::int64_t offset = 0;
-  const std::string* data_file = field("data file");
-  if (!data_file) data_file = field("datafile");
+// What to skip before the data: "byte skip" (-1: the data is the file's last bytes, raw only) and
+// "line skip", either spelling, 0 when absent.
+struct NrrdSkips {
+  std::int64_t bytes = 0, lines = 0;
+};
+
+// The header's skips; throws on a skip that is negative (or -1 bytes with `encoding` not raw).
+NrrdSkips nrrd_skips(const NrrdHeader& header, const std::string& encoding, const std::string& what) {
+  NrrdSkips skip;
+  if (const std::string* s = header.find("byte skip")) skip.bytes = to_int(*s, what, "byte skip");
+  if (const std::string* s = header.find("byteskip")) skip.bytes = to_int(*s, what, "byteskip");
+  if (const std::string* s = header.find("line skip")) skip.lines = to_int(*s, what, "line skip");
+  if (const std::string* s = header.find("lineskip")) skip.lines = to_int(*s, what, "lineskip");
+  if (skip.bytes < -1 || (skip.bytes == -1 && encoding != "raw"))
+    throw std::runtime_error(what + ": bad byte skip " + std::to_string(skip.bytes));
+  if (skip.lines < 0) throw std::runtime_error(what + ": bad line skip " + std::to_string(skip.lines));
+  return skip;
+}
+
+// Where the data is, before any skip: the detached "data file" (relative to the header `path`'s
+// folder) at offset 0, or the header file itself just past its blank line.
+std::pair<std::filesystem::path, std::int64_t> nrrd_data_place(const NrrdHeader& header,
+                                                               const std::filesystem::path& path,
+                                                               const std::string& what) {
+  const std::string* data_file = header.find("data file");
+  if (!data_file) data_file = header.find("datafile");
   if (data_file) {
     if (data_file->empty() || data_file->rfind("LIST", 0) == 0 || words(*data_file).size() != 1)
       throw std::runtime_error(what + ": only a single detached data file is supported, not \"" +
                                *data_file + "\"");
     std::filesystem::path p(*data_file);
-    data_path = p.is_absolute() ? p : path.parent_path() / p;
-  } else {
-    if (data_start < 0)
-      throw std::runtime_error(what + ": NRRD header has no blank line and no data file");
-    offset = data_start;
+    return {p.is_absolute() ? p : path.parent_path() / p, 0};
   }
-  const std::string data_what = data_path.string();
-  const std::int64_t data_size = detail::file_size_checked(data_path);
-  if (line_skip > 0) {
-    // Skip whole lines: read in bounded chunks until `line_skip` newlines have passed.
-    std::int64_t lines = 0;
-    while (lines < line_skip) {
-      if (offset >= data_size)
-        throw std::runtime_error(data_what + ": truncated: fewer lines than \"line skip\"");
-      const auto chunk = detail::read_bytes(data_path, offset, std::min<std::int64_t>(65536, data_size - offset));
-      std::size_t i = 0;
-      for (; i < chunk.size() && lines < line_skip; ++i)
-        if (chunk[i] == std::byte{'\n'}) ++lines;
-      offset += static_cast<std::int64_t>(i);
-    }
+  if (header.data_start < 0)
+    throw std::runtime_error(what + ": NRRD header has no blank line and no data file");
+  return {path, header.data_start};
+}
+
+// The offset just past `lines` newlines from `offset` in `data_path` (`data_size` bytes), read in
+// bounded chunks; throws, naming `data_what`, when the file has fewer.
+std::int64_t skip_lines(const std::filesystem::path& data_path, const std::string& data_what, std::int64_t data_size,
+                        std::int64_t offset, std::int64_t line_skip) {
+  std::int64_t lines = 0;
+  while (lines < line_skip) {
+    if (offset >= data_size)
+      throw std::runtime_error(data_what + ": truncated: fewer lines than \"line skip\"");
+    const auto chunk = detail::read_bytes(data_path, offset, std::min<std::int64_t>(65536, data_size - offset));
+    std::size_t i = 0;
+    for (; i < chunk.size() && lines < line_skip; ++i)
+      if (chunk[i] == std::byte{'\n'}) ++lines;
+    offset += static_cast<std::int64_t>(i);
   }
-  const std::int64_t count = dims[0] * dims[1] * dims[2];
-  const std::int64_t need = count * static_cast<std::int64_t>(voxel_bytes(type));
+  return offset;
+}
+
+// The data's offset after `byte_skip` from `offset` in a file of `data_size` bytes (-1: the last
+// `need` bytes); throws, naming `data_what`, when the file is too short.
+std::int64_t skip_bytes(const std::string& data_what, std::int64_t data_size, std::int64_t offset,
+                        std::int64_t byte_skip, std::int64_t need) {
   if (byte_skip == -1) {
     if (data_size - offset < need)
       throw std::runtime_error(data_what + ": truncated: " + std::to_string(data_size - offset) +
                                " bytes of data where " + std::to_string(need) + " are needed");
-    offset = data_size - need;
-  } else {
-    if (byte_skip > data_size - offset)
-      throw std::runtime_error(data_what + ": truncated: byte skip " + std::to_string(byte_skip) +
-                               " goes past the end of the file");
-    offset += byte_skip;
+    return data_size - need;
   }
-  const std::int64_t available = data_size - offset;
+  if (byte_skip > data_size - offset)
+    throw std::runtime_error(data_what + ": truncated: byte skip " + std::to_string(byte_skip) +
+                             " goes past the end of the file");
+  return offset + byte_skip;
+}
+
+// Throws, naming the data file, unless raw data of `layout` leaves exactly the `need` bytes its
+// dimensions take from its offset to the end of its `data_size`-byte file.
+void check_raw_size(const VoxelLayout& layout, std::int64_t data_size, std::int64_t need) {
+  const std::int64_t available = data_size - layout.data_offset;
+  if (available < need)
+    throw std::runtime_error(layout.what + ": truncated: " + std::to_string(available) +
+                             " bytes of data where " + dims_string(layout.dims) + " " +
+                             std::string(voxel_type_name(layout.type)) + " needs " + std::to_string(need));
+  if (available > need)
+    throw std::runtime_error(layout.what + ": " + std::to_string(available) +
+                             " bytes of data do not match sizes " + dims_string(layout.dims) + " " +
+                             std::string(voxel_type_name(layout.type)) + " (" + std::to_string(need) +
+                             " bytes)");
+}
+
+}  // namespace
+
+VoxelLayout nrrd_layout(const std::filesystem::path& path) {
+  const std::string what = path.string();
+  const std::int64_t file_size = detail::file_size_checked(path);
+  const auto head = detail::read_bytes(path, 0, std::min(file_size, kMaxHeader));
+  const NrrdHeader header =
+      parse_header(std::string_view(reinterpret_cast<const char*>(head.data()), head.size()), what);
+
+  check_dimension(header, what);
+  const VoxelType type = nrrd_type(header.require("type", what), what);
+  const Dims3 dims = nrrd_sizes(header, what);
+  const Vec3d spacing = nrrd_spacing(header, what);
+  validate_geometry(dims, spacing, what);
+  const std::string encoding = nrrd_encoding(header, what);
+  const Endian endian = nrrd_endian(header, type, what);
+  const NrrdSkips skip = nrrd_skips(header, encoding, what);
+
+  auto [data_path, offset] = nrrd_data_place(header, path, what);
+  const std::string data_what = data_path.string();
+  const std::int64_t data_size = detail::file_size_checked(data_path);
+  if (skip.lines > 0) offset = skip_lines(data_path, data_what, data_size, offset, skip.lines);
+  const std::int64_t count = dims[0] * dims[1] * dims[2];
+  const std::int64_t need = count * static_cast<std::int64_t>(voxel_bytes(type));
+  offset = skip_bytes(data_what, data_size, offset, skip.bytes, need);
   VoxelLayout layout{.dims = dims, .spacing = spacing, .type = type, .endian = endian, .data_path = data_path,
                      .what = data_what, .gzip = encoding == "gzip", .data_offset = offset};
-  if (encoding == "raw") {
-    if (available < need)
-      throw std::runtime_error(data_what + ": truncated: " + std::to_string(available) +
-                               " bytes of data where " + dims_string(dims) + " " +
-                               std::string(voxel_type_name(type)) + " needs " + std::to_string(need));
-    if (available > need)
-      throw std::runtime_error(data_what + ": " + std::to_string(available) +
-                               " bytes of data do not match sizes " + dims_string(dims) + " " +
-                               std::string(voxel_type_name(type)) + " (" + std::to_string(need) +
-                               " bytes)");
-  }
+  if (encoding == "raw") check_raw_size(layout, data_size, need);
   return layout;
 }
 
