@@ -206,6 +206,82 @@ bool agree(IceTContext ctx, const std::string& problem, IceTEnum type, std::uint
   return false;
 }
 
+// The rows [y0, y1) of a tile that one rank keeps when images are not collected.
+struct Band {
+  std::int64_t y0 = 0, y1 = 0;
+};
+
+// Rank r's band of a tile `h` rows high shared by `ranks` ranks: rows [r h / ranks,
+// (r + 1) h / ranks), so that the bands cover the tile in rank order.
+Band band_of(int r, int ranks, std::int64_t h) { return Band{h * r / ranks, h * (r + 1) / ranks}; }
+
+// Calls f(i) for each pixel index i of `region`, in a tile `w` pixels wide, that lies in `rows`,
+// row by row: the order in which both ends of the band exchange list a region's pixels.
+template <class F>
+void for_each_in_rows(const sortlast::api::Region& region, std::int64_t w, Band rows, F&& f) {
+  for (std::int64_t y = std::max(region.y0, rows.y0); y < std::min(region.y1, rows.y1); ++y) {
+    if (region.rows && region.stride > 1 && (y - region.phase) % region.stride != 0) continue;
+    for (std::int64_t x = region.x0; x < region.x1; ++x) {
+      const std::int64_t i = y * w + x;
+      if (!region.rows && region.stride > 1 && (i - region.phase) % region.stride != 0) continue;
+      f(i);
+    }
+  }
+}
+
+// Byte counts and offsets of one side of an MPI_Alltoallv, one of each per rank.
+struct Displacements {
+  std::vector<int> counts, offsets;
+};
+
+// This rank's pixels of `frame` (its region of a `w` x `h` tile, `pixel` bytes each) grouped by the
+// band of each of `ranks` ranks, in rank order; `send` gets each group's byte count and offset.
+std::vector<std::byte> pack_by_band(const Frame& frame, std::int64_t w, std::int64_t h, int ranks, std::size_t pixel,
+                                    Displacements& send) {
+  send.counts.assign(static_cast<std::size_t>(ranks), 0);
+  send.offsets.assign(static_cast<std::size_t>(ranks), 0);
+  std::vector<std::byte> sending;
+  const auto* from = frame.pixels.data();
+  for (int r = 0; r < ranks; ++r) {
+    send.offsets[static_cast<std::size_t>(r)] = static_cast<int>(sending.size());
+    for_each_in_rows(frame.region, w, band_of(r, ranks, h), [&](std::int64_t i) {
+      sending.insert(sending.end(), from + static_cast<std::size_t>(i) * pixel, from + static_cast<std::size_t>(i + 1) * pixel);
+    });
+    send.counts[static_cast<std::size_t>(r)] = static_cast<int>(sending.size()) - send.offsets[static_cast<std::size_t>(r)];
+  }
+  return sending;
+}
+
+// What each rank sends for the band `mine`, given every rank's region of a tile `w` pixels wide and
+// `pixel` bytes a pixel: its byte count and offset go to `recv`; returns the total bytes.
+std::size_t band_displacements(const std::vector<sortlast::api::Region>& regions, std::int64_t w, Band mine,
+                               std::size_t pixel, Displacements& recv) {
+  recv.counts.assign(regions.size(), 0);
+  recv.offsets.assign(regions.size(), 0);
+  std::size_t total = 0;
+  for (std::size_t r = 0; r < regions.size(); ++r) {
+    std::size_t count = 0;
+    for_each_in_rows(regions[r], w, mine, [&](std::int64_t) { ++count; });
+    recv.offsets[r] = static_cast<int>(total);
+    recv.counts[r] = static_cast<int>(count * pixel);
+    total += count * pixel;
+  }
+  return total;
+}
+
+// Writes `received`, laid out by `recv` in rank order, into `band` (a tile `w` pixels wide of
+// `pixel`-byte pixels) at each sender's pixels of its region in rows `mine`.
+void scatter_into_band(const std::vector<sortlast::api::Region>& regions, std::int64_t w, Band mine, std::size_t pixel,
+                       const Displacements& recv, const std::byte* received, std::byte* band) {
+  for (std::size_t r = 0; r < regions.size(); ++r) {
+    const std::byte* in = received + recv.offsets[r];
+    for_each_in_rows(regions[r], w, mine, [&](std::int64_t i) {
+      std::memcpy(band + static_cast<std::size_t>(i) * pixel, in, pixel);
+      in += pixel;
+    });
+  }
+}
+
 // Where this rank's pixels of a tile are: `screen` in `source` holds the tile's `target`.
 struct TilePixels {
   const Image* source = nullptr;  // null: the rank has nothing in this tile
@@ -536,67 +612,50 @@ class FrameRun {
     const double start = wall_time();
     const std::size_t pixel = plan_.layout == Layout::rgbaz32 ? 20 : color_bytes(plan_.color);
     const int ranks = current_size();
-    const std::int64_t w = tile.width, h = tile.height;
-    auto band_of = [&](int r) { return std::pair<std::int64_t, std::int64_t>{h * r / ranks, h * (r + 1) / ranks}; };
-
-    // Every rank's region, so that each knows what arrives from whom and in which order.
-    const sortlast::api::Region& mine = frame.region;
-    const std::int64_t mine_flat[7] = {mine.x0, mine.y0, mine.x1, mine.y1, mine.phase, mine.stride, mine.rows ? 1 : 0};
-    std::vector<std::int64_t> regions(static_cast<std::size_t>(ranks) * 7);
-    MPI_Allgather(mine_flat, 7, MPI_INT64_T, regions.data(), 7, MPI_INT64_T, ctx_->mpi);
-    auto region_of = [&](int r) {
-      const std::int64_t* f = &regions[static_cast<std::size_t>(r) * 7];
-      return sortlast::api::Region{f[0], f[1], f[2], f[3], f[4], f[5], f[6] != 0};
-    };
-    // Calls f(i) for each pixel index of `region` in rows [y0, y1), row by row.
-    auto for_each = [&](const sortlast::api::Region& region, std::int64_t y0, std::int64_t y1, auto&& f) {
-      for (std::int64_t y = std::max(region.y0, y0); y < std::min(region.y1, y1); ++y) {
-        if (region.rows && region.stride > 1 && (y - region.phase) % region.stride != 0) continue;
-        for (std::int64_t x = region.x0; x < region.x1; ++x) {
-          const std::int64_t i = y * w + x;
-          if (!region.rows && region.stride > 1 && (i - region.phase) % region.stride != 0) continue;
-          f(i);
-        }
-      }
-    };
-    std::vector<int> send_counts(static_cast<std::size_t>(ranks)), recv_counts(static_cast<std::size_t>(ranks));
-    std::vector<int> send_offsets(static_cast<std::size_t>(ranks)), recv_offsets(static_cast<std::size_t>(ranks));
-    std::vector<std::byte> sending;
-    const auto* from = frame.pixels.data();
-    for (int r = 0; r < ranks; ++r) {
-      send_offsets[static_cast<std::size_t>(r)] = static_cast<int>(sending.size());
-      const auto [y0, y1] = band_of(r);
-      for_each(mine, y0, y1, [&](std::int64_t i) {
-        sending.insert(sending.end(), from + static_cast<std::size_t>(i) * pixel, from + static_cast<std::size_t>(i + 1) * pixel);
-      });
-      send_counts[static_cast<std::size_t>(r)] = static_cast<int>(sending.size()) - send_offsets[static_cast<std::size_t>(r)];
-    }
-    const auto [my_y0, my_y1] = band_of(plan_.rank);
-    std::size_t total = 0;
-    for (int r = 0; r < ranks; ++r) {
-      std::size_t count = 0;
-      for_each(region_of(r), my_y0, my_y1, [&](std::int64_t) { ++count; });
-      recv_offsets[static_cast<std::size_t>(r)] = static_cast<int>(total);
-      recv_counts[static_cast<std::size_t>(r)] = static_cast<int>(count * pixel);
-      total += count * pixel;
-    }
-    std::vector<std::byte> received(total);
-    MPI_Alltoallv(sending.data(), send_counts.data(), send_offsets.data(), MPI_BYTE, received.data(), recv_counts.data(),
-                  recv_offsets.data(), MPI_BYTE, ctx_->mpi);
-    // The band, in the layout's pixels, over a tile-sized buffer.
-    c_.band.resize(static_cast<std::size_t>(w * h) * pixel);
-    std::byte* band = c_.band.data();
-    for (int r = 0; r < ranks; ++r) {
-      const std::byte* in = received.data() + recv_offsets[static_cast<std::size_t>(r)];
-      for_each(region_of(r), my_y0, my_y1, [&](std::int64_t i) {
-        std::memcpy(band + static_cast<std::size_t>(i) * pixel, in, pixel);
-        in += pixel;
-      });
-    }
+    const Band mine = band_of(plan_.rank, ranks, tile.height);
+    exchange_into_band(frame, tile, mine, ranks, pixel);
     add_time(s_, ICET_COLLECT_TIME, wall_time() - start);
+    return band_image(tile, mine, pixel, t);
+  }
 
+  // Every rank's region of the tile, from this rank's `mine`, gathered over the client's
+  // communicator; entry r is rank r's. Collective.
+  std::vector<sortlast::api::Region> all_regions(const sortlast::api::Region& mine, int ranks) const {
+    const std::int64_t mine_flat[7] = {mine.x0, mine.y0, mine.x1, mine.y1, mine.phase, mine.stride, mine.rows ? 1 : 0};
+    std::vector<std::int64_t> flat(static_cast<std::size_t>(ranks) * 7);
+    MPI_Allgather(mine_flat, 7, MPI_INT64_T, flat.data(), 7, MPI_INT64_T, ctx_->mpi);
+    std::vector<sortlast::api::Region> regions;
+    regions.reserve(static_cast<std::size_t>(ranks));
+    for (int r = 0; r < ranks; ++r) {
+      const std::int64_t* f = &flat[static_cast<std::size_t>(r) * 7];
+      regions.push_back(sortlast::api::Region{f[0], f[1], f[2], f[3], f[4], f[5], f[6] != 0});
+    }
+    return regions;
+  }
+
+  // Sends every one of `ranks` ranks this rank's pixels of `frame` in that rank's band, and writes
+  // what arrives for this rank's band `mine` into c_.band, a tile-sized buffer of `pixel`-byte
+  // pixels (the rest of it is left as it was). Collective over the client's communicator.
+  void exchange_into_band(const Frame& frame, const Viewport& tile, Band mine, int ranks, std::size_t pixel) {
+    const std::int64_t w = tile.width, h = tile.height;
+    const std::vector<sortlast::api::Region> regions = all_regions(frame.region, ranks);
+    Displacements send, recv;
+    const std::vector<std::byte> sending = pack_by_band(frame, w, h, ranks, pixel, send);
+    const std::size_t total = band_displacements(regions, w, mine, pixel, recv);
+    std::vector<std::byte> received(total);
+    MPI_Alltoallv(sending.data(), send.counts.data(), send.offsets.data(), MPI_BYTE, received.data(),
+                  recv.counts.data(), recv.offsets.data(), MPI_BYTE, ctx_->mpi);
+    c_.band.resize(static_cast<std::size_t>(w * h) * pixel);
+    scatter_into_band(regions, w, mine, pixel, recv, received.data(), c_.band.data());
+  }
+
+  // This rank's image of tile t from its band `mine` of c_.band (`pixel`-byte pixels), in
+  // c_.result, with ICET_VALID_PIXELS_* saying which pixels are valid; null when the band is empty.
+  IceTImage band_image(const Viewport& tile, Band mine, std::size_t pixel, int t) {
+    const std::int64_t w = tile.width, h = tile.height;
+    const std::byte* band = c_.band.data();
     Image& out = c_.result;
-    const std::int64_t offset = my_y0 * w, count = (my_y1 - my_y0) * w;
+    const std::int64_t offset = mine.y0 * w, count = (mine.y1 - mine.y0) * w;
     if (count == 0) {
       s_.set_integer(ICET_VALID_PIXELS_TILE, -1);
       s_.set_integer(ICET_VALID_PIXELS_OFFSET, 0);
@@ -610,7 +669,7 @@ class FrameRun {
       const IceTEnum depth = plan_.one_buffer && plan_.color != ICET_IMAGE_COLOR_NONE ? ICET_IMAGE_DEPTH_NONE : plan_.depth;
       out.resize(tile.width, tile.height, plan_.color, depth);
       const Frame banded{std::span<const std::byte>(band, static_cast<std::size_t>(w * h) * pixel), {}, w, h};
-      unpack(banded, sortlast::api::Region{0, my_y0, w, my_y1}, out);
+      unpack(banded, sortlast::api::Region{0, mine.y0, w, mine.y1}, out);
     } else {
       out.resize(tile.width, tile.height, plan_.color, ICET_IMAGE_DEPTH_NONE);
       std::memcpy(static_cast<std::byte*>(out.color()) + static_cast<std::size_t>(offset) * pixel,
