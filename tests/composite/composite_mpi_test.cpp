@@ -22,7 +22,7 @@ std::vector<CompositeOptions> all_methods(const std::vector<int>& order) {
     const Method m = parse_method(name);
     if (m.serial) continue;
     out.push_back({m, order, Remainder::telescope});
-    if (traits(m.schedule).binary) out.push_back({m, order, Remainder::fold});
+    if (traits(m.schedule).rounds == binary_rounds) out.push_back({m, order, Remainder::fold});
   }
   return out;
 }

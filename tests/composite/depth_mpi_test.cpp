@@ -27,7 +27,7 @@ std::vector<CompositeOptions> every_method(const std::vector<int>& order) {
     CompositeOptions o{m, order, Remainder::telescope};
     o.op = Operator::depth;
     out.push_back(o);
-    if (traits(m.schedule).binary) {
+    if (traits(m.schedule).rounds == binary_rounds) {
       o.remainder = Remainder::fold;
       if (!m.serial) out.push_back(o);
     }

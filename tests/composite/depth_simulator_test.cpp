@@ -24,7 +24,7 @@ TEST(DepthSimulator, EveryMethodMatchesTheReferenceAtManyRankCounts) {
     for (const std::string& name : all_method_names()) {
       for (Remainder remainder : {Remainder::telescope, Remainder::fold}) {
         const Method m = parse_method(name);
-        if (remainder == Remainder::fold && !traits(m.schedule).binary) continue;
+        if (remainder == Remainder::fold && traits(m.schedule).rounds != binary_rounds) continue;
         CompositeOptions options{m, {}, remainder};
         options.op = Operator::depth;
         const SimulationResult<RGBAZ32> got = simulate(images, options);

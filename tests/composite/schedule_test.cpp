@@ -25,12 +25,12 @@ std::vector<int> shuffled(int n) {
   return v;
 }
 
-// Every schedule from the table that defines them, the binary ones with both remainders.
+// Every schedule from the table that defines them, those whose rounds take a Remainder with both.
 const std::vector<ScheduleOptions> kAllSchedules = [] {
   std::vector<ScheduleOptions> all;
   for (const ScheduleTraits& s : kScheduleTraits) {
     all.push_back({s.kind, Remainder::telescope, {}});
-    if (s.binary) all.push_back({s.kind, Remainder::fold, {}});
+    if (s.rounds == binary_rounds) all.push_back({s.kind, Remainder::fold, {}});
   }
   return all;
 }();

@@ -71,24 +71,33 @@ void add_telescope_rounds_of(Plan& plan, std::span<const int> group, int me, Spl
   out.keep = Region{};
 }
 
+// The fold remainder on a group of n members, P2 the largest power of two <= n: the members at
+// positions 1, 3, .., 2 (n - P2) - 1 hand their whole image to the one just in front and drop out;
+// the P2 others run the power-of-two schedule in their order.
+struct Fold {
+  int extra;  // n - P2, the members that drop out
+  explicit Fold(int n) : extra(n - static_cast<int>(std::bit_floor(static_cast<unsigned>(n)))) {}
+  bool drops(int j) const { return j < 2 * extra && j % 2 == 1; }
+  int kept_index(int j) const { return j < 2 * extra ? j / 2 : j - extra; }  // among those kept
+};
+
 void add_fold_rounds_of(Plan& plan, std::span<const int> group, int me, SplitFn split, const Region& owned,
                         int first_round) {
   const int n = static_cast<int>(group.size());
-  const int p2 = static_cast<int>(std::bit_floor(static_cast<unsigned>(n)));
-  const int extra = n - p2;
+  const Fold fold(n);
   Round& r = round_at(plan, first_round, owned);
-  if (me < 2 * extra && me % 2 == 1) {
+  if (fold.drops(me)) {
     r.sends.push_back(Transfer{group[static_cast<std::size_t>(me - 1)], owned, true});
     r.keep = Region{};
     return;
   }
-  if (me < 2 * extra) r.receives.push_back(Transfer{group[static_cast<std::size_t>(me + 1)], owned, false});
+  if (me + 1 < n && fold.drops(me + 1))
+    r.receives.push_back(Transfer{group[static_cast<std::size_t>(me + 1)], owned, false});
   std::vector<int> kept;
-  kept.reserve(static_cast<std::size_t>(p2));
+  kept.reserve(static_cast<std::size_t>(n - fold.extra));
   for (int j = 0; j < n; ++j)
-    if (!(j < 2 * extra && j % 2 == 1)) kept.push_back(group[static_cast<std::size_t>(j)]);
-  const int my_index = me < 2 * extra ? me / 2 : me - extra;
-  add_radix_rounds_of(plan, kept, my_index, twos_for(p2), split, owned, first_round + 1);
+    if (!fold.drops(j)) kept.push_back(group[static_cast<std::size_t>(j)]);
+  add_radix_rounds_of(plan, kept, fold.kept_index(me), twos_for(n - fold.extra), split, owned, first_round + 1);
 }
 
 void add_binary_rounds_of(Plan& plan, std::span<const int> group, int me, SplitFn split, const Region& owned,
@@ -99,15 +108,31 @@ void add_binary_rounds_of(Plan& plan, std::span<const int> group, int me, SplitF
   add_telescope_rounds_of(plan, group, me, split, owned, 0);
 }
 
-// Parts by content are for radix-k and direct-send, with one rectangle per rank.
+// The row of `kind`; throws std::invalid_argument for a value that is not a kind.
+const ScheduleTraits& row_of(ScheduleKind kind) {
+  if (static_cast<std::size_t>(kind) >= kScheduleKindCount) throw std::invalid_argument("not a schedule kind");
+  return traits(kind);
+}
+
+// Parts by content are for the schedules whose row takes them, with one rectangle per rank.
 void check_content(const ScheduleOptions& options, int ranks) {
   if (options.content.empty()) return;
-  if (options.kind != ScheduleKind::radix_k && options.kind != ScheduleKind::direct)
-    throw std::invalid_argument("parts by content need the radixk or direct schedule, not " +
+  if (!row_of(options.kind).by_content)
+    throw std::invalid_argument("parts by content need the " + schedules_by_content() + " schedule, not " +
                                 std::string(schedule_name(options.kind)));
   if (static_cast<int>(options.content.size()) != ranks)
     throw std::invalid_argument("parts by content got " + std::to_string(options.content.size()) +
                                 " rectangles for " + std::to_string(ranks) + " ranks");
+}
+
+// The order's size after the checks every plan and every set of pieces needs.
+int checked_ranks(const ScheduleOptions& options, std::span<const int> order) {
+  const int ranks = static_cast<int>(order.size());
+  if (ranks < 1) throw std::invalid_argument("need at least one rank");
+  row_of(options.kind);
+  positions_of(order, ranks);
+  check_content(options, ranks);
+  return ranks;
 }
 
 int binary_round_count(int ranks) {
@@ -142,85 +167,71 @@ std::vector<Region> binary_pieces(int members, SplitFn split, const Region& owne
     std::copy(front.begin(), front.end(), pieces.begin());
     return pieces;
   }
-  const int extra = members - p2;
+  const Fold fold(members);
   std::vector<Region> pieces(static_cast<std::size_t>(members));
   for (int j = 0; j < members; ++j)
-    if (!(j < 2 * extra && j % 2 == 1)) pieces[static_cast<std::size_t>(j)] = front[static_cast<std::size_t>(j < 2 * extra ? j / 2 : j - extra)];
+    if (!fold.drops(j)) pieces[static_cast<std::size_t>(j)] = front[static_cast<std::size_t>(fold.kept_index(j))];
   return pieces;
 }
 
-SplitFn binary_split(ScheduleKind kind) {
-  switch (kind) {
-    case ScheduleKind::halves: return split_tiles;
-    case ScheduleKind::interleaved: return split_interleaved;
-    case ScheduleKind::interleaved_rows: return split_interleaved_rows;
-    default: throw std::invalid_argument("schedule '" + std::string(schedule_name(kind)) + "' is not binary-swap");
-  }
+int binary_rounds(Plan& plan, const ScheduleOptions& options, std::span<const int> order, int me, SplitFn split,
+                  const Region& whole) {
+  add_binary_rounds_of(plan, order, me, split, whole, options.remainder);
+  return binary_round_count(static_cast<int>(order.size()));
+}
+
+int radix_rounds(Plan& plan, const ScheduleOptions& options, std::span<const int> order, int me, SplitFn split,
+                 const Region& whole) {
+  const std::vector<int> factors = radix_factors(options, static_cast<int>(order.size()));
+  add_radix_rounds_of(plan, order, me, factors, split, whole, 0, options.content);
+  return static_cast<int>(factors.size());
+}
+
+int direct_rounds(Plan& plan, const ScheduleOptions& options, std::span<const int> order, int me, SplitFn split,
+                  const Region& whole) {
+  const int k = static_cast<int>(order.size());
+  add_radix_rounds_of(plan, order, me, std::span<const int>(&k, 1), split, whole, 0, options.content);
+  return 1;
+}
+
+std::vector<Region> binary_final_pieces(const ScheduleOptions& options, std::span<const int> order, SplitFn split,
+                                        const Region& whole) {
+  return binary_pieces(static_cast<int>(order.size()), split, whole, options.remainder);
+}
+
+std::vector<Region> radix_final_pieces(const ScheduleOptions& options, std::span<const int> order, SplitFn split,
+                                       const Region& whole) {
+  const int ranks = static_cast<int>(order.size());
+  return radix_pieces(ranks, radix_factors(options, ranks), split, whole, order, options.content);
+}
+
+std::vector<Region> direct_final_pieces(const ScheduleOptions& options, std::span<const int> order, SplitFn split,
+                                        const Region& whole) {
+  const int k = static_cast<int>(order.size());
+  return radix_pieces(k, std::span<const int>(&k, 1), split, whole, order, options.content);
 }
 
 Plan make_plan(const ScheduleOptions& options, std::int64_t width, std::int64_t height, std::span<const int> order,
                int rank) {
-  const int ranks = static_cast<int>(order.size());
-  if (ranks < 1) throw std::invalid_argument("need at least one rank");
+  const int ranks = checked_ranks(options, order);
   if (rank < 0 || rank >= ranks)
     throw std::invalid_argument("rank " + std::to_string(rank) + " is not one of the " + std::to_string(ranks) + " ranks");
   const int me = positions_of(order, ranks)[static_cast<std::size_t>(rank)];
-  check_content(options, ranks);
+  const ScheduleTraits& row = traits(options.kind);
   const Region whole = whole_image(width, height);
   Plan plan;
-  int rounds = 0;
-  switch (options.kind) {
-    case ScheduleKind::halves:
-    case ScheduleKind::interleaved:
-    case ScheduleKind::interleaved_rows: {
-      add_binary_rounds_of(plan, order, me, binary_split(options.kind), whole, options.remainder);
-      rounds = binary_round_count(ranks);
-      break;
-    }
-    case ScheduleKind::radix_k: {
-      const std::vector<int> factors = radix_factors(options, ranks);
-      add_radix_rounds_of(plan, order, me, factors, split_tiles, whole, 0, options.content);
-      rounds = static_cast<int>(factors.size());
-      break;
-    }
-    case ScheduleKind::direct: {
-      const int k = ranks;
-      add_radix_rounds_of(plan, order, me, std::span<const int>(&k, 1), split_tiles, whole, 0, options.content);
-      rounds = 1;
-      break;
-    }
-    case ScheduleKind::count: throw std::invalid_argument("not a schedule kind");
-  }
+  const int rounds = row.rounds(plan, options, order, me, row.split, whole);
   if (rounds > 0) round_at(plan, rounds - 1, whole);
   plan.result = owned_now(plan, whole);
-  if (options.kind == ScheduleKind::interleaved) plan.interleave_classes = std::bit_floor(static_cast<unsigned>(ranks));
+  if (row.interleaves) plan.interleave_classes = std::bit_floor(static_cast<unsigned>(ranks));
   return plan;
 }
 
 std::vector<Region> final_regions(const ScheduleOptions& options, std::int64_t width, std::int64_t height,
                                   std::span<const int> order) {
-  const int ranks = static_cast<int>(order.size());
-  if (ranks < 1) throw std::invalid_argument("need at least one rank");
-  positions_of(order, ranks);
-  check_content(options, ranks);
-  const Region whole = whole_image(width, height);
-  std::vector<Region> by_position;
-  switch (options.kind) {
-    case ScheduleKind::halves:
-    case ScheduleKind::interleaved:
-    case ScheduleKind::interleaved_rows:
-      by_position = binary_pieces(ranks, binary_split(options.kind), whole, options.remainder);
-      break;
-    case ScheduleKind::radix_k:
-      by_position = radix_pieces(ranks, radix_factors(options, ranks), split_tiles, whole, order, options.content);
-      break;
-    case ScheduleKind::direct: {
-      const int k = ranks;
-      by_position = radix_pieces(ranks, std::span<const int>(&k, 1), split_tiles, whole, order, options.content);
-      break;
-    }
-    case ScheduleKind::count: throw std::invalid_argument("not a schedule kind");
-  }
+  const int ranks = checked_ranks(options, order);
+  const ScheduleTraits& row = traits(options.kind);
+  const std::vector<Region> by_position = row.pieces(options, order, row.split, whole_image(width, height));
   std::vector<Region> by_rank(static_cast<std::size_t>(ranks));
   for (int j = 0; j < ranks; ++j) by_rank[static_cast<std::size_t>(order[static_cast<std::size_t>(j)])] = by_position[static_cast<std::size_t>(j)];
   return by_rank;

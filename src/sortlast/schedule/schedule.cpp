@@ -16,6 +16,18 @@ Remainder parse_remainder(std::string_view name) {
   throw std::invalid_argument("unknown remainder strategy '" + std::string(name) + "' (expected telescope or fold)");
 }
 
+std::string schedules_by_content() {
+  std::string names;
+  std::size_t left = 0;
+  for (const ScheduleTraits& s : kScheduleTraits) left += s.by_content ? 1 : 0;
+  for (const ScheduleTraits& s : kScheduleTraits) {
+    if (!s.by_content) continue;
+    --left;
+    names += std::string(s.name) + (left == 0 ? "" : left == 1 ? " or " : ", ");
+  }
+  return names;
+}
+
 std::vector<int> positions_of(std::span<const int> order, int ranks) {
   if (static_cast<int>(order.size()) != ranks)
     throw std::invalid_argument("visibility order lists " + std::to_string(order.size()) + " ranks but there are " +

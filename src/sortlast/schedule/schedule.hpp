@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -56,6 +57,9 @@ enum class Remainder {
 std::string_view remainder_name(Remainder remainder);
 Remainder parse_remainder(std::string_view name);  // telescope or fold; throws otherwise
 
+// The names of the schedules that take parts by content, from the table: "radixk or direct".
+std::string schedules_by_content();
+
 struct ScheduleOptions {
   ScheduleKind kind = ScheduleKind::halves;
   Remainder remainder = Remainder::telescope;
@@ -93,15 +97,6 @@ std::vector<Region> final_regions(const ScheduleOptions& options, std::int64_t w
                                   std::span<const int> order);
 
 // --- Building blocks, one file each ---------------------------------------------------------
-
-// Splits a region into k parts for the k members of a round, part j for member j.
-using SplitFn = std::vector<Region> (*)(const Region& owned, int k);
-std::vector<Region> split_tiles(const Region& owned, int k);             // halves_schedule.cpp
-std::vector<Region> split_interleaved(const Region& owned, int k);       // interleaved_schedule.cpp
-std::vector<Region> split_interleaved_rows(const Region& owned, int k);  // interleaved_schedule.cpp
-// The split of a binary schedule (halves, interleaved, interleaved_rows); throws
-// std::invalid_argument for any other kind (rank_plan.cpp).
-SplitFn binary_split(ScheduleKind kind);
 
 // The radix of each round for `ranks` under `options` (its radix, or default_radix). Throws
 // std::invalid_argument for a non-positive radix or one whose product is not `ranks`.
