@@ -204,13 +204,6 @@ inline void copy_span(P* image, const P* base, const Span& span) {
   for (std::int64_t i = 0, at = span.start; i < span.count; ++i, at += span.step) image[at] = base[at];
 }
 
-// Appends one pixel, as W.
-template <class W, class P>
-inline void put_pixel(Bytes& out, const P& p) {
-  const W w = to_wire<W>(p);
-  put_bytes(out, &w, sizeof(W));
-}
-
 // Appends the pixels of `span` to `out`, as W. Converted or strided pixels go through a small
 // buffer on the stack, so that the message is written once (no zero fill first).
 template <class W, class P>
