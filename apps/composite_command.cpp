@@ -82,7 +82,7 @@ std::string composite_and_write(Communicator& comm, const NpyArray& input, const
   const std::int64_t width = local.width(), height = local.height();
   const CompositeOptions options = options_from(args, method);
   if (any_rank_failed(comm, attempt([&] {
-        if (!method.serial) plan_for(options, comm.size(), comm.rank(), width, height, format);
+        plan_for(options, comm.size(), comm.rank(), width, height, format);
       })))
     return "failed";
   // One compositor for every repetition: the later ones reuse its plan and buffers. Each call

@@ -335,7 +335,7 @@ int run(Communicator& comm, const RenderArgs& args) {
     options = CompositeOptions{method, {}, parse_remainder(args.remainder), args.radix, parse_wire_format(args.wire)};
     options.parts = parse_part_choice(args.parts);
     // The compositor's own checks of the process count and options, before any work.
-    if (!method.serial) plan_for(options, comm.size(), comm.rank(), args.size, args.size, format);
+    plan_for(options, comm.size(), comm.rank(), args.size, args.size, format);
     if (args.size < 1 || args.size > 16384) throw std::invalid_argument("--size must be in 1..16384");
     if (!(args.zoom > 0)) throw std::invalid_argument("--zoom must be positive");
     if (!(args.step > 0) || args.step > 100) throw std::invalid_argument("--step must be in (0, 100]");

@@ -289,8 +289,7 @@ class Renderer::Impl {
     fs.rendering.step = s.step;
     fs.skip_empty_ranks = s.skip_empty_ranks;
     fs.rendering.threads = s.threads > 0 ? s.threads : default_render_threads(ranks_on_this_node());
-    if (!fs.compositing.method.serial)
-      (void)plan_for(fs.compositing, comm_->size(), comm_->rank(), fs.width, fs.height, sortlast::PixelFormat::rgba32);
+    (void)plan_for(fs.compositing, comm_->size(), comm_->rank(), fs.width, fs.height, sortlast::PixelFormat::rgba32);
     return fs;
   }
 

@@ -30,7 +30,7 @@ inline CompositeOptions compositing_options(const Options& options) {
   CompositeOptions o{parse_method(options.method)};
   o.remainder = parse_remainder(options.remainder);
   o.wire = parse_wire_format(options.wire);
-  if (!options.radix.empty() && (o.method.serial || o.method.schedule != ScheduleKind::radix_k))
+  if (!options.radix.empty() && o.method.schedule != ScheduleKind::radix_k)
     throw Error("a radix is for the radixk methods, not for method '" + method_name(o.method) + "'");
   o.radix = options.radix;
   return o;

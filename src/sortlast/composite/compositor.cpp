@@ -273,9 +273,9 @@ template <class P>
 class SerialEngine final : public FrameEngine<P> {
  public:
   SerialEngine(Communicator& comm, std::int64_t width, std::int64_t height, CompositeOptions options)
-      : comm_(comm), width_(width), height_(height), options_(std::move(options)) {
+      : comm_(comm), width_(width), height_(height), options_(std::move(options)),
+        piece_(plan_for(options_, comm_.size(), comm_.rank(), width_, height_, FormatOf<P>::value).result) {
     resolve_order_into(options_.order, comm_.size(), order_);
-    check_order(order_, comm_.size());
   }
 
   const CompositeFrame<P>& run(Image<P>* adopted, std::span<const P> pixels, std::span<const int> order,
@@ -304,7 +304,7 @@ class SerialEngine final : public FrameEngine<P> {
     frame_.height = height_;
     frame_.pixels = std::span<const P>(image_.data(), image_.pixels().size());
     frame_.image = comm_.rank() == 0 && !target.keep_distributed ? frame_.pixels : std::span<const P>();
-    frame_.piece = comm_.rank() == 0 ? whole_image(width_, height_) : Region{};
+    frame_.piece = piece_;
     frame_.stats = result.stats;
     frame_.stats.t_frame = t_frame;
     frame_.all = result.all;
@@ -324,6 +324,7 @@ class SerialEngine final : public FrameEngine<P> {
   Communicator& comm_;
   std::int64_t width_, height_;
   CompositeOptions options_;
+  Region piece_;  // the serial plan's result: the whole image on rank 0
   std::vector<int> order_;
   Image<P> image_;
   CompositeFrame<P> frame_;
@@ -347,14 +348,13 @@ PartChoice parse_part_choice(std::string_view name) {
 }
 
 bool parts_by_content(const CompositeOptions& options) {
-  const bool takes = !options.method.serial &&
-                     (options.method.schedule == ScheduleKind::radix_k || options.method.schedule == ScheduleKind::direct);
+  const bool takes = traits(options.method.schedule).by_content;
   switch (options.parts) {
     case PartChoice::fixed: return false;
     case PartChoice::automatic: return takes && options.method.encoding != EncodingKind::full && options.op == Operator::over;
     case PartChoice::content:
       if (!takes)
-        throw std::invalid_argument("parts by content need the radixk or direct schedule, not method '" +
+        throw std::invalid_argument("parts by content need the " + schedules_by_content() + " schedule, not method '" +
                                     method_name(options.method) + "'");
       if (options.op != Operator::over) throw std::invalid_argument("parts by content need the over operator");
       return true;
@@ -384,16 +384,35 @@ std::vector<int> checked_order(const CompositeOptions& options, int ranks, Pixel
   return order;
 }
 
+// The plan of the reference method: no rounds; every image is gathered to rank 0, which
+// composites them and owns the whole image. It takes any wire format and part choice (it sends
+// the pixels as they are), so only the operator and the order are checked.
+Plan serial_plan(const CompositeOptions& options, int ranks, int rank, std::int64_t width, std::int64_t height,
+                 PixelFormat format) {
+  check_operator(options.op, format);
+  if (ranks < 1) throw std::invalid_argument("need at least one rank");
+  if (rank < 0 || rank >= ranks)
+    throw std::invalid_argument("rank " + std::to_string(rank) + " is not one of the " + std::to_string(ranks) + " ranks");
+  if (!options.order.empty()) positions_of(options.order, ranks);  // throws unless a permutation
+  Plan plan;
+  if (rank == 0) plan.result = whole_image(width, height);
+  return plan;
+}
+
 }  // namespace
 
 Plan plan_for(const CompositeOptions& options, int ranks, int rank, std::int64_t width, std::int64_t height,
               PixelFormat format, std::span<const Rect> content) {
+  if (options.method.serial) return serial_plan(options, ranks, rank, width, height, format);
   return make_plan(schedule_options(options, content), width, height, checked_order(options, ranks, format), rank);
 }
 
 std::vector<Plan> plans_for(const CompositeOptions& options, int ranks, std::int64_t width, std::int64_t height,
                             PixelFormat format, std::span<const Rect> content) {
-  return make_plans(schedule_options(options, content), width, height, checked_order(options, ranks, format));
+  std::vector<Plan> plans;
+  plans.reserve(static_cast<std::size_t>(std::max(ranks, 1)));
+  for (int r = 0; r < std::max(ranks, 1); ++r) plans.push_back(plan_for(options, ranks, r, width, height, format, content));
+  return plans;
 }
 
 template <class P>
@@ -435,13 +454,6 @@ Image<P> Compositor<P>::release_image(Rect* nonblank) {
 
 template <class P>
 CompositeResult<P> composite(Communicator& comm, Image<P> local, const CompositeOptions& options) {
-  check_operator(options.op, FormatOf<P>::value);
-  if (options.method.serial) {
-    std::vector<int> order;
-    resolve_order_into(options.order, comm.size(), order);
-    check_order(order, comm.size());
-    return serial_composite(comm, std::move(local), order);
-  }
   Compositor<P> compositor(comm, local.width(), local.height(), options);
   const CompositeFrame<P>& frame = compositor.composite(std::move(local));
   CompositeResult<P> result;

@@ -44,8 +44,9 @@ struct CompositeOptions {
   bool operator==(const CompositeOptions&) const = default;
 };
 
-// Whether `options` give parts by content (PartChoice::automatic resolved). Throws
-// std::invalid_argument for PartChoice::content with a schedule other than radixk and direct.
+// Whether `options` give parts by content (PartChoice::automatic resolved), as the method's
+// schedule row allows. Throws std::invalid_argument for PartChoice::content with a schedule whose
+// row does not take them (bs, bsi, bsir, and `serial`, whose schedule is bs).
 bool parts_by_content(const CompositeOptions& options);
 
 // The schedule options of `options` (the method's schedule with its tuning), with `content`
@@ -55,7 +56,8 @@ ScheduleOptions schedule_options(const CompositeOptions& options, std::span<cons
 // The plan of `rank` alone for `options` on `ranks` ranks and a width x height image (no other
 // rank's plan is built), after the checks composite() makes; throws std::invalid_argument as
 // composite() does. Used to refuse options before any work. `content`: as schedule_options();
-// with parts by content and no content, the plan of blank images (the fixed parts).
+// with parts by content and no content, the plan of blank images (the fixed parts). For `serial`
+// the plan of the reference: no rounds, every image gathered to rank 0, which owns the whole.
 Plan plan_for(const CompositeOptions& options, int ranks, int rank, std::int64_t width, std::int64_t height,
               PixelFormat format, std::span<const Rect> content = {});
 

@@ -13,6 +13,9 @@
 namespace sortlast {
 
 struct Method {
+  // The reference: no schedule's rounds, every image gathered to rank 0 (plan_for gives its plan).
+  // Its schedule and encoding stay bs and full, so every question asked of the schedule's row
+  // (parts by content, a radix) has the answer bs gives.
   bool serial = false;
   ScheduleKind schedule = ScheduleKind::halves;
   EncodingKind encoding = EncodingKind::full;

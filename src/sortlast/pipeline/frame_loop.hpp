@@ -287,7 +287,6 @@ class FrameLoop {
 
   // Whether the compositing method runs on `ranks` ranks (the same answer on every rank).
   bool fits(int ranks) const {
-    if (settings_.compositing.method.serial) return true;
     try {
       (void)plan_for(part_options(), ranks, 0, settings_.width, settings_.height, FormatOf<P>::value);
       return true;

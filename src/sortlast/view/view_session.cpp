@@ -87,7 +87,7 @@ std::vector<std::string> runnable_methods(int ranks, std::int64_t width, std::in
     const std::string error = attempt([&] {
       CompositeOptions options;
       options.method = parse_method(name);
-      if (!options.method.serial) (void)plan_for(options, ranks, 0, width, height, PixelFormat::rgba32);
+      (void)plan_for(options, ranks, 0, width, height, PixelFormat::rgba32);
     });
     if (error.empty()) names.push_back(name);
   }
