@@ -82,7 +82,7 @@ std::string composite_and_write(Communicator& comm, const NpyArray& input, const
   const CompositeOptions options = options_from(args);
   const Method& method = options.method;
   if (any_rank_failed(comm, attempt([&] {
-        if (!method.serial) plan_for(options, comm.size(), comm.rank(), width, height, format);
+        plan_for(options, comm.size(), comm.rank(), width, height, format);
       })))
     return "failed";
   // One compositor for every repetition: the later ones reuse its plan and buffers. Each call

@@ -395,7 +395,7 @@ FramePlan plan_of(Communicator& comm, const RenderArgs& args) {
     throw std::invalid_argument("--background takes 4 values (premultiplied r, g, b, opacity), not " +
                                 std::to_string(plan.settings.background.size()));
   // The compositor's own checks of the process count and options, before any work.
-  if (!plan.method.serial) plan_for(plan.frame.compositing, comm.size(), comm.rank(), args.size, args.size, plan.format);
+  plan_for(plan.frame.compositing, comm.size(), comm.rank(), args.size, args.size, plan.format);
   if (args.size < 1 || args.size > 16384) throw std::invalid_argument("--size must be in 1..16384");
   if (!(args.zoom > 0)) throw std::invalid_argument("--zoom must be positive");
   if (args.frames < 1 || args.frames > 1000000)

@@ -330,8 +330,7 @@ class Renderer::Impl {
                   " values but the rendered pixels have 4 channels (premultiplied r, g, b, opacity)");
     visit_pixel_type(s, [](auto) {});
     FrameSettings fs = frame_settings_of(s);
-    if (!fs.compositing.method.serial)
-      (void)plan_for(fs.compositing, comm_->size(), comm_->rank(), fs.width, fs.height, parse_format(s.format));
+    (void)plan_for(fs.compositing, comm_->size(), comm_->rank(), fs.width, fs.height, parse_format(s.format));
     (void)BrickRenderer(Brick{}, bricks_->info(), current_tf_, fs.rendering);
     return fs;
   }

@@ -14,7 +14,7 @@
 #include <stdexcept>
 
 #include "sortlast/composite/statistics.hpp"
-#include "sortlast/composite/stopwatch.hpp"
+#include "sortlast/base/clock.hpp"
 #include "sortlast/encode/encoding_kind.hpp"
 #include "sortlast/encode/wire.hpp"
 #include "sortlast/image/image.hpp"

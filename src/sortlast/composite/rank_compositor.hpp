@@ -14,7 +14,7 @@
 
 #include "sortlast/composite/layout.hpp"
 #include "sortlast/composite/statistics.hpp"
-#include "sortlast/composite/stopwatch.hpp"
+#include "sortlast/base/clock.hpp"
 #include "sortlast/encode/encoding.hpp"
 #include "sortlast/schedule/schedule.hpp"
 

@@ -1,7 +1,7 @@
 #include "sortlast/composite/serial_reference.hpp"
 
 #include "sortlast/composite/gather.hpp"
-#include "sortlast/composite/stopwatch.hpp"
+#include "sortlast/base/clock.hpp"
 #include "sortlast/encode/wire.hpp"
 
 namespace sortlast {
