@@ -160,7 +160,7 @@ def test_errors(args, folder):
         ("movie fps", ["--frames", "3", "--movie", "m.mp4", "--movie-fps", "0"], "--movie-fps must be in"),
         ("termination 0", ["--termination", "0"], "--termination must be in (0, 1]"),
         ("termination above 1", ["--termination", "1.01"], "--termination must be in (0, 1]"),
-        ("termination nan", ["--termination", "nan"], "--termination must be in (0, 1]"),
+        ("termination nan", ["--termination", "nan"], "--termination takes a number, not 'nan'"),
         ("movie folder", ["--frames", "3", "--movie", "no/such/m.mp4"], "does not exist"),
     ]
     for ranks in (1, 3):
