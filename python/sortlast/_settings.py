@@ -9,8 +9,7 @@ def _describe(value):
 
 def text_of(row, value):
     """The table's text for `value` of setting `row` (a dict of name, type, ...); raises TypeError
-    naming the setting for a value of the wrong kind. None means "" (an empty list or the default
-    word is the caller's to choose; see texts)."""
+    naming the setting for a value of the wrong kind. None is a list's empty value only."""
     name, kind = row["name"], row["type"]
     if kind == "word":
         if not isinstance(value, str):
@@ -27,6 +26,8 @@ def text_of(row, value):
     if value is None:
         return ""
     try:
+        if isinstance(value, (str, bytes)):
+            raise TypeError
         items = list(value)
     except TypeError:
         raise TypeError(f"{name} must be a sequence of {'ints' if kind == 'integers' else 'numbers'} or None, "
@@ -35,17 +36,14 @@ def text_of(row, value):
 
 
 def texts(table, values):
-    """[(name, text)] for the keyword arguments `values` (None values left out but for lists);
-    raises ValueError for a name the table has not and TypeError for a value of the wrong kind."""
+    """[(name, text)] for the keyword arguments `values`; raises ValueError for a name the table
+    has not and TypeError for a value of the wrong kind (None is refused but for a list)."""
     rows = {row["name"]: row for row in table}
     out = []
     for name, value in values.items():
         if name not in rows:
             raise ValueError(f"unknown setting {name!r} (expected one of {', '.join(rows)})")
-        row = rows[name]
-        if value is None and row["type"] not in ("integers", "numbers"):
-            continue
-        out.append((name, text_of(row, value)))
+        out.append((name, text_of(rows[name], value)))
     return out
 
 

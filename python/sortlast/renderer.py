@@ -92,6 +92,8 @@ class Renderer:
         width, height = (int(v) for v in size)
         names, points = (transfer, None) if isinstance(transfer, str) else (None, [tuple(map(float, p)) for p in transfer])
         error, texts = None, []
+        if settings.get("threads", 0) is None:
+            settings["threads"] = 0  # the rank's share of its node
         try:
             texts = _settings.texts(_render.settings_table(), settings)
         except (TypeError, ValueError) as e:
@@ -183,6 +185,8 @@ class Renderer:
         nothing behind; radix=None lets the library choose."""
 
         def convert():
+            if "threads" in changes and changes["threads"] is None:
+                changes["threads"] = 0  # the rank's share of its node
             return _settings.texts(settings_table(), changes)
 
         self._set(convert, self._core.set_settings)

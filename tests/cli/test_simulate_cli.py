@@ -26,7 +26,8 @@ def main():
             r_npy, r_json = os.path.join(folder, "r.npy"), os.path.join(folder, "r.json")
             s_npy, s_json = os.path.join(folder, "s.npy"), os.path.join(folder, "s.json")
             render = shlex.split(args.mpirun) + ["-n", str(ranks), args.sortlast, "render", "--quiet", "--out", "",
-                                                 "--method", method, "--npy", r_npy, "--stats", r_json] + VIEW
+                                                 "--method", method, "--skip-empty-ranks=false", "--npy", r_npy,
+                                                 "--stats", r_json] + VIEW
             simulate = [args.sortlast, "simulate", "--quiet", "--ranks", str(ranks), "--methods", method,
                         "--npy", s_npy, "--stats", s_json] + VIEW
             for cmd in (render, simulate):

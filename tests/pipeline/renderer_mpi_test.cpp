@@ -534,9 +534,9 @@ TEST(RendererSettings, BadMethodIsRefusedOnEveryRank) {
   EXPECT_TRUE(contains(one, "bs-nothing")) << one;
   if (world_size() > 1) {
     const std::string differ = error_of([&] { g.renderer.set_method(world_rank() == 0 ? "bs" : "bsbr"); });
-    EXPECT_TRUE(contains(differ, "ranks disagree on the compositing options")) << differ;
+    EXPECT_TRUE(contains(differ, "ranks disagree on the settings")) << differ;
   }
-  EXPECT_EQ(g.renderer.settings().method, "bsbrc");
+  EXPECT_EQ(g.renderer.settings().method, "radixk-auto");  // the default, kept
   const sl::RenderedFrame frame = g.renderer.render();
   if (world_rank() == 0) {
     EXPECT_LE(difference_from_reference(frame, g.v, {}), 1.0 / 255);
@@ -598,7 +598,7 @@ TEST(RendererSettings, SetOptionsTakesEveryCompositingOption) {
   o.background = {0, 0, 1};
   EXPECT_TRUE(contains(error_of([&] { g.renderer.set_options(o); }), "background has 3 values"));
   o.background = {0, 0, 0, 2};
-  EXPECT_TRUE(contains(error_of([&] { g.renderer.set_options(o); }), "background value 2"));
+  EXPECT_TRUE(contains(error_of([&] { g.renderer.set_options(o); }), "background takes values in 0..1, not 2"));
   o = sl::Options{};
   o.wire = "morse";
   EXPECT_TRUE(contains(error_of([&] { g.renderer.set_options(o); }), "wire must be native, half or rgba8, not 'morse'"));
@@ -621,8 +621,8 @@ TEST(RendererSettings, SetThreadsKeepsTheImage) {
   EXPECT_GE(g.renderer.threads(), 1);
   EXPECT_EQ(g.renderer.settings().threads, 0);
   const std::string bad = error_of([&] { g.renderer.set_threads(world_rank() == 0 ? -1 : 1); });
-  EXPECT_TRUE(contains(bad, "threads -1 is not in 0..1024")) << bad;
-  EXPECT_TRUE(contains(error_of([&] { g.renderer.set_threads(5000); }), "threads 5000"));
+  EXPECT_TRUE(contains(bad, "threads must be in 0..1024 (0: the rank's share of its node), not -1")) << bad;
+  EXPECT_TRUE(contains(error_of([&] { g.renderer.set_threads(5000); }), "threads must be in 0..1024"));
   EXPECT_EQ(g.renderer.settings().threads, 0);
 }
 

@@ -68,9 +68,9 @@ expect_error out-folder "does not exist" --volume cube:16 --out "$tmp/no/such/fo
 expect_error frames-zero "--frames must be in 1..1000000, not 0" --volume cube:16 --frames 0
 expect_error orbit-nan "--orbit must be a finite number" --volume cube:16 --frames 3 --orbit nan
 expect_error out-pattern "exactly one integer conversion" --volume cube:16 --frames 3 --out "$tmp/f_%d_%d.png"
-expect_error threads-zero "--threads must be in 1..1024, not 0" --volume cube:16 --threads 0
-expect_error threads-negative "--threads must be in 1..1024, not -3" --volume cube:16 --threads -3
-expect_error threads-absurd "--threads must be in 1..1024, not 100000" --volume cube:16 --threads 100000
+# (--threads 0 is the rank's share of its node, as in every front end: not an error.)
+expect_error threads-negative "--threads must be in 0..1024 (0: the rank's share of its node), not -3" --volume cube:16 --threads -3
+expect_error threads-absurd "--threads must be in 0..1024 (0: the rank's share of its node), not 100000" --volume cube:16 --threads 100000
 
 if timeout 120 "${mpirun[@]}" -n "$ranks" "$sortlast" render --quiet --volume cube:24 --transfer cube --size 32 --threads 2 \
      --out "$tmp/good.png" --stats "$tmp/good.json" 2> "$tmp/err" && [[ -s $tmp/good.png ]] &&

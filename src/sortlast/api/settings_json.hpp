@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sortlast/api/setting_rows.hpp"
 #include "sortlast/render.hpp"
 
 namespace sortlast::api {
@@ -57,7 +58,7 @@ inline std::string setting_text_of_json(const SettingInfo& info, const nlohmann:
     case SettingType::integer:
       return value.is_number_integer() ? std::to_string(value.get<long long>()) : fail("an integer");
     case SettingType::number:
-      return value.is_number() ? nlohmann::json(value.get<double>()).dump() : fail("a number");
+      return value.is_number() ? rows::number_text(value.get<double>()) : fail("a number");
     case SettingType::integers:
     case SettingType::numbers: {
       if (!value.is_array()) return fail("an array");
@@ -66,7 +67,7 @@ inline std::string setting_text_of_json(const SettingInfo& info, const nlohmann:
         if (info.type == SettingType::integers ? !v.is_number_integer() : !v.is_number())
           return fail(info.type == SettingType::integers ? "an array of integers" : "an array of numbers");
         text += (text.empty() ? "" : ",") + (info.type == SettingType::integers ? std::to_string(v.get<long long>())
-                                                                                 : nlohmann::json(v.get<double>()).dump());
+                                                                                 : rows::number_text(v.get<double>()));
       }
       return text;
     }
