@@ -25,7 +25,7 @@ void method_check(std::string_view value, std::string_view spelled) {
     throw Error(std::string(spelled) + ": " + e.what());
   }
 }
-void radix_check(double v, std::string_view spelled) { rows::require(v >= 2, spelled, "takes factors of at least 2"); }
+void radix_check(double v, std::string_view spelled) { rows::require(v >= 1, spelled, "takes positive factors"); }
 void unit_check(double v, std::string_view spelled) { rows::require(v >= 0 && v <= 1, spelled, "takes values in 0..1"); }
 
 const std::vector<Row<O>>& table() {
