@@ -23,7 +23,7 @@ typedef struct sl_compositor sl_compositor;
 typedef enum { SL_RGBA32, SL_GA64, SL_GA32, SL_RGBA8, SL_RGBAZ32 } sl_format;
 
 /* Makes a compositor of width x height images of `format` with `method` ("bsbrc", "bs", "bsbr",
- * "bslc", "radixk", "direct", "<schedule>-<encoding>", "serial"; NULL means "bsbrc") over a
+ * "bslc", "radixk", "direct", "<schedule>-<encoding>", "serial"; NULL means the default, "radixk-auto") over a
  * duplicate of `comm`. Collective over `comm`, after MPI_Init. Returns NULL on error, on every
  * rank alike (also when the ranks' arguments differ), having printed the message on stderr. */
 sl_compositor* sl_compositor_create(MPI_Comm comm, int width, int height, sl_format format, const char* method);
@@ -36,7 +36,7 @@ sl_compositor* sl_compositor_create(MPI_Comm comm, int width, int height, sl_for
  * others' (root, order); `c` stays usable. */
 int sl_composite(sl_compositor* c, const void* pixels, const int* order, int root, void* out);
 
-/* How a compositor composites, beyond its method: made with the defaults (method "bsbrc", no
+/* How a compositor composites, beyond its method: made with the defaults (method "radixk-auto", no
  * background, remainder "telescope", radix chosen by the library, wire "native"), changed by the
  * setters, read by sl_compositor_create_with. Opaque, so that a new option is a new setter and no
  * caller's struct changes size. Not collective. NULL from create means out of memory. */
