@@ -346,6 +346,49 @@ FrameSummary summarize_frame(const Frame& frame) {
   return s;
 }
 
+// One rank's entry of the statistics: its bytes by stage (as IceT's messages show them), its
+// times and IceT's own timers. `counts_agree` turns false when IceT's byte counter and the
+// messages disagree.
+nlohmann::json rank_json(const Frame& frame, const std::vector<StageTraffic>& traffic, std::size_t r,
+                         bool& counts_agree) {
+  const RankFrame& f = frame.ranks[r];
+  nlohmann::json stages = nlohmann::json::array();
+  std::int64_t sent = 0, received = 0;
+  for (const StageTraffic& t : traffic) {
+    stages.push_back({{"bytes_sent", t.bytes_sent},
+                      {"bytes_received", t.bytes_received},
+                      {"messages_sent", t.messages_sent},
+                      {"messages_received", t.messages_received}});
+    sent += t.bytes_sent;
+    received += t.bytes_received;
+  }
+  std::int64_t noted = 0, collect = 0;
+  for (const SendRecord& s : frame.sends[r]) {
+    noted += s.bytes;
+    if (s.kind == Traffic::collect) collect += s.bytes;
+  }
+  counts_agree = counts_agree && static_cast<double>(noted) == f.icet_bytes_sent;
+  return {{"rank", r},
+          {"bytes_sent", sent},
+          {"bytes_received", received},
+          {"bytes_sent_collect", collect},
+          {"t_comp", f.t_comp()},
+          {"t_comm", f.t_comm()},
+          {"t_gather", f.collect},
+          {"t_frame", f.wall},
+          {"icet_timers",
+           {{"ICET_COMPRESS_TIME", f.compress},
+            {"ICET_BLEND_TIME", f.blend},
+            {"ICET_INTERLACE_TIME", f.interlace},
+            {"ICET_COLLECT_TIME", f.collect},
+            {"ICET_COMPOSITE_TIME", f.composite},
+            {"ICET_TOTAL_DRAW_TIME", f.total_draw},
+            {"ICET_RENDER_TIME", f.render},
+            {"ICET_BUFFER_READ_TIME", f.buffer_read},
+            {"ICET_BYTES_SENT", static_cast<std::int64_t>(f.icet_bytes_sent)}}},
+          {"stages", stages}};
+}
+
 nlohmann::json frame_json(const Frame& frame, const std::vector<FrameSummary>& runs, const std::string& method,
                           std::int64_t width, std::int64_t height, const std::string& strategy_name, bool interlace) {
   const auto median_of = [&](double FrameSummary::*field) {
@@ -358,43 +401,8 @@ nlohmann::json frame_json(const Frame& frame, const std::vector<FrameSummary>& r
   bool counts_agree = true;
   double icet_bytes_all = 0;
   for (std::size_t r = 0; r < frame.ranks.size(); ++r) {
-    const RankFrame& f = frame.ranks[r];
-    nlohmann::json stages = nlohmann::json::array();
-    std::int64_t sent = 0, received = 0;
-    for (const StageTraffic& t : traffic[r]) {
-      stages.push_back({{"bytes_sent", t.bytes_sent},
-                        {"bytes_received", t.bytes_received},
-                        {"messages_sent", t.messages_sent},
-                        {"messages_received", t.messages_received}});
-      sent += t.bytes_sent;
-      received += t.bytes_received;
-    }
-    std::int64_t noted = 0, collect = 0;
-    for (const SendRecord& s : frame.sends[r]) {
-      noted += s.bytes;
-      if (s.kind == Traffic::collect) collect += s.bytes;
-    }
-    counts_agree = counts_agree && static_cast<double>(noted) == f.icet_bytes_sent;
-    icet_bytes_all += f.icet_bytes_sent;
-    per_rank.push_back({{"rank", r},
-                        {"bytes_sent", sent},
-                        {"bytes_received", received},
-                        {"bytes_sent_collect", collect},
-                        {"t_comp", f.t_comp()},
-                        {"t_comm", f.t_comm()},
-                        {"t_gather", f.collect},
-                        {"t_frame", f.wall},
-                        {"icet_timers",
-                         {{"ICET_COMPRESS_TIME", f.compress},
-                          {"ICET_BLEND_TIME", f.blend},
-                          {"ICET_INTERLACE_TIME", f.interlace},
-                          {"ICET_COLLECT_TIME", f.collect},
-                          {"ICET_COMPOSITE_TIME", f.composite},
-                          {"ICET_TOTAL_DRAW_TIME", f.total_draw},
-                          {"ICET_RENDER_TIME", f.render},
-                          {"ICET_BUFFER_READ_TIME", f.buffer_read},
-                          {"ICET_BYTES_SENT", static_cast<std::int64_t>(f.icet_bytes_sent)}}},
-                        {"stages", stages}});
+    per_rank.push_back(rank_json(frame, traffic[r], r, counts_agree));
+    icet_bytes_all += frame.ranks[r].icet_bytes_sent;
   }
   nlohmann::json list = nlohmann::json::array();
   for (const FrameSummary& s : runs)
@@ -488,44 +496,41 @@ std::vector<float> read_subimage(const std::string& path, std::int64_t& height, 
   return pixels;
 }
 
-int run(const Args& args, int rank, int size) {
-  IceTEnum strategy = 0;
+// This rank's subimage and its size, after the arguments and every rank's image size are
+// agreed; false on every rank (each failing rank having said why) when any of it fails.
+bool read_input(const Args& args, int rank, int size, std::vector<float>& pixels, std::int64_t& height,
+                std::int64_t& width) {
   std::string error;
   try {
-    strategy = strategy_enum(args.strategy);
+    (void)strategy_enum(args.strategy);
     if (static_cast<int>(args.images.size()) != size)
       throw std::invalid_argument("got " + std::to_string(args.images.size()) + " images for " + std::to_string(size) +
                                   " ranks: pass exactly one image per rank, front to back");
   } catch (const std::exception& e) {
     error = e.what();
   }
-  if (any_failed(rank == 0 ? error : std::string(), rank) || !error.empty()) return 1;
-
-  std::int64_t height = 0, width = 0;
-  std::vector<float> pixels;
+  if (any_failed(rank == 0 ? error : std::string(), rank) || !error.empty()) return false;
   try {
     pixels = read_subimage(args.images[static_cast<std::size_t>(rank)], height, width);
     if (width > 65535 || height > 65535) throw std::runtime_error("image larger than IceT's 32-bit pixel counts allow");
   } catch (const std::exception& e) {
     error = e.what();
   }
-  if (any_failed(error, rank)) return 1;
+  if (any_failed(error, rank)) return false;
   std::int64_t mine[2] = {height, width}, first[2] = {height, width};
   MPI_Bcast(first, 2, MPI_INT64_T, 0, MPI_COMM_WORLD);
   if (mine[0] != first[0] || mine[1] != first[1])
     error = args.images[static_cast<std::size_t>(rank)] + " is " + std::to_string(height) + "x" +
             std::to_string(width) + " but " + args.images[0] + " is " + std::to_string(first[0]) + "x" +
             std::to_string(first[1]);
-  if (any_failed(error, rank)) return 1;
+  return !any_failed(error, rank);
+}
 
-  TrafficLog log;
-  IceTCommunicator mpi_comm = icetCreateMPICommunicator(MPI_COMM_WORLD);
-  std::vector<int> world(static_cast<std::size_t>(size));
-  for (int r = 0; r < size; ++r) world[static_cast<std::size_t>(r)] = r;
-  IceTCommunicator counting = make_counting(mpi_comm, world, &log);
-  IceTContext context = icetCreateContext(counting);
+// The IceT state of every frame, in the current context: one width x height tile, float RGBA
+// blended in rank order, the sequential strategy with `args.strategy` for the single image, the
+// image collected on rank 0. Returns IceT's error name ("" when none).
+std::string set_up_icet(const Args& args, int size, std::int64_t width, std::int64_t height) {
   icetDiagnostics(ICET_DIAG_ERRORS | ICET_DIAG_ALL_NODES);
-
   icetResetTiles();
   icetAddTile(0, 0, static_cast<IceTSizeType>(width), static_cast<IceTSizeType>(height), 0);
   icetPhysicalRenderSize(static_cast<IceTInt>(width), static_cast<IceTInt>(height));
@@ -537,12 +542,41 @@ int run(const Args& args, int rank, int size) {
   for (int r = 0; r < size; ++r) order[static_cast<std::size_t>(r)] = r;
   icetCompositeOrder(order.data());
   icetStrategy(ICET_STRATEGY_SEQUENTIAL);
-  icetSingleImageStrategy(strategy);
+  icetSingleImageStrategy(strategy_enum(args.strategy));
   icetDisable(ICET_CORRECT_COLORED_BACKGROUND);
   icetEnable(ICET_COLLECT_IMAGES);
   if (args.no_interlace) icetDisable(ICET_INTERLACE_IMAGES);
   else icetEnable(ICET_INTERLACE_IMAGES);
-  error = icet_error_name(icetGetError());
+  return icet_error_name(icetGetError());
+}
+
+// Rank 0's files: the composited image as .npy and the statistics. Throws naming the problem.
+void write_outputs(const Args& args, const std::vector<float>& result, std::int64_t width, std::int64_t height,
+                   const Frame& last, const std::vector<FrameSummary>& runs, const std::string& strategy_name) {
+  sortlast::NpyArray out;
+  out.type = sortlast::NpyType::float32;
+  out.shape = {height, width, 4};
+  out.data.resize(result.size() * sizeof(float));
+  std::memcpy(out.data.data(), result.data(), out.data.size());
+  sortlast::write_npy(args.out, out);
+  if (args.stats.empty()) return;
+  const auto json = frame_json(last, runs, "icet-" + args.strategy, width, height, strategy_name, !args.no_interlace);
+  const std::string text = json.dump(2) + "\n";
+  sortlast::write_file_atomically(args.stats, std::as_bytes(std::span(text)));
+}
+
+int run(const Args& args, int rank, int size) {
+  std::int64_t height = 0, width = 0;
+  std::vector<float> pixels;
+  if (!read_input(args, rank, size, pixels, height, width)) return 1;
+
+  TrafficLog log;
+  IceTCommunicator mpi_comm = icetCreateMPICommunicator(MPI_COMM_WORLD);
+  std::vector<int> world(static_cast<std::size_t>(size));
+  for (int r = 0; r < size; ++r) world[static_cast<std::size_t>(r)] = r;
+  IceTCommunicator counting = make_counting(mpi_comm, world, &log);
+  IceTContext context = icetCreateContext(counting);
+  std::string error = set_up_icet(args, size, width, height);
   if (any_failed(error.empty() ? error : "setting up IceT: " + error, rank)) return 1;
   const std::string strategy_name = icetGetSingleImageStrategyName();
 
@@ -581,18 +615,7 @@ int run(const Args& args, int rank, int size) {
 
   if (rank == 0 && error.empty()) {
     try {
-      sortlast::NpyArray out;
-      out.type = sortlast::NpyType::float32;
-      out.shape = {height, width, 4};
-      out.data.resize(result.size() * sizeof(float));
-      std::memcpy(out.data.data(), result.data(), out.data.size());
-      sortlast::write_npy(args.out, out);
-      if (!args.stats.empty()) {
-        const auto json = frame_json(last, runs, "icet-" + args.strategy, width, height, strategy_name,
-                                     !args.no_interlace);
-        const std::string text = json.dump(2) + "\n";
-        sortlast::write_file_atomically(args.stats, std::as_bytes(std::span(text)));
-      }
+      write_outputs(args, result, width, height, last, runs, strategy_name);
     } catch (const std::exception& e) {
       error = e.what();
     }
