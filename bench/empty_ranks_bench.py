@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Empty ranks sit compositing out: t_frame with half the ranks' bricks showing nothing, against
-every brick showing something, in the same run (issue 20, item 7). Not a test; asserts nothing.
+every brick showing something, in the same run. Not a test; asserts nothing.
 
 Under `mpirun -n P` (P even), every rank owns one z slab of an N^3 float volume through
 sortlast.Renderer (the caller's-brick path). "full": a ball of radius 0.45 N at the centre, which

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Issue 18's orbits (CT head, ct-skin, 768², 36 frames, PNG files written) for two or more
+# The orbits of the rendering benchmarks (CT head, ct-skin, 768², 36 frames, PNG files written) for two or more
 # variants taking turns over ROUNDS rounds, so that the machine's drift falls on all alike:
 # P = 2 with one thread a rank (each bound to a core, Open MPI's default), and one rank of two
 # threads (--bind-to none). A variant is NAME=BINARY, optionally followed by options for

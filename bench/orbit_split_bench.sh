@@ -1,5 +1,5 @@
 #!/bin/bash
-# Issue 18's orbits with the k-d tree cut for the frames' rays (--split views) and across the
+# The orbits of the rendering benchmarks with the k-d tree cut for the frames' rays (--split views) and across the
 # longest axis (--split longest), taking turns over ROUNDS rounds (bench/orbit_ab_bench.sh).
 # Writes OUT/rR_pP_SPLIT.json and prints the frames per second.
 #   bench/orbit_split_bench.sh [OUT=bench/results/orbit_split] [ROUNDS=4] [BUILD=build]

@@ -1,4 +1,4 @@
-# Issue 6: malformed messages, bad inputs, failing ranks, large messages, and the fuzz targets'
+# Robustness: malformed messages, bad inputs, failing ranks, large messages, and the fuzz targets'
 # inputs replayed in ordinary builds (and so under the asan preset). See docs/robustness.md.
 sortlast_add_unit_test(wire_robustness_test wire_robustness_test.cpp)
 target_link_libraries(wire_robustness_test PRIVATE sortlast_composite)

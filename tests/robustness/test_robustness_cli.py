@@ -1,4 +1,4 @@
-"""Robustness of `sortlast composite` end to end (issue 6, docs/robustness.md):
+"""Robustness of `sortlast composite` end to end (docs/robustness.md):
 
 - a rank that exits or throws in the middle of compositing (SORTLAST_FAULT) ends the whole job
   within 30 seconds, non-zero, with a message naming the rank and the stage, and no output or

@@ -1,4 +1,4 @@
-// The volume readers against the bad files issue 6 names, through their public entry points:
+// The volume readers against the bad files docs/robustness.md names, through their public entry points:
 // truncated data, a dimension of zero or beyond 2^31 voxels (or one that wraps 32 bits), and an
 // unknown voxel type. Each must be refused with std::runtime_error naming the file and the fault.
 #include <gtest/gtest.h>

@@ -410,7 +410,7 @@ def main():
     parser.add_argument("--screenshot")
     parser.add_argument("--size", type=int, default=512, help="the page's full image size (sortlast view --size)")
     parser.add_argument("--drag-seconds", type=float, default=0.6,
-                        help="how long the orbit drag lasts (the benchmark of issue 21 drags for 3 s)")
+                        help="how long the orbit drag lasts (the viewer benchmark of docs/viewer.md drags for 3 s)")
     parser.add_argument("--drag-input", choices=("actions", "cdp", "page"), default="actions",
                         help="how the drag is made: WebDriver's actions (about 3 moves a second here), "
                              "DevTools' input events at 60 a second (the benchmark), or pointer events at 60 a "
