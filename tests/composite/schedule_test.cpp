@@ -80,6 +80,14 @@ void expect_matched(const std::vector<Plan>& plans, const std::vector<int>& orde
   }
 }
 
+TEST(Schedules, EveryRowHasItsFunctions) {
+  for (const ScheduleTraits& row : kScheduleTraits) {
+    EXPECT_NE(row.split, nullptr) << row.name;
+    EXPECT_NE(row.rounds, nullptr) << row.name;
+    EXPECT_NE(row.pieces, nullptr) << row.name;
+  }
+}
+
 TEST(Schedules, EveryScheduleOnEveryProcessCountPartitionsAndMatches) {
   for (const ScheduleOptions& o : kAllSchedules)
     for (int p : {1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 24, 31, 32})

@@ -76,7 +76,6 @@ constexpr bool schedule_rows_in_order() {
   for (std::size_t i = 0; i < kScheduleTraits.size(); ++i) {
     const ScheduleTraits& row = kScheduleTraits[i];
     if (static_cast<std::size_t>(row.kind) != i || row.name.empty()) return false;
-    if (row.split == nullptr || row.rounds == nullptr || row.pieces == nullptr) return false;
   }
   return true;
 }
@@ -84,7 +83,9 @@ constexpr bool schedule_rows_in_order() {
 }  // namespace detail
 
 static_assert(detail::schedule_rows_in_order(),
-              "kScheduleTraits needs one complete row per ScheduleKind, in enumerator order");
+              "kScheduleTraits needs one row per ScheduleKind, in enumerator order");
+// (Its functions are checked by Schedules.EveryRowHasItsFunctions: comparing a function's address
+// with null is not a constant expression in every build, the sanitizers' among them.)
 
 // The properties of `kind` (which must not be ScheduleKind::count).
 constexpr const ScheduleTraits& traits(ScheduleKind kind) { return kScheduleTraits[static_cast<std::size_t>(kind)]; }
