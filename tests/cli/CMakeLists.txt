@@ -36,4 +36,6 @@ set_tests_properties(cli.threads_within_cores_no_warning PROPERTIES LABELS mpi T
 add_test(NAME cli.options
          COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_options_cli.py
                  --sortlast $<TARGET_FILE:sortlast> --docs ${PROJECT_SOURCE_DIR}/docs/options.md)
-set_tests_properties(cli.options PROPERTIES TIMEOUT 300)
+# Labelled mpi: the command starts MPI, whose own allocations the leak checker of the asan preset
+# would report (the asan-mpi preset runs it without leak detection, as every MPI test).
+set_tests_properties(cli.options PROPERTIES TIMEOUT 300 LABELS mpi)
