@@ -318,10 +318,9 @@ class Renderer::Impl {
   // the compositing options on this communicator, the background, the pixel type and what the
   // ray caster checks. Throws Error naming what is wrong.
   FrameSettings checked_settings(const RenderSettings& s) const {
-    for (const SettingInfo& info : settings_table()) {
-      RenderSettings copy = s;
+    RenderSettings copy = s;
+    for (const SettingInfo& info : settings_table())
       set_setting(copy, info.name, setting_text(s, info.name));  // each value's own check
-    }
     if (s.width < 1 || s.width > kMostPixels || s.height < 1 || s.height > kMostPixels)
       throw Error("image size " + std::to_string(s.width) + "x" + std::to_string(s.height) + " is not in 1.." +
                   std::to_string(kMostPixels) + " each way");
