@@ -82,7 +82,9 @@ class SettingFlags {
       slot.name = std::string(info.name);
       slot.flag = "--" + slot.name;
       std::replace(slot.flag.begin(), slot.flag.end(), '_', '-');
-      std::string names = slot.flag + (info.name == "wire" ? ",--wire-format" : "");
+      std::string names = slot.flag + (info.name == "wire"          ? ",--wire-format"
+                                       : info.name == "clip_planes" ? ",--clip-plane"
+                                                                    : "");
       std::string help(info.help);
       if (info.name == "method") help = "compositing method: " + method_choices();
       const std::string fallback = default_text(info.name);
@@ -91,6 +93,9 @@ class SettingFlags {
         slot.option = sub->add_flag(names, slot.text, help);
       } else {
         slot.option = sub->add_option(names, slot.text, help)->type_name(type_name(info.type));
+        // A list given more than once is the lists one after the other (--clip-plane, twice).
+        if (info.type == api::SettingType::numbers || info.type == api::SettingType::integers)
+          slot.option->delimiter(',')->multi_option_policy(CLI::MultiOptionPolicy::Join);
         if (!fallback.empty()) slot.option->default_str(fallback);
       }
     }

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -34,6 +35,7 @@
 #include "sortlast/io/stats_json.hpp"
 #include "sortlast/partition/brick.hpp"
 #include "sortlast/partition/read_partition.hpp"
+#include "sortlast/partition/series_reader.hpp"
 #include "sortlast/pipeline/frame_loop.hpp"
 #include "sortlast/pipeline/frame_statistics.hpp"
 #include "sortlast/render/camera.hpp"
@@ -61,6 +63,7 @@ struct RenderArgs : ViewChoice {
   bool orbit_given = false;  // else 360 / frames
   std::string movie;
   double movie_fps = 24;
+  std::string steps;  // A:B[:S], a time series: --volume is a pattern numbered by these
 };
 
 // The settings of the run: the table's defaults, the given flags and the size. Throws api::Error
@@ -150,7 +153,47 @@ struct FramePlan {
   PixelFormat format{};
   FramePaths png, npy;  // the names of each frame's --out and --npy
   double orbit = 0;     // degrees of azimuth from one frame to the next
+  std::int64_t frames = 1;
+  // A time series: the step of each frame and the files' pattern (--steps; else empty).
+  std::vector<std::int64_t> steps;
+  FramePaths volumes;
+
+  // The --volume of frame f: the series' file of its step, or --volume itself.
+  std::string volume_of(std::int64_t f, const std::string& volume) const {
+    return steps.empty() ? volume : volumes.path(steps[static_cast<std::size_t>(f)]);
+  }
 };
+
+// The steps of --steps A:B[:S]: A, A + S, ... up to B (S defaults to 1). Throws naming the flag.
+std::vector<std::int64_t> parse_steps(const std::string& text) {
+  const std::string what = "--steps " + text + ": ";
+  std::vector<std::int64_t> parts;
+  std::size_t at = 0;
+  while (true) {
+    const std::size_t colon = text.find(':', at);
+    const std::string item = text.substr(at, colon == std::string::npos ? std::string::npos : colon - at);
+    std::int64_t v = 0;
+    const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), v);
+    if (item.empty() || ec != std::errc{} || end != item.data() + item.size())
+      throw std::invalid_argument(what + "takes A:B or A:B:S, integers");
+    parts.push_back(v);
+    if (colon == std::string::npos) break;
+    at = colon + 1;
+  }
+  if (parts.size() < 2 || parts.size() > 3) throw std::invalid_argument(what + "takes A:B or A:B:S, integers");
+  const std::int64_t a = parts[0], b = parts[1], step = parts.size() == 3 ? parts[2] : 1;
+  if (a < 0 || b < a) throw std::invalid_argument(what + "needs 0 <= A <= B");
+  if (step < 1) throw std::invalid_argument(what + "needs a step S >= 1");
+  if ((b - a) / step + 1 > 1000000) throw std::invalid_argument(what + "names more than 1000000 steps");
+  std::vector<std::int64_t> steps;
+  for (std::int64_t k = a; k <= b; k += step) steps.push_back(k);
+  return steps;
+}
+
+// The --volume request of frame f (its step's file, for a series).
+VolumeRequest request_of(const RenderArgs& args, const FramePlan& plan, std::int64_t f, const std::optional<RawSpec>& raw) {
+  return {plan.volume_of(f, args.volume), resolve_data_dir(args.data_dir, source_data_dir()), raw};
+}
 
 // The median over frames of what `field` reads from each.
 template <class F>
@@ -173,15 +216,15 @@ std::string frame_range(const FramePaths& paths, std::int64_t frames) {
 template <class P>
 class FrameRun {
  public:
-  FrameRun(Communicator& comm, const RenderArgs& args, const FramePlan& plan, const SceneBricks& bricks,
-           const Progress& progress)
-      : comm_(comm), args_(args), plan_(plan), bricks_(bricks), progress_(progress),
-        bar_(comm.rank() == 0 && !args.quiet && args.frames > 1, args.frames) {
+  FrameRun(Communicator& comm, const RenderArgs& args, const FramePlan& plan, SceneBricks& bricks,
+           const std::optional<RawSpec>& raw, const Progress& progress)
+      : comm_(comm), args_(args), plan_(plan), bricks_(bricks), raw_(raw), progress_(progress),
+        bar_(comm.rank() == 0 && !args.quiet && plan.frames > 1, plan.frames) {
     run_.method = plan.method;
     run_.format = plan.format;
     run_.width = run_.height = args.size;
     run_.part = &bricks.partition();
-    run_.times.resize(static_cast<std::size_t>(args.frames));
+    run_.times.resize(static_cast<std::size_t>(plan.frames));
   }
 
   // One frame loop for all frames: its renderer's tables and empty-space blocks are built once,
@@ -189,7 +232,13 @@ class FrameRun {
   // frame, so that a failing ffmpeg costs no rendering; its writer thread after the movie it
   // writes to (and so ended before it).
   bool start(const TransferFunction& tf) {
+    tf_ = tf;
     std::string error = attempt([&] { loop_.emplace(comm_, bricks_, tf, plan_.frame); });
+    // A series: the next step is read while this one renders.
+    if (!plan_.steps.empty()) {
+      series_ = std::make_unique<SeriesReader>(comm_, bricks_.partition());
+      if (plan_.frames > 1) series_->prefetch(request_of(args_, plan_, 1, raw_));
+    }
     if (comm_.rank() == 0 && !args_.movie.empty() && error.empty())
       error = attempt([&] { movie_ = std::make_unique<MovieWriter>(args_.movie, args_.size, args_.size, args_.movie_fps); });
     if (any_rank_failed(comm_, error)) return false;
@@ -201,6 +250,7 @@ class FrameRun {
   // Frame f: render, the subimages when asked, composite, hand the image to the writer.
   bool frame(std::int64_t f) {
     FrameTimes& t = run_.times[static_cast<std::size_t>(f)];
+    if (series_ && !next_step(f, t)) return false;
     comm_.barrier();  // a common start, as the library Renderer's, so that t_frame means the same
     const double frame_start = seconds_now();
     Subimage& sub = render(f, t);
@@ -238,15 +288,36 @@ class FrameRun {
   const RunRecord& record() const { return run_; }
 
  private:
+  // A series: frame f's step in place of the last (read meanwhile, or now), the renderer's
+  // tables made for it, and the step after it started. Collective.
+  bool next_step(std::int64_t f, FrameTimes& t) {
+    t.step = plan_.steps[static_cast<std::size_t>(f)];
+    t.volume = plan_.volume_of(f, args_.volume);
+    std::string error;
+    if (f > 0) {
+      error = attempt([&] {
+        bricks_.next_step(series_->take(request_of(args_, plan_, f, raw_), t.t_read_wait, t.read_overlapped));
+        loop_->prepare(tf_);
+      });
+      if (any_rank_failed(comm_, error)) return false;
+      if (f + 1 < plan_.frames) series_->prefetch(request_of(args_, plan_, f + 1, raw_));
+    }
+    t.t_read = comm_.max(bricks_.partition().read_seconds);
+    t.t_read_wait = comm_.max(t.t_read_wait);
+    t.min_value = bricks_.info().min_value;
+    t.max_value = bricks_.info().max_value;
+    return true;
+  }
+
   Subimage& render(std::int64_t f, FrameTimes& t) {
     t.azimuth = args_.azimuth + static_cast<double>(f) * plan_.orbit;
     Subimage& sub = loop_->render({t.azimuth, args_.elevation, args_.zoom, args_.perspective});
     t.t_render = sub.stats.seconds;
-    if (f + 1 == args_.frames) {
+    if (f + 1 == plan_.frames) {
       mine_ = subimage_stats(sub.image, bricks_.partition(), sub.stats);
       run_.last_order = sub.order;
     }
-    if (args_.frames == 1) {
+    if (plan_.frames == 1) {
       const int threads = plan_.frame.rendering.threads;
       progress_.line("render: %lldx%lld %s in %.3f s (slowest rank, %d thread%s each)",
                      static_cast<long long>(args_.size), static_cast<long long>(args_.size),
@@ -278,12 +349,12 @@ class FrameRun {
     for (int i = 0; i < args_.repeat; ++i) {
       const double start = seconds_now();
       composited = &loop_->composite({}, i + 1 == args_.repeat);
-      if (args_.frames == 1) run_.t_composite = comm_.max(seconds_now() - start);
+      if (plan_.frames == 1) run_.t_composite = comm_.max(seconds_now() - start);
       run_.runs.push_back(composited->summary);
     }
     t.summary = composited->summary;
-    if (f + 1 == args_.frames) run_.last_all = composited->all;
-    if (args_.frames == 1)
+    if (f + 1 == plan_.frames) run_.last_all = composited->all;
+    if (plan_.frames == 1)
       progress_.line("composite: %s over %d ranks in %.3f s", method_name(plan_.method).c_str(), comm_.size(),
                      run_.t_composite);
     return *composited;
@@ -347,10 +418,13 @@ class FrameRun {
   Communicator& comm_;
   const RenderArgs& args_;
   const FramePlan& plan_;
-  const SceneBricks& bricks_;
+  SceneBricks& bricks_;
+  const std::optional<RawSpec>& raw_;
   const Progress& progress_;
   const FrameProgressBar bar_;
   std::optional<FrameLoop<P>> loop_;
+  TransferFunction tf_;
+  std::unique_ptr<SeriesReader> series_;  // a series' steps after the first
   std::unique_ptr<MovieWriter> movie_;
   std::optional<FrameWriter> writer_;
   RunRecord run_;
@@ -361,21 +435,22 @@ class FrameRun {
 // Renders, composites and writes every frame, then the statistics. Collective; returns the exit
 // code, the same on every rank.
 template <class P>
-int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& plan, const SceneBricks& bricks,
-                  const TransferFunction& tf, double t_read, const Progress& progress) {
-  FrameRun<P> frames(comm, args, plan, bricks, progress);
+int render_frames(Communicator& comm, const RenderArgs& args, const FramePlan& plan, SceneBricks& bricks,
+                  const std::optional<RawSpec>& raw, const TransferFunction& tf, double t_read,
+                  const Progress& progress) {
+  FrameRun<P> frames(comm, args, plan, bricks, raw, progress);
   if (!frames.start(tf)) return 1;
-  for (std::int64_t f = 0; f < args.frames; ++f)
+  for (std::int64_t f = 0; f < plan.frames; ++f)
     if (!frames.frame(f)) return 1;
   if (!frames.finish(t_read)) return 1;
   const RunRecord& run = frames.record();
-  if (args.frames > 1)
+  if (plan.frames > 1)
     progress.line("%lld frames in %.3f s, %.2f frames per second (median render %.3f s, composite %.3f s)",
-                  static_cast<long long>(args.frames), run.t_loop, static_cast<double>(args.frames) / run.t_loop,
+                  static_cast<long long>(plan.frames), run.t_loop, static_cast<double>(plan.frames) / run.t_loop,
                   median_of(run.times, [](const FrameTimes& t) { return t.t_render; }),
                   median_of(run.times, [](const FrameTimes& t) { return t.summary.t_frame; }));
-  if (!args.out.empty()) progress.line("wrote %s", frame_range(plan.png, args.frames).c_str());
-  if (!args.npy.empty()) progress.line("wrote %s", frame_range(plan.npy, args.frames).c_str());
+  if (!args.out.empty()) progress.line("wrote %s", frame_range(plan.png, plan.frames).c_str());
+  if (!args.npy.empty()) progress.line("wrote %s", frame_range(plan.npy, plan.frames).c_str());
   if (!args.movie.empty()) progress.line("wrote %s", args.movie.c_str());
   if (!args.stats.empty()) progress.line("wrote %s", args.stats.c_str());
   return 0;
@@ -400,15 +475,26 @@ FramePlan plan_of(Communicator& comm, const RenderArgs& args) {
   if (!(args.zoom > 0)) throw std::invalid_argument("--zoom must be positive");
   if (args.frames < 1 || args.frames > 1000000)
     throw std::invalid_argument("--frames must be in 1..1000000, not " + std::to_string(args.frames));
+  plan.frames = args.frames;
+  if (!args.steps.empty()) {
+    if (args.frames != 1) throw std::invalid_argument("--steps renders one frame per step: leave --frames out");
+    plan.steps = parse_steps(args.steps);
+    plan.frames = static_cast<std::int64_t>(plan.steps.size());
+    plan.volumes = FramePaths(args.volume, 1, "--volume");
+    if (!plan.volumes.numbered())
+      throw std::invalid_argument("--volume " + args.volume +
+                                  ": --steps needs a file pattern with one integer conversion, such as run/step_%04d.vti");
+  }
   if (!std::isfinite(args.azimuth)) throw std::invalid_argument("--azimuth must be a finite number of degrees");
   if (args.orbit_given && !std::isfinite(args.orbit))
     throw std::invalid_argument("--orbit must be a finite number of degrees per frame");
-  plan.orbit = args.orbit_given ? args.orbit : 360.0 / static_cast<double>(args.frames);
-  if (args.frames > 1 && args.repeat > 1) throw std::invalid_argument("--repeat needs --frames 1");
-  if (args.frames > 1 && !args.save_subimages.empty()) throw std::invalid_argument("--save-subimages needs --frames 1");
+  // A series stands still unless --orbit turns it; an orbit of frames turns once.
+  plan.orbit = args.orbit_given ? args.orbit : plan.steps.empty() ? 360.0 / static_cast<double>(plan.frames) : 0.0;
+  if (plan.frames > 1 && args.repeat > 1) throw std::invalid_argument("--repeat needs one frame");
+  if (plan.frames > 1 && !args.save_subimages.empty()) throw std::invalid_argument("--save-subimages needs one frame");
   if (!(args.movie_fps > 0) || args.movie_fps > 1000) throw std::invalid_argument("--movie-fps must be in (0, 1000]");
-  if (!args.out.empty()) plan.png = FramePaths(args.out, args.frames, "--out");
-  if (!args.npy.empty()) plan.npy = FramePaths(args.npy, args.frames, "--npy");
+  if (!args.out.empty()) plan.png = FramePaths(args.out, plan.frames, "--out");
+  if (!args.npy.empty()) plan.npy = FramePaths(args.npy, plan.frames, "--npy");
   return plan;
 }
 
@@ -453,13 +539,13 @@ bool read_transfer(Communicator& comm, const RenderArgs& args, std::string error
 // frames stand for them all. Throws naming the problem.
 Partition read_bricks(Communicator& comm, const RenderArgs& args, const FramePlan& plan, const std::optional<RawSpec>& raw) {
   const double turn = plan.orbit == 0 ? 1.0 : std::ceil(360.0 / std::fabs(plan.orbit)) + 1.0;
-  const std::int64_t distinct = turn < static_cast<double>(args.frames) ? static_cast<std::int64_t>(turn) : args.frames;
+  const std::int64_t distinct = turn < static_cast<double>(plan.frames) ? static_cast<std::int64_t>(turn) : plan.frames;
   std::vector<ViewSpec> views;
   for (std::int64_t f = 0; f < distinct; ++f)
     views.push_back({args.azimuth + static_cast<double>(f) * plan.orbit, args.elevation, args.zoom, args.perspective});
   ReadOptions read_options;
   if (plan.settings.split == "views") read_options.rays_along = rays_along(views);
-  Partition part = read_partition(comm, {args.volume, resolve_data_dir(args.data_dir, source_data_dir()), raw}, read_options);
+  Partition part = read_partition(comm, request_of(args, plan, 0, raw), read_options);
   const std::int64_t non_finite = part.info.nan_voxels + part.info.infinite_voxels;
   if (args.strict && non_finite > 0)
     throw std::runtime_error(part.info.source + ": " + std::to_string(part.info.nan_voxels) + " NaN and " +
@@ -510,9 +596,9 @@ int run(Communicator& comm, const RenderArgs& args) {
   if (any_rank_failed(comm, error)) return 1;
   if (args.settings.given("threads"))
     warn_if_threads_exceed_cores(comm, plan.frame.rendering.threads, "sortlast render");
-  const SceneBricks bricks(std::move(part));
+  SceneBricks bricks(std::move(part));
   return visit_format(plan.format, [&](auto pixel) {
-    return render_frames<decltype(pixel)>(comm, args, plan, bricks, tf, t_read, progress);
+    return render_frames<decltype(pixel)>(comm, args, plan, bricks, raw, tf, t_read, progress);
   });
 }
 
@@ -546,6 +632,10 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
   CLI::Option* orbit = sub->add_option("--orbit", args->orbit, "degrees of azimuth per frame (default 360 / --frames)");
   sub->add_option("--movie", args->movie, "also write the frames as an H.264 MP4 movie through ffmpeg (from PATH, or $SORTLAST_FFMPEG)");
   sub->add_option("--movie-fps", args->movie_fps, "frames per second of the --movie")->capture_default_str();
+  sub->add_option("--steps", args->steps,
+                  "A:B[:S]: a time series, one frame per step A, A+S, ... B, each read from --volume as a pattern "
+                  "such as run/step_%04d.vti (every rank reads its brick of each file, the next one while the "
+                  "current frame renders)");
   sub->add_flag("--quiet", args->quiet, "no progress lines, no progress bar");
   sub->add_flag("--strict", args->strict, "refuse a volume with NaN or infinite voxels (else they are transparent)");
   sub->callback([args, sub, orbit, &runner] {

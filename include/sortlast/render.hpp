@@ -90,6 +90,14 @@ struct RenderSettings {
   std::vector<int> radix = {};               // as in Options (radixk methods only)
   std::string wire = "native";               // as in Options
   std::string rounding = "nearest";          // as in Options (format rgba8 only)
+  // What is rendered of the volume and how it is coloured (ParaView's names in docs/options.md):
+  std::vector<double> range = {};            // empty (the data's), or lo, hi: the values a normalized
+                                             // transfer function or a ParaView preset spans
+  std::vector<double> gradient_opacity = {}; // empty (off), or g0, a0, g1, a1, ...: opacity times a
+                                             // piecewise-linear function of the gradient magnitude
+  std::vector<double> clip_box = {};         // empty, or x0, x1, y0, y1, z0, z1 in world units: keep inside
+  std::vector<double> clip_planes = {};      // nx, ny, nz, d per plane (keep where n.p <= d), up to six
+  bool legend = false;                       // a colour bar with the range's values on the final image
 };
 
 // The settings' vocabulary: every row of options_table() (the compositing options) and then one

@@ -32,7 +32,14 @@ def text_of(row, value):
     except TypeError:
         raise TypeError(f"{name} must be a sequence of {'ints' if kind == 'integers' else 'numbers'} or None, "
                         f"got {_describe(value)}") from None
-    return ",".join(text_of({"name": name, "type": "integer" if kind == "integers" else "number"}, v) for v in items)
+    # A list of lists (clip_planes=[(0, 0, 1, 5), (1, 0, 0, 2)]) is its items one after the other.
+    flat = []
+    for v in items:
+        if kind == "numbers" and not isinstance(v, (str, bytes, bool, int, float)) and hasattr(v, "__iter__"):
+            flat.extend(v)
+        else:
+            flat.append(v)
+    return ",".join(text_of({"name": name, "type": "integer" if kind == "integers" else "number"}, v) for v in flat)
 
 
 def texts(table, values):

@@ -25,6 +25,8 @@ inline void require(bool ok, std::string_view spelled, const std::string& what) 
 // Checks of a value alone; checks across fields belong to the layer that uses them.
 using WordCheck = void (*)(std::string_view value, std::string_view spelled);
 using NumberCheck = void (*)(double value, std::string_view spelled);
+// A check of a whole list of numbers (its length, its order), after each value passed its own.
+using ListCheck = void (*)(const std::vector<double>& values, std::string_view spelled);
 
 // One row of a table over the fields of S.
 template <class S>
@@ -36,6 +38,7 @@ struct Row {
   std::vector<std::string> (*choices)() = nullptr;
   WordCheck word_check = nullptr;
   NumberCheck number_check = nullptr;
+  ListCheck list_check = nullptr;
 };
 
 // A fixed list of words: its choices, and the check that a value is one of them.
@@ -142,6 +145,8 @@ V checked_value(const Row<S>& row, std::string_view text, std::string_view spell
   } else {
     V values;
     for (std::string_view item : items_of(text)) values.push_back(checked_value<typename V::value_type>(row, item, spelled));
+    if constexpr (std::is_same_v<V, std::vector<double>>)
+      if (row.list_check) row.list_check(values, spelled);
     return values;
   }
 }

@@ -27,6 +27,27 @@ void threads_check(double v, std::string_view spelled) {
                 "must be in 0.." + std::to_string(kMaxRenderThreads) + " (0: the rank's share of its node)");
 }
 
+void range_check(const std::vector<double>& v, std::string_view spelled) {
+  rows::require(v.empty() || (v.size() == 2 && v[0] < v[1]), spelled, "takes two numbers lo,hi with lo < hi");
+}
+void gradient_opacity_check(const std::vector<double>& v, std::string_view spelled) {
+  rows::require(v.size() % 2 == 0, spelled, "takes pairs g,a (gradient magnitude, opacity factor)");
+  for (std::size_t i = 0; i < v.size(); i += 2) {
+    rows::require(v[i] >= 0, spelled, "takes gradient magnitudes >= 0");
+    rows::require(i == 0 || v[i] > v[i - 2], spelled, "takes increasing gradient magnitudes");
+    rows::require(v[i + 1] >= 0 && v[i + 1] <= 1, spelled, "takes opacity factors in 0..1");
+  }
+}
+void clip_box_check(const std::vector<double>& v, std::string_view spelled) {
+  rows::require(v.empty() || v.size() == 6, spelled, "takes six numbers x0,x1,y0,y1,z0,z1");
+  for (std::size_t a = 0; a < v.size(); a += 2) rows::require(v[a] <= v[a + 1], spelled, "takes each lower bound <= its upper bound");
+}
+void clip_planes_check(const std::vector<double>& v, std::string_view spelled) {
+  rows::require(v.size() % 4 == 0 && v.size() <= 24, spelled, "takes nx,ny,nz,d per plane, up to six planes");
+  for (std::size_t i = 0; i < v.size(); i += 4)
+    rows::require(v[i] != 0 || v[i + 1] != 0 || v[i + 2] != 0, spelled, "takes planes with a non-zero normal");
+}
+
 const std::vector<Row<S>>& rendering_table() {
   using T = SettingType;
   static const std::vector<Row<S>> rows = {
@@ -55,6 +76,26 @@ const std::vector<Row<S>>& rendering_table() {
         false, false},
        &S::split, SORTLAST_WORDS(kSplits)},
       {{"shading", T::flag, "headlight shading, for a transfer function given as points", false, true}, &S::shading},
+      {{"range", T::numbers,
+        "lo,hi: the values a normalized transfer function or a ParaView preset spans (empty: the data's range; "
+        "of a series, its first step's)",
+        false, true},
+       &S::range, nullptr, nullptr, nullptr, range_check},
+      {{"gradient_opacity", T::numbers,
+        "g0,a0,g1,a1,...: opacity times a piecewise-linear function of the gradient magnitude, in value units per "
+        "unit length (empty: 1, off)",
+        false, true},
+       &S::gradient_opacity, nullptr, nullptr, nullptr, gradient_opacity_check},
+      {{"clip_box", T::numbers,
+        "x0,x1,y0,y1,z0,z1: render only what lies inside, in world units (the bounds --stats reports; empty: none)",
+        false, true},
+       &S::clip_box, nullptr, nullptr, nullptr, clip_box_check},
+      {{"clip_planes", T::numbers,
+        "nx,ny,nz,d per plane, up to six: render only where nx*x + ny*y + nz*z <= d, in world units (empty: none)",
+        false, true},
+       &S::clip_planes, nullptr, nullptr, nullptr, clip_planes_check},
+      {{"legend", T::flag, "a colour bar with the range's values, drawn into the final image", false, true},
+       &S::legend},
   };
   return rows;
 }

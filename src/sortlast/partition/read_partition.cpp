@@ -122,6 +122,12 @@ void receive_slabs(Communicator& comm, const VoxelLayout& layout, const ReadOpti
 
 }  // namespace
 
+void check_same_grid(const VolumeSource& source, const VolumeInfo& first) {
+  if (source.dims() != first.dims)
+    throw std::runtime_error(source.source + ": dimensions " + dims_string(source.dims()) + " differ from " +
+                             dims_string(first.dims) + " of the series' first step, " + first.source);
+}
+
 std::string agreed_error(Communicator& comm, const std::string& error) {
   const std::int64_t none = std::numeric_limits<std::int64_t>::max();
   const std::int64_t first = comm.min(error.empty() ? none : std::int64_t{comm.rank()});
@@ -133,17 +139,19 @@ std::string agreed_error(Communicator& comm, const std::string& error) {
   return std::string(reinterpret_cast<const char*>(text.data()), text.size());
 }
 
-Partition read_partition(Communicator& comm, const VolumeRequest& request, const ReadOptions& options) {
+Partition read_partition(Communicator& comm, const VolumeRequest& request, const ReadOptions& options,
+                         const Partition* first) {
   const double start = seconds_now();
   Partition part;
   VolumeSource source;
   std::string error = attempt([&] { source = resolve_volume(request.spec, request.data_dir, request.raw); });
+  if (error.empty() && first != nullptr) error = attempt([&] { check_same_grid(source, first->info); });
   if (const std::string agreed = agreed_error(comm, error); !agreed.empty()) throw std::runtime_error(agreed);
 
   part.info.dims = source.dims();
   part.info.spacing = source.spacing();
   part.info.source = source.source;
-  part.tree = KdTree::build(part.info.dims, comm.size(), part.info.spacing, options.rays_along);
+  part.tree = first ? first->tree : KdTree::build(part.info.dims, comm.size(), part.info.spacing, options.rays_along);
   Brick& b = part.brick;
   b.owned = part.tree.brick(comm.rank());
   const Box3 s = stored_voxels(b.owned, part.info.dims, options.ghost);
@@ -169,6 +177,13 @@ Partition read_partition(Communicator& comm, const VolumeRequest& request, const
   part.read_seconds = seconds_now() - read_start;
   if (const std::string agreed = agreed_error(comm, error); !agreed.empty()) throw std::runtime_error(agreed);
 
+  reduce_value_facts(comm, part);
+  part.seconds = seconds_now() - start;
+  return part;
+}
+
+void reduce_value_facts(Communicator& comm, Partition& part) {
+  Brick& b = part.brick;
   // Whole-volume facts, over the voxels this rank counts (every voxel is counted by exactly one
   // rank): the range of the finite ones and the non-finite counts.
   VoxelCensus counts;
@@ -186,8 +201,6 @@ Partition read_partition(Communicator& comm, const VolumeRequest& request, const
   part.info.max_value = lo <= hi ? static_cast<float>(hi) : 0.0f;
   part.info.nan_voxels = comm.sum(counts.nan_voxels);
   part.info.infinite_voxels = comm.sum(counts.infinite_voxels);
-  part.seconds = seconds_now() - start;
-  return part;
 }
 
 }  // namespace sortlast

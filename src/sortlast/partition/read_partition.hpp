@@ -32,7 +32,19 @@ struct ReadOptions {
 // The value range (over finite voxels) and the NaN and infinite counts are reduced over ranks;
 // every non-finite voxel is stored as NaN. On any failure every rank throws std::runtime_error
 // with the same message (the first failing rank's), so that no rank hangs.
-Partition read_partition(Communicator& comm, const VolumeRequest& request, const ReadOptions& options = {});
+// With `first` (an earlier step of a series), the file must have first's dimensions and its
+// bricks are first's (same k-d tree).
+Partition read_partition(Communicator& comm, const VolumeRequest& request, const ReadOptions& options = {},
+                         const Partition* first = nullptr);
+
+// Throws std::runtime_error naming `source` when its dimensions are not those of `first`, the
+// first step of a series.
+void check_same_grid(const VolumeSource& source, const VolumeInfo& first);
+
+// Collective: fills part.info's value range (of the finite voxels) and NaN and infinite counts
+// from every rank's brick (each voxel counted by one rank), and stores every infinite voxel of
+// this rank's brick as NaN.
+void reduce_value_facts(Communicator& comm, Partition& part);
 
 // The first failing rank's `error` on every rank, "" when every rank passed "". Collective.
 std::string agreed_error(Communicator& comm, const std::string& error);

@@ -57,6 +57,16 @@ nlohmann::json frames_json(const std::vector<FrameTimes>& times, double orbit, d
     list.push_back({{"frame", f}, {"azimuth", t.azimuth}, {"t_render", t.t_render}, {"t_frame", t.t_frame},
                     {"t_composite", t.summary.t_frame}, {"t_wall", t.t_wall}, {"t_comp", t.summary.t_comp}, {"t_comm", t.summary.t_comm},
                     {"t_total", t.summary.t_total}, {"m_max", t.summary.m_max}});
+    if (t.step >= 0) {
+      nlohmann::json& entry = list.back();
+      entry["step"] = t.step;
+      entry["volume"] = t.volume;
+      entry["min"] = t.min_value;
+      entry["max"] = t.max_value;
+      entry["t_read"] = t.t_read;
+      entry["t_read_wait"] = t.t_read_wait;
+      entry["read_overlapped"] = t.read_overlapped;
+    }
     render.push_back(t.t_render);
     frame.push_back(t.t_frame);
     composite.push_back(t.summary.t_frame);

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <string>
 #include <vector>
 
 #include "sortlast/comm/communicator.hpp"
@@ -43,6 +44,13 @@ std::vector<SubimageStats> gather_subimage_stats(Communicator& comm, const Subim
 // is the compositing wall time, written as the frame's t_composite.
 struct FrameTimes {
   double azimuth = 0;
+  // A series' frame: its step and file, the step's value range, the read's time on the slowest
+  // rank, how long the frame waited for it, and whether it was read while the frame before ran.
+  std::int64_t step = -1;
+  std::string volume;
+  float min_value = 0, max_value = 0;
+  double t_read = 0, t_read_wait = 0;
+  bool read_overlapped = false;
   double t_render = 0, t_frame = 0, t_wall = 0;
   Summary summary;
 };

@@ -58,6 +58,13 @@ void census_box(const T* values, const Box3& from, const Box3& box, VoxelCensus&
 
 SceneBricks::SceneBricks(Partition partition) : part_(std::move(partition)) {}
 
+void SceneBricks::next_step(Partition next) {
+  if (callers()) throw std::logic_error("next_step() is for the k-d bricks of a series, not the caller's bricks");
+  if (next.info.dims != part_.info.dims || next.brick.origin != part_.brick.origin || next.brick.dims != part_.brick.dims)
+    throw std::logic_error("next_step(): the step's bricks are not these");
+  part_ = std::move(next);
+}
+
 SceneBricks::SceneBricks(Communicator& comm, const CallerBrickSpec& spec, const void* voxels) : rank_(comm.rank()) {
   const double start = seconds_now();
   std::string error;

@@ -31,6 +31,11 @@ class SceneBricks {
   // the ghost voxels and reduces the value range again. Collective; allocates nothing.
   void reload(Communicator& comm, const void* voxels);
 
+  // The k-d bricks only: takes `next`, the following step of a series read with these bricks'
+  // tree (SeriesReader), in place of the voxels and what is known of them. A frame loop over
+  // these bricks must prepare() again before its next frame.
+  void next_step(Partition next);
+
   const Partition& partition() const { return part_; }
   const VolumeInfo& info() const { return part_.info; }
   const Brick& brick() const { return part_.brick; }
