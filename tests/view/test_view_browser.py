@@ -465,6 +465,28 @@ def main():
     return 0
 
 
+def check_legend(js):
+    """The colour legend beside the image: the numbers of the C++ legend (annotate/legend.hpp,
+    tests/annotate) and the transfer function's colours at its bar's ends."""
+    wait_for(lambda: js("return sortlastView.legendDrawn && sortlastView.legendDrawn.labels.length >= 1"),
+             "the legend")
+    for lo, hi, labels in [(0, 255, ["0", "100", "200", "255"]), (-1, 1, ["-1", "-0.5", "0", "0.5", "1"]),
+                           (0, 0.003, ["0", "0.001", "0.002", "0.003"]),
+                           (1e6, 2e6, ["1e6", "1.25e6", "1.5e6", "1.75e6", "2e6"])]:
+        got = js("return sortlastView.legendTicks(arguments[0], arguments[1])", lo, hi)
+        check(got == labels, f"the legend's numbers for {lo}..{hi} are {got}")
+    drawn = js("return sortlastView.legendDrawn")
+    ends = js("""const d = sortlastView.legendDrawn, c = document.getElementById('legend');
+                 const ctx = c.getContext('2d'), r = window.devicePixelRatio || 1, [x, y, w, h] = d.bar;
+                 const at = (py) => Array.from(ctx.getImageData(Math.floor((x + w / 2) * r), Math.floor(py * r), 1, 1).data);
+                 return [at(y + h - 0.5), at(y + 0.5), sortlastView.transferAt(d.lo), sortlastView.transferAt(d.hi)];""")
+    bottom, top, lo_colour, hi_colour = ends
+    worst = max(abs(bottom[k] - round(lo_colour[k] * 255)) for k in range(3))
+    worst = max(worst, max(abs(top[k] - round(hi_colour[k] * 255)) for k in range(3)))
+    check(worst <= 1, f"the legend's bar shows the transfer function's colours at {drawn['lo']:g} and {drawn['hi']:g} "
+                      f"(largest difference {worst}/255), labelled {drawn['labels']}")
+
+
 def run_page(args, ranks, url, ActionChains, By):
     port = int(url.split(":")[2].split("/")[0])
     token = url.split("token=")[1]
@@ -477,6 +499,7 @@ def run_page(args, ranks, url, ActionChains, By):
     wait_for(lambda: js("return window.sortlastView && window.sortlastView.frames >= 1"), "the first frame", 60)
     wait_for(lambda: js("return window.sortlastView.lastFrame.format === 'png'"), "the first full frame", 60)
     check(True, "the first frame arrived and was drawn")
+    check_legend(js)
 
     def canvas_digest():
         return hashlib.sha256(js("return document.getElementById('view').toDataURL()").encode()).hexdigest()

@@ -183,7 +183,8 @@
     const choice = $("size").value;
     if (choice !== "fit") return [Number(choice), Number(choice)];
     const pane = $("view-pane").getBoundingClientRect();
-    const side = Math.max(16, Math.min(4096, Math.floor(Math.min(pane.width, window.innerHeight - 80))));
+    const legend = $("legend").style.display === "none" ? 0 : $("legend").offsetWidth + 8;
+    const side = Math.max(16, Math.min(4096, Math.floor(Math.min(pane.width - legend, window.innerHeight - 80))));
     return [side, side];
   }
 
@@ -415,6 +416,7 @@
     } else {
       info.textContent = `${transfer.length} points`;
     }
+    drawLegend();
   }
 
   function transferChanged(inputTime) {
@@ -492,6 +494,125 @@
       requestFrame("full", e.timeStamp);
     });
   }
+
+  // ---- the colour legend beside the image ------------------------------------------------------
+  // The same legend `--legend` draws into the frames (src/sortlast/annotate/legend.hpp): the
+  // transfer function's colours over the volume's value range, lo at the bottom, with 3 to 5
+  // rounded numbers, and left of the bar the opacity profile (opacity over its largest value).
+
+  // `value` in the fewest digits that put it within resolution / 2, fixed or as "1.5e6".
+  function formatTick(value, resolution, scientific) {
+    if (Math.abs(value) <= resolution / 2) return "0";
+    let text = "";
+    for (let digits = 0; digits <= 17; digits++) {
+      text = scientific ? value.toExponential(digits) : value.toFixed(digits);
+      if (Math.abs(Number(text) - value) <= resolution / 2) break;
+    }
+    return text.replace("e+", "e");
+  }
+
+  // [[value, label], ...] from lo up: lo, the multiples of the smallest step of 1, 2, 2.5 or 5
+  // times a power of ten that leaves at most 3 inside (none within 0.35 steps of an end), hi.
+  function legendTicks(lo, hi) {
+    const magnitude = Math.max(Math.abs(lo), Math.abs(hi));
+    const scientific = magnitude >= 1e5 || (magnitude > 0 && magnitude < 1e-3);
+    if (!(hi > lo)) return [[lo, formatTick(lo, magnitude > 0 ? magnitude * 1e-6 : 1, scientific)]];
+    const span = hi - lo;
+    if (!Number.isFinite(span)) return [[lo, formatTick(lo, magnitude * 1e-4, true)], [hi, formatTick(hi, magnitude * 1e-4, true)]];
+    const decade = Math.pow(10, Math.floor(Math.log10(span)) - 2);
+    let inner = [], step = 0;
+    search: for (let power = 0; power < 6; power++) {
+      for (const mantissa of [1, 2, 2.5, 5]) {
+        step = mantissa * decade * Math.pow(10, power);
+        inner = [];
+        for (let k = Math.ceil((lo + 0.35 * step) / step); k * step < hi - 0.35 * step && inner.length <= 3; k++)
+          inner.push(k * step);
+        if (inner.length <= 3) break search;
+      }
+    }
+    return [[lo, formatTick(lo, span * 1e-4, scientific)],
+            ...inner.map((v) => [v, formatTick(v, step * 1e-3, scientific)]),
+            [hi, formatTick(hi, span * 1e-4, scientific)]];
+  }
+
+  // The transfer function's [r, g, b, opacity] at `value`: linear between points, constant beyond.
+  function transferAt(value) {
+    if (!transfer.length) return [1, 1, 1, 0];
+    const after = transfer.findIndex((p) => p[0] > value);
+    if (after === 0) return transfer[0].slice(1);
+    if (after < 0) return transfer[transfer.length - 1].slice(1);
+    const a = transfer[after - 1], b = transfer[after];
+    const f = (value - a[0]) / (b[0] - a[0]);
+    return [1, 2, 3, 4].map((k) => a[k] + (b[k] - a[k]) * f);
+  }
+
+  function drawLegend() {
+    const canvas = $("legend");
+    if (!canvas || canvas.style.display === "none") return;
+    const view = $("view");
+    const height = Math.round(view.clientHeight || view.height);
+    const [lo, hi] = valueRange();
+    const ticks = legendTicks(lo, hi);
+    const font = 12, cap = Math.round(font * 0.73), pad = 8, stripWidth = 5, stripGap = 3, barWidth = 14;
+    const tickLength = 5, labelGap = 4;
+    const ratio = window.devicePixelRatio || 1;
+    let ctx = canvas.getContext("2d");
+    ctx.font = `${font}px "DejaVu Sans", system-ui, sans-serif`;
+    const labelWidth = Math.max(...ticks.map(([, label]) => ctx.measureText(label).width));
+    const width = Math.ceil(pad + stripWidth + stripGap + 1 + barWidth + 1 + tickLength + labelGap + labelWidth + pad);
+    canvas.style.width = `${width}px`;
+    canvas.style.height = `${height}px`;
+    canvas.width = Math.round(width * ratio);
+    canvas.height = Math.round(height * ratio);
+    ctx = canvas.getContext("2d");  // resizing reset its state
+    ctx.setTransform(ratio, 0, 0, ratio, 0, 0);
+    ctx.font = `${font}px "DejaVu Sans", system-ui, sans-serif`;
+    ctx.clearRect(0, 0, width, height);
+    const barHeight = Math.max(2 * cap + 2, Math.round(height * 0.4));
+    const barX = pad + stripWidth + stripGap + 1, barBottom = height - pad - Math.ceil(cap / 2) - 1;
+    const barTop = barBottom - barHeight;
+    const rowOf = (v) => (hi > lo ? barBottom - 1 - Math.round((v - lo) / (hi - lo) * (barHeight - 1))
+                                  : Math.round(barTop + barHeight / 2));
+    const maxOpacity = Math.max(0, ...transfer.map((p) => p[4]));
+    for (let y = barTop; y < barBottom; y++) {
+      const c = transferAt(lo + (barBottom - 1 - y) / Math.max(1, barHeight - 1) * (hi - lo));
+      ctx.fillStyle = `rgb(${c.slice(0, 3).map((v) => Math.round(Math.max(0, Math.min(1, v)) * 255)).join(",")})`;
+      ctx.fillRect(barX, y, barWidth, 1);
+      if (maxOpacity > 0) {
+        ctx.fillStyle = "rgba(255,255,255,0.15)";
+        ctx.fillRect(pad, y, stripWidth, 1);
+        const filled = Math.max(0, c[3]) / maxOpacity * stripWidth;
+        ctx.fillStyle = "rgba(255,255,255,0.85)";
+        ctx.fillRect(pad + stripWidth - filled, y, filled, 1);
+      }
+    }
+    ctx.strokeStyle = "rgba(255,255,255,0.6)";
+    ctx.lineWidth = 1;
+    ctx.strokeRect(barX - 0.5, barTop - 0.5, barWidth + 1, barHeight + 1);
+    ctx.fillStyle = "#fff";
+    ctx.textBaseline = "alphabetic";
+    let last = Infinity;
+    ticks.forEach(([value, label], i) => {
+      const row = rowOf(value);
+      const end = i === 0 || i === ticks.length - 1;
+      if (!end && (last - row < 1.5 * cap || row - rowOf(hi) < 1.5 * cap)) return;
+      last = row;
+      ctx.fillRect(barX + barWidth + 1, row, tickLength, 1);
+      ctx.fillText(label, barX + barWidth + 1 + tickLength + labelGap, row + cap / 2 + 0.5);
+    });
+    probe.legendDrawn = { lo, hi, labels: ticks.map(([, label]) => label), bar: [barX, barTop, barWidth, barHeight] };
+  }
+
+  function setupLegend() {
+    const box = $("show-legend");
+    box.addEventListener("change", () => {
+      $("legend").style.display = box.checked ? "" : "none";
+      drawLegend();
+    });
+    if (window.ResizeObserver) new ResizeObserver(() => drawLegend()).observe($("view"));
+  }
+  probe.legendTicks = (lo, hi) => legendTicks(lo, hi).map(([, label]) => label);
+  probe.transferAt = (value) => transferAt(value);
 
   // ---- statistics ----------------------------------------------------------------------------
   function ms(seconds) { return `${(seconds * 1000).toFixed(1)} ms`; }
@@ -583,6 +704,7 @@
 
   setupCamera();
   setupTransfer();
+  setupLegend();
   drawTransfer();
   connect();
 })();
