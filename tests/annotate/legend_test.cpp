@@ -271,7 +271,7 @@ TEST(Legend, OnARenderedFrame) {
       R"({"domain": "value", "opacity": [[0, 0], [0.45, 0], [0.7, 0.15], [1, 0.6]],
           "color": [[0, 0.23, 0.30, 0.75], [0.5, 0.87, 0.87, 0.87], [1, 0.71, 0.02, 0.15]]})",
       "cool to warm");
-  const Camera camera = make_camera({30, 20, 1, false}, VolumeFrame{volume.dims, volume.spacing}, 384, 384);
+  const Camera camera = make_camera({30, 20, 0.8, false}, VolumeFrame{volume.dims, volume.spacing}, 384, 384);
   Image<RGBA32> frame = render_volume(volume, tf, camera);
   LegendSpec spec;
   spec.colours = legend_colours(tf, 0, 1);
