@@ -283,7 +283,9 @@ TEST(Legend, OnARenderedFrame) {
   ASSERT_TRUE(draw_legend_rgb8(rgb.data(), 384, 384, spec));
   write_png(std::string(SORTLAST_TEST_OUTPUT_DIR) + "/legend_frame.png", 384, 384, 3, rgb.data());
   const Rect bar = legend_layout(384, 384, spec).bar;
-  const auto byte_at = [&](std::int64_t x, std::int64_t y, int k) { return rgb[static_cast<std::size_t>((y * 384 + x) * 3 + k)]; };
+  const auto byte_at = [&](std::int64_t x, std::int64_t y, int k) {
+    return rgb[static_cast<std::size_t>((y * 384 + x) * 3 + k)];
+  };
   for (int k = 0; k < 3; ++k) {
     EXPECT_NEAR(byte_at(bar.x0, bar.y1 - 1, k), spec.colours.front()[static_cast<std::size_t>(k)] * 255, 0.5 + 1e-3);
     EXPECT_NEAR(byte_at(bar.x1 - 1, bar.y0, k), spec.colours.back()[static_cast<std::size_t>(k)] * 255, 0.5 + 1e-3);

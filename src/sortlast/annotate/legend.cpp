@@ -37,7 +37,8 @@ std::vector<LegendTick> legend_ticks(double lo, double hi) {
   const bool scientific = magnitude >= 1e5 || (magnitude > 0 && magnitude < 1e-3);
   if (lo == hi) return {{lo, format_tick(lo, magnitude > 0 ? magnitude * 1e-6 : 1, scientific)}};
   const double span = hi - lo;
-  if (!std::isfinite(span)) return {{lo, format_tick(lo, magnitude * 1e-4, true)}, {hi, format_tick(hi, magnitude * 1e-4, true)}};
+  if (!std::isfinite(span))  // beyond double: the ends only
+    return {{lo, format_tick(lo, magnitude * 1e-4, true)}, {hi, format_tick(hi, magnitude * 1e-4, true)}};
   // The inner ticks of the first (smallest) step that leaves at most three.
   std::vector<double> inner;
   double step = 0;

@@ -9,7 +9,8 @@ namespace sortlast {
 std::vector<std::array<float, 4>> legend_colours(const TransferFunction& tf, double lo, double hi, int samples) {
   if (samples < 2) throw std::invalid_argument("legend colours: " + std::to_string(samples) + " samples, need 2 or more");
   if (!std::isfinite(lo) || !std::isfinite(hi))
-    throw std::invalid_argument("legend colours: range " + std::to_string(lo) + ", " + std::to_string(hi) + " is not finite");
+    throw std::invalid_argument("legend colours: range " + std::to_string(lo) + ", " + std::to_string(hi) +
+                                " is not finite");
   std::vector<std::array<float, 4>> colours(static_cast<std::size_t>(samples));
   for (int i = 0; i < samples; ++i) {
     const double t = static_cast<double>(i) / (samples - 1);
