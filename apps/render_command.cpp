@@ -36,6 +36,7 @@
 #include "sortlast/partition/brick.hpp"
 #include "sortlast/partition/read_partition.hpp"
 #include "sortlast/partition/series_reader.hpp"
+#include "sortlast/pipeline/frame_legend.hpp"
 #include "sortlast/pipeline/frame_loop.hpp"
 #include "sortlast/pipeline/frame_statistics.hpp"
 #include "sortlast/render/camera.hpp"
@@ -234,6 +235,12 @@ class FrameRun {
   bool start(const TransferFunction& tf) {
     tf_ = tf;
     std::string error = attempt([&] { loop_.emplace(comm_, bricks_, tf, plan_.frame); });
+    if (comm_.rank() == 0 && plan_.settings.legend && error.empty())
+      error = attempt([&] {
+        legend_ = frame_legend(tf, transfer_range(plan_.settings.range, bricks_.info()),
+                               legend_title(bricks_.info(), ""));
+        (void)legend_layout(args_.size, args_.size, *legend_);  // the font, before any frame
+      });
     // A series: the next step is read while this one renders.
     if (!plan_.steps.empty()) {
       series_ = std::make_unique<SeriesReader>(comm_, bricks_.partition());
@@ -376,6 +383,7 @@ class FrameRun {
     }
     std::vector<std::uint8_t> rgb;
     if (!args_.out.empty() || movie_) rgb = display_rgb(image);
+    if (legend_ && !rgb.empty()) draw_legend_rgb8(rgb.data(), args_.size, args_.size, *legend_);
     std::optional<NpyArray> npy;
     if (!args_.npy.empty()) {
       Image<P> copy(args_.size, args_.size);
@@ -424,6 +432,7 @@ class FrameRun {
   const FrameProgressBar bar_;
   std::optional<FrameLoop<P>> loop_;
   TransferFunction tf_;
+  std::optional<LegendSpec> legend_;      // rank 0, with --legend
   std::unique_ptr<SeriesReader> series_;  // a series' steps after the first
   std::unique_ptr<MovieWriter> movie_;
   std::optional<FrameWriter> writer_;

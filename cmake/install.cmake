@@ -18,6 +18,7 @@ install(EXPORT sortlastTargets NAMESPACE sortlast:: DESTINATION ${SORTLAST_INSTA
 # in an export set of their own that sortlastConfig.cmake loads where their dependencies are found.
 if(SORTLAST_BUILD_RENDER)
   install(TARGETS sortlast_renderer sortlast_pipeline sortlast_render sortlast_partition sortlast_volume sortlast_io
+    sortlast_annotate
     EXPORT sortlastRendererTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

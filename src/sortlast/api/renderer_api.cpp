@@ -17,6 +17,7 @@
 #include "sortlast/image/region.hpp"
 #include "sortlast/io/png.hpp"
 #include "sortlast/partition/read_partition.hpp"
+#include "sortlast/pipeline/frame_legend.hpp"
 #include "sortlast/pipeline/frame_loop.hpp"
 #include "sortlast/pipeline/value_histogram.hpp"
 #include "sortlast/render.hpp"
@@ -71,11 +72,16 @@ bool same_compositing(const RenderSettings& a, const RenderSettings& b) {
          a.remainder == b.remainder && a.wire == b.wire && a.radix == b.radix;
 }
 
-// Whether frames of `a` and `b` need the same frame loop: its pixel type and rendering options
-// (the size, compositing options and threads a loop changes in place).
+// Whether frames of `a` and `b` need the same frame loop: its pixel type (format, rounding) and
+// every rendering setting but those a loop changes in place (the threads) or does not hold (the
+// legend, drawn on the result).
 bool same_loop(const RenderSettings& a, const RenderSettings& b) {
-  return a.format == b.format && a.rounding == b.rounding && a.step == b.step && a.termination == b.termination &&
-         a.renderer == b.renderer && a.compact_memory == b.compact_memory && a.skip_empty_ranks == b.skip_empty_ranks;
+  if (a.rounding != b.rounding) return false;
+  for (const SettingInfo& info : settings_table()) {
+    if (info.compositing || info.name == "threads" || info.name == "legend") continue;
+    if (setting_text(a, info.name) != setting_text(b, info.name)) return false;
+  }
+  return true;
 }
 
 template <class T>
@@ -186,6 +192,7 @@ class Renderer::Impl {
     }
     std::span<const RGBA32> rgba = as_rgba32(pixels, region, frame.width);
     if (!rgba.empty() && !settings_.background.empty()) rgba = behind(rgba, region, frame.width);
+    if (!rgba.empty() && settings_.legend && !target.keep_distributed) rgba = with_legend(rgba, frame.width, frame.height);
     out.pixels = {reinterpret_cast<const float*>(rgba.data()), rgba.size() * 4};
     if (!rgba.empty()) out.region = {region.rect.x0, region.rect.y0, region.rect.x1, region.rect.y1, region.phase,
                                      region.stride, region.rows};
@@ -331,6 +338,8 @@ class Renderer::Impl {
     FrameSettings fs = frame_settings_of(s);
     (void)plan_for(fs.compositing, comm_->size(), comm_->rank(), fs.width, fs.height, parse_format(s.format));
     (void)BrickRenderer(Brick{}, bricks_->info(), current_tf_, fs.rendering);
+    if (s.legend)  // its font, on every rank, so that a frame's root cannot fail alone
+      (void)legend_layout(s.width, s.height, frame_legend(current_tf_, transfer_range(s.range, bricks_->info()), ""));
     return fs;
   }
 
@@ -351,6 +360,16 @@ class Renderer::Impl {
       });
       return converted_;
     }
+  }
+
+  // The whole image `pixels` with the colour legend drawn on it, in a buffer of the Renderer's.
+  std::span<const RGBA32> with_legend(std::span<const RGBA32> pixels, std::int64_t width, std::int64_t height) {
+    if (legend_image_.size() != pixels.size()) legend_image_ = PixelBuffer<RGBA32>(pixels.size());
+    std::copy(pixels.begin(), pixels.end(), legend_image_.begin());
+    const LegendSpec spec = frame_legend(current_tf_, transfer_range(settings_.range, bricks_->info()),
+                                         legend_title(bricks_->info(), ""));
+    draw_legend(reinterpret_cast<float*>(legend_image_.data()), width, height, spec);
+    return legend_image_;
   }
 
   // `pixels` (width wide) with the background composited behind those of `region`, in a buffer
@@ -378,7 +397,7 @@ class Renderer::Impl {
   TransferFunction current_tf_;
   const void* voxels_ = nullptr;
   RenderStats stats_;
-  PixelBuffer<RGBA32> converted_, with_background_;
+  PixelBuffer<RGBA32> converted_, with_background_, legend_image_;
 };
 
 Renderer::Renderer(MPI_Comm comm, const BrickSource& brick, RenderSettings settings) {

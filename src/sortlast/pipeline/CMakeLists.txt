@@ -1,9 +1,9 @@
 # The frame loop as a library layer (between render/ + composite/ and the APIs): the caller's
 # bricks and their ghost exchange, the frame loop, the statistics of a run.
-add_library(sortlast_pipeline brick_layout.cpp scene_bricks.cpp frame_statistics.cpp value_histogram.cpp)
+add_library(sortlast_pipeline brick_layout.cpp scene_bricks.cpp frame_statistics.cpp value_histogram.cpp frame_legend.cpp)
 set_target_properties(sortlast_pipeline PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(sortlast_pipeline
-  PUBLIC sortlast_render sortlast_composite sortlast_io nlohmann_json::nlohmann_json
+  PUBLIC sortlast_render sortlast_composite sortlast_io sortlast_annotate nlohmann_json::nlohmann_json
   PRIVATE $<BUILD_INTERFACE:sortlast_warnings>)
 
 # The public rendering API (include/sortlast/render.hpp and the sl_renderer_* functions of
