@@ -419,6 +419,9 @@ class FrameRun {
     run_.orbit = plan_.orbit;
     run_.t_read = t_read;
     run_.renderer = plan_.settings.renderer;
+    run_.transfer_range = plan_.frame.rendering.value_range.value_or(
+        transfer_range(plan_.settings.range, bricks_.info()));
+    run_.transfer_range_from = plan_.settings.range.size() == 2 ? "range" : plan_.steps.empty() ? "data" : "first step";
     const std::string text = render_statistics_json(run_).dump(2) + "\n";
     write_file_atomically(args_.stats, std::as_bytes(std::span(text)));
   }
@@ -605,6 +608,10 @@ int run(Communicator& comm, const RenderArgs& args) {
   if (any_rank_failed(comm, error)) return 1;
   if (args.settings.given("threads"))
     warn_if_threads_exceed_cores(comm, plan.frame.rendering.threads, "sortlast render");
+  // What depends on the volume: the clip planes in its voxels, and a series' range (the first step's).
+  plan.frame.rendering.clip_planes = api::voxel_clip_planes(plan.settings, part.info);
+  if (!plan.steps.empty() && !plan.frame.rendering.value_range)
+    plan.frame.rendering.value_range = transfer_range(plan.settings.range, part.info);
   SceneBricks bricks(std::move(part));
   return visit_format(plan.format, [&](auto pixel) {
     return render_frames<decltype(pixel)>(comm, args, plan, bricks, raw, tf, t_read, progress);

@@ -335,7 +335,7 @@ class Renderer::Impl {
       throw Error("background has " + std::to_string(s.background.size()) +
                   " values but the rendered pixels have 4 channels (premultiplied r, g, b, opacity)");
     visit_pixel_type(s, [](auto) {});
-    FrameSettings fs = frame_settings_of(s);
+    FrameSettings fs = frame_settings_of(s, bricks_->info());
     (void)plan_for(fs.compositing, comm_->size(), comm_->rank(), fs.width, fs.height, parse_format(s.format));
     (void)BrickRenderer(Brick{}, bricks_->info(), current_tf_, fs.rendering);
     if (s.legend)  // its font, on every rank, so that a frame's root cannot fail alone

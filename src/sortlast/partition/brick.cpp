@@ -67,7 +67,7 @@ Brick extract_brick(const Volume& volume, const Box3& owned, int ghost) {
 
 VolumeInfo volume_info(const Volume& volume) {
   return {volume.dims, volume.spacing, volume.min_value, volume.max_value, volume.nan_voxels,
-          volume.infinite_voxels, volume.source};
+          volume.infinite_voxels, volume.source, volume.origin};
 }
 
 Partition distribute_volume(Communicator& comm, const Volume* volume_on_root, int ghost) {
@@ -81,6 +81,7 @@ Partition distribute_volume(Communicator& comm, const Volume* volume_on_root, in
     const VolumeInfo info = volume_info(*volume_on_root);
     put(desc, info.dims.data(), sizeof info.dims);
     put(desc, info.spacing.data(), sizeof info.spacing);
+    put(desc, info.origin.data(), sizeof info.origin);
     put(desc, &info.min_value, sizeof info.min_value);
     put(desc, &info.max_value, sizeof info.max_value);
     put(desc, &info.nan_voxels, sizeof info.nan_voxels);
@@ -91,6 +92,7 @@ Partition distribute_volume(Communicator& comm, const Volume* volume_on_root, in
   std::size_t pos = 0;
   for (auto& d : part.info.dims) d = take<std::int64_t>(desc, pos);
   for (auto& s : part.info.spacing) s = take<double>(desc, pos);
+  for (auto& o : part.info.origin) o = take<double>(desc, pos);
   part.info.min_value = take<float>(desc, pos);
   part.info.max_value = take<float>(desc, pos);
   part.info.nan_voxels = take<std::int64_t>(desc, pos);

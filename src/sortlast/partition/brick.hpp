@@ -2,6 +2,7 @@
 // interpolation and gradients need; and the partitioning phase that hands bricks to ranks.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -19,6 +20,19 @@ struct VolumeInfo {
   float min_value = 0, max_value = 0;       // the range of the finite voxels
   std::int64_t nan_voxels = 0, infinite_voxels = 0;  // non-finite voxels, rendered transparent
   std::string source;
+  // Where voxel (0, 0, 0) lies in the data's own coordinates (the file's origin; else 0): voxel v
+  // is at origin + v * spacing there, the coordinates of the bounds and of the clip box and planes.
+  Vec3d origin{0, 0, 0};
+
+  // The data's bounds: x0, x1, y0, y1, z0, z1 (ParaView's order), first voxel to last.
+  std::array<double, 6> bounds() const {
+    std::array<double, 6> b{};
+    for (std::size_t a = 0; a < 3; ++a) {
+      b[2 * a] = origin[a];
+      b[2 * a + 1] = origin[a] + static_cast<double>(dims[a] - 1) * spacing[a];
+    }
+    return b;
+  }
 };
 
 // Ghost layers stored around a brick's owned box: 1 covers trilinear interpolation of the

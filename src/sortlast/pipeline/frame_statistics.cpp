@@ -147,6 +147,8 @@ nlohmann::json render_statistics_json(const RunRecord& run) {
   json["volume"] = {{"source", part.info.source},
                     {"dims", part.info.dims},
                     {"spacing", part.info.spacing},
+                    {"origin", part.info.origin},
+                    {"bounds", part.info.bounds()},
                     {"min", part.info.min_value},
                     {"max", part.info.max_value},
                     {"nan_voxels", part.info.nan_voxels},
@@ -157,6 +159,8 @@ nlohmann::json render_statistics_json(const RunRecord& run) {
                     {"stored_bytes_per_voxel", part.brick.voxels.bytes_per_voxel()}};
   json["view"] = run.view;
   json["settings"] = run.settings;
+  json["transfer_range"] = run.transfer_range;
+  json["transfer_range_from"] = run.transfer_range_from;
   json["order"] = run.last_order;
   json["frames"] = frames["frames"];
   json["frame_summary"] = frames["frame_summary"];

@@ -75,6 +75,10 @@ struct RunRecord {
   std::string renderer;                  // the ray caster chosen: "simd" or "scalar"
   double orbit = 0, t_loop = 0, t_read = 0;
   double t_composite = 0;                // one frame: its compositing wall time
+  // The values the transfer function spans (--range, else the data's; a series' first step's),
+  // and where they came from: "range", "data" or "first step".
+  std::array<double, 2> transfer_range{0, 0};
+  std::string transfer_range_from = "data";
 };
 
 // The statistics JSON of `sortlast render --stats` for `run`.

@@ -35,6 +35,7 @@ struct Volume {
   float max_value = 0;
   std::int64_t nan_voxels = 0, infinite_voxels = 0;  // non-finite voxels as read; all are NaN in `voxels`
   std::string source;         // file name or synthetic recipe, for messages
+  Vec3d origin{0, 0, 0};      // where voxel (0, 0, 0) lies in the data's coordinates (the file's origin)
 
   // The number of voxels, the linear index of voxel (x, y, z), and its value (no bounds check).
   std::int64_t voxel_count() const { return dims[0] * dims[1] * dims[2]; }
