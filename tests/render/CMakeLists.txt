@@ -31,3 +31,8 @@ target_link_libraries(compact_voxels_test PRIVATE sortlast_render)
 
 sortlast_add_unit_test(render_simd_test render_simd_test.cpp)
 target_link_libraries(render_simd_test PRIVATE sortlast_render)
+
+# ParaView presets: against VTK's values (paraview_preset_reference.hpp, from the script beside
+# it), and against ParaView itself (its shipped presets in, our exports back into ParaView).
+sortlast_add_unit_test(paraview_preset_test paraview_preset_test.cpp)
+target_link_libraries(paraview_preset_test PRIVATE sortlast_render nlohmann_json::nlohmann_json)

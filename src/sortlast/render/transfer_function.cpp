@@ -1,5 +1,7 @@
 #include "sortlast/render/transfer_function.hpp"
 
+#include "sortlast/render/paraview_preset.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -121,8 +123,11 @@ TransferFunction parse_transfer_function(std::string_view json_text, const std::
     std::string msg = e.what();
     fail(what, "not valid JSON (" + msg.substr(0, 120) + ")");
   }
+  if (j.is_array() || (j.is_object() && j.contains("RGBPoints")))
+    return paraview_transfer_function(parse_paraview_preset(json_text, "", what));
   if (!j.is_object()) fail(what, "a transfer function must be a JSON object");
-  static const char* known[] = {"domain", "opacity", "color", "intensity", "opacity_unit", "shading", "name", "comment"};
+  static const char* known[] = {"domain", "opacity", "color", "intensity", "opacity_unit", "shading", "name",
+                                "nan_color", "comment"};
   for (const auto& [key, value] : j.items()) {
     if (std::find(std::begin(known), std::end(known), key) == std::end(known))
       fail(what, "unknown key \"" + key + "\"");
@@ -141,6 +146,20 @@ TransferFunction parse_transfer_function(std::string_view json_text, const std::
   if (j.contains("intensity")) {
     for (const auto& p : points<2>(j["intensity"], what, "intensity", true))
       tf.color.push_back({p[0], p[1], p[1], p[1]});
+  }
+  if (j.contains("name")) {
+    if (!j["name"].is_string()) fail(what, "\"name\" must be a string");
+    tf.name = j["name"].get<std::string>();
+  }
+  if (j.contains("nan_color")) {
+    const auto& n = j["nan_color"];
+    if (!n.is_array() || n.size() != 3) fail(what, "\"nan_color\" must be [r, g, b]");
+    std::array<double, 3> c{};
+    for (std::size_t k = 0; k < 3; ++k) {
+      c[k] = number(n[k], what, "\"nan_color\"[" + std::to_string(k) + "]");
+      if (c[k] < 0 || c[k] > 1) fail(what, "\"nan_color\" has a channel outside [0, 1]");
+    }
+    tf.nan_color = c;
   }
   if (j.contains("opacity_unit")) {
     tf.opacity_unit = number(j["opacity_unit"], what, "\"opacity_unit\"");
@@ -175,23 +194,43 @@ std::vector<std::string> transfer_presets() {
   return names;
 }
 
+namespace {
+
+// The contents of the file at `path` (at most 16 MiB: a ParaView export of every preset is 0.2).
+std::string file_text(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::file_size(path, ec) > (16u << 20))
+    throw std::runtime_error(path + ": transfer function file larger than 16 MiB");
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in && !in.eof()) throw std::runtime_error(path + ": cannot read");
+  return text.str();
+}
+
+}  // namespace
+
 std::string transfer_function_text(const std::string& spec) {
   const auto it = presets().find(spec);
   if (it != presets().end()) return it->second;
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(spec, ec)) {
-    std::string names;
-    for (const auto& n : transfer_presets()) names += (names.empty() ? "" : ", ") + n;
-    throw std::runtime_error("--transfer " + spec + ": unknown preset and no such file (presets: " +
-                             names + ")");
+  if (std::filesystem::is_regular_file(spec, ec)) {
+    std::string text = file_text(spec);
+    // A file of ParaView presets: its first, so the text every rank holds is one preset.
+    if (is_paraview_preset_text(text)) return paraview_preset_text(text, "", spec);
+    return text;
   }
-  if (std::filesystem::file_size(spec, ec) > (1u << 20))
-    throw std::runtime_error(spec + ": transfer function file larger than 1 MiB");
-  std::ifstream in(spec, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in && !in.eof()) throw std::runtime_error(spec + ": cannot read");
-  return text.str();
+  // file:NAME, split at the first ':' whose left part is a file.
+  for (std::size_t colon = spec.find(':'); colon != std::string::npos; colon = spec.find(':', colon + 1)) {
+    const std::string path = spec.substr(0, colon);
+    if (!std::filesystem::is_regular_file(path, ec)) continue;
+    const std::string name = spec.substr(colon + 1);
+    if (name.empty()) throw std::runtime_error("--transfer " + spec + ": no preset name after ':'");
+    return paraview_preset_text(file_text(path), name, path);
+  }
+  std::string names;
+  for (const auto& n : transfer_presets()) names += (names.empty() ? "" : ", ") + n;
+  throw std::runtime_error("--transfer " + spec + ": unknown preset and no such file (presets: " + names + ")");
 }
 
 }  // namespace sortlast
