@@ -36,3 +36,8 @@ target_link_libraries(render_simd_test PRIVATE sortlast_render)
 # it), and against ParaView itself (its shipped presets in, our exports back into ParaView).
 sortlast_add_unit_test(paraview_preset_test paraview_preset_test.cpp)
 target_link_libraries(paraview_preset_test PRIVATE sortlast_render nlohmann_json::nlohmann_json)
+set(SORTLAST_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with NumPy for the command-line tests")
+add_test(NAME paraview_preset_paraview_test
+         COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/paraview_preset_paraview_test.py
+                 $<TARGET_FILE:paraview_preset_test> ${CMAKE_CURRENT_BINARY_DIR}/paraview_presets)
+set_tests_properties(paraview_preset_paraview_test PROPERTIES TIMEOUT 300)
