@@ -227,6 +227,23 @@ def rank_wrapper(report_dir, cmd):
     return code
 
 
+def check_paraview_preset(js, points):
+    """The editor's points saved as a ParaView preset and loaded back: the same points, with
+    points at the value range's ends added (ParaView rescales each curve from its own ends)."""
+    saved = js("return sortlastView.paraviewPreset('round trip')")
+    preset = saved[0]
+    rgb, opacity = preset["RGBPoints"], preset["Points"]
+    check(preset["ColorSpace"] == "RGB" and len(rgb) == len(opacity) and rgb[0::4] == opacity[0::4]
+          and opacity[2::4] == [0.5] * (len(opacity) // 4) and opacity[3::4] == [0] * (len(opacity) // 4),
+          "the saved ParaView preset has RGB colours and opacities at the same values, midpoints 0.5, sharpness 0")
+    count = js("return sortlastView.loadPresetText(arguments[0])", json.dumps(saved))
+    loaded = js("return sortlastView.transfer()")
+    inside = [p for p in points if rgb[0] < p[0] < rgb[-4]]
+    kept = all(any(all(abs(a - b) <= 1e-9 * max(1, abs(a)) for a, b in zip(p, q)) for q in loaded) for p in inside)
+    check(count == len(loaded) == len(inside) + 2 and kept and loaded[0][0] == rgb[0] and loaded[-1][0] == rgb[-4],
+          f"loading the saved preset gives the editor's {len(inside)} points back, and the range's two ends")
+
+
 def check_refusals(port, token):
     status, body = http_status(f"http://127.0.0.1:{port}/")
     check(status == 403 and "<html" not in body, "the page without the token: 403 and no page")
@@ -546,6 +563,7 @@ def run_page(args, ranks, url, ActionChains, By):
              "a transfer message")
     moved = js("return sortlastView.transfer()")
     check(len(moved) == len(points) and moved[2] != points[2], "moving a transfer point sends a transfer message")
+    check_paraview_preset(js, moved)
     if ranks:
         wait_for_full_frame_after(js, frames, "a full frame after the transfer point moved")
         check(canvas_digest() != before, "moving a transfer point changes the image")

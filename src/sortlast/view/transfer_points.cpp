@@ -11,7 +11,12 @@ std::vector<TransferPoint> transfer_points(const TransferFunction& tf, double vm
   for (const auto& p : tf.color) values.push_back(offset + p[0] * scale);
   std::sort(values.begin(), values.end());
   values.erase(std::unique(values.begin(), values.end()), values.end());
-  if (values.size() > kMaxTransferPoints) values.resize(kMaxTransferPoints);
+  if (values.size() > kMaxTransferPoints) {  // evenly spread, both ends kept (a sampled ParaView preset)
+    std::vector<double> kept;
+    for (std::size_t i = 0; i < kMaxTransferPoints; ++i)
+      kept.push_back(values[i * (values.size() - 1) / (kMaxTransferPoints - 1)]);
+    values = kept;
+  }
   std::vector<TransferPoint> points;
   for (const double v : values) {
     const auto c = tf.evaluate(v, vmin, vmax);

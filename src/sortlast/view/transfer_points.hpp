@@ -13,7 +13,8 @@
 namespace sortlast::view {
 
 // The page's points for `tf` over a volume of values [vmin, vmax]: a point at every value where
-// either curve has a control point (the first 256 of them), both curves evaluated there.
+// either curve has a control point (256 of them, evenly spread, when there are more), both
+// curves evaluated there.
 std::vector<TransferPoint> transfer_points(const TransferFunction& tf, double vmin, double vmax);
 
 // `base` (its shading and opacity unit kept) with both curves replaced by `points`, in the

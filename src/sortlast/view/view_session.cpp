@@ -18,6 +18,7 @@
 #include "sortlast/io/image_io.hpp"
 #include "sortlast/render.hpp"
 #include "sortlast/render/raycast.hpp"
+#include "sortlast/render/paraview_preset.hpp"
 #include "sortlast/render/transfer_function.hpp"
 #include "sortlast/view/transfer_points.hpp"
 #include "sortlast/view/view_server.hpp"
@@ -66,6 +67,11 @@ void use_settings(api::Renderer& renderer, const SettingsRequest& request) {
 // the volume's units; its shading and opacity unit are kept (as with_transfer_points does).
 std::string with_points_text(const std::string& base, const std::vector<TransferPoint>& points) {
   nlohmann::json j = nlohmann::json::parse(base);
+  if (is_paraview_preset_text(base)) {  // an imported ParaView preset: only its name and NaN colour stay
+    const TransferFunction tf = parse_transfer_function(base, "the transfer function");
+    j = {{"name", tf.name}};
+    if (tf.nan_color) j["nan_color"] = *tf.nan_color;
+  }
   nlohmann::json opacity = nlohmann::json::array(), color = nlohmann::json::array();
   for (const TransferPoint& p : points) {
     opacity.push_back({p.value, p.opacity});

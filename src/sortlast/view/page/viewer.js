@@ -493,6 +493,102 @@
     });
   }
 
+  // ---- ParaView presets: the editor's points saved as one, and one loaded into the editor ------
+  // Saved: ColorSpace RGB, every midpoint 0.5 and sharpness 0, both curves from the value range's
+  // low end to its high end (ParaView rescales each curve from its own ends), so ParaView shows
+  // the curves the editor shows.
+  function paraviewPreset(name) {
+    const [lo, hi] = valueRange();
+    const inside = transfer.filter((p) => p[0] > lo && p[0] < hi);
+    const ends = [[lo, ...pointAt(lo)], ...inside, [hi, ...pointAt(hi)]];
+    return [{ Name: name, ColorSpace: "RGB", RGBPoints: ends.flatMap((p) => [p[0], p[1], p[2], p[3]]),
+              Points: ends.flatMap((p) => [p[0], p[4], 0.5, 0]) }];
+  }
+
+  // The editor's curves at `value`: [r, g, b, opacity], linear between points, constant beyond.
+  function pointAt(value) {
+    if (!transfer.length) return [1, 1, 1, 0];
+    const after = transfer.findIndex((p) => p[0] >= value);
+    if (after === 0) return transfer[0].slice(1);
+    if (after < 0) return transfer[transfer.length - 1].slice(1);
+    const a = transfer[after - 1], b = transfer[after];
+    const f = (value - a[0]) / (b[0] - a[0]);
+    return [1, 2, 3, 4].map((k) => a[k] + f * (b[k] - a[k]));
+  }
+
+  // A preset file's first preset as editor points over the value range, or a reason it is not
+  // one. Colours are interpolated in RGB between the preset's points (the renderer's own import,
+  // --transfer file.json, follows ColorSpace exactly); the page says so for other spaces.
+  function presetFilePoints(file) {
+    const preset = Array.isArray(file) ? file[0] : file;
+    if (!preset || !Array.isArray(preset.RGBPoints) || preset.RGBPoints.length < 4 || preset.RGBPoints.length % 4)
+      return { error: "not a ParaView preset: no RGBPoints (x, r, g, b, ...)" };
+    const quads = (a) => Array.from({ length: a.length / 4 }, (_, i) => a.slice(4 * i, 4 * i + 4).map(Number));
+    const rgb = quads(preset.RGBPoints);
+    const op = Array.isArray(preset.Points) && preset.Points.length >= 4 && preset.Points.length % 4 === 0
+      ? quads(preset.Points) : [[0, 0, 0.5, 0], [1, 1, 0.5, 0]];
+    if ([...rgb, ...op].some((q) => q.some((v) => !Number.isFinite(v)) || q.slice(1).some((v) => v < 0 || v > 1)))
+      return { error: "ParaView preset: a number that is not finite or not in [0, 1]" };
+    const [lo, hi] = valueRange();
+    // Each curve rescaled from its own ends to [lo, hi], as ParaView applies a preset.
+    const scaled = (q) => {
+      const a = q[0][0], b = q[q.length - 1][0];
+      return q.map((p) => [b > a ? lo + (p[0] - a) / (b - a) * (hi - lo) : lo, ...p.slice(1)]);
+    };
+    const colours = scaled(rgb), opacities = scaled(op);
+    const at = (curve, v, k) => {
+      const i = curve.findIndex((p) => p[0] >= v);
+      if (i === 0) return curve[0][k];
+      if (i < 0) return curve[curve.length - 1][k];
+      const a = curve[i - 1], b = curve[i];
+      return b[0] > a[0] ? a[k] + (v - a[0]) / (b[0] - a[0]) * (b[k] - a[k]) : b[k];
+    };
+    let values = [...new Set([...colours, ...opacities].map((p) => p[0]))].sort((a, b) => a - b);
+    if (values.length > 256) values = Array.from({ length: 256 }, (_, i) => values[Math.round(i * (values.length - 1) / 255)]);
+    const points = values.map((v) => [v, at(colours, v, 1), at(colours, v, 2), at(colours, v, 3), at(opacities, v, 1)]);
+    const space = preset.ColorSpace || "Diverging";
+    const note = space === "RGB" ? "" : `${preset.Name || "preset"}: its ${space} colours are shown interpolated in RGB`;
+    return { points, note };
+  }
+
+  function setupPresetFiles() {
+    $("save-preset").addEventListener("click", () => {
+      const name = `sortlast ${hello ? hello.volume : "view"}`;
+      const blob = new Blob([JSON.stringify(paraviewPreset(name), null, 1)], { type: "application/json" });
+      const a = document.createElement("a");
+      a.href = URL.createObjectURL(blob);
+      a.download = "sortlast-preset.json";
+      document.body.appendChild(a);
+      a.click();
+      a.remove();
+      setTimeout(() => URL.revokeObjectURL(a.href), 10000);
+    });
+    $("load-preset").addEventListener("change", async (e) => {
+      const file = e.target.files[0];
+      e.target.value = "";
+      if (!file) return;
+      let loaded;
+      try {
+        loaded = presetFilePoints(JSON.parse(await file.text()));
+      } catch (err) {
+        loaded = { error: `${file.name}: not JSON (${err.message})` };
+      }
+      if (loaded.error) return showError(loaded.error);
+      if (loaded.note) showError(loaded.note);
+      transfer = loaded.points;
+      selected = -1;
+      transferChanged(performance.now());
+    });
+  }
+  probe.paraviewPreset = (name) => paraviewPreset(name);
+  probe.loadPresetText = (text) => {
+    const loaded = presetFilePoints(JSON.parse(text));
+    if (loaded.error) return loaded.error;
+    transfer = loaded.points;
+    transferChanged(performance.now());
+    return transfer.length;
+  };
+
   // ---- statistics ----------------------------------------------------------------------------
   function ms(seconds) { return `${(seconds * 1000).toFixed(1)} ms`; }
   function bytesText(n) { return n >= 1048576 ? `${(n / 1048576).toFixed(2)} MB` : `${(n / 1024).toFixed(1)} kB`; }
@@ -583,6 +679,7 @@
 
   setupCamera();
   setupTransfer();
+  setupPresetFiles();
   drawTransfer();
   connect();
 })();
