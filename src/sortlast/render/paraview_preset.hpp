@@ -1,6 +1,6 @@
 // ParaView colour-map presets, both ways: a preset (or a file of them, as ParaView's "Export
 // presets" writes) read into a TransferFunction, and a TransferFunction written as a preset that
-// ParaView's "Import presets" loads. docs/transfer-functions.md has the rules; in short:
+// ParaView's "Import presets" loads. docs/paraview-presets.md has the rules; in short:
 //
 //   [{"Name": "...", "ColorSpace": "RGB" | "HSV" | "Lab" | "Diverging" | "Step",
 //     "RGBPoints": [x, r, g, b, ...],            // required, channels in [0, 1]
