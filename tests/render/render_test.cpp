@@ -234,7 +234,7 @@ TEST(TransferFunction, Errors) {
     }
   };
   expect_error("{", "not valid JSON");
-  expect_error("[]", "JSON object");
+  expect_error("3", "JSON object");  // an array is a file of ParaView presets (paraview_preset_test)
   expect_error(R"({"color": [[0, 1, 1, 1]]})", "missing \"opacity\"");
   expect_error(R"({"opacity": [[1, 0], [0, 1]]})", "increase");
   expect_error(R"({"opacity": [[0, 1.5]]})", "outside [0, 1]");
