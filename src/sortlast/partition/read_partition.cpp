@@ -137,7 +137,7 @@ Partition read_partition(Communicator& comm, const VolumeRequest& request, const
   const double start = seconds_now();
   Partition part;
   VolumeSource source;
-  std::string error = attempt([&] { source = resolve_volume(request.spec, request.data_dir, request.raw); });
+  std::string error = attempt([&] { source = resolve_volume(request.spec, request.data_dir, request.raw, request.array); });
   if (const std::string agreed = agreed_error(comm, error); !agreed.empty()) throw std::runtime_error(agreed);
 
   part.info.dims = source.dims();
@@ -154,13 +154,13 @@ Partition read_partition(Communicator& comm, const VolumeRequest& request, const
     if (source.synthetic) {
       part.read.how = "generated per brick";
       b.voxels = VoxelArray(synthetic_box(*source.synthetic, b.origin, b.dims));
-    } else if (!source.layout.gzip) {
-      part.read.how = "positioned reads";
+    } else if (!source.layout.streamed()) {
+      part.read.how = source.layout.encoded ? source.layout.encoded->how() : "positioned reads";
       b.voxels = read_layout_box(source.layout, b.origin, b.dims);
       const std::int64_t run = b.dims[0] == part.info.dims[0] ? b.dims[0] * b.dims[1] : b.dims[0];
       part.read.staging_peak_bytes = run * static_cast<std::int64_t>(voxel_bytes(source.layout.type));
     } else {
-      part.read.how = "inflated on rank 0, sent in slabs";
+      part.read.how = source.layout.encoded ? source.layout.encoded->how() : "inflated on rank 0, sent in slabs";
       b.voxels = layout_voxel_array(source.layout, b.voxel_count());
       if (comm.rank() == 0) stream_from_root(comm, source.layout, part.tree, options, b, part.read);
       else receive_slabs(comm, source.layout, options, b, part.read);

@@ -25,9 +25,11 @@ struct ReadOptions {
 // Collective over `comm`. Every rank resolves `request` (reading only headers), builds the same
 // k-d tree of comm.size() bricks and obtains its brick with ghost voxels:
 // - synthetic volumes: generated for the brick alone;
-// - uncompressed files (raw, NRRD raw, .nii, .den): positioned reads of the brick's rows;
-// - compressed files (NRRD gzip, .nii.gz): inflated as a stream by rank 0, which sends each
-//   rank its slabs; rank 0 holds at most 2 * window + chunk + 1 bytes besides its own brick
+// - uncompressed files (raw, NRRD raw, .nii, .den, .mha/.mhd, .vti raw appended): positioned
+//   reads of the brick's rows; .vti base64 or compressed blocks: only the characters or blocks
+//   that hold the brick's rows are read and decoded;
+// - compressed files (NRRD gzip, .nii.gz, compressed .mha/.mhd) and .vti ASCII arrays: read as
+//   a stream by rank 0, which sends each rank its slabs; rank 0 holds at most 2 * window + chunk + 1 bytes besides its own brick
 //   (a slab, one rank's part of it with a status byte, the compressed input).
 // The value range (over finite voxels) and the NaN and infinite counts are reduced over ranks;
 // every non-finite voxel is stored as NaN. On any failure every rank throws std::runtime_error

@@ -1,6 +1,11 @@
 #include "sortlast/volume/file_bytes.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <stdexcept>
@@ -37,6 +42,30 @@ std::vector<std::byte> read_bytes(const std::filesystem::path& path, std::int64_
   if (in.gcount() != static_cast<std::streamsize>(count))
     throw std::runtime_error(path.string() + ": read failed (truncated?)");
   return out;
+}
+
+ReadOnlyFile::ReadOnlyFile(const std::filesystem::path& path, const std::string& what) : what_(what) {
+  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd_ < 0) throw std::runtime_error(what + ": cannot open for reading: " + std::strerror(errno));
+}
+
+ReadOnlyFile::~ReadOnlyFile() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+std::int64_t ReadOnlyFile::read_at(std::span<std::byte> out, std::int64_t offset) const {
+  std::size_t done = 0;
+  while (done < out.size()) {
+    const std::size_t want = std::min<std::size_t>(out.size() - done, std::size_t{1} << 30);
+    const ssize_t got = ::pread(fd_, out.data() + done, want, static_cast<off_t>(offset) + static_cast<off_t>(done));
+    if (got < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error(what_ + ": read failed: " + std::strerror(errno));
+    }
+    if (got == 0) break;
+    done += static_cast<std::size_t>(got);
+  }
+  return static_cast<std::int64_t>(done);
 }
 
 }  // namespace sortlast::detail

@@ -33,7 +33,7 @@ std::filesystem::path resolve_data_dir(const std::string& explicit_dir,
 }
 
 VolumeSource resolve_volume(const std::string& spec, const std::filesystem::path& data_dir,
-                            const std::optional<RawSpec>& raw) {
+                            const std::optional<RawSpec>& raw, const std::string& array) {
   if (spec.empty()) throw std::runtime_error("empty --volume");
   VolumeSource out;
   // Synthetic volumes: name, or name:size.
@@ -64,14 +64,14 @@ VolumeSource resolve_volume(const std::string& spec, const std::filesystem::path
     out.source = spec;
     return out;
   }
-  out.layout = raw ? raw_layout(spec, raw->dims, raw->type, raw->endian, raw->spacing) : file_layout(spec);
+  out.layout = raw ? raw_layout(spec, raw->dims, raw->type, raw->endian, raw->spacing) : file_layout(spec, array);
   out.source = spec;
   return out;
 }
 
 Volume load_volume(const std::string& spec, const std::filesystem::path& data_dir,
-                   const std::optional<RawSpec>& raw) {
-  const VolumeSource resolved = resolve_volume(spec, data_dir, raw);
+                   const std::optional<RawSpec>& raw, const std::string& array) {
+  const VolumeSource resolved = resolve_volume(spec, data_dir, raw, array);
   if (resolved.synthetic) return make_synthetic(*resolved.synthetic);
   return read_layout(resolved.layout, resolved.source);
 }

@@ -42,6 +42,8 @@ struct VolumeSource {
 
   Dims3 dims() const { return synthetic ? synthetic->dims : layout.dims; }
   Vec3d spacing() const { return synthetic ? Vec3d{1, 1, 1} : layout.spacing; }
+  // Where voxel (0, 0, 0) sits in world units: the file's origin (.vti, .mha), else 0.
+  Vec3d origin() const { return synthetic ? Vec3d{0, 0, 0} : layout.origin; }
 };
 
 // A --volume argument with what it needs to be found: the data folder and a raw file's layout.
@@ -49,17 +51,18 @@ struct VolumeRequest {
   std::string spec;
   std::filesystem::path data_dir;
   std::optional<RawSpec> raw;
+  std::string array;  // a .vti file's point data array; empty: its active scalars, else its first
 };
 
 // Resolves `spec` as load_volume does (same arguments, same errors), reading only headers.
 VolumeSource resolve_volume(const std::string& spec, const std::filesystem::path& data_dir,
-                            const std::optional<RawSpec>& raw = std::nullopt);
+                            const std::optional<RawSpec>& raw = std::nullopt, const std::string& array = {});
 
 // Loads `spec`: a named volume (looked up in `data_dir`), a synthetic one (cube, sphere,
 // marschner-lobb, optionally ":N" or ":XxYxZ" for its size), or a file path (raw when `raw` is
-// given, else by extension). Throws std::runtime_error naming the input on any failure; a named
-// volume that is missing says to run scripts/get-data.
+// given, else by extension; `array` picks a .vti file's array). Throws std::runtime_error naming
+// the input on any failure; a named volume that is missing says to run scripts/get-data.
 Volume load_volume(const std::string& spec, const std::filesystem::path& data_dir,
-                   const std::optional<RawSpec>& raw = std::nullopt);
+                   const std::optional<RawSpec>& raw = std::nullopt, const std::string& array = {});
 
 }  // namespace sortlast

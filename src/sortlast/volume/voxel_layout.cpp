@@ -1,59 +1,20 @@
 // Reading a layout's voxels: whole, by box with positioned reads, or as an inflated stream.
 #include "sortlast/volume/voxel_layout.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
 #include <zlib.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <climits>
 #include <cmath>
-#include <cstring>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include "sortlast/volume/file_bytes.hpp"
 
 namespace sortlast {
 
-namespace {
-
-// A file opened for reading, closed when the object goes.
-class ReadOnlyFile {
- public:
-  ReadOnlyFile(const std::filesystem::path& path, const std::string& what) : what_(what) {
-    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd_ < 0) throw std::runtime_error(what + ": cannot open for reading: " + std::strerror(errno));
-  }
-  ~ReadOnlyFile() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  ReadOnlyFile(const ReadOnlyFile&) = delete;
-  ReadOnlyFile& operator=(const ReadOnlyFile&) = delete;
-
-  // Reads up to out.size() bytes at `offset`; returns how many (fewer only at the end of the file).
-  std::int64_t read_at(std::span<std::byte> out, std::int64_t offset) const {
-    std::size_t done = 0;
-    while (done < out.size()) {
-      const std::size_t want = std::min<std::size_t>(out.size() - done, std::size_t{1} << 30);
-      const ssize_t got = ::pread(fd_, out.data() + done, want, static_cast<off_t>(offset) + static_cast<off_t>(done));
-      if (got < 0) {
-        if (errno == EINTR) continue;
-        throw std::runtime_error(what_ + ": read failed: " + std::strerror(errno));
-      }
-      if (got == 0) break;
-      done += static_cast<std::size_t>(got);
-    }
-    return static_cast<std::int64_t>(done);
-  }
-
- private:
-  int fd_ = -1;
-  std::string what_;
-};
-
-}  // namespace
+using detail::ReadOnlyFile;
 
 void decode_layout_voxels(const VoxelLayout& layout, std::span<const std::byte> bytes, float* out) {
   decode_voxels_into(bytes, layout.type, layout.endian, out);
@@ -70,14 +31,16 @@ VoxelArray layout_voxel_array(const VoxelLayout& layout, std::int64_t count) {
 }
 
 VoxelArray read_layout_box(const VoxelLayout& layout, const Dims3& lo, const Dims3& size) {
-  if (layout.gzip) throw std::logic_error("read_layout_box: " + layout.what + " is compressed");
+  if (layout.streamed()) throw std::logic_error("read_layout_box: " + layout.what + " is read as a stream");
   for (int a = 0; a < 3; ++a)
     if (lo[a] < 0 || size[a] < 0 || lo[a] + size[a] > layout.dims[a])
       throw std::logic_error("read_layout_box: box outside the volume");
   const std::int64_t count = size[0] * size[1] * size[2];
   VoxelArray out = layout_voxel_array(layout, count);
   if (count == 0) return out;
-  const ReadOnlyFile file(layout.data_path, layout.what);
+  const std::unique_ptr<DataRangeReader> encoded = layout.encoded ? layout.encoded->open() : nullptr;
+  std::optional<ReadOnlyFile> file;
+  if (!encoded) file.emplace(layout.data_path, layout.what);
   const auto vb = static_cast<std::int64_t>(voxel_bytes(layout.type));
   const std::int64_t nx = layout.dims[0], ny = layout.dims[1];
   // Whole rows make each z plane of the box one contiguous run; otherwise one run per row.
@@ -87,8 +50,9 @@ VoxelArray read_layout_box(const VoxelLayout& layout, const Dims3& lo, const Dim
   std::int64_t at = 0;
   for (std::int64_t z = lo[2]; z < lo[2] + size[2]; ++z)
     for (std::int64_t y = lo[1]; y < lo[1] + size[1]; y += whole_rows ? size[1] : 1) {
-      const std::int64_t offset = layout.data_offset + ((z * ny + y) * nx + lo[0]) * vb;
-      if (file.read_at(run, offset) != static_cast<std::int64_t>(run.size()))
+      const std::int64_t first = ((z * ny + y) * nx + lo[0]) * vb;
+      if (encoded) encoded->read(first, run);
+      else if (file->read_at(run, layout.data_offset + first) != static_cast<std::int64_t>(run.size()))
         throw std::runtime_error(layout.what + ": truncated: the file ended while reading voxels");
       decode_layout_voxels(layout, run, out, at);
       at += run_voxels;
@@ -101,7 +65,7 @@ Volume read_layout(const VoxelLayout& layout, const std::string& source) {
   v.dims = layout.dims;
   v.spacing = layout.spacing;
   v.source = source;
-  if (!layout.gzip) {
+  if (!layout.streamed()) {
     v.voxels = read_layout_box(layout, {0, 0, 0}, layout.dims).to_floats();
   } else {
     // Inflate a few planes at a time, so that only the floats are held whole.
@@ -134,12 +98,17 @@ struct InflatedVoxelStream::State {
   std::int64_t next_in = 0, file_end = 0;  // compressed bytes not yet read: [next_in, file_end)
   std::int64_t expected = 0, delivered = 0, skip = 0;
   bool ended = false;  // the last gzip member ended with no input after it
+  std::unique_ptr<DataRangeReader> encoded;  // set: the bytes come from it, not from zlib
 
   State(const VoxelLayout& layout, std::int64_t chunk)
       : file(layout.data_path, layout.what), what(layout.what),
         input(static_cast<std::size_t>(std::clamp<std::int64_t>(chunk, 64, INT_MAX))),
         next_in(layout.data_offset), file_end(detail::file_size_checked(layout.data_path)),
         expected(layout.data_bytes()), skip(layout.skip_inflated) {
+    if (layout.encoded) {
+      encoded = layout.encoded->open();
+      return;
+    }
     if (inflateInit2(&z, 15 + 32) != Z_OK)  // 15 + 32: accept gzip or zlib headers
       throw std::runtime_error(what + ": cannot start zlib");
     z_open = true;
@@ -186,13 +155,20 @@ struct InflatedVoxelStream::State {
 
 InflatedVoxelStream::InflatedVoxelStream(const VoxelLayout& layout, std::int64_t chunk_bytes)
     : state_(std::make_unique<State>(layout, chunk_bytes)) {
-  if (!layout.gzip) throw std::logic_error("InflatedVoxelStream: " + layout.what + " is not compressed");
+  if (!layout.streamed()) throw std::logic_error("InflatedVoxelStream: " + layout.what + " is not a stream");
 }
 
 InflatedVoxelStream::~InflatedVoxelStream() = default;
 
 void InflatedVoxelStream::read_exact(std::span<std::byte> out) {
   State& s = *state_;
+  if (s.encoded) {
+    if (s.delivered + static_cast<std::int64_t>(out.size()) > s.expected)
+      throw std::logic_error("InflatedVoxelStream: read past the data of " + s.what);
+    s.encoded->read(s.delivered, out);
+    s.delivered += static_cast<std::int64_t>(out.size());
+    return;
+  }
   std::byte scratch[4096];
   while (s.skip > 0) {
     const std::int64_t n = s.pull(scratch, std::min<std::int64_t>(s.skip, sizeof scratch));
@@ -208,6 +184,10 @@ void InflatedVoxelStream::read_exact(std::span<std::byte> out) {
 }
 
 void InflatedVoxelStream::finish() {
+  if (state_->encoded) {
+    state_->encoded->finish();
+    return;
+  }
   std::byte spare[64];
   if (state_->pull(spare, sizeof spare) > 0)
     throw std::runtime_error(state_->what + ": compressed data holds more than the " +

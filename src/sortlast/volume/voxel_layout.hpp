@@ -16,6 +16,32 @@
 
 namespace sortlast {
 
+// Reads a layout's data bytes by range from an encoding (see EncodedVoxelData). Ranges come in
+// increasing order; a reader keeps what it decoded last (a compressed block) for the next one.
+class DataRangeReader {
+ public:
+  virtual ~DataRangeReader() = default;
+  // Fills `out` with the data bytes [first, first + out.size()); throws std::runtime_error
+  // naming the file when they are truncated or corrupt.
+  virtual void read(std::int64_t first, std::span<std::byte> out) = 0;
+  // After the last range of a streamed encoding: throws when data follows the voxels.
+  virtual void finish() {}
+};
+
+// Data bytes kept in an encoding other than plain voxels or one gzip stream: VTK XML's base64
+// text, compressed blocks and ASCII numbers (vti.cpp). Immutable, shared by copies of a layout.
+class EncodedVoxelData {
+ public:
+  virtual ~EncodedVoxelData() = default;
+  // A reader of the data bytes, with its own open file.
+  virtual std::unique_ptr<DataRangeReader> open() const = 0;
+  // What a rank's read of its brick does, for Partition::read.how ("zlib blocks of the brick").
+  virtual std::string how() const = 0;
+  // True when the bytes can only be read in order from the start (ASCII): then one rank reads
+  // them as a stream (InflatedVoxelStream), as for gzip.
+  virtual bool streamed() const { return false; }
+};
+
 struct VoxelLayout {
   Dims3 dims{0, 0, 0};
   Vec3d spacing{1, 1, 1};
@@ -27,10 +53,14 @@ struct VoxelLayout {
   bool gzip = false;                 // the data is a gzip/zlib stream starting at data_offset
   std::int64_t data_offset = 0;      // uncompressed: the first voxel's byte; gzip: where the stream starts
   std::int64_t skip_inflated = 0;    // gzip: inflated bytes before the first voxel (NIfTI's header)
+  Vec3d origin{0, 0, 0};             // where voxel (0, 0, 0) sits in world units (.vti Origin, .mha Offset)
+  std::shared_ptr<const EncodedVoxelData> encoded{};  // set: the data bytes are read through it
 
   // The number of voxels and of data bytes they take.
   std::int64_t voxel_count() const { return dims[0] * dims[1] * dims[2]; }
   std::int64_t data_bytes() const { return voxel_count() * static_cast<std::int64_t>(voxel_bytes(type)); }
+  // Whether the data can only be read in order, by one rank: a gzip stream or streamed `encoded` data.
+  bool streamed() const { return gzip || (encoded && encoded->streamed()); }
 };
 
 // The layouts of each format (see readers.hpp for what each accepts). Each throws
@@ -41,8 +71,14 @@ VoxelLayout raw_layout(const std::filesystem::path& path, const Dims3& dims, Vox
 VoxelLayout nrrd_layout(const std::filesystem::path& path);
 VoxelLayout nifti_layout(const std::filesystem::path& path);
 VoxelLayout den_layout(const std::filesystem::path& path);
-// The layout of `path` by extension (.nrrd/.nhdr, .nii/.nii.gz, .den), as read_volume_file picks.
-VoxelLayout file_layout(const std::filesystem::path& path);
+// VTK XML image data: the point data array `array` (empty: the PointData's active Scalars, else
+// its first DataArray). See vti.cpp for what is accepted.
+VoxelLayout vti_layout(const std::filesystem::path& path, const std::string& array = {});
+// MetaImage, header and data in one file (.mha) or a header naming its data file (.mhd).
+VoxelLayout metaimage_layout(const std::filesystem::path& path);
+// The layout of `path` by extension (.nrrd/.nhdr, .nii/.nii.gz, .den, .vti, .mha/.mhd), as
+// read_volume_file picks; `array` names a .vti array and must be empty for the other formats.
+VoxelLayout file_layout(const std::filesystem::path& path, const std::string& array = {});
 
 // Decodes bytes.size() / voxel_bytes voxels of `layout`'s type, byte order and scaling into
 // `out`. NaN stays NaN, infinities stay infinite (and so does a double or a scaled value beyond
@@ -59,15 +95,15 @@ VoxelArray layout_voxel_array(const VoxelLayout& layout, std::int64_t count);
 // All voxels of `layout` as a Volume (x fastest); `source` names it. Throws on any read error.
 Volume read_layout(const VoxelLayout& layout, const std::string& source);
 
-// The voxels of the box [lo, lo + size) of an uncompressed layout, x fastest, in their compact
-// type (see layout_voxel_array), read with one
-// positioned read per (y, z) row of the box (one per z plane when the box spans whole rows).
-// Throws std::logic_error for a gzip layout or a box outside the volume, std::runtime_error
+// The voxels of the box [lo, lo + size) of a layout that is not streamed, x fastest, in their
+// compact type (see layout_voxel_array), read with one positioned read (or one range of
+// `encoded`) per (y, z) row of the box (one per z plane when the box spans whole rows).
+// Throws std::logic_error for a streamed layout or a box outside the volume, std::runtime_error
 // naming the file when a read fails.
 VoxelArray read_layout_box(const VoxelLayout& layout, const Dims3& lo, const Dims3& size);
 
-// The inflated data bytes of a gzip layout, read in order through a buffer of `chunk_bytes` of
-// compressed input (the whole data is never held). `read` fills up to n bytes and returns how
+// The inflated data bytes of a gzip layout (or the bytes of a streamed `encoded` one), read in
+// order through a buffer of `chunk_bytes` of compressed input (the whole data is never held). `read` fills up to n bytes and returns how
 // many (fewer only at the end); `finish` throws when the stream holds more than the layout's
 // data. Corrupt or short data throws std::runtime_error naming the file ("truncated compressed
 // data", "corrupt compressed data", "more than the N bytes").
