@@ -50,7 +50,7 @@ endif()
 set(_sortlast_interface_targets MPI::MPI_C MPI::MPI_CXX)
 if(SORTLAST_BUILD_RENDER)
   list(APPEND _sortlast_interface_targets PNG::PNG ZLIB::ZLIB nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
-       hwy::hwy Threads::Threads)
+       hwy::hwy Threads::Threads pugixml::pugixml PkgConfig::LZ4)
 endif()
 set(_sortlast_targets_made_here)
 foreach(_t IN LISTS _sortlast_interface_targets)
@@ -68,6 +68,10 @@ if(SORTLAST_BUILD_RENDER)
   # The SIMD ray caster (render/raycast_simd.cpp) is written with Google Highway (libhwy-dev).
   find_package(hwy 1.0 CONFIG REQUIRED)
   find_package(Threads REQUIRED)  # io/'s FrameWriter thread
+  # volume/'s .vti reader: its XML through pugixml (libpugixml-dev), LZ4 blocks through liblz4-dev.
+  find_package(pugixml CONFIG REQUIRED)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 endif()
 foreach(_t IN LISTS _sortlast_targets_made_here)
   if(NOT PROJECT_IS_TOP_LEVEL AND TARGET ${_t})

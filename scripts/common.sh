@@ -5,9 +5,9 @@ SORTLAST_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 SORTLAST_BUILD="${SORTLAST_BUILD:-$SORTLAST_ROOT/build}"
 
 # What building the sortlast command needs (scripts/demo), all from Debian: Google Highway for the
-# SIMD ray caster, Boost.Beast and libjpeg-turbo for the viewer.
+# SIMD ray caster, Boost.Beast and libjpeg-turbo for the viewer, pugixml and liblz4 for .vti files.
 SORTLAST_RUN_PACKAGES=(cmake ninja-build g++ pkg-config libopenmpi-dev openmpi-bin libpng-dev zlib1g-dev
-  libhwy-dev libcli11-dev nlohmann-json3-dev libfmt-dev libboost-dev libturbojpeg0-dev)
+  libhwy-dev libcli11-dev nlohmann-json3-dev libfmt-dev libboost-dev libturbojpeg0-dev libpugixml-dev liblz4-dev)
 # What building and running every test needs on top (scripts/test): GoogleTest, Google Benchmark,
 # Python with NumPy, mpi4py and pytest for the command-line and Python tests, ccache for the
 # objects the release, asan and embed builds share, and Chromium with its driver and Selenium for

@@ -2,6 +2,10 @@
 sortlast_add_unit_test(volume_reader_test volume_reader_test.cpp)
 target_link_libraries(volume_reader_test PRIVATE sortlast_render ZLIB::ZLIB)
 
+# The .vti and MetaImage readers (vti_files.hpp writes the .vti files, with zlib and liblz4).
+sortlast_add_unit_test(volume_formats_test volume_formats_test.cpp)
+target_link_libraries(volume_formats_test PRIVATE sortlast_volume ZLIB::ZLIB PkgConfig::LZ4)
+
 sortlast_add_unit_test(partition_test partition_test.cpp)
 target_link_libraries(partition_test PRIVATE sortlast_render)
 

@@ -1,6 +1,6 @@
 # Volumes: file headers (VoxelLayout) from which a rank reads its brick in the file's compact voxel
-# type (VoxelArray), whole-volume readers for the serial path (raw, NRRD, NIfTI-1, VolPack .den),
-# and synthetic volumes.
+# type (VoxelArray), whole-volume readers for the serial path (raw, NRRD, NIfTI-1, VolPack .den,
+# VTK XML .vti, MetaImage .mha/.mhd), and synthetic volumes.
 add_library(sortlast_volume
   volume.cpp
   voxel_type.cpp
@@ -10,11 +10,13 @@ add_library(sortlast_volume
   readers.cpp
   nrrd.cpp
   nifti.cpp
+  vti.cpp
+  metaimage.cpp
   synthetic.cpp
   load.cpp
 )
 target_include_directories(sortlast_volume PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
-target_link_libraries(sortlast_volume PRIVATE ZLIB::ZLIB $<BUILD_INTERFACE:sortlast_warnings>)
+target_link_libraries(sortlast_volume PRIVATE ZLIB::ZLIB pugixml::pugixml PkgConfig::LZ4 $<BUILD_INTERFACE:sortlast_warnings>)
 if(DEFINED SORTLAST_SOURCE_DATA_DIR)
   set_property(SOURCE load.cpp APPEND PROPERTY COMPILE_DEFINITIONS
                SORTLAST_SOURCE_DATA_DIR="${SORTLAST_SOURCE_DATA_DIR}")

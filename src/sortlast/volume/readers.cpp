@@ -91,15 +91,19 @@ bool ends_with(const std::string& s, const std::string& suffix) {
 
 }  // namespace
 
-VoxelLayout file_layout(const std::filesystem::path& path) {
+VoxelLayout file_layout(const std::filesystem::path& path, const std::string& array) {
   const std::string name = lower(path.filename().string());
+  if (ends_with(name, ".vti")) return vti_layout(path, array);
+  if (!array.empty())
+    throw std::runtime_error(path.string() + ": array \"" + array + "\" asked for, but only .vti files have named arrays");
   if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) return nrrd_layout(path);
   if (ends_with(name, ".nii") || ends_with(name, ".nii.gz")) return nifti_layout(path);
   if (ends_with(name, ".den")) return den_layout(path);
+  if (ends_with(name, ".mha") || ends_with(name, ".mhd")) return metaimage_layout(path);
   detail::file_size_checked(path);  // "no such file" before "unknown format"
   throw std::runtime_error(path.string() +
-                           ": unknown volume format (expected .nrrd, .nhdr, .nii, .nii.gz or "
-                           ".den; a raw file needs --raw-dims and --raw-type)");
+                           ": unknown volume format (expected .nrrd, .nhdr, .nii, .nii.gz, .den, .vti, .mha or "
+                           ".mhd; a raw file needs --raw-dims and --raw-type)");
 }
 
 Volume read_volume_file(const std::filesystem::path& path) { return read_layout(file_layout(path), path.string()); }

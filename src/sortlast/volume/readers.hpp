@@ -38,8 +38,18 @@ Volume read_nifti(const std::filesystem::path& path);
 // 1, either byte order) giving the map dimensions, then one uint8 per voxel.
 Volume read_den(const std::filesystem::path& path);
 
-// Picks the reader from the file name: .nrrd/.nhdr, .nii/.nii.gz, .den. Throws for any other
-// extension (raw files need their dimensions: use read_raw).
+// VTK XML image data (.vti): one piece, point data, the array named `array` (empty: the active
+// scalars, else the first); ascii, inline base64 or appended (raw or base64) data, uncompressed or
+// in zlib or LZ4 blocks; UInt32 or UInt64 headers; either byte order. See vti.cpp.
+Volume read_vti(const std::filesystem::path& path, const std::string& array = {});
+
+// MetaImage: .mha (header and data) or .mhd (header naming one data file); ElementType
+// MET_(U)CHAR/(U)SHORT/(U)INT/FLOAT/DOUBLE, either byte order, raw or zlib-compressed data.
+// See metaimage.cpp.
+Volume read_metaimage(const std::filesystem::path& path);
+
+// Picks the reader from the file name: .nrrd/.nhdr, .nii/.nii.gz, .den, .vti, .mha/.mhd. Throws
+// for any other extension (raw files need their dimensions: use read_raw).
 Volume read_volume_file(const std::filesystem::path& path);
 
 }  // namespace sortlast
