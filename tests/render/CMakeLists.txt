@@ -16,7 +16,7 @@ sortlast_add_mpi_test(render_mpi_test RANKS 1 2 4 8 16 SOURCES render_mpi_test.c
 target_link_libraries(render_mpi_test PRIVATE sortlast_render sortlast_composite)
 
 sortlast_add_mpi_test(read_partition_mpi_test RANKS 1 2 3 4 5 6 7 8 SOURCES read_partition_mpi_test.cpp)
-target_link_libraries(read_partition_mpi_test PRIVATE sortlast_partition ZLIB::ZLIB)
+target_link_libraries(read_partition_mpi_test PRIVATE sortlast_partition ZLIB::ZLIB PkgConfig::LZ4)
 
 # The command on bad input, on several ranks: one clear error, non-zero exit, no hang.
 if(TARGET sortlast)

@@ -8,11 +8,13 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <map>
 
 #include "sortlast/comm/mpi_communicator.hpp"
 #include "sortlast/partition/read_partition.hpp"
 #include "sortlast/volume/load.hpp"
 #include "test_files.hpp"
+#include "vti_files.hpp"
 
 namespace sortlast {
 namespace {
@@ -141,6 +143,41 @@ std::vector<VolumeRequest> write_test_volumes(const SharedDir& dir) {
     den.insert(den.end(), d.begin(), d.end());
     add("v.den", den);
   }
+  {
+    // .vti: blocks smaller than a row and larger than a plane, base64 split into groups, ASCII.
+    const std::array<std::int64_t, 6> extent{0, 12, 0, 8, 0, 10};
+    const auto vti = [&](const std::string& name, const std::string& type, std::vector<unsigned char> bytes,
+                         const test::VtiEncoding& e) {
+      std::string text;
+      if (e.format == "ascii")
+        for (std::size_t i = 0; i < bytes.size(); i += 8) {
+          double v = 0;
+          std::memcpy(&v, bytes.data() + i, 8);
+          text += std::to_string(v) + " ";
+        }
+      add(name, test::vti_file({{"v", type, std::move(bytes), text}}, e, extent, "v", "0 0 0", "1 1.5 0.75"));
+    };
+    vti("zlib.vti", "Float32", voxel_data<float>(), {"appended", false, "zlib", false, false, 37});
+    vti("lz4.vti", "Int16", voxel_data<std::int16_t>(true), {"binary", false, "lz4", true, true, 1500});
+    vti("b64.vti", "UInt8", voxel_data<std::uint8_t>(), {"appended", true, "", false, false, 32768});
+    vti("ascii.vti", "Float64", voxel_data<double>(), {"ascii", false, "", false, false, 32768});
+    std::vector<unsigned char> mha;
+    append(mha, "ObjectType = Image\nNDims = 3\nDimSize = 13 9 11\nElementSpacing = 1 1.5 0.75\n"
+                "ElementType = MET_USHORT\nElementByteOrderMSB = True\nElementDataFile = LOCAL\n");
+    const auto u16 = voxel_data<std::uint16_t>(true);
+    mha.insert(mha.end(), u16.begin(), u16.end());
+    add("u16.mha", mha);
+    const auto f32 = voxel_data<float>();
+    uLongf packed_size = compressBound(static_cast<uLong>(f32.size()));
+    std::vector<unsigned char> packed(packed_size);
+    compress2(packed.data(), &packed_size, f32.data(), static_cast<uLong>(f32.size()), 6);
+    packed.resize(packed_size);
+    if (world().rank() == 0) write_bytes(dir / "f32.zraw", packed);
+    std::vector<unsigned char> mhd;
+    append(mhd, "ObjectType = Image\nNDims = 3\nDimSize = 13 9 11\nElementType = MET_FLOAT\nCompressedData = True\n"
+                "ElementDataFile = f32.zraw\n");
+    add("f32.mhd", mhd);
+  }
   for (const char* s : {"sphere:13x9x11", "cube:15x13x11", "marschner-lobb:13x9x11"}) out.push_back({s, dir / "data", {}});
   world().barrier();
   return out;
@@ -155,9 +192,9 @@ bool same_bits(const VoxelArray& a, const VoxelArray& b) { return same_bits(a.to
 // (scaled ones too), float32 for everything else.
 VoxelType expected_stored_type(const std::string& spec) {
   const std::string name = std::filesystem::path(spec).filename().string();
-  if (name == "u8.raw" || name == "u8.nii" || name == "v.den") return VoxelType::uint8;
-  if (name == "i16be.raw" || name == "attached.nrrd" || name == "i16.nii.gz") return VoxelType::int16;
-  if (name == "detached.nhdr") return VoxelType::uint16;
+  if (name == "u8.raw" || name == "u8.nii" || name == "v.den" || name == "b64.vti") return VoxelType::uint8;
+  if (name == "i16be.raw" || name == "attached.nrrd" || name == "i16.nii.gz" || name == "lz4.vti") return VoxelType::int16;
+  if (name == "detached.nhdr" || name == "u16.mha") return VoxelType::uint16;
   return VoxelType::float32;
 }
 
@@ -187,6 +224,16 @@ TEST(ReadPartition, EveryFormatMatchesTheSerialPath) {
     EXPECT_EQ(part.brick.voxels.bytes(), part.brick.voxel_count() * static_cast<std::int64_t>(voxel_bytes(expected_stored_type(request.spec))));
     // Every voxel is counted by exactly one rank.
     EXPECT_EQ(comm.sum(part.read.counted_voxels), serial.voxel_count());
+    const std::string name = std::filesystem::path(request.spec).filename().string();
+    const std::map<std::string, std::string> how = {{"zlib.vti", "zlib blocks of the brick"},
+                                                    {"lz4.vti", "LZ4 blocks of the brick, from base64"},
+                                                    {"b64.vti", "base64 characters of the brick"},
+                                                    {"ascii.vti", "ASCII parsed on rank 0, sent in slabs"},
+                                                    {"u16.mha", "positioned reads"},
+                                                    {"f32.mhd", "inflated on rank 0, sent in slabs"}};
+    if (how.count(name)) {
+      EXPECT_EQ(part.read.how, how.at(name));
+    }
   }
 }
 
@@ -266,6 +313,19 @@ TEST(ReadPartition, BadFilesFailOnEveryRankWithOneMessage) {
     for (std::size_t i = packed.size() / 3; i < packed.size() / 3 + 8; ++i) packed[i] = static_cast<unsigned char>(packed[i] ^ 0x5a);
     corrupt.insert(corrupt.end(), packed.begin(), packed.end());
     write_bytes(dir / "corrupt.nrrd", corrupt);
+    // A .vti whose last zlib block (the top z planes, one rank's brick) is corrupt; and one with
+    // a bad base64 character near its end.
+    const test::VtiEncoding zlib{"appended", false, "zlib", false, false, 2 * 13 * 9};
+    auto vti = test::vti_file({{"v", "UInt16", data, ""}}, zlib, {0, 12, 0, 8, 0, 10}, "v");
+    const auto end_of = [](const std::vector<unsigned char>& f, const std::string& mark) {
+      return std::string(f.begin(), f.end()).find(mark);
+    };
+    vti[end_of(vti, "\n  </AppendedData>") - 1] ^= 0x5a;  // the last block's checksum
+    write_bytes(dir / "corrupt.vti", vti);
+    const test::VtiEncoding b64{"binary", false, "", false, false, 32768};
+    vti = test::vti_file({{"v", "UInt16", data, ""}}, b64, {0, 12, 0, 8, 0, 10}, "v");
+    vti[end_of(vti, "\n        </DataArray>") - 5] = '*';
+    write_bytes(dir / "badchar.vti", vti);
   }
   comm.barrier();
   const std::vector<std::pair<VolumeRequest, std::vector<std::string>>> cases = {
@@ -276,6 +336,8 @@ TEST(ReadPartition, BadFilesFailOnEveryRankWithOneMessage) {
       {{(dir / "short.raw").string(), {}, RawSpec{kDims, VoxelType::uint16, Endian::little, {1, 1, 1}}}, {"short.raw", "truncated"}},
       {{(dir / "none.nii").string(), {}, {}}, {"none.nii", "no such file"}},
       {{"sphere:0", {}, {}}, {"sphere:0", "bad dimensions"}},
+      {{(dir / "corrupt.vti").string(), {}, {}}, {"corrupt.vti", "corrupt zlib block 10 of 11"}},
+      {{(dir / "badchar.vti").string(), {}, {}}, {"badchar.vti", "bad base64 character 0x2a"}},
   };
   for (const auto& [request, parts] : cases) {
     SCOPED_TRACE(request.spec);

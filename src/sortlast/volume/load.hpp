@@ -51,7 +51,7 @@ struct VolumeRequest {
   std::string spec;
   std::filesystem::path data_dir;
   std::optional<RawSpec> raw;
-  std::string array;  // a .vti file's point data array; empty: its active scalars, else its first
+  std::string array{};  // a .vti file's point data array; empty: its active scalars, else its first
 };
 
 // Resolves `spec` as load_volume does (same arguments, same errors), reading only headers.
