@@ -49,7 +49,7 @@ namespace {
 struct RenderArgs : ViewChoice {
   SettingFlags settings;  // the rows of api::settings_table()
   std::string out = "sortlast.png";
-  std::string npy, stats, data_dir;
+  std::string npy, stats, data_dir, array;
   std::string raw_dims, raw_type, raw_endian = "little";
   std::vector<double> raw_spacing;
   bool quiet = false;
@@ -459,7 +459,7 @@ Partition read_bricks(Communicator& comm, const RenderArgs& args, const FramePla
     views.push_back({args.azimuth + static_cast<double>(f) * plan.orbit, args.elevation, args.zoom, args.perspective});
   ReadOptions read_options;
   if (plan.settings.split == "views") read_options.rays_along = rays_along(views);
-  Partition part = read_partition(comm, {args.volume, resolve_data_dir(args.data_dir, source_data_dir()), raw}, read_options);
+  Partition part = read_partition(comm, {args.volume, resolve_data_dir(args.data_dir, source_data_dir()), raw, args.array}, read_options);
   const std::int64_t non_finite = part.info.nan_voxels + part.info.infinite_voxels;
   if (args.strict && non_finite > 0)
     throw std::runtime_error(part.info.source + ": " + std::to_string(part.info.nan_voxels) + " NaN and " +
@@ -529,6 +529,7 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
   sub->add_option("--npy", args->npy, "also write the final image as .npy (H, W, channels)");
   sub->add_option("--stats", args->stats, "write statistics as JSON");
   sub->add_option("--data-dir", args->data_dir, "folder of the named volumes (else $SORTLAST_DATA, else the source tree's data/)");
+  sub->add_option("--array", args->array, "the point data array of a .vti --volume (default: its active scalars, else its first)");
   sub->add_option("--raw-dims", args->raw_dims, "dimensions XxYxZ of a raw --volume file");
   sub->add_option("--raw-type", args->raw_type, "voxel type of a raw --volume file: uint8 int8 uint16 int16 uint32 int32 float32 float64");
   sub->add_option("--raw-endian", args->raw_endian, "byte order of a raw --volume file: little or big")->capture_default_str();

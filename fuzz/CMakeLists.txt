@@ -1,5 +1,5 @@
 # libFuzzer targets (SORTLAST_FUZZ=ON, clang only): the wire decoders, the .npy reader, and the
-# NRRD and NIfTI volume readers, each built with -fsanitize=fuzzer,address,undefined. The library
+# NRRD, NIfTI, .vti and MetaImage volume readers, each built with -fsanitize=fuzzer,address,undefined. The library
 # code they exercise is compiled again here with the same instrumentation, so coverage guides the
 # fuzzer into it; the project's own libraries stay as they are. scripts/fuzz builds and runs them.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -51,10 +51,12 @@ sortlast_add_fuzzer(wire sortlast_composite)
 sortlast_add_fuzzer(npy sortlast_io_fuzz)
 sortlast_add_fuzzer(nrrd sortlast_volume_fuzz)
 sortlast_add_fuzzer(nifti sortlast_volume_fuzz)
+sortlast_add_fuzzer(vti sortlast_volume_fuzz)
+sortlast_add_fuzzer(metaimage sortlast_volume_fuzz)
 
 # The seed corpus generator: an ordinary program (the encoders need no instrumentation).
 add_executable(sortlast_fuzz_seeds make_seeds.cpp)
-target_include_directories(sortlast_fuzz_seeds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sortlast_fuzz_seeds PRIVATE sortlast_composite sortlast_io ZLIB::ZLIB sortlast_warnings)
+target_include_directories(sortlast_fuzz_seeds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/render)
+target_link_libraries(sortlast_fuzz_seeds PRIVATE sortlast_composite sortlast_io ZLIB::ZLIB PkgConfig::LZ4 sortlast_warnings)
 
-add_custom_target(fuzz DEPENDS fuzz_wire fuzz_npy fuzz_nrrd fuzz_nifti sortlast_fuzz_seeds)
+add_custom_target(fuzz DEPENDS fuzz_wire fuzz_npy fuzz_nrrd fuzz_nifti fuzz_vti fuzz_metaimage sortlast_fuzz_seeds)

@@ -1,6 +1,7 @@
 // sortlast_fuzz_seeds OUTDIR: writes the seed corpus of every fuzz target, made by the project's
-// own encoders, into OUTDIR/wire, OUTDIR/npy, OUTDIR/nrrd and OUTDIR/nifti. Deterministic: the
-// same program writes the same files, so the corpus is built, never committed.
+// own encoders, into OUTDIR/wire, OUTDIR/npy, OUTDIR/nrrd, OUTDIR/nifti, OUTDIR/vti and
+// OUTDIR/metaimage (the .vti files by the tests' writer, tests/render/vti_files.hpp).
+// Deterministic: the same program writes the same files, so the corpus is built, never committed.
 #include <zlib.h>
 
 #include <cstdio>
@@ -14,6 +15,7 @@
 #include "sortlast/composite/wire_pixel.hpp"
 #include "sortlast/encode/encoding.hpp"
 #include "sortlast/io/npy.hpp"
+#include "vti_files.hpp"
 #include "wire_cases.hpp"
 
 namespace fs = std::filesystem;
@@ -275,6 +277,49 @@ void nifti_seeds(const fs::path& dir) {
   std::printf("nifti: %zu seeds\n", files.size() * 2);
 }
 
+// Every encoding of the .vti writer on a small grid, each file holding an Int16 array "v" and a
+// Float32 one, "w".
+void vti_seeds(const fs::path& dir) {
+  using sortlast::test::VtiEncoding;
+  const Bytes i16 = ramp(4 * 3 * 2 * 2, 10), f32 = ramp(4 * 3 * 2 * 4, 11);
+  const std::vector<unsigned char> a(reinterpret_cast<const unsigned char*>(i16.data()),
+                                     reinterpret_cast<const unsigned char*>(i16.data()) + i16.size());
+  std::vector<unsigned char> b(reinterpret_cast<const unsigned char*>(f32.data()),
+                               reinterpret_cast<const unsigned char*>(f32.data()) + f32.size());
+  for (std::size_t i = 3; i < b.size(); i += 4) b[i] &= 0x3f;  // finite floats
+  std::string text;
+  for (int i = 0; i < 24; ++i) text += std::to_string(i * 7 - 40) + " ";
+  int written = 0;
+  const std::vector<VtiEncoding> encodings = {
+      {"ascii", false, "", false, false, 32768},       {"binary", false, "", false, false, 32768},
+      {"binary", false, "zlib", true, true, 16},       {"binary", false, "lz4", false, false, 20},
+      {"appended", false, "", true, false, 32768},     {"appended", false, "zlib", false, false, 10},
+      {"appended", true, "", false, true, 32768},      {"appended", true, "lz4", true, false, 30},
+  };
+  for (const VtiEncoding& e : encodings) {
+    const auto file = sortlast::test::vti_file({{"v", "Int16", a, text}, {"w", "Float32", b, text}}, e, {0, 3, 0, 2, 1, 2}, "w",
+                                               "0.5 0 -1", "1 2 0.5");
+    write_file(dir / ("seed-" + std::to_string(written++) + ".vti"), file.data(), file.size());
+  }
+  std::printf("vti: %d seeds\n", written);
+}
+
+void metaimage_seeds(const fs::path& dir) {
+  const Bytes u8 = ramp(4 * 3 * 2, 12), i16 = ramp(3 * 3 * 3 * 2, 13), f32 = ramp(2 * 2 * 2 * 4, 14);
+  const std::string head = "ObjectType = Image\nNDims = 3\nBinaryData = True\n";
+  const std::vector<std::pair<std::string, Bytes>> files = {
+      {"uchar", text_then(head + "DimSize = 4 3 2\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n", u8)},
+      {"short-msb", text_then(head + "ElementByteOrderMSB = True\nOffset = 1 2 3\nElementSpacing = 0.5 1 2\n"
+                                     "DimSize = 3 3 3\nElementType = MET_SHORT\nElementDataFile = LOCAL\n", i16)},
+      {"float-zlib", text_then(head + "CompressedData = True\nDimSize = 2 2 2\nElementType = MET_FLOAT\n"
+                                      "ElementDataFile = LOCAL\n", deflate_bytes(f32, false))},
+      {"detached", text_then(head + "DimSize = 2 2 2\nHeaderSize = -1\nElementType = MET_UINT\n"
+                                    "ElementDataFile = d.raw\n", f32)},
+  };
+  for (const auto& [name, bytes] : files) write_file(dir / (name + ".mha"), bytes);
+  std::printf("metaimage: %zu seeds\n", files.size());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -284,11 +329,13 @@ int main(int argc, char** argv) {
   }
   try {
     const fs::path out = argv[1];
-    for (const char* target : {"wire", "npy", "nrrd", "nifti"}) fs::create_directories(out / target);
+    for (const char* target : {"wire", "npy", "nrrd", "nifti", "vti", "metaimage"}) fs::create_directories(out / target);
     wire_seeds(out / "wire");
     npy_seeds(out / "npy");
     nrrd_seeds(out / "nrrd");
     nifti_seeds(out / "nifti");
+    vti_seeds(out / "vti");
+    metaimage_seeds(out / "metaimage");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sortlast_fuzz_seeds: error: %s\n", e.what());
     return 1;

@@ -17,6 +17,12 @@ add_test(NAME cli.render_frames
          COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_render_frames_cli.py
                  --sortlast $<TARGET_FILE:sortlast> --mpirun "${_mpirun}")
 set_tests_properties(cli.render_frames PROPERTIES TIMEOUT 600 LABELS mpi)
+# The same voxels from VTK's own .vti and MetaImage writers and from a raw file render alike at 2
+# and 3 ranks (Python's VTK from python3-paraview; the test fails without it).
+add_test(NAME cli.volume_formats
+         COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_volume_formats_cli.py
+                 --sortlast $<TARGET_FILE:sortlast> --mpirun "${_mpirun}")
+set_tests_properties(cli.volume_formats PROPERTIES TIMEOUT 900 LABELS mpi COST 60)
 # The longest tests of this folder (about a minute each, more under the sanitizers): a clean build
 # has no timings yet, so ctest -j starts them first only when told their cost.
 set_tests_properties(cli.composite cli.depth cli.render_frames PROPERTIES COST 60)

@@ -15,12 +15,12 @@ target_include_directories(large_message_mpi_test PRIVATE ${PROJECT_SOURCE_DIR}/
 # once through the fuzz target's code with this build's compiler and flags.
 set(_fuzz ${PROJECT_SOURCE_DIR}/fuzz)
 add_executable(sortlast_fuzz_seeds ${_fuzz}/make_seeds.cpp)
-target_include_directories(sortlast_fuzz_seeds PRIVATE ${_fuzz})
-target_link_libraries(sortlast_fuzz_seeds PRIVATE sortlast_composite sortlast_io ZLIB::ZLIB sortlast_warnings)
+target_include_directories(sortlast_fuzz_seeds PRIVATE ${_fuzz} ${PROJECT_SOURCE_DIR}/tests/render)
+target_link_libraries(sortlast_fuzz_seeds PRIVATE sortlast_composite sortlast_io ZLIB::ZLIB PkgConfig::LZ4 sortlast_warnings)
 add_test(NAME fuzz_seeds COMMAND sortlast_fuzz_seeds ${CMAKE_CURRENT_BINARY_DIR}/seeds)
 set_tests_properties(fuzz_seeds PROPERTIES FIXTURES_SETUP fuzz_seeds LABELS fuzz)
 foreach(target_and_libs IN ITEMS "wire:sortlast_composite" "npy:sortlast_io" "nrrd:sortlast_volume"
-                                 "nifti:sortlast_volume")
+                                 "nifti:sortlast_volume" "vti:sortlast_volume" "metaimage:sortlast_volume")
   string(REPLACE ":" ";" _parts ${target_and_libs})
   list(GET _parts 0 _name)
   list(GET _parts 1 _lib)
