@@ -52,7 +52,7 @@ namespace {
 struct RenderArgs : ViewChoice {
   SettingFlags settings;  // the rows of api::settings_table()
   std::string out = "sortlast.png";
-  std::string npy, stats, data_dir;
+  std::string npy, stats, data_dir, array;
   std::string raw_dims, raw_type, raw_endian = "little";
   std::vector<double> raw_spacing;
   bool quiet = false;
@@ -193,7 +193,7 @@ std::vector<std::int64_t> parse_steps(const std::string& text) {
 
 // The --volume request of frame f (its step's file, for a series).
 VolumeRequest request_of(const RenderArgs& args, const FramePlan& plan, std::int64_t f, const std::optional<RawSpec>& raw) {
-  return {plan.volume_of(f, args.volume), resolve_data_dir(args.data_dir, source_data_dir()), raw};
+  return {plan.volume_of(f, args.volume), resolve_data_dir(args.data_dir, source_data_dir()), raw, args.array};
 }
 
 // The median over frames of what `field` reads from each.
@@ -238,7 +238,7 @@ class FrameRun {
     if (comm_.rank() == 0 && plan_.settings.legend && error.empty())
       error = attempt([&] {
         legend_ = frame_legend(tf, transfer_range(plan_.settings.range, bricks_.info()),
-                               legend_title(bricks_.info(), ""));
+                               legend_title(bricks_.info(), args_.array));
         (void)legend_layout(args_.size, args_.size, *legend_);  // the font, before any frame
       });
     // A series: the next step is read while this one renders.
@@ -631,6 +631,7 @@ void add_render_command(CLI::App& app, CommandRunner& runner) {
   sub->add_option("--npy", args->npy, "also write the final image as .npy (H, W, channels)");
   sub->add_option("--stats", args->stats, "write statistics as JSON");
   sub->add_option("--data-dir", args->data_dir, "folder of the named volumes (else $SORTLAST_DATA, else the source tree's data/)");
+  sub->add_option("--array", args->array, "the point data array of a .vti --volume (default: its active scalars, else its first)");
   sub->add_option("--raw-dims", args->raw_dims, "dimensions XxYxZ of a raw --volume file");
   sub->add_option("--raw-type", args->raw_type, "voxel type of a raw --volume file: uint8 int8 uint16 int16 uint32 int32 float32 float64");
   sub->add_option("--raw-endian", args->raw_endian, "byte order of a raw --volume file: little or big")->capture_default_str();

@@ -7,7 +7,7 @@
 
 namespace sortlast {
 
-bool reads_alone(const VolumeSource& source) { return source.synthetic.has_value() || !source.layout.gzip; }
+bool reads_alone(const VolumeSource& source) { return source.synthetic.has_value() || !source.layout.streamed(); }
 
 // What the thread of prefetch() found: the file's header and this rank's voxels, or an error.
 struct SeriesReader::Fetched {
@@ -40,7 +40,7 @@ void SeriesReader::prefetch(const VolumeRequest& request) {
     auto f = std::make_unique<Fetched>();
     const double start = seconds_now();
     f->error = attempt([&] {
-      f->source = resolve_volume(request.spec, request.data_dir, request.raw);
+      f->source = resolve_volume(request.spec, request.data_dir, request.raw, request.array);
       check_same_grid(f->source, first);
       f->alone = reads_alone(f->source);
       if (!f->alone) return;
@@ -48,7 +48,7 @@ void SeriesReader::prefetch(const VolumeRequest& request) {
         f->how = "generated per brick";
         f->voxels = VoxelArray(synthetic_box(*f->source.synthetic, shape.origin, shape.dims));
       } else {
-        f->how = "positioned reads";
+        f->how = f->source.layout.encoded ? f->source.layout.encoded->how() : "positioned reads";
         f->voxels = read_layout_box(f->source.layout, shape.origin, shape.dims);
       }
     });
@@ -78,6 +78,7 @@ Partition SeriesReader::take(const VolumeRequest& request, double& waited, bool&
   part.info.dims = f->source.dims();
   part.info.spacing = f->source.spacing();
   part.info.source = f->source.source;
+  part.info.origin = f->source.origin();
   part.tree = shape_.tree;
   part.brick.owned = shape_.brick.owned;
   part.brick.origin = shape_.brick.origin;
