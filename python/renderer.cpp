@@ -64,9 +64,9 @@ class PyRenderer {
                   std::move(settings)) {}
   // Over a named volume or a file, every rank reading its own k-d brick.
   PyRenderer(std::int64_t comm_f, const std::string& volume, const std::string& data_dir,
-             std::array<double, 3> rays_along, sl::RenderSettings settings)
-      : renderer_(MPI_Comm_f2c(static_cast<MPI_Fint>(comm_f)), sl::VolumeSource{volume, data_dir, rays_along},
-                  std::move(settings)) {}
+             std::array<double, 3> rays_along, const std::string& array_name, sl::RenderSettings settings)
+      : renderer_(MPI_Comm_f2c(static_cast<MPI_Fint>(comm_f)),
+                  sl::VolumeSource{volume, data_dir, rays_along, array_name}, std::move(settings)) {}
 
   // One frame, collectively: an (H, W, 4) float32 array on `root`, None elsewhere.
   py::object render(double azimuth, double elevation, double zoom, bool perspective, int root) {
@@ -82,6 +82,12 @@ class PyRenderer {
   }
 
   // The brick's voxels changed (in `array`, or the array given before when None).
+  void set_volume(const std::string& volume) {
+    py::gil_scoped_release unlocked;
+    renderer_.set_volume(volume);
+  }
+  void prefetch_volume(const std::string& volume) { renderer_.prefetch_volume(volume); }
+
   void update(const std::optional<py::array>& array) {
     if (array) array_ = *array;
     const void* voxels = array_.size() > 0 ? array_.data() : nullptr;
@@ -169,17 +175,20 @@ PYBIND11_MODULE(_render, m) {
            py::arg("ghost"), py::arg("width"), py::arg("height"), py::arg("transfer"), py::arg("points"),
            py::arg("settings"))
       .def(py::init([](std::int64_t comm_f, const std::string& volume, const std::string& data_dir,
-                       std::array<double, 3> rays_along, std::int64_t width, std::int64_t height,
-                       std::optional<std::string> transfer, std::optional<std::vector<Point>> points,
-                       const Settings& settings) {
-             return new PyRenderer(comm_f, volume, data_dir, rays_along,
+                       std::array<double, 3> rays_along, const std::string& array_name, std::int64_t width,
+                       std::int64_t height, std::optional<std::string> transfer,
+                       std::optional<std::vector<Point>> points, const Settings& settings) {
+             return new PyRenderer(comm_f, volume, data_dir, rays_along, array_name,
                                    settings_of(width, height, transfer, points, settings));
            }),
-           py::arg("comm_f"), py::arg("volume"), py::arg("data_dir"), py::arg("rays_along"), py::arg("width"),
+           py::arg("comm_f"), py::arg("volume"), py::arg("data_dir"), py::arg("rays_along"), py::arg("array_name"),
+           py::arg("width"),
            py::arg("height"), py::arg("transfer"), py::arg("points"), py::arg("settings"))
       .def("render", &PyRenderer::render, py::arg("azimuth"), py::arg("elevation"), py::arg("zoom"),
            py::arg("perspective"), py::arg("root"))
       .def("update", &PyRenderer::update, py::arg("array") = py::none())
+      .def("set_volume", &PyRenderer::set_volume, py::arg("volume"))
+      .def("prefetch_volume", &PyRenderer::prefetch_volume, py::arg("volume"))
       .def("set_transfer", &PyRenderer::set_transfer, py::arg("transfer"), py::arg("points"))
       .def("set_size", &PyRenderer::set_size, py::arg("width"), py::arg("height"))
       .def("set_settings", &PyRenderer::set_settings, py::arg("settings"))

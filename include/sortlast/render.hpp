@@ -57,6 +57,7 @@ struct VolumeSource {
   // {1, 1, 0.5}). The k-d bricks are cut on the planes the rays cross least, so that each ray
   // stays in fewer bricks. All zero (unknown): the longest axis, as sortlast render's one view.
   std::array<double, 3> rays_along = {0, 0, 0};
+  std::string array;  // a .vti file's point data array (empty: its active scalars, else its first)
 };
 
 // One control point of a transfer function: at `value` (in the volume's units) the colour r, g,
@@ -172,6 +173,16 @@ class Renderer {
   // The caller's voxels changed (the same box, layout and type, at `voxels`, or where they were
   // when null): reads them again, exchanges the ghost voxels again. Collective.
   void update(const void* voxels = nullptr);
+  // A volume read by the ranks: the next step of a time series, `volume` (a file with the
+  // dimensions of the first, the same array), each rank reading only its brick, collectively.
+  // A normalized transfer function keeps spanning the first step's range unless the range
+  // setting fixes one. Throws Error, the same on every rank, for a file that fails on any, and
+  // for a Renderer of the caller's bricks (which update() reads again).
+  void set_volume(const std::string& volume);
+  // Starts reading this rank's brick of `volume` on a thread of its own, for the set_volume()
+  // to come (while frames render meanwhile), where the file allows it; not collective. A
+  // set_volume() of another file waits for this read and drops it.
+  void prefetch_volume(const std::string& volume);
   // A new transfer function (as RenderSettings::transfer / transfer_points), collectively.
   void set_transfer(const std::string& transfer);
   void set_transfer(std::span<const TransferPoint> points, bool shading = true);

@@ -85,7 +85,7 @@ class Renderer:
     """
 
     def __init__(self, volume, comm=None, box=None, global_shape=None, spacing=None, size=(768, 768),
-                 transfer="ct-skin", ghost=0, data_dir=None, rays_along=None, **settings):
+                 transfer="ct-skin", ghost=0, data_dir=None, rays_along=None, array=None, **settings):
         from . import _render
 
         self._comm = _communicator(comm)
@@ -109,11 +109,13 @@ class Renderer:
             if error is None and len(along) != 3:
                 error = f"rays_along must be 3 numbers in [0, 1], not {len(along)}"
             _agreed(self._comm, error)
-            self._core = _render.Renderer(self._comm.py2f(), volume, data_dir or "", along, width, height, names,
-                                          points, texts)
+            self._core = _render.Renderer(self._comm.py2f(), volume, data_dir or "", along, array or "", width,
+                                          height, names, points, texts)
             return
         _agreed(self._comm, None if rays_along is None else
                 "rays_along is for a volume the ranks read (a name or a path); bricks of arrays are cut already")
+        _agreed(self._comm, None if array is None else
+                "array names a .vti file's array, for a volume the ranks read; this one is a NumPy array")
         import numpy as np
 
         array = volume
@@ -244,6 +246,17 @@ class Renderer:
             self._core.update(self._array)
         else:
             self._core.update(None)
+
+    def set_volume(self, volume):
+        """The next step of a time series: the file `volume` (of the first one's dimensions), each
+        rank reading its brick, collectively; a normalized transfer function keeps the first step's
+        range unless `range` is set."""
+        self._core.set_volume(str(volume))
+
+    def prefetch_volume(self, volume):
+        """Starts reading this rank's brick of `volume` in the background, for the set_volume(volume)
+        to come; not collective."""
+        self._core.prefetch_volume(str(volume))
 
     def set_transfer(self, transfer):
         """A new transfer function: a preset name or a list of (value, r, g, b, opacity)."""

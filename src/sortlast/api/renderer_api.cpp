@@ -17,6 +17,7 @@
 #include "sortlast/image/region.hpp"
 #include "sortlast/io/png.hpp"
 #include "sortlast/partition/read_partition.hpp"
+#include "sortlast/partition/series_reader.hpp"
 #include "sortlast/pipeline/frame_legend.hpp"
 #include "sortlast/pipeline/frame_loop.hpp"
 #include "sortlast/pipeline/value_histogram.hpp"
@@ -212,8 +213,10 @@ class Renderer::Impl {
   Impl(MPI_Comm base, RenderSettings settings) : comm_(make_communicator(base)), settings_(std::move(settings)) {}
 
   // The frame loop over `bricks`, after the settings are checked alike on every rank.
-  void start(std::unique_ptr<SceneBricks> bricks) {
+  void start(std::unique_ptr<SceneBricks> bricks, std::optional<VolumeRequest> request = std::nullopt) {
     bricks_ = std::move(bricks);
+    request_ = std::move(request);
+    if (request_) first_range_ = transfer_range({}, bricks_->info());
     TransferFunction tf;
     if (settings_.transfer_points.empty()) tf = transfer_of(*comm_, settings_.transfer);
     else agreed(*comm_, [&] { tf = transfer_of(settings_.transfer_points, settings_.shading); });
@@ -243,6 +246,33 @@ class Renderer::Impl {
     });
     bricks_->reload(*comm_, voxels_);
     with_loop([&](auto& loop) { loop.prepare(current_tf_); });
+  }
+
+  void set_volume(const std::string& volume) {
+    agreed(*comm_, [&] {
+      if (!request_) throw Error("set_volume() is for a renderer that reads a volume; update() reads the caller's bricks again");
+    });
+    if (!series_) series_ = std::make_unique<SeriesReader>(*comm_, bricks_->partition());
+    VolumeRequest request = *request_;
+    request.spec = volume;
+    double waited = 0;
+    bool overlapped = false;
+    Partition next;
+    try {
+      next = series_->take(request, waited, overlapped);
+    } catch (const std::exception& e) {
+      throw Error(e.what());
+    }
+    bricks_->next_step(std::move(next));
+    with_loop([&](auto& loop) { loop.prepare(current_tf_); });
+  }
+
+  void prefetch_volume(const std::string& volume) {
+    if (!request_) throw Error("prefetch_volume() is for a renderer that reads a volume");
+    if (!series_) series_ = std::make_unique<SeriesReader>(*comm_, bricks_->partition());
+    VolumeRequest request = *request_;
+    request.spec = volume;
+    series_->prefetch(request);
   }
 
   void set_transfer(TransferFunction tf, const std::string& spec, std::span<const TransferPoint> points,
@@ -336,6 +366,8 @@ class Renderer::Impl {
                   " values but the rendered pixels have 4 channels (premultiplied r, g, b, opacity)");
     visit_pixel_type(s, [](auto) {});
     FrameSettings fs = frame_settings_of(s, bricks_->info());
+    // A volume the ranks read keeps the range of its first step (set_volume reads the next).
+    if (!fs.rendering.value_range && first_range_) fs.rendering.value_range = *first_range_;
     (void)plan_for(fs.compositing, comm_->size(), comm_->rank(), fs.width, fs.height, parse_format(s.format));
     (void)BrickRenderer(Brick{}, bricks_->info(), current_tf_, fs.rendering);
     if (s.legend)  // its font, on every rank, so that a frame's root cannot fail alone
@@ -366,8 +398,9 @@ class Renderer::Impl {
   std::span<const RGBA32> with_legend(std::span<const RGBA32> pixels, std::int64_t width, std::int64_t height) {
     if (legend_image_.size() != pixels.size()) legend_image_ = PixelBuffer<RGBA32>(pixels.size());
     std::copy(pixels.begin(), pixels.end(), legend_image_.begin());
-    const LegendSpec spec = frame_legend(current_tf_, transfer_range(settings_.range, bricks_->info()),
-                                         legend_title(bricks_->info(), ""));
+    const LegendSpec spec =
+        frame_legend(current_tf_, checked_.rendering.value_range.value_or(transfer_range(settings_.range, bricks_->info())),
+                     legend_title(bricks_->info(), request_ ? request_->array : ""));
     draw_legend(reinterpret_cast<float*>(legend_image_.data()), width, height, spec);
     return legend_image_;
   }
@@ -398,6 +431,9 @@ class Renderer::Impl {
   const void* voxels_ = nullptr;
   RenderStats stats_;
   PixelBuffer<RGBA32> converted_, with_background_, legend_image_;
+  std::optional<VolumeRequest> request_;             // the volume the ranks read (none: the caller's bricks)
+  std::optional<std::array<double, 2>> first_range_;  // its first step's values
+  std::unique_ptr<SeriesReader> series_;              // its steps after the first
 };
 
 Renderer::Renderer(MPI_Comm comm, const BrickSource& brick, RenderSettings settings) {
@@ -422,7 +458,8 @@ Renderer::Renderer(MPI_Comm comm, const VolumeSource& volume, RenderSettings set
   translating([&] {
     impl_ = std::make_unique<Impl>(comm, std::move(settings));
     Communicator& c = impl_->comm();
-    const VolumeRequest request{volume.volume, resolve_data_dir(volume.data_dir, source_data_dir()), std::nullopt};
+    const VolumeRequest request{volume.volume, resolve_data_dir(volume.data_dir, source_data_dir()), std::nullopt,
+                                volume.array};
     ReadOptions options;
     agreed(c, [&] {
       for (const double along : volume.rays_along)
@@ -435,7 +472,7 @@ Renderer::Renderer(MPI_Comm comm, const VolumeSource& volume, RenderSettings set
       if (c.max(along) != c.min(along)) throw Error("the ranks give different VolumeSource::rays_along");
       options.rays_along[a] = along;
     }
-    impl_->start(std::make_unique<SceneBricks>(read_partition(c, request, options)));
+    impl_->start(std::make_unique<SceneBricks>(read_partition(c, request, options)), request);
   });
 }
 
@@ -449,6 +486,14 @@ RenderedFrame Renderer::render(const View& view, Target target) {
 
 void Renderer::update(const void* voxels) {
   translating([&] { impl_->update(voxels); });
+}
+
+void Renderer::set_volume(const std::string& volume) {
+  translating([&] { impl_->set_volume(volume); });
+}
+
+void Renderer::prefetch_volume(const std::string& volume) {
+  translating([&] { impl_->prefetch_volume(volume); });
 }
 
 void Renderer::set_transfer(const std::string& transfer) {
