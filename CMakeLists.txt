@@ -50,7 +50,7 @@ endif()
 set(_sortlast_interface_targets MPI::MPI_C MPI::MPI_CXX)
 if(SORTLAST_BUILD_RENDER)
   list(APPEND _sortlast_interface_targets PNG::PNG ZLIB::ZLIB nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
-       hwy::hwy Threads::Threads)
+       hwy::hwy Threads::Threads HDF5::HDF5)
 endif()
 set(_sortlast_targets_made_here)
 foreach(_t IN LISTS _sortlast_interface_targets)
@@ -68,6 +68,10 @@ if(SORTLAST_BUILD_RENDER)
   # The SIMD ray caster (render/raycast_simd.cpp) is written with Google Highway (libhwy-dev).
   find_package(hwy 1.0 CONFIG REQUIRED)
   find_package(Threads REQUIRED)  # io/'s FrameWriter thread
+  # HDF5 volumes (volume/hdf5.cpp), read collectively through MPI-IO by partition/hdf5_read.cpp
+  # when HDF5 was built for MPI (Debian's libhdf5-openmpi-dev); a serial HDF5 reads independently.
+  set(HDF5_PREFER_PARALLEL TRUE)
+  find_package(HDF5 REQUIRED COMPONENTS C)
 endif()
 foreach(_t IN LISTS _sortlast_targets_made_here)
   if(NOT PROJECT_IS_TOP_LEVEL AND TARGET ${_t})

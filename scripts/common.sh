@@ -8,6 +8,8 @@ SORTLAST_BUILD="${SORTLAST_BUILD:-$SORTLAST_ROOT/build}"
 # SIMD ray caster, Boost.Beast and libjpeg-turbo for the viewer.
 SORTLAST_RUN_PACKAGES=(cmake ninja-build g++ pkg-config libopenmpi-dev openmpi-bin libpng-dev zlib1g-dev
   libhwy-dev libcli11-dev nlohmann-json3-dev libfmt-dev libboost-dev libturbojpeg0-dev)
+# HDF5 volumes, read collectively through MPI-IO: Debian's HDF5 built for Open MPI.
+SORTLAST_RUN_PACKAGES+=(libhdf5-openmpi-dev)
 # What building and running every test needs on top (scripts/test): GoogleTest, Google Benchmark,
 # Python with NumPy, mpi4py and pytest for the command-line and Python tests, ccache for the
 # objects the release, asan and embed builds share, and Chromium with its driver and Selenium for
@@ -18,6 +20,8 @@ SORTLAST_BUILD_PACKAGES=("${SORTLAST_RUN_PACKAGES[@]}" libgtest-dev libgmock-dev
   python3-numpy python3-dev python3-venv python3-pip python3-mpi4py python3-pytest ccache
   chromium chromium-driver python3-selenium
   paraview python3-paraview paraview-dev xvfb libgl1-mesa-dri python3-pil)
+# h5py (its serial build satisfies `import h5py`) writes the HDF5 files of the HDF5 tests.
+SORTLAST_BUILD_PACKAGES+=(python3-h5py-serial)
 
 # What scripts/fuzz needs on top: clang with libFuzzer and the sanitizer runtimes, clang's OpenMP
 # runtime (find_package(OpenMP) under clang finds libomp, not GCC's libgomp), and llvm-symbolizer

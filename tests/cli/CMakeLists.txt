@@ -39,3 +39,9 @@ add_test(NAME cli.options
 # Labelled mpi: the command starts MPI, whose own allocations the leak checker of the asan preset
 # would report (the asan-mpi preset runs it without leak detection, as every MPI test).
 set_tests_properties(cli.options PROPERTIES TIMEOUT 300 LABELS mpi)
+# HDF5 volumes through the command (h5py writes them): the same image as the raw file of the same
+# voxels, collective and independent.
+add_test(NAME cli.hdf5
+         COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_hdf5_cli.py
+                 --sortlast $<TARGET_FILE:sortlast> --mpirun "${_mpirun}")
+set_tests_properties(cli.hdf5 PROPERTIES TIMEOUT 300 LABELS mpi)

@@ -31,3 +31,12 @@ target_link_libraries(compact_voxels_test PRIVATE sortlast_render)
 
 sortlast_add_unit_test(render_simd_test render_simd_test.cpp)
 target_link_libraries(render_simd_test PRIVATE sortlast_render)
+
+# HDF5 datasets: the reader on files written with HDF5's C library, and every rank's hyperslab
+# (collective through MPI-IO, and independent) against the serial read.
+sortlast_add_unit_test(hdf5_reader_test hdf5_reader_test.cpp)
+target_link_libraries(hdf5_reader_test PRIVATE sortlast_render HDF5::HDF5)
+sortlast_add_mpi_test(hdf5_read_mpi_test RANKS 1 2 3 SOURCES hdf5_read_mpi_test.cpp)
+target_link_libraries(hdf5_read_mpi_test PRIVATE sortlast_partition HDF5::HDF5)
+target_compile_definitions(hdf5_reader_test PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+target_compile_definitions(hdf5_read_mpi_test PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)

@@ -63,6 +63,7 @@ class MpiCommunicator final : public Communicator {
 
   int rank() const override { return rank_; }
   int size() const override { return size_; }
+  MPI_Comm handle() const { return comm_; }
 
   void exchange(std::span<const Outgoing> outgoing, std::span<const int> sources,
                 std::span<Bytes> received, int tag) override {
@@ -447,6 +448,11 @@ class MpiCommunicator final : public Communicator {
 };
 
 }  // namespace
+
+std::optional<MPI_Comm> mpi_comm_of(const Communicator& comm) {
+  if (const auto* mpi = dynamic_cast<const MpiCommunicator*>(&comm)) return mpi->handle();
+  return std::nullopt;
+}
 
 MpiSession::MpiSession(int& argc, char**& argv) {
   int provided = 0;

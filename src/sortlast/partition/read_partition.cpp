@@ -154,6 +154,10 @@ Partition read_partition(Communicator& comm, const VolumeRequest& request, const
     if (source.synthetic) {
       part.read.how = "generated per brick";
       b.voxels = VoxelArray(synthetic_box(*source.synthetic, b.origin, b.dims));
+    } else if (!source.layout.hdf5_dataset.empty()) {
+      Hdf5BrickRead read = read_hdf5_brick(comm, source.layout, b.origin, b.dims, options.hdf5_collective);
+      part.read.how = std::move(read.how);
+      b.voxels = std::move(read.voxels);
     } else if (!source.layout.gzip) {
       part.read.how = "positioned reads";
       b.voxels = read_layout_box(source.layout, b.origin, b.dims);

@@ -7,6 +7,7 @@
 
 #include "sortlast/comm/communicator.hpp"
 #include "sortlast/partition/brick.hpp"
+#include "sortlast/partition/hdf5_read.hpp"
 #include "sortlast/volume/load.hpp"
 
 namespace sortlast {
@@ -20,12 +21,15 @@ struct ReadOptions {
   // How far the frames' rays run along each axis (rays_along in render/camera.hpp), for the
   // k-d tree to cut planes they cross least (KdTree::build); all zero: the longest axis.
   Vec3d rays_along{0, 0, 0};
+  // HDF5 datasets: read collectively through MPI-IO, or each rank alone (read_hdf5_brick).
+  bool hdf5_collective = hdf5_collective_by_default();
 };
 
 // Collective over `comm`. Every rank resolves `request` (reading only headers), builds the same
 // k-d tree of comm.size() bricks and obtains its brick with ghost voxels:
 // - synthetic volumes: generated for the brick alone;
 // - uncompressed files (raw, NRRD raw, .nii, .den): positioned reads of the brick's rows;
+// - HDF5 datasets: one hyperslab per rank, collective when options.hdf5_collective (hdf5_read.hpp);
 // - compressed files (NRRD gzip, .nii.gz): inflated as a stream by rank 0, which sends each
 //   rank its slabs; rank 0 holds at most 2 * window + chunk + 1 bytes besides its own brick
 //   (a slab, one rank's part of it with a status byte, the compressed input).

@@ -19,3 +19,8 @@ if(DEFINED SORTLAST_SOURCE_DATA_DIR)
   set_property(SOURCE load.cpp APPEND PROPERTY COMPILE_DEFINITIONS
                SORTLAST_SOURCE_DATA_DIR="${SORTLAST_SOURCE_DATA_DIR}")
 endif()
+# HDF5 datasets (hdf5.cpp), read through Debian's parallel HDF5 (libhdf5-openmpi-dev), whose header
+# brings in <mpi.h> (MPI's C API alone): only hdf5.cpp includes it.
+target_sources(sortlast_volume PRIVATE hdf5.cpp)
+target_link_libraries(sortlast_volume PRIVATE HDF5::HDF5 $<$<BOOL:${HDF5_IS_PARALLEL}>:MPI::MPI_C>)
+target_compile_definitions(sortlast_volume PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "sortlast/volume/file_bytes.hpp"
+#include "sortlast/volume/hdf5.hpp"
 #include "sortlast/volume/voxel_layout.hpp"
 
 namespace sortlast {
@@ -92,6 +93,12 @@ bool ends_with(const std::string& s, const std::string& suffix) {
 }  // namespace
 
 VoxelLayout file_layout(const std::filesystem::path& path) {
+  if (const auto hdf5 = split_hdf5_name(path.string())) return hdf5_layout(hdf5->file, hdf5->dataset);
+  if (has_hdf5_extension(path)) {
+    detail::file_size_checked(path);
+    throw std::runtime_error(path.string() + ": an HDF5 file needs the dataset to read: --volume " +
+                             path.string() + ":/group/dataset");
+  }
   const std::string name = lower(path.filename().string());
   if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) return nrrd_layout(path);
   if (ends_with(name, ".nii") || ends_with(name, ".nii.gz")) return nifti_layout(path);

@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "sortlast/volume/file_bytes.hpp"
+#include "sortlast/volume/hdf5.hpp"
 
 namespace sortlast {
 
@@ -71,6 +72,7 @@ VoxelArray layout_voxel_array(const VoxelLayout& layout, std::int64_t count) {
 
 VoxelArray read_layout_box(const VoxelLayout& layout, const Dims3& lo, const Dims3& size) {
   if (layout.gzip) throw std::logic_error("read_layout_box: " + layout.what + " is compressed");
+  if (!layout.hdf5_dataset.empty()) return read_hdf5_box(layout, lo, size);
   for (int a = 0; a < 3; ++a)
     if (lo[a] < 0 || size[a] < 0 || lo[a] + size[a] > layout.dims[a])
       throw std::logic_error("read_layout_box: box outside the volume");

@@ -19,6 +19,7 @@ namespace sortlast {
 struct VoxelLayout {
   Dims3 dims{0, 0, 0};
   Vec3d spacing{1, 1, 1};
+  Vec3d origin{0, 0, 0};             // the world position of voxel (0, 0, 0)
   VoxelType type = VoxelType::uint8;
   Endian endian = Endian::little;
   VoxelScaling scaling{};            // values are x * slope + intercept (NIfTI scl_*)
@@ -27,6 +28,7 @@ struct VoxelLayout {
   bool gzip = false;                 // the data is a gzip/zlib stream starting at data_offset
   std::int64_t data_offset = 0;      // uncompressed: the first voxel's byte; gzip: where the stream starts
   std::int64_t skip_inflated = 0;    // gzip: inflated bytes before the first voxel (NIfTI's header)
+  std::string hdf5_dataset{};        // HDF5 (hdf5.hpp): the dataset's path in data_path; "" otherwise
 
   // The number of voxels and of data bytes they take.
   std::int64_t voxel_count() const { return dims[0] * dims[1] * dims[2]; }
@@ -41,7 +43,8 @@ VoxelLayout raw_layout(const std::filesystem::path& path, const Dims3& dims, Vox
 VoxelLayout nrrd_layout(const std::filesystem::path& path);
 VoxelLayout nifti_layout(const std::filesystem::path& path);
 VoxelLayout den_layout(const std::filesystem::path& path);
-// The layout of `path` by extension (.nrrd/.nhdr, .nii/.nii.gz, .den), as read_volume_file picks.
+// The layout of `path` by extension (.nrrd/.nhdr, .nii/.nii.gz, .den), as read_volume_file picks;
+// "file.h5:/group/dataset" (hdf5.hpp) for an HDF5 dataset.
 VoxelLayout file_layout(const std::filesystem::path& path);
 
 // Decodes bytes.size() / voxel_bytes voxels of `layout`'s type, byte order and scaling into
@@ -61,7 +64,8 @@ Volume read_layout(const VoxelLayout& layout, const std::string& source);
 
 // The voxels of the box [lo, lo + size) of an uncompressed layout, x fastest, in their compact
 // type (see layout_voxel_array), read with one
-// positioned read per (y, z) row of the box (one per z plane when the box spans whole rows).
+// positioned read per (y, z) row of the box (one per z plane when the box spans whole rows); an
+// HDF5 layout's box is one hyperslab (read_hdf5_box).
 // Throws std::logic_error for a gzip layout or a box outside the volume, std::runtime_error
 // naming the file when a read fails.
 VoxelArray read_layout_box(const VoxelLayout& layout, const Dims3& lo, const Dims3& size);
