@@ -7,7 +7,10 @@
 
 namespace sortlast {
 
-bool reads_alone(const VolumeSource& source) { return source.synthetic.has_value() || !source.layout.streamed(); }
+bool reads_alone(const VolumeSource& source) {
+  // HDF5 goes through read_partition: its collective read is MPI, which only the main thread calls.
+  return source.synthetic.has_value() || (!source.layout.streamed() && source.layout.hdf5_dataset.empty());
+}
 
 // What the thread of prefetch() found: the file's header and this rank's voxels, or an error.
 struct SeriesReader::Fetched {

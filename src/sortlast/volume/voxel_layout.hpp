@@ -45,6 +45,7 @@ class EncodedVoxelData {
 struct VoxelLayout {
   Dims3 dims{0, 0, 0};
   Vec3d spacing{1, 1, 1};
+  Vec3d origin{0, 0, 0};             // the world position of voxel (0, 0, 0)
   VoxelType type = VoxelType::uint8;
   Endian endian = Endian::little;
   VoxelScaling scaling{};            // values are x * slope + intercept (NIfTI scl_*)
@@ -55,6 +56,7 @@ struct VoxelLayout {
   std::int64_t skip_inflated = 0;    // gzip: inflated bytes before the first voxel (NIfTI's header)
   Vec3d origin{0, 0, 0};             // where voxel (0, 0, 0) sits in world units (.vti Origin, .mha Offset)
   std::shared_ptr<const EncodedVoxelData> encoded{};  // set: the data bytes are read through it
+  std::string hdf5_dataset{};        // HDF5 (hdf5.hpp): the dataset's path in data_path; "" otherwise
 
   // The number of voxels and of data bytes they take.
   std::int64_t voxel_count() const { return dims[0] * dims[1] * dims[2]; }
@@ -77,7 +79,8 @@ VoxelLayout vti_layout(const std::filesystem::path& path, const std::string& arr
 // MetaImage, header and data in one file (.mha) or a header naming its data file (.mhd).
 VoxelLayout metaimage_layout(const std::filesystem::path& path);
 // The layout of `path` by extension (.nrrd/.nhdr, .nii/.nii.gz, .den, .vti, .mha/.mhd), as
-// read_volume_file picks; `array` names a .vti array and must be empty for the other formats.
+// read_volume_file picks, or "file.h5:/group/dataset" (hdf5.hpp) for an HDF5 dataset; `array`
+// names a .vti array and must be empty for the other formats.
 VoxelLayout file_layout(const std::filesystem::path& path, const std::string& array = {});
 
 // Decodes bytes.size() / voxel_bytes voxels of `layout`'s type, byte order and scaling into
@@ -97,7 +100,8 @@ Volume read_layout(const VoxelLayout& layout, const std::string& source);
 
 // The voxels of the box [lo, lo + size) of a layout that is not streamed, x fastest, in their
 // compact type (see layout_voxel_array), read with one positioned read (or one range of
-// `encoded`) per (y, z) row of the box (one per z plane when the box spans whole rows).
+// `encoded`) per (y, z) row of the box (one per z plane when the box spans whole rows); an
+// HDF5 layout's box is one hyperslab (read_hdf5_box).
 // Throws std::logic_error for a streamed layout or a box outside the volume, std::runtime_error
 // naming the file when a read fails.
 VoxelArray read_layout_box(const VoxelLayout& layout, const Dims3& lo, const Dims3& size);
