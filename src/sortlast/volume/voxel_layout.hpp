@@ -45,7 +45,6 @@ class EncodedVoxelData {
 struct VoxelLayout {
   Dims3 dims{0, 0, 0};
   Vec3d spacing{1, 1, 1};
-  Vec3d origin{0, 0, 0};             // the world position of voxel (0, 0, 0)
   VoxelType type = VoxelType::uint8;
   Endian endian = Endian::little;
   VoxelScaling scaling{};            // values are x * slope + intercept (NIfTI scl_*)
@@ -54,7 +53,7 @@ struct VoxelLayout {
   bool gzip = false;                 // the data is a gzip/zlib stream starting at data_offset
   std::int64_t data_offset = 0;      // uncompressed: the first voxel's byte; gzip: where the stream starts
   std::int64_t skip_inflated = 0;    // gzip: inflated bytes before the first voxel (NIfTI's header)
-  Vec3d origin{0, 0, 0};             // where voxel (0, 0, 0) sits in world units (.vti Origin, .mha Offset)
+  Vec3d origin{0, 0, 0};             // where voxel (0, 0, 0) sits in the data's coordinates (.vti Origin, .mha Offset, HDF5 "origin")
   std::shared_ptr<const EncodedVoxelData> encoded{};  // set: the data bytes are read through it
   std::string hdf5_dataset{};        // HDF5 (hdf5.hpp): the dataset's path in data_path; "" otherwise
 
