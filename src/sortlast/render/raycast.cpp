@@ -7,6 +7,7 @@
 #include <ctime>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <stdexcept>
 #include <type_traits>
@@ -20,13 +21,10 @@ using namespace raycast;
 
 namespace {
 
-// The shade step of the scalar renderer: the colour (r, g, b) of a sample at fractions f of
-// its cell, whose corner gradients are `grad`, lit by the headlight `l`. The gradient is
-// trilinear in the corner gradients, turned into world units by view.inv_spacing.
-inline void shade_scalar(const View& view, const float grad[8][3], const float f[3], const float l[3], float& r,
-                         float& g, float& b) {
+// The gradient of the scalar renderer's sample at fractions f of its cell, whose corner
+// gradients are `grad`: trilinear in them, in value units per world unit (view.inv_spacing).
+inline void world_gradient(const View& view, const float grad[8][3], const float f[3], float gv[3]) {
   const float fx = f[0], fy = f[1], fz = f[2];
-  float gv[3];
   for (int ch = 0; ch < 3; ++ch) {
     const float g00 = grad[0][ch] + fx * (grad[1][ch] - grad[0][ch]);
     const float g10 = grad[2][ch] + fx * (grad[3][ch] - grad[2][ch]);
@@ -35,6 +33,11 @@ inline void shade_scalar(const View& view, const float grad[8][3], const float f
     const float h0 = g00 + fy * (g10 - g00), h1 = g01 + fy * (g11 - g01);
     gv[ch] = (h0 + fz * (h1 - h0)) * view.inv_spacing[ch];
   }
+}
+
+// The shade step of the scalar renderer: the colour (r, g, b) of a sample of gradient `gv`
+// (world units), lit by the headlight `l`.
+inline void shade_scalar(const View& view, const float gv[3], const float l[3], float& r, float& g, float& b) {
   const Lighting& light = *view.light;
   const float len2 = gv[0] * gv[0] + gv[1] * gv[1] + gv[2] * gv[2];
   float factor = light.ambient + light.diffuse, spec = 0;
@@ -47,6 +50,17 @@ inline void shade_scalar(const View& view, const float grad[8][3], const float f
   r = std::min(1.0f, r * factor + spec);
   g = std::min(1.0f, g * factor + spec);
   b = std::min(1.0f, b * factor + spec);
+}
+
+// The gradient opacity step of the scalar renderer: a full step's opacity for a sample of
+// gradient `gv` (world units) and opacity `unit_alpha` per unit, scaled by the gradient
+// factor; `kappa` gets its extinction (for a shorter final step).
+inline float gradient_scaled_alpha(const View& view, const float gv[3], float unit_alpha, float& kappa) {
+  const GradientOpacity& go = *view.gradient_opacity;
+  const float magnitude = std::sqrt(gv[0] * gv[0] + gv[1] * gv[1] + gv[2] * gv[2]);
+  const double k = go.kappa(unit_alpha, go.factor(magnitude));
+  kappa = static_cast<float>(k);
+  return static_cast<float>(-std::expm1(-k * view.dt));
 }
 
 // One sample of the scalar renderer: its cell (stored coordinates and the index of its voxel
@@ -109,9 +123,9 @@ inline bool accumulate_scalar(const View& view, float alpha, float r, float g, f
 }
 
 // One ray of the scalar renderer, one sample at a time: block skipper, sample, transfer lookup,
-// shade, accumulate. Writes its pixel when it gathered any opacity; `vox` is the brick's
-// stored voxels.
-template <bool Shade, StoredVoxel T>
+// gradient (when shaded or with gradient opacity), shade, gradient opacity, accumulate. Writes
+// its pixel when it gathered any opacity; `vox` is the brick's stored voxels.
+template <bool Shade, bool ByGradient, StoredVoxel T>
 void cast_ray_scalar(const View& view, const T* vox, const Ray& ray, RGBA32& pixel, RayCounts& n) {
   const Table& table = *view.table;
   CornerCache corners;
@@ -126,19 +140,23 @@ void cast_ray_scalar(const View& view, const T* vox, const Ray& ray, RGBA32& pix
       const ScalarSample s = sample_scalar(view, vox, ray, k, corners);
       if constexpr (std::is_floating_point_v<T>)
         if (std::isnan(s.value)) continue;  // a non-finite voxel among the corners: transparent
-      const TableEntry& e = table.lookup[static_cast<std::size_t>(table.index(s.value))];
-      float a = e.alpha;
+      const auto entry = static_cast<std::size_t>(table.index(s.value));
+      const TableEntry& e = table.lookup[entry];
+      float a = e.alpha, kappa = e.kappa;
       if (a <= 0.0f) continue;
       ++n.shaded;
-      if (k == ray.k_last) a = last_step_alpha(view, ray, e.kappa);
       float r = e.r, g = e.g, b = e.b;
-      if constexpr (Shade) {
+      if constexpr (Shade || ByGradient) {
         if (s.base != cached_cell) {
           cell_gradients(*view.brick, vox, view.volume_dims, s.cell, grad);
           cached_cell = s.base;
         }
-        shade_scalar(view, grad, s.f, ray.light, r, g, b);
+        float gv[3];
+        world_gradient(view, grad, s.f, gv);
+        if constexpr (Shade) shade_scalar(view, gv, ray.light, r, g, b);
+        if constexpr (ByGradient) a = gradient_scaled_alpha(view, gv, table.unit_alpha[entry], kappa);
       }
+      if (k == ray.k_last) a = last_step_alpha(view, ray, kappa);
       if (accumulate_scalar(view, a, r, g, b, acc)) {
         n.skipped_terminated += ray.k_end - k;
         done = true;
@@ -152,7 +170,7 @@ void cast_ray_scalar(const View& view, const T* vox, const Ray& ray, RGBA32& pix
 // The scalar renderer, kept as the oracle of the SIMD one: casts the rays of the pixels of
 // `tile` into `image` (ray interval, then cast_ray_scalar), adding what it did to `counts`;
 // `vox` is the brick's stored voxels.
-template <bool Shade, StoredVoxel T>
+template <bool Shade, bool ByGradient, StoredVoxel T>
 void cast_tile_scalar(const View& view, const T* vox, const Rect& tile, Image<RGBA32>& image, RayCounts& counts) {
   RayCounts n;
   for (std::int64_t py = tile.y0; py < tile.y1; ++py) {
@@ -161,15 +179,51 @@ void cast_tile_scalar(const View& view, const T* vox, const Rect& tile, Image<RG
       Ray ray;
       if (!ray_interval(view, px, py, ray)) continue;
       ++n.rays;
-      cast_ray_scalar<Shade>(view, vox, ray, row[px], n);
+      cast_ray_scalar<Shade, ByGradient>(view, vox, ray, row[px], n);
     }
   }
   counts += n;
 }
 
+// cast_tile_scalar for the brick's voxel type, shaded or not, with gradient opacity or not
+// (view.gradient_opacity): one instantiation each, so that neither costs a test per sample.
+void cast_tile_scalar_for(const View& view, bool shade, const Rect& tile, Image<RGBA32>& image, RayCounts& counts) {
+  const bool gradient_opacity = view.gradient_opacity != nullptr;
+  view.brick->voxels.visit([&](auto voxels) {
+    const auto* vox = voxels.data();
+    if (shade && gradient_opacity) cast_tile_scalar<true, true>(view, vox, tile, image, counts);
+    else if (shade) cast_tile_scalar<true, false>(view, vox, tile, image, counts);
+    else if (gradient_opacity) cast_tile_scalar<false, true>(view, vox, tile, image, counts);
+    else cast_tile_scalar<false, false>(view, vox, tile, image, counts);
+  });
+}
+
 // The threads' ray counters merge as RayCounts do.
 #pragma omp declare reduction(add_counts : RayCounts : omp_out += omp_in)
 
+
+// The part of the brick's owned box, [lo, hi], that the faces of a clip box among the clip
+// planes leave (lo > hi on some axis when none, or when one plane clips the whole box away),
+// and the planes as the view holds them.
+struct KeptBox {
+  double lo[3], hi[3];
+  double clip[kMaxClipPlanes][4] = {};
+  int clip_count = 0;
+
+  KeptBox(const Box3& owned, const std::vector<std::array<double, 4>>& planes) {
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = static_cast<double>(owned.lo[a]);
+      hi[a] = static_cast<double>(owned.hi[a]);
+    }
+    clip_count = static_cast<int>(std::min<std::size_t>(planes.size(), kMaxClipPlanes));
+    for (int p = 0; p < clip_count; ++p)
+      for (int c = 0; c < 4; ++c) clip[p][c] = planes[static_cast<std::size_t>(p)][static_cast<std::size_t>(c)];
+    if (box_clipped_away(lo, hi, clip, clip_count)) hi[0] = lo[0] - 1;
+    clip_box_by_axis_planes(lo, hi, clip, clip_count);
+  }
+
+  bool empty() const { return !(lo[0] <= hi[0] && lo[1] <= hi[1] && lo[2] <= hi[2]); }
+};
 
 }  // namespace
 
@@ -177,12 +231,14 @@ struct BrickRenderer::State {
   const Brick* brick;
   VolumeInfo info;
   RenderOptions options;
-  bool active;  // the brick owns samples
+  KeptBox kept;  // what the clip planes leave of the owned box
+  bool active;   // the brick owns samples that the clip planes keep
   double dt;
   bool shade;
   Table table;
   BlockGrid blocks;
   Lighting light;
+  std::optional<GradientOpacity> gradient_opacity;
   VoxelRecords records;  // for the SIMD renderer's shading, when they are exact (see raycast_steps.hpp)
   std::vector<HullBox> hull;  // the occupied hull, for the SIMD renderer's skipping
   std::vector<ProjectedBox> projected;  // the hull as the current frame's camera sees it
@@ -194,19 +250,55 @@ struct BrickRenderer::State {
       : brick(&b),
         info(i),
         options(o),
-        active(!b.owned.empty() && b.voxel_count() > 0),
+        kept(b.owned, o.clip_planes),
+        active(!b.owned.empty() && b.voxel_count() > 0 && !kept.empty()),
         dt(d),
         shade(tf.shading.enabled),
-        table(tf, i, d, unit, o.table_entries, b.voxels.scaling()),
+        table(tf, i, d, unit, o.table_entries, b.voxels.scaling(), o.value_range),
         blocks(b, table, o.skip_empty_space && active),
         light(tf.shading),
-        records(shade && active && o.renderer == Renderer::simd && o.voxel_records && simd_can_cast(b)
+        gradient_opacity(o.gradient_opacity.empty() ? std::nullopt
+                                                    : std::optional<GradientOpacity>(std::in_place, o.gradient_opacity, d, unit)),
+        records((shade || gradient_opacity) && active && o.renderer == Renderer::simd && o.voxel_records &&
+                        simd_can_cast(b)
                     ? VoxelRecords(b, i.dims)
                     : VoxelRecords()),
-        hull(o.renderer == Renderer::simd ? raycast::hull_boxes(blocks) : std::vector<HullBox>()) {}
+        hull(o.renderer == Renderer::simd ? raycast::hull_boxes(blocks) : std::vector<HullBox>()) {
+    drop_clipped_boxes(hull, b.owned, kept.clip, kept.clip_count);
+  }
 };
 
 namespace {
+
+bool all_finite(const auto& numbers) {
+  return std::all_of(numbers.begin(), numbers.end(), [](double x) { return std::isfinite(x); });
+}
+
+// Throw std::invalid_argument naming the option when the gradient opacity, the clip planes or
+// the value range are not as RenderOptions says.
+void check_gradient_opacity(const std::vector<std::array<double, 2>>& points) {
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!all_finite(points[i]) || points[i][0] < 0 || points[i][1] < 0 || points[i][1] > 1)
+      throw std::invalid_argument("gradient opacity: point " + std::to_string(i) +
+                                  " needs a finite gradient >= 0 and an opacity factor in [0, 1]");
+    if (i > 0 && !(points[i][0] > points[i - 1][0]))
+      throw std::invalid_argument("gradient opacity: the gradients of the points must increase");
+  }
+}
+
+void check_clip_planes(const std::vector<std::array<double, 4>>& planes) {
+  if (planes.size() > static_cast<std::size_t>(kMaxClipPlanes))
+    throw std::invalid_argument("clip planes: at most " + std::to_string(kMaxClipPlanes) + ", not " +
+                                std::to_string(planes.size()));
+  for (const auto& plane : planes)
+    if (!all_finite(plane) || (plane[0] == 0 && plane[1] == 0 && plane[2] == 0))
+      throw std::invalid_argument("clip planes: each needs a finite non-zero normal and a finite distance");
+}
+
+void check_value_range(const std::optional<std::array<double, 2>>& range) {
+  if (range && (!all_finite(*range) || !((*range)[0] < (*range)[1])))
+    throw std::invalid_argument("value range: needs finite lo < hi");
+}
 
 double checked_step(const RenderOptions& options, const VolumeInfo& info) {
   if (!(options.step > 0) || !std::isfinite(options.step))
@@ -230,6 +322,9 @@ BrickRenderer::BrickRenderer(const Brick& brick, const VolumeInfo& info, const T
                              const RenderOptions& options) {
   const double start = seconds_now(), cpu_start = process_cpu_seconds();
   const double dt = checked_step(options, info);
+  check_gradient_opacity(options.gradient_opacity);
+  check_clip_planes(options.clip_planes);
+  check_value_range(options.value_range);
   const double min_spacing = std::min({info.spacing[0], info.spacing[1], info.spacing[2]});
   const double unit = tf.opacity_unit > 0 ? tf.opacity_unit : min_spacing;
   state_ = std::make_unique<State>(brick, info, tf, options, dt, unit);
@@ -289,14 +384,13 @@ void BrickRenderer::render_into(const Camera& camera, Image<RGBA32>& image, Rend
     view.volume_dims = s.info.dims;
     view.dt = s.dt;
     view.termination = s.options.termination;
+    view.gradient_opacity = s.gradient_opacity ? &*s.gradient_opacity : nullptr;
+    view.clip_count = s.kept.clip_count;
+    std::copy(&s.kept.clip[0][0], &s.kept.clip[0][0] + 4 * kMaxClipPlanes, &view.clip[0][0]);
     // Gradients of stored values, turned into gradients of values per world unit.
     const double slope = s.brick->voxels.scaling().slope;
     for (int a = 0; a < 3; ++a) view.inv_spacing[a] = static_cast<float>(slope / s.info.spacing[a]);
-    const double owned_lo[3] = {static_cast<double>(s.brick->owned.lo[0]), static_cast<double>(s.brick->owned.lo[1]),
-                                static_cast<double>(s.brick->owned.lo[2])};
-    const double owned_hi[3] = {static_cast<double>(s.brick->owned.hi[0]), static_cast<double>(s.brick->owned.hi[1]),
-                                static_cast<double>(s.brick->owned.hi[2])};
-    local.rect = projected_pixels(owned_lo, owned_hi, camera, view.frame);
+    local.rect = projected_pixels(s.kept.lo, s.kept.hi, camera, view.frame);
     const Rect rect = local.rect;
     const std::int64_t tiles_x = (rect.width() + kTile - 1) / kTile, tiles_y = (rect.height() + kTile - 1) / kTile;
     const std::int64_t tiles = rect.area() > 0 ? tiles_x * tiles_y : 0;
@@ -320,10 +414,7 @@ void BrickRenderer::render_into(const Camera& camera, Image<RGBA32>& image, Rend
       if (simd) {
         cast_tile_simd(view, s.shade, tile, image, counts);
       } else {
-        s.brick->voxels.visit([&](auto voxels) {
-          if (s.shade) cast_tile_scalar<true>(view, voxels.data(), tile, image, counts);
-          else cast_tile_scalar<false>(view, voxels.data(), tile, image, counts);
-        });
+        cast_tile_scalar_for(view, s.shade, tile, image, counts);
       }
     }
     static_cast<RayCounts&>(local) = counts;

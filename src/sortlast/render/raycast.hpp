@@ -19,10 +19,13 @@
 // so the image does not depend on the thread count.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <iterator>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "sortlast/image/image.hpp"
 #include "sortlast/partition/brick.hpp"
@@ -52,9 +55,24 @@ struct RenderOptions {
                                  // made once per brick (8 bytes a voxel, integer voxels only),
                                  // instead of computing gradients per sample; the same image
                                  // either way, only faster and bigger
+  // Gradient opacity: points (g, f), g strictly increasing and >= 0, f in [0, 1]. A sample's
+  // opacity per opacity_unit (the transfer function's) is multiplied by the piecewise-linear
+  // f(|gradient|), constant beyond the end points, before the step correction: the step's
+  // opacity is 1 - (1 - f a)^(step / unit). |gradient| is in the volume's value units (after a
+  // file's scaling) per world unit. Empty: off (f = 1), and no cost.
+  std::vector<std::array<double, 2>> gradient_opacity;
+  // Clip planes in voxel coordinates, (nx, ny, nz, d): only samples at positions v with
+  // n . v <= d on every plane are taken (at most kMaxClipPlanes; a box is six). The samples
+  // kept stay where they are; a brick wholly outside casts no ray.
+  std::vector<std::array<double, 4>> clip_planes;
+  // The [lo, hi] a "normalized" transfer function spans (lo < hi), instead of the volume's
+  // [min, max]; values beyond it take the end points' colour and opacity. No effect on a
+  // transfer function in value units.
+  std::optional<std::array<double, 2>> value_range;
 };
 
 inline constexpr int kMaxRenderThreads = 1024;
+inline constexpr int kMaxClipPlanes = 12;
 
 // What a brick's rays did, the one list of the ray counters: the casters add to one, the
 // threads' sets merge with +=, and kRayCounters names every field for whoever reports them.
@@ -115,7 +133,7 @@ struct RenderStats : RayCounts {
 // A brick made ready to render with one transfer function: its lookup tables and empty-space
 // blocks are built once and reused by every view (frames of an orbit). Holds a reference to the
 // brick, which must outlive it. Throws std::invalid_argument for a step, table size or thread
-// count out of range.
+// count out of range, or a gradient opacity, clip plane or value range that RenderOptions rules out.
 class BrickRenderer {
  public:
   BrickRenderer(const Brick& brick, const VolumeInfo& info, const TransferFunction& tf,
@@ -153,7 +171,7 @@ class BrickRenderer {
 
 // Renders `brick` of the volume described by `info` through `tf` as seen by `camera`, into an
 // image of camera.width x camera.height; pixels no sample of this brick reaches stay blank.
-// Throws std::invalid_argument for a step or table size that is not positive.
+// Throws std::invalid_argument for options that BrickRenderer rejects.
 Image<RGBA32> render_brick(const Brick& brick, const VolumeInfo& info, const TransferFunction& tf,
                            const Camera& camera, const RenderOptions& options = {},
                            RenderStats* stats = nullptr);

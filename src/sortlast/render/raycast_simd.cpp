@@ -23,6 +23,7 @@
 #define HWY_TARGET_INCLUDE "sortlast/render/raycast_simd.cpp"
 #include "hwy/foreach_target.h"  // IWYU pragma: keep
 #include "hwy/highway.h"
+#include "hwy/contrib/math/math-inl.h"
 
 static_assert(std::endian::native == std::endian::little, "the voxel pair gathers assume little-endian words");
 
@@ -377,13 +378,11 @@ HWY_INLINE void corner_gradients(const View& view, const BrickLanes& bl, const T
     for (int a = 0; a < 3; ++a) g[j][a] = hn::Load(df, lanes[j][a]);
 }
 
-// The shade step on a packet: the gradient trilinear in the corner gradients (world units),
-// the headlight `l` and the specular table, applied to the colours r, g, b of the lanes.
-HWY_INLINE void shade_lanes(const View& view, const Packet& p, const VF g[8][3], float units, const VF l[3], VF& r,
-                            VF& gr, VF& b) {
+// A packet's gradients in value units per world unit: trilinear in the corner gradients g
+// (in `units` of stored values per voxel: 1, or 1/2 for records).
+HWY_INLINE void gradient_lanes(const View& view, const Packet& p, const VF g[8][3], float units, VF gv[3]) {
   const DF df;
   const VF fx = p.f[0], fy = p.f[1], fz = p.f[2];
-  VF gv[3];
   for (int ch = 0; ch < 3; ++ch) {
     const VF g00 = hn::Add(g[0][ch], hn::Mul(fx, hn::Sub(g[1][ch], g[0][ch])));
     const VF g10 = hn::Add(g[2][ch], hn::Mul(fx, hn::Sub(g[3][ch], g[2][ch])));
@@ -394,8 +393,19 @@ HWY_INLINE void shade_lanes(const View& view, const Packet& p, const VF g[8][3],
     // numbers.
     gv[ch] = hn::Mul(hn::Add(h0, hn::Mul(fz, hn::Sub(h1, h0))), hn::Set(df, units * view.inv_spacing[ch]));
   }
+}
+
+// The squared length of the lanes' gradients gv.
+HWY_INLINE VF squared_length(const VF gv[3]) {
+  return hn::Add(hn::Add(hn::Mul(gv[0], gv[0]), hn::Mul(gv[1], gv[1])), hn::Mul(gv[2], gv[2]));
+}
+
+// The shade step on a packet: the gradients gv (world units), the headlight `l` and the
+// specular table, applied to the colours r, g, b of the lanes.
+HWY_INLINE void shade_lanes(const View& view, const VF gv[3], const VF l[3], VF& r, VF& gr, VF& b) {
+  const DF df;
   const Lighting& light = *view.light;
-  const VF len2 = hn::Add(hn::Add(hn::Mul(gv[0], gv[0]), hn::Mul(gv[1], gv[1])), hn::Mul(gv[2], gv[2]));
+  const VF len2 = squared_length(gv);
   const MF lit = hn::Gt(len2, hn::Set(df, 1e-12f));
   const VF dot = hn::Add(hn::Add(hn::Mul(gv[0], l[0]), hn::Mul(gv[1], l[1])), hn::Mul(gv[2], l[2]));
   // 1 / |gradient|: the approximate reciprocal square root and one Newton step (about 23 bits),
@@ -413,6 +423,18 @@ HWY_INLINE void shade_lanes(const View& view, const Packet& p, const VF g[8][3],
   r = hn::Min(one, hn::Add(hn::Mul(r, factor), spec));
   gr = hn::Min(one, hn::Add(hn::Mul(gr, factor), spec));
   b = hn::Min(one, hn::Add(hn::Mul(b, factor), spec));
+}
+
+// GradientOpacity::factor on the lanes' gradient magnitudes.
+HWY_INLINE VF gradient_factor_lanes(const GradientOpacity& go, VF magnitude) {
+  const DF df;
+  const VF m = hn::IfThenZeroElse(hn::IsNaN(magnitude), magnitude);
+  VF f = hn::Set(df, go.first);
+  for (const GradientOpacity::Ramp& r : go.ramps) {
+    const VF along = hn::Min(hn::Max(hn::Sub(m, hn::Set(df, r.start)), hn::Zero(df)), hn::Set(df, r.width));
+    f = hn::Add(f, hn::Mul(along, hn::Set(df, r.slope)));
+  }
+  return hn::Min(hn::Max(f, hn::Zero(df)), hn::Set(df, 1.0f));
 }
 
 // One byte of `bytes` per lane (bytes[i]), through 32-bit gathers of the word holding it;
@@ -507,19 +529,20 @@ struct TileLanes {
   const Table& table;
   BrickLanes bl;
   PacketBlocks blocks;
-  const std::uint64_t* records;  // the brick's VoxelRecords when shaded samples read them, else null
+  const std::uint64_t* records;  // the brick's VoxelRecords when samples read their gradients, else null
   VF iota, vmin, scale, last_entry;
   VF stored_from_owned[3];  // own_lo - origin: 0, or 1 where a ghost layer is stored below
   float t_stop;             // the transmittance at which a ray stops
   LaneScan scan;
 
-  HWY_INLINE TileLanes(const View& v, bool shade)
+  HWY_INLINE TileLanes(const View& v, bool gradients)
       : view(v),
         table(*v.table),
         bl(v),
         blocks(*v.blocks),
-        // Shaded integer bricks sample their VoxelRecords (voxels with gradients), when made.
-        records(shade && v.records && !v.records->empty() ? v.records->records.data() : nullptr),
+        // Integer bricks whose samples need gradients (shaded, or with gradient opacity) sample
+        // their VoxelRecords (voxels with gradients), when made.
+        records(gradients && v.records && !v.records->empty() ? v.records->records.data() : nullptr),
         t_stop(1.0f - v.termination) {
     const DF df;
     iota = hn::Iota(df, 0.0f);
@@ -635,10 +658,12 @@ HWY_INLINE bool skip_blocks(const TileLanes& tl, const RayLanes& rl, const VF ow
   return true;
 }
 
-// A packet's transfer lookup: each lane's entry (Table::index) and its opacity and colour.
+// A packet's transfer lookup: each lane's entry (Table::index) and its opacity and colour;
+// with gradient opacity, log(1 - f a) of each lane's scaled opacity per unit.
 struct Lookup {
   VI entry;
   VF alpha, r, g, b;
+  VF log_transmit;
 };
 
 // The transfer lookup's first part: the entries of the trilinear values and their opacities
@@ -685,24 +710,37 @@ HWY_INLINE MF visible_lanes(const TileLanes& tl, const Packet& p, const Lookup& 
   return visible;
 }
 
-// The shade step on a packet's colours: the gradients from the voxel records or from the
-// voxels (for the lanes of `visible` at the brick's faces), then shade_lanes.
+// The gradients of a packet (world units): from the voxel records, or from the voxels (the
+// one-sided rule for the lanes of `visible` at the brick's faces).
 template <StoredVoxel T>
-HWY_INLINE void shade_packet(const TileLanes& tl, const T* vox, const RayLanes& rl, const Packet& p, MF visible,
-                             Lookup& s) {
+HWY_INLINE void packet_gradients(const TileLanes& tl, const T* vox, const Packet& p, MF visible, VF gv[3]) {
   VF grad[8][3];
   if (tl.records) {
     record_gradients(p, grad);
-    shade_lanes(tl.view, p, grad, 0.5f, rl.light, s.r, s.g, s.b);
+    gradient_lanes(tl.view, p, grad, 0.5f, gv);
   } else {
     corner_gradients(tl.view, tl.bl, vox, p, visible, grad);
-    shade_lanes(tl.view, p, grad, 1.0f, rl.light, s.r, s.g, s.b);
+    gradient_lanes(tl.view, p, grad, 1.0f, gv);
   }
+}
+
+// The gradient opacity step: each lane's full-step opacity becomes 1 - (1 - f a)^(dt / unit),
+// with f the gradient factor of |gv| and a the lane's opacity per unit; s.log_transmit gets
+// log(1 - f a) (for a shorter final step). The logarithm's argument is kept above 0.
+HWY_INLINE void scale_by_gradient(const TileLanes& tl, const VF gv[3], Lookup& s) {
+  const DF df;
+  const GradientOpacity& go = *tl.view.gradient_opacity;
+  const VF f = gradient_factor_lanes(go, hn::Sqrt(squared_length(gv)));
+  const VF unit_alpha = hn::GatherIndex(df, tl.table.unit_alpha.data(), s.entry);
+  const VF transmit = hn::Max(hn::NegMulAdd(f, unit_alpha, hn::Set(df, 1.0f)), hn::Set(df, 1e-30f));
+  s.log_transmit = hn::Log(df, transmit);
+  s.alpha = hn::Neg(hn::Expm1(df, hn::Mul(s.log_transmit, hn::Set(df, go.exponent))));
 }
 
 // The opacities the packet first..after - 1 adds: zero where a lane is not visible (its colours
 // are zeroed too: a NaN voxel's gradient would make them NaN), and for the ray's last sample in
 // the domain only the part of its step inside it (last_step_alpha).
+template <bool ByGradient>
 HWY_INLINE VF packet_opacities(const TileLanes& tl, const Ray& ray, std::int64_t first, std::int64_t after,
                                MF visible, Lookup& s) {
   const DF df;
@@ -719,7 +757,13 @@ HWY_INLINE VF packet_opacities(const TileLanes& tl, const Ray& ray, std::int64_t
     hn::Store(av, df, a_lane);
     hn::Store(s.entry, di, entry_lane);
     if (a_lane[j] > 0.0f) {
-      a_lane[j] = last_step_alpha(tl.view, ray, tl.table.kappa[static_cast<std::size_t>(entry_lane[j])]);
+      float kappa = tl.table.kappa[static_cast<std::size_t>(entry_lane[j])];
+      if constexpr (ByGradient) {
+        HWY_ALIGN float log_lane[kMax];
+        hn::Store(s.log_transmit, df, log_lane);
+        kappa = static_cast<float>(std::min(-static_cast<double>(log_lane[j]) / tl.view.gradient_opacity->unit, 1e30));
+      }
+      a_lane[j] = last_step_alpha(tl.view, ray, kappa);
       av = hn::Load(df, a_lane);
     }
   }
@@ -768,9 +812,10 @@ HWY_INLINE void count_lanes(MF taken_end, std::size_t end, RayCounts& n) {
 }
 
 // One packet of the ray, from sample `first` on: block test and jump, sample, transfer lookup,
-// shade where a lane is visible, accumulate. Moves `first` past what it took or skipped; true
-// when the ray stopped (its samples after the termination counted).
-template <bool Shade, StoredVoxel T>
+// where a lane is visible the gradient (when shaded or with gradient opacity), shade and
+// gradient opacity, accumulate. Moves `first` past what it took or skipped; true when the ray
+// stopped (its samples after the termination counted).
+template <bool Shade, bool ByGradient, StoredVoxel T>
 HWY_INLINE bool cast_packet(const TileLanes& tl, const T* vox, const RayLanes& rl, std::int64_t& first,
                             Accumulator& acc, RayCounts& n) {
   const DF df;
@@ -783,7 +828,7 @@ HWY_INLINE bool cast_packet(const TileLanes& tl, const T* vox, const RayLanes& r
   if (skip_blocks(tl, rl, own, first, after, taken, n)) return false;
   n.lanes += static_cast<std::int64_t>(lanes);
   Packet p;
-  if (Shade && tl.records) sample_records<T>(tl.bl, tl.records, q, p);
+  if ((Shade || ByGradient) && tl.records) sample_records<T>(tl.bl, tl.records, q, p);
   else sample_lanes(tl.bl, vox, q, p);
   Lookup s;
   lookup_opacities(tl, p.value, s);
@@ -794,8 +839,13 @@ HWY_INLINE bool cast_packet(const TileLanes& tl, const T* vox, const RayLanes& r
     return false;
   }
   lookup_colours(tl, s);
-  if constexpr (Shade) shade_packet(tl, vox, rl, p, visible, s);
-  const VF av = packet_opacities(tl, rl.ray, first, after, visible, s);
+  if constexpr (Shade || ByGradient) {
+    VF gv[3];
+    packet_gradients(tl, vox, p, visible, gv);
+    if constexpr (Shade) shade_lanes(tl.view, gv, rl.light, s.r, s.g, s.b);
+    if constexpr (ByGradient) scale_by_gradient(tl, gv, s);
+  }
+  const VF av = packet_opacities<ByGradient>(tl, rl.ray, first, after, visible, s);
   bool terminated = false;
   const std::size_t end = accumulate(tl, av, s, live, acc, terminated);
   const MF done = hn::FirstN(df, end);
@@ -811,7 +861,7 @@ HWY_INLINE bool cast_packet(const TileLanes& tl, const T* vox, const RayLanes& r
 
 // One ray's samples `run` (what the hull leaves of its interval) in packets of Lanes(DF)
 // consecutive lattice samples; writes its pixel when it gathered any opacity.
-template <bool Shade, StoredVoxel T>
+template <bool Shade, bool ByGradient, StoredVoxel T>
 HWY_INLINE void cast_ray_lanes(const TileLanes& tl, const T* vox, const Ray& ray, Run run, RGBA32& pixel,
                                RayCounts& n) {
   const DF df;
@@ -819,7 +869,7 @@ HWY_INLINE void cast_ray_lanes(const TileLanes& tl, const T* vox, const Ray& ray
   Accumulator acc{hn::Zero(df), hn::Zero(df), hn::Zero(df)};
   bool stopped = false;  // by the termination
   for (std::int64_t first = run.first; first <= run.last;)
-    if (cast_packet<Shade>(tl, vox, rl, first, acc, n)) {
+    if (cast_packet<Shade, ByGradient>(tl, vox, rl, first, acc, n)) {
       stopped = true;
       break;
     }
@@ -831,9 +881,9 @@ HWY_INLINE void cast_ray_lanes(const TileLanes& tl, const T* vox, const Ray& ray
 
 // The SIMD renderer's tile loop on voxels of type T. Per ray: the scalar renderer's interval,
 // the hull clip, then the ray's packets (cast_ray_lanes).
-template <bool Shade, StoredVoxel T>
+template <bool Shade, bool ByGradient, StoredVoxel T>
 void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGBA32>& image, RayCounts& counts) {
-  const TileLanes tl(view, Shade);
+  const TileLanes tl(view, Shade || ByGradient);
   // The occupied hull's bounds for each ray of the tile (raycast_steps.hpp).
   double hull_near[kTile * kTile], hull_far[kTile * kTile];
   if (view.hull) tile_hull(*view.hull, tile, hull_near, hull_far);
@@ -850,17 +900,22 @@ void cast_tile_lanes(const View& view, const T* vox, const Rect& tile, Image<RGB
         run = hull_run(view, ray, hull_near[i], hull_far[i], n);
         if (run.first > run.last) continue;
       }
-      cast_ray_lanes<Shade>(tl, vox, ray, run, row[px], n);
+      cast_ray_lanes<Shade, ByGradient>(tl, vox, ray, run, row[px], n);
     }
   }
   counts += n;
 }
 
-// cast_tile_simd for this target.
+// cast_tile_simd for this target: one instantiation for each of shaded or not, with gradient
+// opacity (view.gradient_opacity) or not, so that neither costs a test per packet.
 void CastTile(const View& view, bool shade, const Rect& tile, Image<RGBA32>& image, RayCounts& counts) {
+  const bool by_gradient = view.gradient_opacity != nullptr;
   view.brick->voxels.visit([&](auto voxels) {
-    if (shade) cast_tile_lanes<true>(view, voxels.data(), tile, image, counts);
-    else cast_tile_lanes<false>(view, voxels.data(), tile, image, counts);
+    const auto* vox = voxels.data();
+    if (shade && by_gradient) cast_tile_lanes<true, true>(view, vox, tile, image, counts);
+    else if (shade) cast_tile_lanes<true, false>(view, vox, tile, image, counts);
+    else if (by_gradient) cast_tile_lanes<false, true>(view, vox, tile, image, counts);
+    else cast_tile_lanes<false, false>(view, vox, tile, image, counts);
   });
 }
 

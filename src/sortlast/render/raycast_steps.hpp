@@ -5,9 +5,11 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <type_traits>
 #include <vector>
 
@@ -23,17 +25,20 @@ struct TableEntry {
 
 // The transfer function sampled over the volume's value range [lo, hi], opacities corrected for
 // the step `dt`, and looked up by stored voxel values: index() maps a stored value v to the entry
-// of the value v * slope + intercept.
+// of the value v * slope + intercept. A normalized transfer function spans `range` when given,
+// else [lo, hi].
 struct Table {
   float vmin = 0, scale = 0;
   int last = 0;
   std::vector<float> alpha;     // opacity of one full step
   std::vector<float> kappa;     // extinction per world unit (for a shorter final step)
   std::vector<float> rgb;       // unpremultiplied colour, 3 per entry
+  std::vector<float> unit_alpha;  // the transfer function's opacity (per opacity unit)
 
   Table(const TransferFunction& tf, const VolumeInfo& info, double dt, double unit, int entries,
-        const VoxelScaling& scaling) {
+        const VoxelScaling& scaling, const std::optional<std::array<double, 2>>& range = std::nullopt) {
     const double lo = info.min_value, hi = info.max_value;
+    const double span_lo = range ? (*range)[0] : lo, span_hi = range ? (*range)[1] : hi;
     const int n = hi > lo ? entries : 1;
     last = n - 1;
     // In stored units: (v - vmin) * scale is (v * slope + intercept - lo) * (n - 1) / (hi - lo).
@@ -42,12 +47,14 @@ struct Table {
     alpha.resize(static_cast<std::size_t>(n));
     kappa.resize(static_cast<std::size_t>(n));
     rgb.resize(3 * static_cast<std::size_t>(n));
+    unit_alpha.resize(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) {
       const double v = n > 1 ? lo + (hi - lo) * i / (n - 1) : lo;
-      const auto c = tf.evaluate(v, lo, hi);
+      const auto c = tf.evaluate(v, span_lo, span_hi);
       const double a = std::clamp(c[3], 0.0, 1.0);
       const double k = a >= 1.0 ? 1e30 : -std::log1p(-a) / unit;
       const auto s = static_cast<std::size_t>(i);
+      unit_alpha[s] = static_cast<float>(a);
       kappa[s] = static_cast<float>(std::min(k, 1e30));
       alpha[s] = static_cast<float>(-std::expm1(-k * dt));
       for (int ch = 0; ch < 3; ++ch) rgb[3 * s + static_cast<std::size_t>(ch)] = static_cast<float>(c[static_cast<std::size_t>(ch)]);
@@ -244,6 +251,34 @@ struct BlockGrid {
   }
 };
 
+// True when the whole box [lo, hi] lies outside (n . v > d) one of the planes `clip` (count of
+// them): nothing in it is kept.
+inline bool box_clipped_away(const double lo[3], const double hi[3], const double (*clip)[4], int count) {
+  for (int p = 0; p < count; ++p) {
+    double nearest = 0;  // the smallest n . v over the box's corners
+    for (int a = 0; a < 3; ++a) nearest += clip[p][a] * (clip[p][a] > 0 ? lo[a] : hi[a]);
+    if (nearest > clip[p][3]) return true;
+  }
+  return false;
+}
+
+// The box [lo, hi] cut down by the clip planes normal to an axis (the faces of a clip box);
+// empty (lo > hi on some axis) when nothing is left. The other planes leave it as it is.
+inline void clip_box_by_axis_planes(double lo[3], double hi[3], const double (*clip)[4], int count) {
+  for (int p = 0; p < count; ++p) {
+    int axis = -1, nonzero = 0;
+    for (int a = 0; a < 3; ++a)
+      if (clip[p][a] != 0) {
+        axis = a;
+        ++nonzero;
+      }
+    if (nonzero != 1) continue;
+    const double bound = clip[p][3] / clip[p][axis];
+    if (clip[p][axis] > 0) hi[axis] = std::min(hi[axis], bound);
+    else lo[axis] = std::max(lo[axis], bound);
+  }
+}
+
 // The occupied hull (the SIMD renderer's first skipping step): the blocks that are not
 // transparent, as boxes in voxel coordinates (a run of them along x is one box). A sample
 // outside every box lies in a transparent block, so it adds nothing. Per view, each box's
@@ -314,6 +349,28 @@ inline Rect projected_pixels(const double lo[3], const double hi[3], const Camer
                              clampi(std::ceil(x1) + 2, camera.width), clampi(std::ceil(y1) + 2, camera.height)});
 }
 
+// The voxel coordinates [lo, hi] of a hull box of the brick owning `owned`: its blocks' cells,
+// from lo + first B to lo + end B (or the owned box's end), which hold every sample position the
+// block lookup puts in them, widened by the margin.
+inline void hull_box_bounds(const HullBox& hull, const Box3& owned, double lo[3], double hi[3]) {
+  const std::int64_t first[3] = {hull.x0, hull.y, hull.z}, end[3] = {hull.x1, hull.y + 1, hull.z + 1};
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = static_cast<double>(owned.lo[a] + first[a] * kBlock) - kHullMargin;
+    hi[a] = static_cast<double>(std::min(owned.lo[a] + end[a] * kBlock, owned.hi[a])) + kHullMargin;
+  }
+}
+
+// Removes from the hull `boxes` of the brick owning `owned` those that one of the clip planes
+// `clip` (count of them) cuts away whole: no ray takes a sample in them.
+inline void drop_clipped_boxes(std::vector<HullBox>& boxes, const Box3& owned, const double (*clip)[4], int count) {
+  if (count == 0) return;
+  std::erase_if(boxes, [&](const HullBox& hull) {
+    double lo[3], hi[3];
+    hull_box_bounds(hull, owned, lo, hi);
+    return box_clipped_away(lo, hi, clip, count);
+  });
+}
+
 // The boxes as `camera` sees them, those that cover a pixel of its image, into `out`.
 // Orthographic rays start on the image plane, so a point's ray parameter is its depth along
 // the view; perspective rays start at the eye, so it is the point's distance from the eye.
@@ -321,14 +378,8 @@ inline void project_hull(const std::vector<HullBox>& boxes, const Box3& owned, c
                          const VolumeFrame& frame, std::vector<ProjectedBox>& out) {
   out.clear();
   for (const HullBox& hull : boxes) {
-    // The blocks' cells, from lo + first B to lo + end B (or the owned box's end), which hold
-    // every sample position the block lookup puts in them, widened by the margin.
-    const std::int64_t first[3] = {hull.x0, hull.y, hull.z}, end[3] = {hull.x1, hull.y + 1, hull.z + 1};
     double lo[3], hi[3];
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = static_cast<double>(owned.lo[a] + first[a] * kBlock) - kHullMargin;
-      hi[a] = static_cast<double>(std::min(owned.lo[a] + end[a] * kBlock, owned.hi[a])) + kHullMargin;
-    }
+    hull_box_bounds(hull, owned, lo, hi);
     const Rect pixels = projected_pixels(lo, hi, camera, frame);
     if (pixels.empty()) continue;
     double t_near = std::numeric_limits<double>::infinity(), t_far = -t_near;
@@ -426,6 +477,48 @@ struct Lighting {
   }
 };
 
+// Gradient opacity (RenderOptions::gradient_opacity): the factor f(m) of a gradient magnitude
+// m, piecewise linear as a sum of clamped ramps, first + sum_i min(max(m - start_i, 0), width_i)
+// * slope_i (the same float arithmetic in both renderers, 0 for a magnitude that is not a
+// number), and the step correction: a step of length s through a sample of opacity a per unit
+// has opacity 1 - (1 - f a)^(s / unit).
+struct GradientOpacity {
+  struct Ramp {
+    float start, width, slope;
+  };
+  std::vector<Ramp> ramps;
+  float first = 1;     // f below the first point
+  float exponent = 1;  // dt / unit: a full step's exponent
+  double unit = 1;     // the opacity unit, world length
+
+  // From the points (g, f) (checked by the caller: g increasing, f in [0, 1]), the step `dt`
+  // and the opacity unit.
+  GradientOpacity(const std::vector<std::array<double, 2>>& points, double dt, double opacity_unit)
+      : first(static_cast<float>(points.at(0)[1])),
+        exponent(static_cast<float>(dt / opacity_unit)),
+        unit(opacity_unit) {
+    for (std::size_t i = 1; i < points.size(); ++i) {
+      const double width = points[i][0] - points[i - 1][0];
+      ramps.push_back({static_cast<float>(points[i - 1][0]), static_cast<float>(width),
+                       static_cast<float>((points[i][1] - points[i - 1][1]) / width)});
+    }
+  }
+
+  float factor(float magnitude) const {
+    const float m = magnitude == magnitude ? magnitude : 0.0f;
+    float f = first;
+    for (const Ramp& r : ramps) f = f + std::min(std::max(m - r.start, 0.0f), r.width) * r.slope;
+    return std::clamp(f, 0.0f, 1.0f);
+  }
+
+  // The extinction per world unit of a sample of opacity `unit_alpha` per unit, scaled by
+  // `factor`.
+  double kappa(float unit_alpha, float factor) const {
+    const double fa = static_cast<double>(factor) * static_cast<double>(unit_alpha);
+    return fa >= 1.0 ? 1e30 : std::min(-std::log1p(-fa) / unit, 1e30);
+  }
+};
+
 // What every ray of one view of one brick shares.
 struct View {
   const Brick* brick = nullptr;
@@ -444,6 +537,9 @@ struct View {
   // In voxel coordinates: the whole domain, the owned box and the stored voxel (0, 0, 0).
   double dom_lo[3] = {0, 0, 0}, dom_hi[3] = {0, 0, 0}, own_lo[3] = {0, 0, 0}, own_hi[3] = {0, 0, 0};
   double org[3] = {0, 0, 0};
+  const GradientOpacity* gradient_opacity = nullptr;  // null: off
+  int clip_count = 0;                  // clip planes (n, d) in voxel coordinates: keep n . v <= d
+  double clip[kMaxClipPlanes][4] = {};
   bool simd_fault = false;  // test hook: the SIMD renderer drops the last lane of every packet
 
   // Fills the boxes, the origin and inv_dt from `brick`, `volume_dims` and `dt`.
@@ -469,9 +565,46 @@ struct Ray {
   float light[3] = {0, 0, 0};
 };
 
+// The clip step of the ray interval: of the lattice samples k_begin..k_end of the ray o + t d
+// from t0, the run whose positions keep n . v <= d on every clip plane (the region is convex,
+// so they are one run: found from each plane's crossing, a sample wider each way, then
+// shrunk by testing its two ends). The samples keep their lattice positions.
+inline void clip_samples(const View& view, const double o[3], const double d[3], double t0, std::int64_t& k_begin,
+                         std::int64_t& k_end) {
+  double t_lo = -std::numeric_limits<double>::infinity(), t_hi = std::numeric_limits<double>::infinity();
+  bool outside = false;  // parallel to a plane, on its far side
+  for (int p = 0; p < view.clip_count; ++p) {
+    const double* plane = view.clip[p];
+    const double along = plane[0] * d[0] + plane[1] * d[1] + plane[2] * d[2];
+    const double room = plane[3] - (plane[0] * o[0] + plane[1] * o[1] + plane[2] * o[2]);
+    if (along > 0) t_hi = std::min(t_hi, room / along);
+    else if (along < 0) t_lo = std::max(t_lo, room / along);
+    else outside = outside || room < 0;
+  }
+  const double first = static_cast<double>(k_begin), last = static_cast<double>(k_end);
+  if (outside || !(t_lo <= t_hi)) {
+    k_begin = k_end + 1;
+    return;
+  }
+  k_begin = static_cast<std::int64_t>(std::clamp(std::floor((t_lo - t0) * view.inv_dt) - 1.0, first, last + 1.0));
+  k_end = static_cast<std::int64_t>(std::clamp(std::ceil((t_hi - t0) * view.inv_dt) + 1.0, first - 1.0, last));
+  const auto kept = [&](std::int64_t k) {
+    const double t = t0 + static_cast<double>(k) * view.dt;
+    const double v[3] = {o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]};
+    for (int p = 0; p < view.clip_count; ++p) {
+      const double* plane = view.clip[p];
+      if (plane[0] * v[0] + plane[1] * v[1] + plane[2] * v[2] > plane[3]) return false;
+    }
+    return true;
+  };
+  while (k_begin <= k_end && !kept(k_begin)) ++k_begin;
+  while (k_end >= k_begin && !kept(k_end)) --k_end;
+}
+
 // The ray interval step: the ray through pixel (px, py), clipped once to the run of lattice
-// samples whose positions lie in the brick's half-open owned box. False when the brick owns
-// none of them. Every brick finds the same lattice, which is what makes P = 1 equal P = N.
+// samples whose positions lie in the brick's half-open owned box and inside the clip planes.
+// False when the brick owns none of them. Every brick finds the same lattice, which is what
+// makes P = 1 equal P = N.
 inline bool ray_interval(const View& view, std::int64_t px, std::int64_t py, Ray& ray) {
   Vec3d wo, wd;
   view.camera->ray(px, py, wo, wd);
@@ -513,6 +646,7 @@ inline bool ray_interval(const View& view, std::int64_t px, std::int64_t py, Ray
   };
   while (k_begin <= k_end && !owns(k_begin)) ++k_begin;
   while (k_end >= k_begin && !owns(k_end)) --k_end;
+  if (view.clip_count > 0) clip_samples(view, o, d, t0, k_begin, k_end);
   ray.t0 = t0;
   ray.t_exit = t_exit;
   ray.k_begin = k_begin;
