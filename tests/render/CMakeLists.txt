@@ -31,3 +31,6 @@ target_link_libraries(compact_voxels_test PRIVATE sortlast_render)
 
 sortlast_add_unit_test(render_simd_test render_simd_test.cpp)
 target_link_libraries(render_simd_test PRIVATE sortlast_render)
+
+sortlast_add_unit_test(render_controls_test render_controls_test.cpp)
+target_link_libraries(render_controls_test PRIVATE sortlast_render)
