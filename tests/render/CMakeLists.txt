@@ -53,3 +53,5 @@ sortlast_add_mpi_test(hdf5_read_mpi_test RANKS 1 2 3 SOURCES hdf5_read_mpi_test.
 target_link_libraries(hdf5_read_mpi_test PRIVATE sortlast_partition HDF5::HDF5)
 target_compile_definitions(hdf5_reader_test PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
 target_compile_definitions(hdf5_read_mpi_test PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+sortlast_add_unit_test(render_controls_test render_controls_test.cpp)
+target_link_libraries(render_controls_test PRIVATE sortlast_render)
