@@ -57,7 +57,7 @@ struct VolumeSource {
   // {1, 1, 0.5}). The k-d bricks are cut on the planes the rays cross least, so that each ray
   // stays in fewer bricks. All zero (unknown): the longest axis, as sortlast render's one view.
   std::array<double, 3> rays_along = {0, 0, 0};
-  std::string array;  // a .vti file's point data array (empty: its active scalars, else its first)
+  std::string array = {};  // a .vti file's point data array (empty: its active scalars, else its first)
 };
 
 // One control point of a transfer function: at `value` (in the volume's units) the colour r, g,

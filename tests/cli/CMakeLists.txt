@@ -51,3 +51,9 @@ add_test(NAME cli.hdf5
          COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_hdf5_cli.py
                  --sortlast $<TARGET_FILE:sortlast> --mpirun "${_mpirun}")
 set_tests_properties(cli.hdf5 PROPERTIES TIMEOUT 300 LABELS mpi)
+# What is shown and how it is coloured (clip box and planes, gradient opacity, range, legend) and
+# time series (--steps), each against a render without it or of one step alone.
+add_test(NAME cli.data_controls
+         COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_data_controls_cli.py
+                 --sortlast $<TARGET_FILE:sortlast> --mpirun "${_mpirun}")
+set_tests_properties(cli.data_controls PROPERTIES TIMEOUT 600 LABELS mpi COST 60)

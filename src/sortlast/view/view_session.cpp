@@ -143,7 +143,7 @@ class Session {
       // of elevation: with split "views" the bricks are cut for that.
       const std::array<double, 3> along = settings.split == "views" ? std::array<double, 3>{1, 1, 0.5}
                                                                     : std::array<double, 3>{0, 0, 0};
-      renderer_.emplace(base_, api::VolumeSource{options_.volume, options_.data_dir, along, {}}, settings);
+      renderer_.emplace(base_, api::VolumeSource{options_.volume, options_.data_dir, along}, settings);
       histogram_ = renderer_->histogram(options_.histogram_bins);
     });
     if (any_rank_failed(*comm_, error)) return false;
