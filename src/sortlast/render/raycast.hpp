@@ -12,7 +12,10 @@
 // skipping. The samples interpolate the stored values and look the transfer function up through
 // the file's scaling, so a scaled file needs no float copy. The gradient is central differences,
 // one-sided at the volume's faces, of the voxels and the ghost layers: computed on the fly, or
-// (the SIMD renderer, shaded, integer voxels) once per brick into 8 bytes a voxel.
+// (the SIMD renderer, shaded or with gradient opacity, integer voxels) once per brick into 8
+// bytes a voxel. Clip planes cut each ray's run of owned samples once, like the brick's box:
+// the samples kept stay on the lattice, so a clipped image is the unclipped one with samples
+// left out.
 //
 // Threads: the rays of the brick's projected rectangle are cast in 32x32 tiles handed out
 // dynamically to OpenMP threads; every pixel is computed by one thread with the same arithmetic,
@@ -51,7 +54,7 @@ struct RenderOptions {
                                  // scalar, within float rounding for simd)
   int threads = 1;               // OpenMP threads casting rays (1..kMaxRenderThreads)
   Renderer renderer = Renderer::simd;
-  bool voxel_records = true;     // SIMD, shaded: sample records of each voxel with its gradient,
+  bool voxel_records = true;     // SIMD, shaded or gradient opacity: sample records of each voxel with its gradient,
                                  // made once per brick (8 bytes a voxel, integer voxels only),
                                  // instead of computing gradients per sample; the same image
                                  // either way, only faster and bigger
@@ -79,7 +82,8 @@ inline constexpr int kMaxClipPlanes = 12;
 struct RayCounts {
   std::int64_t rays = 0;      // rays cast (pixels inside the brick's projected rectangle)
   std::int64_t samples = 0;   // samples interpolated inside the brick
-  std::int64_t shaded = 0;    // of those, samples with non-zero opacity (coloured and shaded)
+  std::int64_t shaded = 0;    // of those, samples with non-zero opacity in the transfer table
+                              // (coloured and shaded; before any gradient opacity factor)
   std::int64_t skipped_empty = 0;       // owned lattice samples jumped over in transparent blocks
   std::int64_t skipped_hull = 0;        // of those, the samples the SIMD renderer left out before
                                         // and after the occupied hull, and of rays it missed (0 for scalar)

@@ -479,8 +479,8 @@ struct Lighting {
 
 // Gradient opacity (RenderOptions::gradient_opacity): the factor f(m) of a gradient magnitude
 // m, piecewise linear as a sum of clamped ramps, first + sum_i min(max(m - start_i, 0), width_i)
-// * slope_i (the same float arithmetic in both renderers, 0 for a magnitude that is not a
-// number), and the step correction: a step of length s through a sample of opacity a per unit
+// * slope_i (the same float arithmetic in both renderers; a magnitude that is not a number, from
+// a NaN voxel nearby, counts as 0), and the step correction: a step of length s through a sample of opacity a per unit
 // has opacity 1 - (1 - f a)^(s / unit).
 struct GradientOpacity {
   struct Ramp {
