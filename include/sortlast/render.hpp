@@ -96,7 +96,8 @@ struct RenderSettings {
                                              // transfer function or a ParaView preset spans
   std::vector<double> gradient_opacity = {}; // empty (off), or g0, a0, g1, a1, ...: opacity times a
                                              // piecewise-linear function of the gradient magnitude
-  std::vector<double> clip_box = {};         // empty, or x0, x1, y0, y1, z0, z1 in world units: keep inside
+  std::vector<double> clip_box = {};         // empty, or x0, x1, y0, y1, z0, z1: keep inside; in the data's
+                                             // coordinates (origin + voxel * spacing, the bounds --stats reports)
   std::vector<double> clip_planes = {};      // nx, ny, nz, d per plane (keep where n.p <= d), up to six
   bool legend = false;                       // a colour bar with the range's values on the final image
 };

@@ -282,3 +282,57 @@ def raised(call):
     except ValueError as e:
         return str(e)
     return None
+
+
+def test_clip_gradient_range_and_legend_by_keyword(nrrd_path):
+    """The settings that choose what is shown and how it is coloured, as keyword arguments: a clip
+    box equals the same half-spaces as planes (a list of 4-tuples), and each does what it says."""
+    common = dict(size=SIZE, transfer=TRANSFER, threads=1, azimuth=35, elevation=20)
+    plain = sortlast.render(nrrd_path, **common)
+    x_mid = (SHAPE[0] - 1) * SPACING[0] / 2
+    y_top = (SHAPE[1] - 1) * SPACING[1]
+    z_top = (SHAPE[2] - 1) * SPACING[2]
+    boxed = sortlast.render(nrrd_path, clip_box=(0, x_mid, 0, y_top, 0, z_top), **common)
+    planed = sortlast.render(nrrd_path, clip_planes=[(1, 0, 0, x_mid)], **common)
+    flat = sortlast.render(nrrd_path, gradient_opacity=(0, 0, 1e9, 0), **common)
+    legend = sortlast.render(nrrd_path, legend=True, **common)
+    r = sortlast.Renderer(nrrd_path, size=SIZE, transfer=TRANSFER, threads=1, range=(-1, 2))
+    assert r.settings["range"] == (-1.0, 2.0)
+    message = message_of(lambda: r.set(clip_planes=[(0, 0, 0, 1)]))
+    assert message is not None and "non-zero normal" in message
+    if WORLD.Get_rank() == 0:
+        assert np.abs(boxed - planed).max() <= 1 / 255
+        assert 0 < boxed[..., 3].sum() < plain[..., 3].sum()
+        assert flat[..., 3].max() == 0
+        assert np.abs(legend - plain).max() > 0.1
+
+
+def test_set_volume_renders_the_next_step(nrrd_path):
+    """A time series through the library: set_volume() reads the next file (prefetched), and its
+    frame is that file's frame with the first step's range; other dimensions are refused alike."""
+    folder = os.path.dirname(nrrd_path)
+    second = os.path.join(folder, "field2.nrrd")
+    other = os.path.join(folder, "other.nrrd")
+    if WORLD.Get_rank() == 0:
+        with open(nrrd_path, "rb") as f:
+            data = f.read()
+        header, _, _ = data.partition(b"\n\n")
+        with open(second, "wb") as f:
+            f.write(header + b"\n\n" + (field() * 0.5).astype("<f4").tobytes())
+        with open(other, "wb") as f:
+            f.write(header.replace(f"sizes: {SHAPE[0]} ".encode(), f"sizes: {SHAPE[0] - 1} ".encode()) + b"\n\n" +
+                    field()[:, :, 1:].astype("<f4").tobytes())
+    WORLD.Barrier()
+    normalized = "ct-bone"  # a normalized transfer function: it spans the first step's range
+    r = sortlast.Renderer(nrrd_path, size=SIZE, transfer=normalized, threads=1)
+    first = r.render()
+    r.prefetch_volume(second)
+    r.set_volume(second)
+    following = r.render()
+    lo, hi = float(field().min()), float(field().max())
+    alone = sortlast.render(second, size=SIZE, transfer=normalized, threads=1, range=(lo, hi))
+    message = message_of(lambda: r.set_volume(other))
+    assert message is not None and "other.nrrd" in message and "differ" in message
+    if WORLD.Get_rank() == 0:
+        assert np.abs(following - alone).max() <= 1 / 255
+        assert np.abs(following - first).max() > 0.01

@@ -195,6 +195,20 @@ int main(int argc, char** argv) {
   check(sl_renderer_get(r, "step", text, 2) == -1, "too little room is refused", rank);
   check(sl_renderer_set(r, "format", "rgba32") == 0 && sl_renderer_set(r, "step", "0.5") == 0, sl_renderer_error(r),
         rank);
+  /* What is shown: gradient opacity 0 everywhere leaves nothing; a clip box and a bad clip plane. */
+  check(sl_renderer_set(r, "gradient_opacity", "0,0,1e9,0") == 0, sl_renderer_error(r), rank);
+  check(sl_render(r, 35, 20, 1, 0, 0, again) == 0, sl_renderer_error(r), rank);
+  if (rank == 0) {
+    double most = 0;
+    for (int i = 0; i < W * H; ++i) most = fmax(most, again[4 * i + 3]);
+    check(most == 0, "gradient opacity 0 everywhere leaves a blank frame", rank);
+  }
+  check(sl_renderer_set(r, "gradient_opacity", "") == 0 && sl_renderer_set(r, "clip_box", "0,1,0,1,0,1") == 0 &&
+            sl_renderer_get(r, "clip_box", text, sizeof text) > 0 && strcmp(text, "0,1,0,1,0,1") == 0,
+        "a clip box reads back as set", rank);
+  check(sl_renderer_set(r, "clip_planes", "0,0,0,1") != 0 && strstr(sl_renderer_error(r), "non-zero normal") != NULL,
+        "a clip plane without a normal is refused on every rank", rank);
+  check(sl_renderer_set(r, "clip_box", "") == 0, sl_renderer_error(r), rank);
   /* Every option through sl_options: an opaque black background. */
   sl_options* o = sl_options_create();
   const double black[4] = {0, 0, 0, 1};

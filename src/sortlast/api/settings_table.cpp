@@ -87,11 +87,13 @@ const std::vector<Row<S>>& rendering_table() {
         false, true},
        &S::gradient_opacity, nullptr, nullptr, nullptr, gradient_opacity_check},
       {{"clip_box", T::numbers,
-        "x0,x1,y0,y1,z0,z1: render only what lies inside, in world units (the bounds --stats reports; empty: none)",
+        "x0,x1,y0,y1,z0,z1: render only what lies inside, in the data's coordinates (origin + voxel * spacing, as "
+        "--stats reports the bounds; empty: none)",
         false, true},
        &S::clip_box, nullptr, nullptr, nullptr, clip_box_check},
       {{"clip_planes", T::numbers,
-        "nx,ny,nz,d per plane, up to six: render only where nx*x + ny*y + nz*z <= d, in world units (empty: none)",
+        "nx,ny,nz,d per plane, up to six (--clip-plane once a plane): render only where nx*x + ny*y + nz*z <= d, in "
+        "the data's coordinates (empty: none)",
         false, true},
        &S::clip_planes, nullptr, nullptr, nullptr, clip_planes_check},
       {{"legend", T::flag, "a colour bar with the range's values, drawn into the final image", false, true},
