@@ -502,8 +502,9 @@ FramePlan plan_of(Communicator& comm, const RenderArgs& args) {
     throw std::invalid_argument("--orbit must be a finite number of degrees per frame");
   // A series stands still unless --orbit turns it; an orbit of frames turns once.
   plan.orbit = args.orbit_given ? args.orbit : plan.steps.empty() ? 360.0 / static_cast<double>(plan.frames) : 0.0;
-  if (plan.frames > 1 && args.repeat > 1) throw std::invalid_argument("--repeat needs one frame");
-  if (plan.frames > 1 && !args.save_subimages.empty()) throw std::invalid_argument("--save-subimages needs one frame");
+  if (plan.frames > 1 && args.repeat > 1) throw std::invalid_argument("--repeat needs --frames 1 (and no --steps)");
+  if (plan.frames > 1 && !args.save_subimages.empty())
+    throw std::invalid_argument("--save-subimages needs --frames 1 (and no --steps)");
   if (!(args.movie_fps > 0) || args.movie_fps > 1000) throw std::invalid_argument("--movie-fps must be in (0, 1000]");
   if (!args.out.empty()) plan.png = FramePaths(args.out, plan.frames, "--out");
   if (!args.npy.empty()) plan.npy = FramePaths(args.npy, plan.frames, "--npy");
