@@ -295,7 +295,8 @@ def test_clip_gradient_range_and_legend_by_keyword(nrrd_path):
     boxed = sortlast.render(nrrd_path, clip_box=(0, x_mid, 0, y_top, 0, z_top), **common)
     planed = sortlast.render(nrrd_path, clip_planes=[(1, 0, 0, x_mid)], **common)
     flat = sortlast.render(nrrd_path, gradient_opacity=(0, 0, 1e9, 0), **common)
-    legend = sortlast.render(nrrd_path, legend=True, **common)
+    big = dict(common, size=(256, 256))  # room for the legend's text
+    legend, unlabelled = (sortlast.render(nrrd_path, legend=on, **big) for on in (True, False))
     r = sortlast.Renderer(nrrd_path, size=SIZE, transfer=TRANSFER, threads=1, range=(-1, 2))
     assert r.settings["range"] == (-1.0, 2.0)
     message = message_of(lambda: r.set(clip_planes=[(0, 0, 0, 1)]))
@@ -304,7 +305,7 @@ def test_clip_gradient_range_and_legend_by_keyword(nrrd_path):
         assert np.abs(boxed - planed).max() <= 1 / 255
         assert 0 < boxed[..., 3].sum() < plain[..., 3].sum()
         assert flat[..., 3].max() == 0
-        assert np.abs(legend - plain).max() > 0.1
+        assert np.abs(legend - unlabelled).max() > 0.1
 
 
 def test_set_volume_renders_the_next_step(nrrd_path):
@@ -323,7 +324,9 @@ def test_set_volume_renders_the_next_step(nrrd_path):
             f.write(header.replace(f"sizes: {SHAPE[0]} ".encode(), f"sizes: {SHAPE[0] - 1} ".encode()) + b"\n\n" +
                     field()[:, :, 1:].astype("<f4").tobytes())
     WORLD.Barrier()
-    normalized = "ct-bone"  # a normalized transfer function: it spans the first step's range
+    # A normalized transfer function (JSON text): it spans the first step's range.
+    normalized = ('{"domain": "normalized", "opacity": [[0, 0], [0.2, 0.05], [1, 0.6]], '
+                  '"color": [[0, 0.2, 0.3, 0.9], [1, 1, 0.8, 0.2]]}')
     r = sortlast.Renderer(nrrd_path, size=SIZE, transfer=normalized, threads=1)
     first = r.render()
     r.prefetch_volume(second)
@@ -335,4 +338,5 @@ def test_set_volume_renders_the_next_step(nrrd_path):
     assert message is not None and "other.nrrd" in message and "differ" in message
     if WORLD.Get_rank() == 0:
         assert np.abs(following - alone).max() <= 1 / 255
+        assert first[..., 3].max() > 0.1 and following[..., 3].max() > 0.05
         assert np.abs(following - first).max() > 0.01
