@@ -223,6 +223,11 @@ class Renderer {
   int size() const;
   std::int64_t width() const;
   std::int64_t height() const;
+  // The volume's bounds in its own coordinates, first voxel to last (origin + index * spacing):
+  // x0, x1, y0, y1, z0, z1, as --stats reports them and the clip_box setting takes them; and its
+  // voxel spacing. The same on every rank (of the first step, for a series).
+  std::array<double, 6> bounds() const;
+  std::array<double, 3> spacing() const;
 
   class Impl;
 

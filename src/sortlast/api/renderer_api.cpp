@@ -348,6 +348,7 @@ class Renderer::Impl {
   const RenderStats& stats() const { return stats_; }
   const RenderSettings& settings() const { return settings_; }
   int threads() const { return checked_.rendering.threads; }
+  const VolumeInfo& volume_info() const { return bricks_->info(); }
   void keep_voxels(const void* voxels) { voxels_ = voxels; }
 
  private:
@@ -569,6 +570,11 @@ int Renderer::rank() const { return impl_->comm().rank(); }
 int Renderer::size() const { return impl_->comm().size(); }
 std::int64_t Renderer::width() const { return impl_->settings().width; }
 std::int64_t Renderer::height() const { return impl_->settings().height; }
+std::array<double, 6> Renderer::bounds() const { return impl_->volume_info().bounds(); }
+std::array<double, 3> Renderer::spacing() const {
+  const Vec3d& s = impl_->volume_info().spacing;
+  return {s[0], s[1], s[2]};
+}
 
 void write_png(const std::string& path, const RenderedFrame& frame) {
   const std::size_t pixels = static_cast<std::size_t>(frame.width) * static_cast<std::size_t>(frame.height);
