@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <charconv>
 #include <deque>
 #include <initializer_list>
 #include <span>
@@ -185,6 +186,33 @@ inline void add_view_options(CLI::App* sub, ViewChoice& view) {
   sub->add_option("--elevation", view.elevation, "degrees above the xy plane")->capture_default_str();
   sub->add_option("--zoom", view.zoom, "magnification (1 fits the whole volume)")->capture_default_str();
   sub->add_flag("--perspective", view.perspective, "perspective instead of orthographic projection");
+}
+
+// The steps of --steps A:B[:S] (render and view): A, A + S, ... up to B (S defaults to 1). Throws
+// std::invalid_argument naming the flag.
+inline std::vector<std::int64_t> parse_steps(const std::string& text) {
+  const std::string what = "--steps " + text + ": ";
+  std::vector<std::int64_t> parts;
+  std::size_t at = 0;
+  while (true) {
+    const std::size_t colon = text.find(':', at);
+    const std::string item = text.substr(at, colon == std::string::npos ? std::string::npos : colon - at);
+    std::int64_t v = 0;
+    const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), v);
+    if (item.empty() || ec != std::errc{} || end != item.data() + item.size())
+      throw std::invalid_argument(what + "takes A:B or A:B:S, integers");
+    parts.push_back(v);
+    if (colon == std::string::npos) break;
+    at = colon + 1;
+  }
+  if (parts.size() < 2 || parts.size() > 3) throw std::invalid_argument(what + "takes A:B or A:B:S, integers");
+  const std::int64_t a = parts[0], b = parts[1], step = parts.size() == 3 ? parts[2] : 1;
+  if (a < 0 || b < a) throw std::invalid_argument(what + "needs 0 <= A <= B");
+  if (step < 1) throw std::invalid_argument(what + "needs a step S >= 1");
+  if ((b - a) / step + 1 > 1000000) throw std::invalid_argument(what + "names more than 1000000 steps");
+  std::vector<std::int64_t> steps;
+  for (std::int64_t k = a; k <= b; k += step) steps.push_back(k);
+  return steps;
 }
 
 // Each registers a subcommand on `app` and writes its runner into `runner` when selected.
