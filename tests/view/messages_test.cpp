@@ -217,6 +217,33 @@ TEST(ParseLatency, Fields) {
   refusal(R"({"type": "latency", "id": 3, "ms": 1, "x": 0})");
 }
 
+TEST(ParseStep, IndexWithinTheSeries) {
+  MessageRules series = test_rules();
+  series.steps = 3;
+  const auto step = [&](const std::string& text) { return parse_client_message(text, series); };
+  const ParsedMessage last = step(R"({"type": "step", "index": 2})");
+  ASSERT_TRUE(last.message) << last.error;
+  EXPECT_EQ(std::get<StepRequest>(*last.message).index, 2);
+  EXPECT_EQ(step(R"({"type": "step", "index": 3})").error, "step.index must be in 0..2, not 3");
+  EXPECT_EQ(step(R"({"type": "step", "index": -1})").error, "step.index must be in 0..2, not -1");
+  EXPECT_EQ(step(R"({"type": "step", "index": 1.5})").error, "step.index must be an integer, not a number");
+  EXPECT_EQ(step(R"({"type": "step"})").error, "step: missing field \"index\"");
+  EXPECT_EQ(step(R"({"type": "step", "index": 0, "file": "a.vti"})").error, "step: unknown field \"file\"");
+  EXPECT_EQ(refusal(R"({"type": "step", "index": 0})"), "step: the volume is not a time series (sortlast view --steps A:B)");
+}
+
+TEST(ParseSettings, TheVolumeControlsAndTheirResets) {
+  const auto s = std::get<SettingsRequest>(accepted(
+      R"({"type": "settings", "range": [0, 100], "gradient_opacity": [0, 0, 50, 1], "clip_box": [0, 31.5, 0, 39, 0, 23]})"));
+  EXPECT_EQ(s, settings_of({{"clip_box", "0,31.5,0,39,0,23"}, {"gradient_opacity", "0,0,50,1"}, {"range", "0,100"}}));
+  const auto off = std::get<SettingsRequest>(
+      accepted(R"({"type": "settings", "range": [], "gradient_opacity": [], "clip_box": []})"));
+  EXPECT_EQ(off, settings_of({{"clip_box", ""}, {"gradient_opacity", ""}, {"range", ""}}));
+  EXPECT_NE(refusal(R"({"type": "settings", "clip_box": [1, 0, 0, 1, 0, 1]})").find("clip_box"), std::string::npos);
+  EXPECT_NE(refusal(R"({"type": "settings", "range": [5, 5]})").find("range"), std::string::npos);
+  EXPECT_NE(refusal(R"({"type": "settings", "gradient_opacity": [10, 0, 5, 1]})").find("increasing"), std::string::npos);
+}
+
 TEST(ParseMessage, Malformed) {
   EXPECT_EQ(refusal("{"), "malformed JSON");
   EXPECT_EQ(refusal(""), "malformed JSON");
@@ -248,10 +275,13 @@ TEST(MessageText, RoundTrips) {
       settings_of({{"threads", "2"}}),
       settings_of({{"background", "0,0.5,0,1"}, {"step", "0.3333333333333333"}, {"termination", "0.99"}}),
       LatencyReport{5, 12.75},
+      StepRequest{4},
   };
+  MessageRules rules = test_rules();
+  rules.steps = 5;
   for (const auto& m : messages) {
     const std::string text = client_message_text(m);
-    const ParsedMessage back = parse_client_message(text, test_rules());
+    const ParsedMessage back = parse_client_message(text, rules);
     ASSERT_TRUE(back.message) << text << ": " << back.error;
     EXPECT_EQ(*back.message, m) << text;
   }
@@ -263,6 +293,11 @@ TEST(FrameRequestText, RoundTripsAndRefusesForeignText) {
   request.transfer = TransferRequest{{}, "ct-bone"};
   request.render = RenderRequest{4, {10, 20, 2, false}, 256, 256, Quality::preview};
   EXPECT_EQ(frame_request_from_text(frame_request_text(request), test_rules()), request);
+  MessageRules series = test_rules();
+  series.steps = 2;
+  request.step = StepRequest{1};
+  EXPECT_EQ(frame_request_from_text(frame_request_text(request), series), request);
+  EXPECT_THROW(frame_request_from_text(frame_request_text(request), test_rules()), std::invalid_argument);
   EXPECT_EQ(frame_request_from_text(frame_request_text(FrameRequest{}), test_rules()), FrameRequest{});
   EXPECT_THROW(frame_request_from_text("{", test_rules()), std::invalid_argument);
   EXPECT_THROW(frame_request_from_text(R"({"camera": {}})", test_rules()), std::invalid_argument);
@@ -300,6 +335,13 @@ TEST(RequestMailbox, NewestRenderWinsSettingsMergeTransferStays) {
   EXPECT_EQ(taken->transfer->preset, "ct-skin");
   EXPECT_EQ(box.superseded(), 4);
   EXPECT_FALSE(box.take(std::chrono::milliseconds(1)));
+
+  box.post(StepRequest{1});
+  box.post(StepRequest{3});
+  const auto steps = box.take(std::chrono::milliseconds(1));
+  ASSERT_TRUE(steps);
+  EXPECT_EQ(steps->step, StepRequest{3});
+  EXPECT_FALSE(steps->render || steps->settings || steps->transfer);
 
   box.post(TransferRequest{{}, "ct-bone"});
   box.post(RenderRequest{9, {}, 64, 64, Quality::full});

@@ -28,11 +28,15 @@ ViewSetup synthetic_setup() {
   setup.threads = 1;
   setup.max_threads = 4;
   setup.ranks = 4;
+  setup.bounds = {0, 63, 0, 39, 0, 23};
+  setup.gradient_max = 255;
+  setup.steps = {10, 20, 30, 40, 50};
   return setup;
 }
 
 std::vector<std::uint8_t> synthetic_picture(const api::View& camera, const std::vector<TransferPoint>& transfer,
-                                            std::int64_t width, std::int64_t height) {
+                                            std::int64_t width, std::int64_t height, std::int64_t step,
+                                            double x_lo, double x_hi) {
   TransferPoint strongest{};
   for (const auto& p : transfer)
     if (p.opacity >= strongest.opacity) strongest = p;
@@ -44,12 +48,13 @@ std::vector<std::uint8_t> synthetic_picture(const api::View& camera, const std::
     for (std::int64_t x = 0; x < width; ++x) {
       const double u = (static_cast<double>(x) + 0.5) / static_cast<double>(width);
       const double v = (static_cast<double>(y) + 0.5) / static_cast<double>(height);
-      const double stripe = 0.5 + 0.5 * std::sin(40 * (u * std::cos(az) + v * std::sin(az)));
+      const double phase = 1.3 * static_cast<double>(step);
+      const double stripe = 0.5 + 0.5 * std::sin(40 * (u * std::cos(az) + v * std::sin(az)) + phase);
       const double d = std::hypot(u - cx, v - cy) / radius;
       const double disc = d < 1 ? std::sqrt(1 - d * d) : 0;
       const double c[3] = {strongest.r, strongest.g, strongest.b};
       for (int k = 0; k < 3; ++k) {
-        const double value = 0.08 + 0.07 * stripe + disc * (0.2 + 0.8 * c[k]);
+        const double value = u < x_lo || u > x_hi ? 0 : 0.08 + 0.07 * stripe + disc * (0.2 + 0.8 * c[k]);
         rgb[static_cast<std::size_t>((y * width + x) * 3 + k)] =
             static_cast<std::uint8_t>(std::clamp(value, 0.0, 1.0) * 255 + 0.5);
       }
@@ -61,10 +66,19 @@ std::vector<std::uint8_t> synthetic_picture(const api::View& camera, const std::
 void serve_synthetic_frames(ViewServer& server, const ViewSetup& setup, std::chrono::milliseconds render_time,
                             LoopRecord& record) {
   std::vector<TransferPoint> transfer = setup.presets.front().points;
+  api::RenderSettings settings = setup.settings;
+  std::int64_t step = setup.step;
   while (!server.stopped()) {
     const std::optional<FrameRequest> request = server.next_request(std::chrono::milliseconds(100));
     if (!request) continue;
-    if (request->settings) ++record.settings;
+    if (request->step) {
+      ++record.steps;
+      step = request->step->index;
+    }
+    if (request->settings) {
+      ++record.settings;
+      for (const auto& [name, text] : request->settings->values) api::set_setting(settings, name, text);
+    }
     if (request->transfer) {
       ++record.transfers;
       if (!request->transfer->preset.empty()) {
@@ -78,7 +92,13 @@ void serve_synthetic_frames(ViewServer& server, const ViewSetup& setup, std::chr
     const RenderRequest& render = *request->render;
     const auto start = std::chrono::steady_clock::now();
     const std::int64_t w = render.render_width(), h = render.render_height();
-    const std::vector<std::uint8_t> rgb = synthetic_picture(render.camera, transfer, w, h);
+    double x_lo = 0, x_hi = 1;  // the clip box's x extent over the bounds' x extent
+    if (settings.clip_box.size() == 6) {
+      const double x0 = setup.bounds[0], span = setup.bounds[1] - setup.bounds[0];
+      x_lo = (settings.clip_box[0] - x0) / span;
+      x_hi = (settings.clip_box[1] - x0) / span;
+    }
+    const std::vector<std::uint8_t> rgb = synthetic_picture(render.camera, transfer, w, h, step, x_lo, x_hi);
     std::this_thread::sleep_until(start + render_time);
     const double t_render = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const auto send_start = std::chrono::steady_clock::now();

@@ -206,6 +206,11 @@ TEST(ViewServer, RefusesTheWebSocketWithoutTokenOrWithAnotherOrigin) {
   EXPECT_EQ(hello["presets"].size(), 3u);
   EXPECT_EQ(hello["methods"].size(), 4u);
   EXPECT_EQ(hello["transfer"]["preset"], "ct-skin");
+  EXPECT_EQ(hello["bounds"], json::parse("[0, 63, 0, 39, 0, 23]"));
+  EXPECT_EQ(hello["gradient_max"], 255.0);
+  EXPECT_EQ(hello["steps"], json::parse("[10, 20, 30, 40, 50]"));
+  EXPECT_EQ(hello["step"], 0);
+  EXPECT_EQ(hello["presets"][0]["normalized"], false);
 }
 
 TEST(ViewServer, AnswersRendersWithJpegPreviewsAndPngFrames) {
@@ -298,6 +303,22 @@ TEST(ViewServer, TransferAndSettingsReachTheLoopAndTheNextPagesHello) {
   EXPECT_EQ(hello["method"], "bs");
   EXPECT_EQ(hello["threads"], 2);
   EXPECT_EQ(hello["transfer"]["points"][1][1], 1.0);
+}
+
+TEST(ViewServer, AStepReachesTheLoopAndTheNextPagesHello) {
+  ServedView view;
+  Page page(view.server().port(), ws_target(view.server()), origin(view));
+  page.hello();
+  page.send(R"({"type": "step", "index": 5})");
+  EXPECT_EQ(page.next()["message"], "step.index must be in 0..4, not 5");
+  page.send(R"({"type": "step", "index": 3})");
+  page.send(render_text(1, "full"));
+  EXPECT_EQ(page.next()["id"], 1);
+  std::string image;
+  page.next(&image);
+  EXPECT_EQ(view.record().steps, 1);
+  Page next(view.server().port(), ws_target(view.server()), origin(view));
+  EXPECT_EQ(next.hello()["step"], 3);
 }
 
 TEST(ViewServer, ANewPageReplacesTheOld) {

@@ -175,12 +175,19 @@ LatencyReport parse_latency(const json& m) {
   return l;
 }
 
+StepRequest parse_step(const json& m, const MessageRules& rules) {
+  only_fields(m, "step", {"type", "index"});
+  if (rules.steps < 1) refuse("step: the volume is not a time series (sortlast view --steps A:B)");
+  return StepRequest{integer_in(field(m, "step", "index"), "step.index", 0, rules.steps - 1)};
+}
+
 ClientMessage parse_object(const json& m, const MessageRules& rules) {
   if (!m.is_object()) refuse("a message must be a JSON object, not " + type_name(m));
-  const std::string type = one_of(field(m, "message", "type"), "message type", {"render", "transfer", "settings", "latency"});
+  const std::string type = one_of(field(m, "message", "type"), "message type", {"render", "transfer", "settings", "latency", "step"});
   if (type == "render") return parse_render(m);
   if (type == "transfer") return parse_transfer(m, rules);
   if (type == "settings") return parse_settings(m, rules);
+  if (type == "step") return parse_step(m, rules);
   return parse_latency(m);
 }
 
@@ -208,6 +215,8 @@ json message_json(const ClientMessage& message) {
             j[name] = api::setting_json(s, api::setting_info(name));
           }
           return j;
+        } else if constexpr (std::is_same_v<M, StepRequest>) {
+          return {{"type", "step"}, {"index", m.index}};
         } else {
           return {{"type", "latency"}, {"id", m.id}, {"ms", m.milliseconds}};
         }
@@ -250,6 +259,7 @@ std::string client_message_text(const ClientMessage& message) { return message_j
 
 std::string frame_request_text(const FrameRequest& request) {
   json j = json::object();
+  if (request.step) j["step"] = message_json(*request.step);
   if (request.settings) j["settings"] = message_json(*request.settings);
   if (request.transfer) j["transfer"] = message_json(*request.transfer);
   if (request.render) j["render"] = message_json(*request.render);
@@ -261,12 +271,13 @@ FrameRequest frame_request_from_text(std::string_view text, const MessageRules& 
   if (j.is_discarded() || !j.is_object()) throw std::invalid_argument("frame request: malformed JSON");
   FrameRequest request;
   for (const auto& [key, value] : j.items()) {
-    if (key != "settings" && key != "transfer" && key != "render")
+    if (key != "step" && key != "settings" && key != "transfer" && key != "render")
       throw std::invalid_argument("frame request: unknown part \"" + key + "\"");
     ParsedMessage parsed = parse_client_message(value.dump(), rules);
     if (!parsed.message) throw std::invalid_argument("frame request: " + parsed.error);
     ClientMessage& m = *parsed.message;
-    if (key == "settings" && std::holds_alternative<SettingsRequest>(m)) request.settings = std::get<SettingsRequest>(m);
+    if (key == "step" && std::holds_alternative<StepRequest>(m)) request.step = std::get<StepRequest>(m);
+    else if (key == "settings" && std::holds_alternative<SettingsRequest>(m)) request.settings = std::get<SettingsRequest>(m);
     else if (key == "transfer" && std::holds_alternative<TransferRequest>(m)) request.transfer = std::get<TransferRequest>(m);
     else if (key == "render" && std::holds_alternative<RenderRequest>(m)) request.render = std::get<RenderRequest>(m);
     else throw std::invalid_argument("frame request: part \"" + key + "\" holds another message type");

@@ -75,7 +75,14 @@ struct LatencyReport {
   bool operator==(const LatencyReport&) const = default;
 };
 
-using ClientMessage = std::variant<RenderRequest, TransferRequest, SettingsRequest, LatencyReport>;
+// {"type": "step", "index": k}: step k (0-based, of hello.steps) of a time series from the next
+// frame on.
+struct StepRequest {
+  std::int64_t index = 0;
+  bool operator==(const StepRequest&) const = default;
+};
+
+using ClientMessage = std::variant<RenderRequest, TransferRequest, SettingsRequest, LatencyReport, StepRequest>;
 
 // What the page may choose from: names it may send (an empty list allows none) and the
 // largest thread count.
@@ -83,6 +90,7 @@ struct MessageRules {
   std::vector<std::string> methods;
   std::vector<std::string> presets;
   int max_threads = 1;
+  std::int64_t steps = 0;  // the time series' steps (0: no series, a step message is refused)
 };
 
 // A parsed message, or the one-line reason it was refused.
@@ -100,9 +108,11 @@ ParsedMessage parse_client_message(std::string_view text, const MessageRules& ru
 // equal (numbers round-trip exactly).
 std::string client_message_text(const ClientMessage& message);
 
-// What rank 0 hands the ranks' frame loop at once: settings and a transfer function to apply
-// (in this order) before rendering, and the frame to render; any part may be absent.
+// What rank 0 hands the ranks' frame loop at once: a series' step, settings and a transfer
+// function to apply (in this order) before rendering, and the frame to render; any part may be
+// absent.
 struct FrameRequest {
+  std::optional<StepRequest> step;
   std::optional<SettingsRequest> settings;
   std::optional<TransferRequest> transfer;
   std::optional<RenderRequest> render;

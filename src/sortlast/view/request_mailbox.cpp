@@ -9,7 +9,7 @@ namespace sortlast::view {
 
 namespace {
 
-bool empty(const FrameRequest& r) { return !r.settings && !r.transfer && !r.render; }
+bool empty(const FrameRequest& r) { return !r.step && !r.settings && !r.transfer && !r.render; }
 
 }  // namespace
 
@@ -22,6 +22,8 @@ void RequestMailbox::post(const ClientMessage& message) {
       waiting_.render = *render;
     } else if (const auto* transfer = std::get_if<TransferRequest>(&message)) {
       waiting_.transfer = *transfer;
+    } else if (const auto* step = std::get_if<StepRequest>(&message)) {
+      waiting_.step = *step;
     } else if (const auto* settings = std::get_if<SettingsRequest>(&message)) {
       SettingsRequest merged = waiting_.settings.value_or(SettingsRequest{});
       // A later value of a setting replaces the earlier one; the others wait with it.

@@ -1,5 +1,5 @@
 // The one-slot mailbox between the page's messages and rank 0's frame loop: the newest render
-// replaces one that has not started, settings merge, the newest transfer function wins.
+// replaces one that has not started, settings merge, the newest transfer function and step win.
 #pragma once
 
 #include <chrono>
@@ -14,7 +14,7 @@ namespace sortlast::view {
 
 class RequestMailbox {
  public:
-  // Leaves `message` for the next take(), replacing the render or transfer function waiting
+  // Leaves `message` for the next take(), replacing the render, transfer function or step waiting
   // there (a replaced render is counted as superseded); latency reports are not requests and
   // are ignored. No effect once closed.
   void post(const ClientMessage& message);

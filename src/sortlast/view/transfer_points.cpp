@@ -41,7 +41,7 @@ std::vector<TransferPreset> page_presets(double vmin, double vmax) {
   std::vector<TransferPreset> presets;
   for (const auto& name : transfer_presets()) {
     const TransferFunction tf = parse_transfer_function(transfer_function_text(name), "preset " + name);
-    presets.push_back({name, transfer_points(tf, vmin, vmax)});
+    presets.push_back({name, transfer_points(tf, vmin, vmax), tf.normalized});
   }
   return presets;
 }

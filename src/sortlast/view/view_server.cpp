@@ -402,6 +402,7 @@ ViewServer::Core::Core(const ServerOptions& opts, ViewSetup initial) : options(o
   rules.methods = setup.methods;
   for (const auto& p : setup.presets) rules.presets.push_back(p.name);
   rules.max_threads = std::max(setup.max_threads, 1);
+  rules.steps = static_cast<std::int64_t>(setup.steps.size());
 
   beast::error_code ec;
   const auto address = net::ip::make_address(options.bind, ec);
@@ -466,7 +467,8 @@ bool ViewServer::Core::host_allowed(std::string_view host) const {
 std::string ViewServer::Core::hello_text() {
   std::lock_guard lock(mutex);
   nlohmann::json presets = nlohmann::json::array();
-  for (const auto& p : setup.presets) presets.push_back({{"name", p.name}, {"points", transfer_points_json(p.points)}});
+  for (const auto& p : setup.presets)
+    presets.push_back({{"name", p.name}, {"points", transfer_points_json(p.points)}, {"normalized", p.normalized}});
   nlohmann::json transfer = setup.transfer.preset.empty()
                                 ? nlohmann::json{{"points", transfer_points_json(setup.transfer.points)}}
                                 : nlohmann::json{{"preset", setup.transfer.preset}};
@@ -487,6 +489,10 @@ std::string ViewServer::Core::hello_text() {
       {"volume", setup.volume},
       {"value_range", {setup.value_min, setup.value_max}},
       {"histogram", setup.histogram},
+      {"bounds", setup.bounds},
+      {"gradient_max", setup.gradient_max},
+      {"steps", setup.steps},
+      {"step", setup.step},
       {"presets", presets},
       {"transfer", transfer},
       {"methods", setup.methods},
@@ -576,6 +582,7 @@ std::optional<FrameRequest> ViewServer::next_request(std::chrono::milliseconds t
     }
   }
   if (request->transfer) core_->setup.transfer = *request->transfer;
+  if (request->step) core_->setup.step = request->step->index;
   if (request->render) {
     core_->taken_render_id = request->render->id;
     core_->taken_generation = core_->generation;

@@ -5,6 +5,7 @@
 // One page at a time: a new WebSocket replaces the old one, which is closed with code 4001.
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -21,6 +22,8 @@ namespace sortlast::view {
 struct TransferPreset {
   std::string name;
   std::vector<TransferPoint> points;
+  bool normalized = false;  // the preset spans the value range (the points are over the data's), so
+                            // the renderer rescales it to a `range` setting
 };
 
 // What the page is told when it connects ("hello" in docs/viewer.md).
@@ -28,6 +31,10 @@ struct ViewSetup {
   std::string volume;                  // its name, shown on the page
   double value_min = 0, value_max = 1;  // the volume's value range
   std::vector<double> histogram;       // voxel counts in equal bins over [value_min, value_max]
+  std::array<double, 6> bounds{0, 1, 0, 1, 0, 1};  // x0, x1, y0, y1, z0, z1 in the data's coordinates
+  double gradient_max = 1;             // the gradient opacity editor's axis: 0..this, value units per length
+  std::vector<std::int64_t> steps;     // a time series' step numbers (empty: one volume)
+  std::int64_t step = 0;               // the index in `steps` the ranks show
   std::vector<TransferPreset> presets;
   TransferRequest transfer;            // the transfer function at start (points, or a preset's name)
   std::vector<std::string> methods;    // the compositing methods the page may choose
