@@ -11,6 +11,7 @@
 
 #include "command.hpp"
 #include "sortlast/comm/mpi_communicator.hpp"
+#include "sortlast/io/frame_paths.hpp"
 #include "sortlast/view/view_session.hpp"
 
 namespace sortlast::app {
@@ -20,8 +21,19 @@ struct ViewArgs {
   view::SessionOptions session;
   SettingFlags settings;  // the rows of api::settings_table(), into session.settings
   std::string size = "768";
+  std::string steps;  // A:B[:S]: --volume is a pattern numbered by these
   int port = 8080;
 };
+
+// The files of the series --volume PATTERN --steps A:B[:S], and its step numbers, into `session`.
+void use_series(view::SessionOptions& session, const std::string& steps) {
+  session.steps = parse_steps(steps);
+  const FramePaths pattern(session.volume, 1, "--volume");
+  if (!pattern.numbered())
+    throw std::invalid_argument("--volume " + session.volume +
+                                ": --steps needs a file pattern with one integer conversion, such as run/step_%04d.vti");
+  for (const std::int64_t step : session.steps) session.step_volumes.push_back(pattern.path(step));
+}
 
 // "N" (a square) or "WxH".
 std::pair<std::int64_t, std::int64_t> parse_size(const std::string& text) {
@@ -45,6 +57,7 @@ int run(Communicator& comm, ViewArgs args) {
     const auto [w, h] = parse_size(args.size);
     args.session.width = w;
     args.session.height = h;
+    if (!args.steps.empty()) use_series(args.session, args.steps);
     args.settings.apply([&](const std::string& name, const std::string& text, const std::string& flag) {
       api::set_setting(args.session.settings, name, text, flag);
     });
@@ -76,6 +89,10 @@ void add_view_command(CLI::App& app, CommandRunner& runner) {
                   "ct-head, mri-head, brainsmall, cube[:N|:XxYxZ], sphere[:...], marschner-lobb[:...], or a "
                   ".nrrd/.nhdr/.nii/.nii.gz/.den file")
       ->capture_default_str();
+  sub->add_option("--array", s.array, "the point data array of a .vti --volume (default: its active scalars, else its first)");
+  sub->add_option("--steps", args->steps,
+                  "A:B[:S]: a time series, --volume a file pattern such as 'run/step_%04d.vti' numbered A, A+S, ... "
+                  "up to B; the page's step slider chooses the step");
   sub->add_option("--transfer", s.transfer, transfer_help() + " (at start)")
       ->capture_default_str();
   sub->add_option("--port", args->port, "TCP port of the page; 0 takes any free port (the printed address has it)")

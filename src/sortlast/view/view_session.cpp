@@ -1,6 +1,7 @@
 #include "sortlast/view/view_session.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <array>
 #include <csignal>
 #include <cstdio>
@@ -90,6 +91,15 @@ bool is_preset(const std::string& name) {
   return false;
 }
 
+// The end of the page's gradient-magnitude axis for values [lo, hi] on voxels of `spacing`: the
+// steepest gradient a one-voxel step can make, the whole range over the smallest spacing (central
+// differences over a sharp edge stay below it); 1 for a volume of one value.
+double gradient_axis_end(double lo, double hi, const std::array<double, 3>& spacing) {
+  const double smallest = std::min({spacing[0], spacing[1], spacing[2]});
+  const double end = smallest > 0 ? (hi - lo) / smallest : 0;
+  return std::isfinite(end) && end > 0 ? end : 1;
+}
+
 // The compositing methods that run on `ranks` ranks, canonical names; the same on every rank.
 std::vector<std::string> runnable_methods(int ranks, std::int64_t width, std::int64_t height) {
   std::vector<std::string> names;
@@ -143,10 +153,14 @@ class Session {
       // of elevation: with split "views" the bricks are cut for that.
       const std::array<double, 3> along = settings.split == "views" ? std::array<double, 3>{1, 1, 0.5}
                                                                     : std::array<double, 3>{0, 0, 0};
-      renderer_.emplace(base_, api::VolumeSource{options_.volume, options_.data_dir, along, {}}, settings);
+      if (options_.step_volumes.size() != options_.steps.size())
+        throw std::invalid_argument("a series needs one file per step");
+      const std::string& first = options_.step_volumes.empty() ? options_.volume : options_.step_volumes.front();
+      renderer_.emplace(base_, api::VolumeSource{first, options_.data_dir, along, options_.array}, settings);
       histogram_ = renderer_->histogram(options_.histogram_bins);
     });
     if (any_rank_failed(*comm_, error)) return false;
+    prefetch_after(0);
 
     // The transfer function's text, which the Renderer read and accepted on rank 0, for every
     // rank to edit with the page's points.
@@ -189,6 +203,9 @@ class Session {
     setup.value_min = histogram_.min;
     setup.value_max = histogram_.max;
     setup.histogram.assign(histogram_.counts.begin(), histogram_.counts.end());
+    setup.bounds = renderer_->bounds();
+    setup.gradient_max = gradient_axis_end(histogram_.min, histogram_.max, renderer_->spacing());
+    setup.steps = options_.steps;
     setup.presets = page_presets(histogram_.min, histogram_.max);
     if (is_preset(options_.transfer)) {
       setup.transfer.preset = options_.transfer;
@@ -247,9 +264,28 @@ class Session {
     }
   }
 
+  // Starts this rank's read of the step after `index`, if there is one, for the step message
+  // that playing forward sends next. Only a hint: a failing read shows at that set_volume.
+  void prefetch_after(std::int64_t index) {
+    const auto next = static_cast<std::size_t>(index + 1);
+    if (next >= options_.step_volumes.size()) return;
+    (void)attempt([&] { renderer_->prefetch_volume(options_.step_volumes[next]); });
+  }
+
+  // Every rank reads its brick of step `index` (collective); rank 0 tells the page when a rank
+  // could not, and the ranks keep the volume they had.
+  void use_step(std::int64_t index) {
+    const std::string error =
+        attempt([&] { renderer_->set_volume(options_.step_volumes.at(static_cast<std::size_t>(index))); });
+    if (!error.empty() && rank_ == 0)
+      server_->send_error("step " + std::to_string(options_.steps.at(static_cast<std::size_t>(index))) + ": " + error);
+    prefetch_after(index);
+  }
+
   // Applies one request on every rank alike; rank 0 sends the frame, or the error that refused it.
   void handle(const FrameRequest& request) {
     api::Renderer& r = *renderer_;
+    if (request.step) use_step(request.step->index);
     const std::string error = attempt([&] {
       if (request.settings) {
         use_settings(r, *request.settings);

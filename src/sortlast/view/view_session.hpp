@@ -11,13 +11,18 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "sortlast/render.hpp"
 
 namespace sortlast::view {
 
 struct SessionOptions {
-  std::string volume = "ct-head";  // as `sortlast render --volume`
+  std::string volume = "ct-head";  // as `sortlast render --volume` (unused when step_volumes is given)
+  std::string array;               // a .vti file's point data array (empty: its active scalars, else its first)
+  // A time series: its step numbers and the file of each (the page's step slider); empty: one volume.
+  std::vector<std::int64_t> steps;
+  std::vector<std::string> step_volumes;
   std::string data_dir;            // of the named volumes; empty: $SORTLAST_DATA, else the source tree's
   std::string transfer = "ct-skin";  // a preset or a JSON file, as `sortlast render --transfer`
   std::string bind = "127.0.0.1";
@@ -43,7 +48,8 @@ class StopSignals {
 
 // Serves the volume of `options` collectively over `comm` until `stop_requested()` turns true on
 // any rank (every rank asks its own; a rank other than 0 tells rank 0, which broadcasts the
-// stop). Rank 0 prints "sortlast view: open URL" on stdout once the page can be loaded, and a
+// stop). A series starts at its first step; the page's step message makes every rank read
+// another (each its brick), and the next step's read is started meanwhile. Rank 0 prints "sortlast view: open URL" on stdout once the page can be loaded, and a
 // warning on stderr when bound beyond loopback. Returns 0 once stopped; 1 on every rank, after the
 // lowest failing rank printed "sortlast: error: ..." on stderr, when setting up failed (a volume,
 // transfer function, method or size refused, an address or port that cannot be listened on).
