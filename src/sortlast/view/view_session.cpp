@@ -175,7 +175,7 @@ class Session {
     transfer_text_ = text_of(text);
 
     rules_ = MessageRules{runnable_methods(ranks_, options_.width, options_.height), transfer_presets(),
-                          kMaxRenderThreads};
+                          kMaxRenderThreads, static_cast<std::int64_t>(options_.steps.size())};
     error = attempt([&] {
       const auto& m = rules_.methods;
       if (std::find(m.begin(), m.end(), method_name(parse_method(options_.settings.method))) == m.end())
