@@ -30,7 +30,7 @@ if(TARGET sortlast)
   add_test(NAME view.browser_ranks
            COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_view_browser.py
                    --sortlast $<TARGET_FILE:sortlast> --mpirun "${_mpirun}")
-  set_tests_properties(view.browser_ranks PROPERTIES TIMEOUT 300 LABELS "browser;mpi" SKIP_RETURN_CODE 77)
+  set_tests_properties(view.browser_ranks PROPERTIES TIMEOUT 600 LABELS "browser;mpi" SKIP_RETURN_CODE 77)
   # The command without a browser: bad input, idle ranks, signals.
   add_test(NAME view.command
            COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_view_command.py

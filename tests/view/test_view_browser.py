@@ -244,6 +244,233 @@ def check_paraview_preset(js, points):
           f"loading the saved preset gives the editor's {len(inside)} points back, and the range's two ends")
 
 
+def last_message(js, key):
+    """The last message the page sent that has field `key` (other than renders and latencies)."""
+    for m in reversed(js("return sortlastView.messages")):
+        if key in m:
+            return m
+    return None
+
+
+def wait_settled(js, frames, what):
+    """Waits for a full frame after `frames` frames, and then until no frame comes for 0.5 s."""
+    wait_for_full_frame_after(js, frames, what)
+    while True:
+        seen = js("return sortlastView.frames")
+        time.sleep(0.5)
+        if js("return sortlastView.frames") == seen and js("return sortlastView.lastFrame.format") == "png":
+            return
+
+
+def view_pixel(js, fx, fy):
+    """The RGB of the page's image at fractions (fx, fy) of its width and height."""
+    return js("""const v = document.getElementById('view'), ctx = v.getContext('2d');
+                 return Array.from(ctx.getImageData(Math.floor(arguments[0] * v.width), Math.floor(arguments[1] * v.height),
+                                                    1, 1).data).slice(0, 3);""", fx, fy)
+
+
+def click_at(ActionChains, driver, x, y, dx=0, dy=0):
+    """A pointer press at page point (x, y), moved by (dx, dy) and released."""
+    actions = ActionChains(driver)
+    actions.w3c_actions.pointer_action.move_to_location(int(x), int(y))
+    actions.w3c_actions.pointer_action.pointer_down()
+    if dx or dy:
+        actions.w3c_actions.pointer_action.move_to_location(int(x + dx), int(y + dy))
+    actions.w3c_actions.pointer_action.pointer_up()
+    actions.perform()
+
+
+def lit_columns(pixels):
+    """The first and last column of `pixels` with a pixel brighter than 8/255, or None."""
+    import numpy as np
+    columns = np.nonzero(pixels[..., :3].max(axis=(0, 2)) > 8)[0]
+    return (int(columns[0]), int(columns[-1])) if len(columns) else None
+
+
+def check_volume_controls(args, ranks, js, driver, ActionChains):
+    """The Volume and Gradient opacity controls: each sends the setting it stands for, and against
+    the ranks the frame is then `sortlast render` with that flag (within 1/255)."""
+    hello = js("return (() => { const h = {}; for (const k of ['value_range', 'bounds', 'gradient_max', 'steps']) "
+               "h[k] = sortlastView.hello()[k]; return h; })()")
+    for name in ("range", "clip_box", "gradient_opacity", "legend"):
+        check(js("return document.querySelector('#settings #setting-' + arguments[0]) === null", name),
+              f"the Settings panel leaves out {name}, which has a control of its own")
+    check(js("return document.getElementById('setting-clip_planes') !== null"), "clip planes stay a field of the panel")
+    shading = PRESET_SHADING.get(args.transfer)
+
+    def like_render(name, flags, what):
+        """The settled full frame equals sortlast render with the page's points and `flags`."""
+        if not ranks or shading is None:
+            return None
+        pixels, camera, width, height = full_frame(js, driver)
+        edited = os.path.join(ranks.renders, name + ".json")
+        with open(edited, "w") as f:
+            f.write(transfer_json(js("return sortlastView.transfer()"), shading))
+        reference = decode_png(ranks.render(camera, width, height, name + ".png", transfer=edited, extra=flags))
+        worst = largest_difference(pixels, reference)
+        check(worst <= 1, f"{what}: the frame equals sortlast render {' '.join(flags)} (largest difference {worst}/255)")
+        return pixels
+
+    # Back to the start view, so that the clip box's x is across the image.
+    frames = js("return sortlastView.frames")
+    driver.find_element("id", "reset").click()
+    wait_settled(js, frames, "a full frame of the start view")
+    unclipped = full_frame(js, driver)[0] if ranks else None
+
+    # The value range: two fields, and the data's back.
+    lo, hi = hello["value_range"]
+    new_range = [lo + 0.1 * (hi - lo), lo + 0.8 * (hi - lo)]
+    points = js("return sortlastView.transfer()")
+    frames = js("return sortlastView.frames")
+    js("document.getElementById('range-lo').value = arguments[0]", repr(new_range[0]))
+    js("sortlastView.setControl('range-hi', arguments[0])", repr(new_range[1]))
+    m = last_message(js, "range")
+    check(m == {"type": "settings", "range": new_range}, f"the range fields send {m}")
+    check(js("return sortlastView.valueRange()") == new_range, "the editor's axis is the range")
+    legend = js("return sortlastView.legendDrawn")
+    check([legend["lo"], legend["hi"]] == new_range, f"the legend beside the image spans it: {legend['labels']}")
+    preset = js("return sortlastView.paraviewPreset('range')")[0]
+    check(preset["RGBPoints"][0] == new_range[0] and preset["RGBPoints"][-4] == new_range[1],
+          "a saved ParaView preset spans it")
+    moved = js("return sortlastView.transfer()")
+    scale = (new_range[1] - new_range[0]) / (hi - lo)
+    check(all(abs(q[0] - (new_range[0] + (p[0] - lo) * scale)) <= 1e-9 * max(1, abs(q[0])) for p, q in zip(points, moved))
+          and last_message(js, "points")["points"] == moved,
+          "the edited points move with the range and are sent")
+    wait_settled(js, frames, "a full frame with the range")
+    like_render("range", ["--range", f"{new_range[0]!r},{new_range[1]!r}"], "the range")
+    frames = js("return sortlastView.frames")
+    driver.find_element("id", "range-reset").click()
+    check(last_message(js, "range") == {"type": "settings", "range": []} and
+          js("return sortlastView.valueRange()") == [lo, hi], "'data's' sends range [] and the axis is the data's again")
+    wait_settled(js, frames, "a full frame with the data's range")
+
+    # The clip box: the upper x slider to the middle keeps half of the volume.
+    b = hello["bounds"]
+    middle = (b[0] + b[1]) / 2
+    frames = js("return sortlastView.frames")
+    js("sortlastView.setControl('clip-x1', arguments[0], 'input')", repr(middle))
+    m = last_message(js, "clip_box")
+    check(m == {"type": "settings", "clip_box": [b[0], middle] + b[2:]}, f"the x1 slider sends the whole box {m}")
+    wait_settled(js, frames, "a full frame with the clip box")
+    if ranks:
+        clipped = like_render("clip", ["--clip-box", ",".join(repr(v) for v in m["clip_box"])], "the clip box")
+        if clipped is not None:
+            whole, half = lit_columns(unclipped), lit_columns(clipped)
+            kept = (half[1] - half[0] + 1) / (whole[1] - whole[0] + 1)
+            check(0.35 <= kept <= 0.65 and (half[0] == whole[0] or half[1] == whole[1]),
+                  f"the clip box blanks one side: columns {half} of {whole} keep {kept:.2f} of the width")
+    else:
+        check(max(view_pixel(js, 0.8, 0.5)) == 0 and max(view_pixel(js, 0.2, 0.5)) > 0,
+              "the clip box blanks the right half of the synthetic frame")
+    frames = js("return sortlastView.frames")
+    driver.find_element("id", "clip-reset").click()
+    check(last_message(js, "clip_box") == {"type": "settings", "clip_box": []} and
+          float(js("return document.getElementById('clip-x1').value")) == b[1],
+          "'no clip' sends clip_box [] and the sliders go back to the bounds")
+    wait_settled(js, frames, "a full frame without the clip box")
+
+    # Gradient opacity: one point of factor 0 blanks everything; a second of factor 1 keeps the
+    # steep parts; "off" sends [].
+    gmax = hello["gradient_max"]
+    js("document.getElementById('gradient').scrollIntoView({block: 'center'})")
+    frames = js("return sortlastView.frames")
+    x, y = js("return sortlastView.gradientPointOnPage(arguments[0], -0.1)", 0.1 * gmax)  # below: factor 0
+    click_at(ActionChains, driver, x, y)
+    g = js("return sortlastView.gradient()")
+    m = last_message(js, "gradient_opacity")
+    check(len(g) == 1 and abs(g[0][0] - 0.1 * gmax) <= 0.01 * gmax and g[0][1] == 0 and
+          m["gradient_opacity"] == g[0], f"a click on the gradient editor adds a point and sends it: {m}")
+    wait_settled(js, frames, "a full frame with the gradient opacity")
+    if ranks:
+        pixels = full_frame(js, driver)[0]
+        check(pixels[..., :3].max() == 0, "a factor of 0 everywhere leaves the image black")
+    frames = js("return sortlastView.frames")
+    x, y = js("return sortlastView.gradientPointOnPage(arguments[0], 1.05)", 0.3 * gmax)  # above: factor 1
+    click_at(ActionChains, driver, x, y, dx=-10, dy=0)
+    g = js("return sortlastView.gradient()")
+    m = last_message(js, "gradient_opacity")
+    check(len(g) == 2 and g[1][1] == 1 and g[1][0] < 0.3 * gmax and m["gradient_opacity"] == g[0] + g[1],
+          f"a second point, added and dragged, is sent with the first: {m}")
+    wait_settled(js, frames, "a full frame with two gradient points")
+    like_render("gradient", ["--gradient-opacity", ",".join(repr(v) for v in m["gradient_opacity"])],
+                "the gradient opacity")
+    frames = js("return sortlastView.frames")
+    driver.find_element("id", "gradient-off").click()
+    check(last_message(js, "gradient_opacity") == {"type": "settings", "gradient_opacity": []} and
+          js("return sortlastView.gradient()") == [], "'off' sends gradient_opacity []")
+    wait_settled(js, frames, "a full frame without gradient opacity")
+    if ranks:
+        worst = largest_difference(full_frame(js, driver)[0], unclipped)
+        check(worst <= 1, f"with the range, clip box and gradient opacity reset the frame is the first again "
+                          f"(largest difference {worst}/255)")
+
+    # The legend in the image, beside the page's own.
+    frames = js("return sortlastView.frames")
+    driver.find_element("id", "setting-legend").click()
+    check(last_message(js, "legend") == {"type": "settings", "legend": True}, "'colour legend in the image' sends legend")
+    wait_settled(js, frames, "a full frame with the legend")
+    like_render("legend", ["--legend"], "the legend in the image")
+    frames = js("return sortlastView.frames")
+    driver.find_element("id", "setting-legend").click()
+    check(last_message(js, "legend") == {"type": "settings", "legend": False}, "and unchecked, legend false")
+    wait_settled(js, frames, "a full frame without the legend")
+
+
+def check_step_slider(js, ActionChains, driver, steps, reference=None, missing=None):
+    """The step slider sends {"type": "step"} and the frame shows that step (equal to `reference(k)`
+    within 1/255 when given, else changed); a missing step's file comes back as the error line and
+    the session goes on; play runs to the last step."""
+    check(js("return !document.getElementById('series').hidden") and
+          js("return document.getElementById('step').max") == str(len(steps) - 1),
+          f"the page shows a step slider over the {len(steps)} steps {steps}")
+    digests = {}
+    for k in range(len(steps)):
+        frames = js("return sortlastView.frames")
+        errors = js("return sortlastView.errors.length")
+        js("sortlastView.setControl('step', arguments[0], 'input')", k)
+        check(last_message(js, "index") == {"type": "step", "index": k}, f"the slider at {k} sends step {k}")
+        wait_settled(js, frames, f"a full frame of step {k}")
+        if k == missing:
+            wait_for(lambda: js("return sortlastView.errors.length") > errors, "the missing step's error")
+            shown = js("return document.getElementById('error').textContent")
+            check(f"step {steps[k]}" in shown and "step_" in shown, f"the missing step's file is the error line: {shown!r}")
+            continue
+        digests[k] = hashlib.sha256(js("return document.getElementById('view').toDataURL()").encode()).hexdigest()
+        check(js("return document.getElementById('step-info').textContent").startswith(f"step {steps[k]} "),
+              f"the page names step {steps[k]}")
+        if reference:
+            pixels, camera, width, height = full_frame(js, driver)
+            worst = largest_difference(pixels, reference(k, camera, width, height))
+            check(worst <= 1, f"step {steps[k]}: the frame equals sortlast render of its file (largest difference {worst}/255)")
+    shown = [d for k, d in sorted(digests.items())]
+    check(len(set(shown)) == len(shown), "every step shows another image")
+    sent = len([m for m in js("return sortlastView.messages") if m["type"] == "step"])
+    driver.find_element("id", "play").click()
+    wait_for(lambda: js("return document.getElementById('play').textContent") == "play" and
+             js("return sortlastView.step()") == len(steps) - 1, "play to reach the last step", timeout=120)
+    played = [m["index"] for m in js("return sortlastView.messages")[-len(steps):] if m["type"] == "step"]
+    check(len([m for m in js("return sortlastView.messages") if m["type"] == "step"]) >= sent + len(steps) and
+          played == list(range(len(steps))), f"play from the last step starts again and sends every step: {played}")
+
+
+def write_series(folder, count, missing):
+    """A series of small NRRD volumes, step_00.nrrd ...: a bright 6-voxel cube moving along x in a
+    dim box, the same value range (0..200) at every step; step `missing` is not written."""
+    import numpy as np
+    os.makedirs(folder, exist_ok=True)
+    for k in range(count):
+        if k == missing:
+            continue
+        v = np.full((16, 20, 24), 20, np.uint8)  # z, y, x
+        v[0, 0, 0] = 0
+        v[5:11, 7:13, 3 + 4 * k:9 + 4 * k] = 200
+        header = ("NRRD0004\ntype: uint8\ndimension: 3\nsizes: 24 20 16\nspacings: 1 1 1\n"
+                  "encoding: raw\n\n")
+        with open(os.path.join(folder, f"step_{k:02d}.nrrd"), "wb") as f:
+            f.write(header.encode() + v.tobytes())
+
+
 def check_refusals(port, token):
     status, body = http_status(f"http://127.0.0.1:{port}/")
     check(status == 403 and "<html" not in body, "the page without the token: 403 and no page")
@@ -294,18 +521,20 @@ class Ranks:
         env = dict(os.environ, TMPDIR=self.tmp)
         return env
 
-    def start_view(self):
+    def start_view(self, volume=None):
         cmd = self.mpirun + ["-n", "2", sys.executable, os.path.abspath(__file__), "--rank-wrapper", self.reports,
-                             "--", self.args.sortlast, "view", "--port", "0", "--size", str(self.args.size)] + self.volume
+                             "--", self.args.sortlast, "view", "--port", "0", "--size", str(self.args.size)]
+        cmd += volume if volume is not None else self.volume
         print("running:", " ".join(cmd))
         return Server(cmd, env=self.env(), cwd=self.work)
 
-    def render(self, camera, width, height, name, transfer=None):
-        """The PNG `sortlast render` makes of `camera` at width x height (square only)."""
+    def render(self, camera, width, height, name, transfer=None, extra=(), volume=None):
+        """The PNG `sortlast render` makes of `camera` at width x height (square only), with the
+        flags `extra`, of `volume` (flags) or the test's own."""
         if width != height:
             fail(f"sortlast render makes square images, not {width}x{height}")
         out = os.path.join(self.renders, name)
-        volume = list(self.volume)
+        volume = list(volume if volume is not None else self.volume) + list(extra)
         if transfer is not None:
             volume[3] = transfer
         cmd = self.mpirun + ["-n", "2", self.args.sortlast, "render", "--quiet", "--size", str(width),
@@ -464,6 +693,7 @@ def main():
             driver = run_page(args, ranks, url, ActionChains, By)
             if ranks:
                 stop_ranks(ranks, server, url)
+                run_series(ranks, driver, folder, ActionChains)
         finally:
             if driver is not None:
                 driver.quit()
@@ -600,6 +830,11 @@ def run_page(args, ranks, url, ActionChains, By):
             check(worst <= 1, f"the frame with the moved point equals sortlast render of the edited points "
                               f"(largest difference {worst}/255)")
 
+    check_volume_controls(args, ranks, js, driver, ActionChains)
+    if not ranks:
+        steps = js("return sortlastView.hello().steps")
+        check_step_slider(js, ActionChains, driver, steps)
+
     frames = js("return sortlastView.frames")
     js("sortlastView.dropSocket()")
     wait_for(lambda: js("return sortlastView.connects") >= 2, "the page to reconnect")
@@ -624,7 +859,7 @@ def run_page(args, ranks, url, ActionChains, By):
 
     if args.screenshot:
         wait_for(lambda: js("return sortlastView.lastFrame.format === 'png'"), "a full frame to show")
-        js("document.getElementById('error').textContent = ''")
+        js("document.getElementById('error').textContent = ''; window.scrollTo(0, 0)")
         time.sleep(0.5)
         os.makedirs(os.path.dirname(os.path.abspath(args.screenshot)), exist_ok=True)
         driver.save_screenshot(args.screenshot)
@@ -638,6 +873,35 @@ def run_page(args, ranks, url, ActionChains, By):
 # keep.
 PRESET_SHADING = {"cube": {"ambient": 0.35, "diffuse": 0.65, "specular": 0.2, "shininess": 20},
                   "ct-skin": {"ambient": 0.25, "diffuse": 0.75, "specular": 0.15, "shininess": 20}}
+
+
+def run_series(ranks, driver, folder, ActionChains):
+    """`sortlast view --volume 'series/step_%02d.nrrd' --steps 0:3` with step 2's file missing: the
+    step slider shows each step as `sortlast render` of its file does, the missing one as an
+    error, and play runs through them."""
+    series = os.path.join(folder, "series")
+    write_series(series, 4, missing=2)
+    volume = ["--volume", os.path.join(series, "step_%02d.nrrd"), "--steps", "0:3", "--transfer", "cube"]
+    server = ranks.start_view(volume)
+    try:
+        url = server.address(timeout=120)
+        js = driver.execute_script
+        driver.get(url)
+        wait_for(lambda: js("return window.sortlastView && sortlastView.lastFrame && "
+                            "sortlastView.lastFrame.format === 'png'"), "the series' first full frame", 60)
+
+        def reference(k, camera, width, height):
+            files = ["--volume", os.path.join(series, f"step_{k:02d}.nrrd"), "--transfer", "cube"]
+            return decode_png(ranks.render(camera, width, height, f"step{k}.png", volume=files))
+
+        check_step_slider(js, ActionChains, driver, [0, 1, 2, 3], reference=reference, missing=2)
+    finally:
+        server.process.send_signal(signal.SIGINT)
+        try:
+            server.process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            server.process.kill()
+            fail("the series' mpirun did not end within 10 s of SIGINT")
 
 
 def stop_ranks(ranks, server, url):

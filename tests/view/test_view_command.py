@@ -51,6 +51,9 @@ def test_bad_input(args, folder):
         (VOLUME + ["--port", "0", "--size", "wide"], "--size wide"),
         (VOLUME + ["--port", "0", "--method", "fastest"], "fastest"),
         (["--volume", "cube:48x32x20", "--transfer", "no-such-transfer", "--port", "0"], "no-such-transfer"),
+        (VOLUME + ["--port", "0", "--steps", "3:1"], "--steps 3:1: needs 0 <= A <= B"),
+        (VOLUME + ["--port", "0", "--steps", "0:2"], "--steps needs a file pattern"),
+        (["--volume", os.path.join(folder, "none_%02d.nrrd"), "--steps", "0:2", "--port", "0"], "none_00.nrrd"),
     ]
     for extra, expected in cases:
         what = " ".join(extra)

@@ -9,7 +9,7 @@
   const PLOT_SECONDS = 10;
 
   // What the tests read (tests/view/test_view_browser.py).
-  const probe = { frames: 0, lastFrame: null, sent: [], errors: [], connects: 0, closes: [], drawn: [],
+  const probe = { frames: 0, lastFrame: null, sent: [], messages: [], errors: [], connects: 0, closes: [], drawn: [],
                   releasedAt: null };
   window.sortlastView = probe;
 
@@ -30,6 +30,13 @@
   let drawnId = 0;
   const history = [];            // {t, latency, render, bytes}
   let selected = -1;             // the selected transfer point
+  let range = [];                // the range setting: [] (the data's) or [lo, hi]
+  let gradient = [];             // the gradient opacity: [[magnitude, factor], ...], [] for off
+  let gradientSelected = -1;
+  let clipBox = [];              // the clip box: [] or [x0, x1, y0, y1, z0, z1]
+  let step = 0;                  // the index of the series' step shown
+  let playing = false;
+  let playWaitsFor = 0;          // while playing: the id of the frame the next step waits for
 
   // ---- the connection ----------------------------------------------------------------------
   function connect() {
@@ -53,6 +60,10 @@
     if (!ws || ws.readyState !== WebSocket.OPEN) return false;
     ws.send(JSON.stringify(message));
     probe.sent.push(message.type);
+    if (message.type !== "render" && message.type !== "latency") {
+      probe.messages.push(message);
+      if (probe.messages.length > 200) probe.messages.shift();
+    }
     return true;
   }
 
@@ -66,14 +77,18 @@
     }
   }
 
-  // One control per setting of the hello's table that has none above (method and threads have
-  // theirs): a menu for words, a box for flags, a field for numbers and lists. A change sends
-  // {"type": "settings", name: value} and asks for a frame; a refusal comes back as an error.
+  // The settings with controls of their own elsewhere on the page (Rendering, Volume, Gradient
+  // opacity), which the Settings panel leaves out. clip_planes stays a field there.
+  const OWN_CONTROLS = new Set(["method", "threads", "legend", "range", "clip_box", "gradient_opacity"]);
+
+  // One control per setting of the hello's table that has none of its own: a menu for words, a
+  // box for flags, a field for numbers and lists. A change sends {"type": "settings", name: value}
+  // and asks for a frame; a refusal comes back as an error.
   function fillSettings(rows) {
     const box = $("settings");
     box.textContent = "";
     for (const row of rows || []) {
-      if (row.name === "method" || row.name === "threads") continue;
+      if (OWN_CONTROLS.has(row.name)) continue;
       const label = document.createElement("label");
       label.title = row.help;
       label.append(`${row.name.replaceAll("_", " ")} `);
@@ -116,11 +131,27 @@
     return items.every(Number.isFinite) ? items : undefined;
   }
 
+  // The value of setting `name` in the hello's table (undefined when it has no such row).
+  function helloSetting(name) {
+    const row = hello && (hello.settings || []).find((r) => r.name === name);
+    return row ? row.value : undefined;
+  }
+
   function onHello(m) {
     hello = m;
     $("volume").textContent = `${m.volume} · ${m.ranks} rank${m.ranks === 1 ? "" : "s"}`;
     fillSelect($("method"), m.methods, m.method);
     fillSettings(m.settings);
+    range = (helloSetting("range") || []).slice();
+    clipBox = (helloSetting("clip_box") || []).slice();
+    const g = helloSetting("gradient_opacity") || [];
+    gradient = Array.from({ length: g.length / 2 }, (_, i) => [g[2 * i], g[2 * i + 1]]);
+    gradientSelected = -1;
+    $("setting-legend").checked = Boolean(helloSetting("legend"));
+    showRange();
+    fillClipBox();
+    fillGradientAxis();
+    fillSeries();
     $("threads").max = m.max_threads;
     $("threads").value = m.threads;
     // The command's --size, when it is one of the page's choices and this is the first hello.
@@ -140,6 +171,7 @@
     if (!fromHash()) camera = Object.assign({}, m.camera);
     $("perspective").checked = camera.perspective;
     drawTransfer();
+    drawGradient();
     requestFrame("full", performance.now());
   }
 
@@ -176,6 +208,7 @@
     if (probe.drawn.length > 1000) probe.drawn.shift();
     while (history.length && history[0].t < now - PLOT_SECONDS * 1000) history.shift();
     showStats(header, latency);
+    if (playing && header.id >= playWaitsFor) nextStep();
   }
 
   // ---- frames ------------------------------------------------------------------------------
@@ -189,6 +222,7 @@
   }
 
   // Asks for a frame of `quality`; `inputTime` is when the input that caused it happened.
+  // Returns the request's id.
   function requestFrame(quality, inputTime) {
     const [w, h] = imageSize();
     const view = $("view");
@@ -207,6 +241,7 @@
     // The URL follows the view at rest only: replacing it at every preview costs the browser a
     // round trip to its own process each time.
     if (quality === "full") writeHash();
+    return id;
   }
 
   // The previews' resolution over the displayed one: as chosen, or, in "auto", a rung of
@@ -344,12 +379,21 @@
   }
 
   // ---- the transfer function editor ----------------------------------------------------------
+  // A preset's points. The hello gives them over the data's range; a normalized preset spans the
+  // range setting instead when it is set (the renderer rescales it so), and so do its points here.
   function presetPoints(name) {
     const p = hello.presets.find((q) => q.name === name);
-    return p ? p.points.map((q) => q.slice()) : [];
+    if (!p) return [];
+    const [dlo, dhi] = hello.value_range, [lo, hi] = valueRange();
+    if (!p.normalized || (lo === dlo && hi === dhi)) return p.points.map((q) => q.slice());
+    return p.points.map((q) => [lo + (q[0] - dlo) / (dhi - dlo || 1) * (hi - lo), ...q.slice(1)]);
   }
 
-  function valueRange() { return hello ? hello.value_range : [0, 1]; }
+  // The values the editor, the legend and a saved preset span: the range setting, else the data's.
+  function valueRange() {
+    if (range.length === 2) return range;
+    return hello ? hello.value_range : [0, 1];
+  }
 
   // Canvas coordinates of a point, and back.
   function toCanvas(p, canvas) {
@@ -373,13 +417,16 @@
     const ctx = canvas.getContext("2d");
     ctx.clearRect(0, 0, canvas.width, canvas.height);
     const bins = hello ? hello.histogram : [];
-    if (bins.length) {
+    if (bins.length) {  // the bins split the data's range, which the axis (valueRange) may not be
       const top = Math.log1p(Math.max(...bins));
       ctx.fillStyle = "#3a4048";
-      const w = canvas.width / bins.length;
+      const [dlo, dhi] = hello.value_range, [lo, hi] = valueRange();
+      const x = (v) => (v - lo) / (hi - lo || 1) * canvas.width;
+      const binWidth = (dhi - dlo) / bins.length;
       bins.forEach((count, i) => {
         const h = top > 0 ? Math.log1p(count) / top * canvas.height : 0;
-        ctx.fillRect(i * w, canvas.height - h, Math.ceil(w), h);
+        const x0 = x(dlo + i * binWidth), x1 = x(dlo + (i + 1) * binWidth);
+        ctx.fillRect(x0, canvas.height - h, Math.max(1, Math.ceil(x1 - x0)), h);
       });
     }
     ctx.strokeStyle = "#e8e8e8";
@@ -491,6 +538,321 @@
       selected = -1;
       send({ type: "transfer", preset: e.target.value });
       drawTransfer();
+      requestFrame("full", e.timeStamp);
+    });
+  }
+
+  // ---- the value range: the range setting ----------------------------------------------------
+  // The fields show valueRange(). A new range moves the editor's points with it, as ParaView
+  // rescales a colour map to a custom range; a preset chosen by name is rescaled by the renderer
+  // when it is normalized, and its points here likewise (presetPoints).
+  function showRange() {
+    const [lo, hi] = valueRange();
+    $("range-lo").value = String(lo);
+    $("range-hi").value = String(hi);
+    $("range-reset").disabled = range.length !== 2;
+  }
+
+  function setRange(next, inputTime) {
+    const [oldLo, oldHi] = valueRange();
+    range = next;
+    const [lo, hi] = valueRange();
+    send({ type: "settings", range: next });
+    if ($("preset").value) {
+      transfer = presetPoints($("preset").value);
+    } else if (lo !== oldLo || hi !== oldHi) {
+      transfer = transfer.map((p) => [lo + (p[0] - oldLo) / (oldHi - oldLo || 1) * (hi - lo), ...p.slice(1)]);
+      send({ type: "transfer", points: transfer });
+    }
+    showRange();
+    drawTransfer();
+    requestFrame("full", inputTime);
+  }
+
+  function setupRange() {
+    const changed = (e) => {
+      const lo = Number($("range-lo").value), hi = Number($("range-hi").value);
+      if ($("range-lo").value.trim() === "" || $("range-hi").value.trim() === "" || !Number.isFinite(lo) ||
+          !Number.isFinite(hi) || !(lo < hi)) {
+        showRange();
+        return showError("value range: two numbers lo < hi");
+      }
+      setRange([lo, hi], e.timeStamp);
+    };
+    $("range-lo").addEventListener("change", changed);
+    $("range-hi").addEventListener("change", changed);
+    $("range-reset").addEventListener("click", (e) => setRange([], e.timeStamp));
+  }
+
+  // ---- the clip box: two sliders per axis over the volume's bounds ---------------------------
+  const AXES = ["x", "y", "z"];
+
+  // The box the sliders stand for: the clip box, or the bounds when there is none.
+  function clipOrBounds() { return clipBox.length === 6 ? clipBox : (hello ? hello.bounds : [0, 1, 0, 1, 0, 1]); }
+
+  function fillClipBox() {
+    const box = $("clip-box");
+    box.textContent = "";
+    const bounds = hello.bounds, now = clipOrBounds();
+    AXES.forEach((axis, a) => {
+      const row = document.createElement("div");
+      row.className = "clip-row";
+      const name = document.createElement("span");
+      name.className = "axis";
+      name.textContent = axis;
+      row.append(name);
+      for (const end of [0, 1]) {
+        const slider = document.createElement("input");
+        slider.type = "range";
+        slider.id = `clip-${axis}${end}`;
+        slider.min = String(bounds[2 * a]);
+        slider.max = String(bounds[2 * a + 1]);
+        slider.step = "any";
+        slider.value = String(now[2 * a + end]);
+        slider.title = `${axis}${end}: the box's ${end ? "upper" : "lower"} ${axis}`;
+        slider.addEventListener("input", (e) => clipMoved(a, end, e.timeStamp || performance.now()));
+        row.append(slider);
+      }
+      const values = document.createElement("span");
+      values.className = "values";
+      values.id = `clip-${axis}-values`;
+      row.append(values);
+      box.append(row);
+    });
+    showClipBox();
+  }
+
+  // Each axis' kept interval as text, and the reset button's state.
+  function showClipBox() {
+    const now = clipOrBounds();
+    const text = (v) => Number(v.toPrecision(4)).toString();
+    AXES.forEach((axis, a) => { $(`clip-${axis}-values`).textContent = `${text(now[2 * a])} – ${text(now[2 * a + 1])}`; });
+    $("clip-reset").disabled = clipBox.length !== 6;
+  }
+
+  // Slider `end` (0 lower, 1 upper) of axis `a` moved: the box with it (the other end pushed
+  // along so that lower <= upper), sent whole; previews while it moves, a full frame at rest.
+  function clipMoved(a, end, inputTime) {
+    const next = clipOrBounds().slice();
+    AXES.forEach((axis, k) => { for (const e of [0, 1]) next[2 * k + e] = Number($(`clip-${axis}${e}`).value); });
+    if (next[2 * a] > next[2 * a + 1]) {
+      next[2 * a + 1 - end] = next[2 * a + end];
+      $(`clip-${AXES[a]}${1 - end}`).value = String(next[2 * a + end]);
+    }
+    clipBox = next;
+    send({ type: "settings", clip_box: clipBox });
+    showClipBox();
+    viewChanged(inputTime);
+  }
+
+  function setupClipBox() {
+    $("clip-reset").addEventListener("click", (e) => {
+      clipBox = [];
+      send({ type: "settings", clip_box: [] });
+      fillClipBox();
+      requestFrame("full", e.timeStamp);
+    });
+  }
+
+  // ---- the gradient opacity editor -----------------------------------------------------------
+  // Points (gradient magnitude, opacity factor 0..1) over 0..the axis' end, linear in between and
+  // constant beyond, as the renderer applies them. No point: off (a factor of 1 everywhere).
+
+  // The axis' end: hello.gradient_max (the steepest a voxel step can be) or a fraction of it.
+  function gradientEnd() { return (hello ? hello.gradient_max : 1) * Number($("gradient-axis").value || 1); }
+
+  function fillGradientAxis() {
+    const select = $("gradient-axis");
+    const kept = select.value;
+    select.length = 0;
+    for (const f of [1, 0.25, 0.0625]) select.add(new Option(Number((hello.gradient_max * f).toPrecision(3)).toString(), String(f)));
+    select.value = [...select.options].some((o) => o.value === kept) ? kept : "1";
+  }
+
+  function gradientToCanvas(p, canvas) {
+    return [p[0] / gradientEnd() * canvas.width, (1 - p[1]) * (canvas.height - 20) + 4];
+  }
+  function gradientFromCanvas(x, y, canvas) {
+    const g = Math.max(0, Math.min(1, x / canvas.width)) * gradientEnd();
+    const factor = Math.max(0, Math.min(1, 1 - (y - 4) / (canvas.height - 20)));
+    return [g, factor];
+  }
+
+  function drawGradient() {
+    const canvas = $("gradient");
+    const ctx = canvas.getContext("2d");
+    ctx.clearRect(0, 0, canvas.width, canvas.height);
+    const bottom = canvas.height - 16;
+    ctx.fillStyle = "#80868b";
+    ctx.font = "11px system-ui, sans-serif";
+    ctx.textBaseline = "alphabetic";
+    const end = gradientEnd();
+    for (const f of [0, 0.25, 0.5, 0.75, 1]) {  // the g axis' numbers, each inside the canvas
+      const text = Number((end * f).toPrecision(3)).toString();
+      const w = ctx.measureText(text).width;
+      const x = Math.max(0, Math.min(canvas.width - w, f * canvas.width - w / 2));
+      ctx.fillRect(Math.min(canvas.width - 1, f * canvas.width), bottom, 1, 3);
+      ctx.fillText(text, x, canvas.height - 2);
+    }
+    ctx.fillStyle = "#3a4048";
+    ctx.fillRect(0, bottom, canvas.width, 1);
+    if (!gradient.length) {
+      ctx.strokeStyle = "#80868b";
+      ctx.setLineDash([4, 4]);
+      ctx.beginPath();
+      ctx.moveTo(0, 4.5);
+      ctx.lineTo(canvas.width, 4.5);
+      ctx.stroke();
+      ctx.setLineDash([]);
+      ctx.fillStyle = "#80868b";
+      ctx.fillText("off: click to add a point", 8, 24);
+    } else {
+      ctx.strokeStyle = "#e8e8e8";
+      ctx.lineWidth = 1.5;
+      ctx.beginPath();
+      gradient.forEach((p, i) => {
+        const [x, y] = gradientToCanvas(p, canvas);
+        if (i === 0) ctx.moveTo(0, y);
+        ctx.lineTo(x, y);
+        if (i === gradient.length - 1) ctx.lineTo(canvas.width, y);
+      });
+      ctx.stroke();
+      ctx.lineWidth = 1;
+      gradient.forEach((p, i) => {
+        const [x, y] = gradientToCanvas(p, canvas);
+        ctx.beginPath();
+        ctx.arc(x, y, i === gradientSelected ? 6 : 4.5, 0, 2 * Math.PI);
+        ctx.fillStyle = "#d8dadc";
+        ctx.fill();
+        ctx.strokeStyle = i === gradientSelected ? "#ffcc33" : "#000";
+        ctx.stroke();
+      });
+    }
+    const info = $("gradient-info");
+    const p = gradient[gradientSelected];
+    info.textContent = p ? `|∇| ${Number(p[0].toPrecision(4))}, factor ${p[1].toFixed(3)}`
+                         : gradient.length ? `${gradient.length} points` : "";
+    $("gradient-off").disabled = !gradient.length;
+  }
+
+  // Sends the points as the gradient_opacity setting ([] for off), redraws, asks for frames.
+  function gradientChanged(inputTime) {
+    send({ type: "settings", gradient_opacity: gradient.flat() });
+    drawGradient();
+    viewChanged(inputTime);
+  }
+
+  function setupGradient() {
+    const canvas = $("gradient");
+    let dragging = -1;
+    const hit = (e) => {
+      const r = canvas.getBoundingClientRect();
+      const x = (e.clientX - r.left) * canvas.width / r.width, y = (e.clientY - r.top) * canvas.height / r.height;
+      const i = gradient.findIndex((p) => {
+        const [px, py] = gradientToCanvas(p, canvas);
+        return Math.hypot(px - x, py - y) < 8;
+      });
+      return { i, x, y };
+    };
+    canvas.addEventListener("pointerdown", (e) => {
+      const h = hit(e);
+      if (h.i < 0) {  // a new point between its neighbours
+        const [g, factor] = gradientFromCanvas(h.x, h.y, canvas);
+        if (gradient.length >= 64 || gradient.some((p) => p[0] === g)) return;
+        const after = gradient.findIndex((p) => p[0] > g);
+        h.i = after < 0 ? gradient.length : after;
+        gradient.splice(h.i, 0, [g, factor]);
+        gradientSelected = h.i;
+        gradientChanged(e.timeStamp);
+      }
+      gradientSelected = dragging = h.i;
+      canvas.setPointerCapture(e.pointerId);
+      drawGradient();
+    });
+    canvas.addEventListener("pointermove", (e) => {
+      if (dragging < 0) return;
+      const h = hit(e);
+      let [g, factor] = gradientFromCanvas(h.x, h.y, canvas);
+      const gap = gradientEnd() * 1e-4;
+      const below = dragging > 0 ? gradient[dragging - 1][0] + gap : 0;
+      const above = dragging < gradient.length - 1 ? gradient[dragging + 1][0] - gap : Infinity;
+      g = Math.max(below, Math.min(above, g));
+      gradient[dragging] = [g, factor];
+      gradientChanged(e.timeStamp);
+    });
+    const end = () => { dragging = -1; };
+    canvas.addEventListener("pointerup", end);
+    canvas.addEventListener("pointercancel", end);
+    canvas.addEventListener("dblclick", (e) => {
+      const i = hit(e).i;
+      if (i < 0) return;
+      gradient.splice(i, 1);
+      gradientSelected = -1;
+      gradientChanged(e.timeStamp);
+    });
+    $("gradient-off").addEventListener("click", (e) => {
+      gradient = [];
+      gradientSelected = -1;
+      gradientChanged(e.timeStamp);
+    });
+    $("gradient-axis").addEventListener("change", () => drawGradient());
+  }
+
+  // ---- the time series: a step slider and play -----------------------------------------------
+  // {"type": "step", "index": k} makes the ranks read step k (and start reading k + 1); playing
+  // asks for the next step once the frame of the last one is drawn.
+  function fillSeries() {
+    const steps = hello.steps || [];
+    $("series").hidden = steps.length === 0;
+    if (!steps.length) return stopPlaying();
+    step = Math.max(0, Math.min(steps.length - 1, hello.step || 0));
+    $("step").max = String(steps.length - 1);
+    $("step").value = String(step);
+    showStep();
+  }
+
+  function showStep() {
+    const steps = hello.steps || [];
+    $("step-info").textContent = `step ${steps[step]} (${step + 1} of ${steps.length})`;
+  }
+
+  // Shows step `index`: tells the ranks and asks for a full frame, whose id it returns.
+  function setStep(index, inputTime) {
+    step = index;
+    $("step").value = String(step);
+    showStep();
+    send({ type: "step", index: step });
+    return requestFrame("full", inputTime);
+  }
+
+  function nextStep() {
+    if (step + 1 >= (hello.steps || []).length) return stopPlaying();
+    playWaitsFor = setStep(step + 1, performance.now());
+  }
+
+  function stopPlaying() {
+    playing = false;
+    $("play").textContent = "play";
+  }
+
+  function setupSeries() {
+    $("step").addEventListener("input", (e) => {
+      stopPlaying();
+      setStep(Number(e.target.value), e.timeStamp);
+    });
+    $("play").addEventListener("click", () => {
+      if (playing) return stopPlaying();
+      playing = true;
+      $("play").textContent = "pause";
+      if (step + 1 >= hello.steps.length) playWaitsFor = setStep(0, performance.now());  // from the start again
+      else nextStep();
+    });
+  }
+
+  // The legend the ranks draw into the frames (the legend setting), beside the page's own.
+  function setupLegendSetting() {
+    $("setting-legend").addEventListener("change", (e) => {
+      send({ type: "settings", legend: e.target.checked });
       requestFrame("full", e.timeStamp);
     });
   }
@@ -798,10 +1160,33 @@
     return { png: btoa(text), key: lastFull.key };
   };
 
+  // For the browser test: set a control's value as a user would and fire its event.
+  probe.setControl = (id, value, event) => {
+    const input = $(id);
+    if (input.type === "checkbox") input.checked = value; else input.value = String(value);
+    input.dispatchEvent(new Event(event || "change", { bubbles: true }));
+  };
+  probe.gradient = () => gradient.map((p) => p.slice());
+  probe.gradientPointOnPage = (g, factor) => {
+    const canvas = $("gradient");
+    const r = canvas.getBoundingClientRect();
+    const [x, y] = gradientToCanvas([g, factor], canvas);
+    return [r.left + x * r.width / canvas.width, r.top + y * r.height / canvas.height];
+  };
+  probe.valueRange = () => valueRange().slice();
+  probe.hello = () => hello;
+  probe.step = () => step;
+
   setupCamera();
   setupTransfer();
   setupPresetFiles();
   setupLegend();
+  setupLegendSetting();
+  setupRange();
+  setupClipBox();
+  setupGradient();
+  setupSeries();
   drawTransfer();
+  drawGradient();
   connect();
 })();
