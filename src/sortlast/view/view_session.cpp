@@ -1,8 +1,8 @@
 #include "sortlast/view/view_session.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <array>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
