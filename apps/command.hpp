@@ -176,7 +176,7 @@ inline std::string transfer_help() {
 inline void add_view_options(CLI::App* sub, ViewChoice& view) {
   sub->add_option("--volume", view.volume,
                   "ct-head, mri-head, brainsmall, cube[:N|:XxYxZ], sphere[:...], marschner-lobb[:...], or a "
-                  ".nrrd/.nhdr/.nii/.nii.gz/.den file")
+                  ".vti, .mha/.mhd, file.h5:/dataset, .nrrd/.nhdr, .nii/.nii.gz or .den file")
       ->capture_default_str();
   sub->add_option("--transfer", view.transfer, transfer_help())
       ->capture_default_str();

@@ -87,7 +87,7 @@ void add_view_command(CLI::App& app, CommandRunner& runner) {
       "view", "explore a volume in a web browser: rank 0 serves the page, every rank renders and composites");
   sub->add_option("--volume", s.volume,
                   "ct-head, mri-head, brainsmall, cube[:N|:XxYxZ], sphere[:...], marschner-lobb[:...], or a "
-                  ".nrrd/.nhdr/.nii/.nii.gz/.den file")
+                  ".vti, .mha/.mhd, file.h5:/dataset, .nrrd/.nhdr, .nii/.nii.gz or .den file")
       ->capture_default_str();
   sub->add_option("--array", s.array, "the point data array of a .vti --volume (default: its active scalars, else its first)");
   sub->add_option("--steps", args->steps,

@@ -109,8 +109,8 @@ VoxelLayout file_layout(const std::filesystem::path& path, const std::string& ar
   if (ends_with(name, ".mha") || ends_with(name, ".mhd")) return metaimage_layout(path);
   detail::file_size_checked(path);  // "no such file" before "unknown format"
   throw std::runtime_error(path.string() +
-                           ": unknown volume format (expected .nrrd, .nhdr, .nii, .nii.gz, .den, .vti, .mha or "
-                           ".mhd; a raw file needs --raw-dims and --raw-type)");
+                           ": unknown volume format (expected .nrrd, .nhdr, .nii, .nii.gz, .den, .vti, .mha, .mhd or "
+                           "file.h5:/dataset; a raw file needs --raw-dims and --raw-type)");
 }
 
 Volume read_volume_file(const std::filesystem::path& path) { return read_layout(file_layout(path), path.string()); }
