@@ -36,7 +36,8 @@ Image<RGBA32> patterned(std::int64_t width, std::int64_t height) {
   return image;
 }
 
-float* floats(Image<RGBA32>& image) { return &image.data()->c[0]; }
+// The pixels as floats (null for an empty image, whose data() is null).
+float* floats(Image<RGBA32>& image) { return reinterpret_cast<float*>(image.data()); }
 
 LegendSpec three_colour_spec() {
   LegendSpec spec;
@@ -218,7 +219,8 @@ TEST(Legend, TinyImagesGetNoneAndBadSpecsThrow) {
     Image<RGBA32> image = before;
     EXPECT_FALSE(draw_legend(floats(image), w, h, spec)) << w << "x" << h;
     EXPECT_TRUE(legend_layout(w, h, spec).box.empty());
-    EXPECT_EQ(std::memcmp(image.data(), before.data(), static_cast<std::size_t>(w * h) * sizeof(RGBA32)), 0);
+    if (w * h > 0)
+      EXPECT_EQ(std::memcmp(image.data(), before.data(), static_cast<std::size_t>(w * h) * sizeof(RGBA32)), 0);
   }
   Image<RGBA32> small(128, 128);
   EXPECT_TRUE(draw_legend(floats(small), 128, 128, spec));  // the smallest size the viewer offers / 2
