@@ -219,8 +219,9 @@ TEST(Legend, TinyImagesGetNoneAndBadSpecsThrow) {
     Image<RGBA32> image = before;
     EXPECT_FALSE(draw_legend(floats(image), w, h, spec)) << w << "x" << h;
     EXPECT_TRUE(legend_layout(w, h, spec).box.empty());
-    if (w * h > 0)
+    if (w * h > 0) {
       EXPECT_EQ(std::memcmp(image.data(), before.data(), static_cast<std::size_t>(w * h) * sizeof(RGBA32)), 0);
+    }
   }
   Image<RGBA32> small(128, 128);
   EXPECT_TRUE(draw_legend(floats(small), 128, 128, spec));  // the smallest size the viewer offers / 2
