@@ -54,6 +54,16 @@ namespace {
 
 int pixels_of(FT_Pos value_26_6) { return static_cast<int>((value_26_6 + 32) >> 6); }
 
+// The kerning between glyph `previous` and the next one `glyph` (26.6 pixels; 0 when either is
+// missing or the face has none): what text_width and draw both add before a glyph.
+FT_Pos kerning(FT_Face face, FT_UInt previous, FT_UInt glyph) {
+  FT_Vector kern{};
+  if (previous && glyph && FT_HAS_KERNING(face) &&
+      FT_Get_Kerning(face, previous, glyph, FT_KERNING_DEFAULT, &kern) == 0)
+    return kern.x;
+  return 0;
+}
+
 }  // namespace
 
 Font::Font(const std::filesystem::path& path, int pixel_size) : ft_(std::make_unique<FreeType>()) {
@@ -80,10 +90,7 @@ std::int64_t Font::text_width(std::u32string_view text) const {
   FT_UInt previous = 0;
   for (const char32_t code : text) {
     const FT_UInt glyph = FT_Get_Char_Index(ft_->face, code);
-    if (previous && glyph && FT_HAS_KERNING(ft_->face)) {
-      FT_Vector kern{};
-      if (FT_Get_Kerning(ft_->face, previous, glyph, FT_KERNING_DEFAULT, &kern) == 0) pen += kern.x;
-    }
+    pen += kerning(ft_->face, previous, glyph);
     if (FT_Load_Glyph(ft_->face, glyph, FT_LOAD_DEFAULT) == 0) pen += ft_->face->glyph->advance.x;
     previous = glyph;
   }
@@ -96,10 +103,7 @@ void Font::draw(std::u32string_view text, std::int64_t x, std::int64_t baseline,
   FT_UInt previous = 0;
   for (const char32_t code : text) {
     const FT_UInt glyph = FT_Get_Char_Index(ft_->face, code);
-    if (previous && glyph && FT_HAS_KERNING(ft_->face)) {
-      FT_Vector kern{};
-      if (FT_Get_Kerning(ft_->face, previous, glyph, FT_KERNING_DEFAULT, &kern) == 0) pen += kern.x;
-    }
+    pen += kerning(ft_->face, previous, glyph);
     previous = glyph;
     if (FT_Load_Glyph(ft_->face, glyph, FT_LOAD_RENDER) != 0) continue;
     const FT_GlyphSlot slot = ft_->face->glyph;
