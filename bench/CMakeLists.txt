@@ -4,6 +4,11 @@ add_executable(compositing_benchmark compositing_benchmark.cpp)
 target_link_libraries(compositing_benchmark PRIVATE sortlast_composite benchmark::benchmark sortlast_warnings)
 target_include_directories(compositing_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 
+# The machine's memcpy, memory read and MPI bandwidths for the compositing bound
+# (bench/compositing_bound.py); bench/paper_sweep.py runs it at its start.
+add_executable(limits limits.cpp)
+target_link_libraries(limits PRIVATE MPI::MPI_CXX CLI11::CLI11 nlohmann_json::nlohmann_json sortlast_warnings)
+
 # The IceT peer (icet_peer.cpp), built only when IceT 2.2 as Debian's ParaView 5.11 ships it is
 # found (cmake/icet.cmake): installed (paraview-dev), or unpacked by scripts/get-peers into a folder
 # given as -DSORTLAST_ICET_ROOT=<folder holding usr/>. Where sortlast's IceT libraries are built
