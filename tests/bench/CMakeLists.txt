@@ -9,3 +9,6 @@ add_test(NAME bench.paper_sweep_smoke
                  --icet-peer ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/icet_peer
                  --out ${CMAKE_CURRENT_BINARY_DIR}/paper_sweep_smoke)
 set_tests_properties(bench.paper_sweep_smoke PROPERTIES TIMEOUT 900 LABELS mpi)
+
+# The compositing lower bound (bench/compositing_bound.py) on hand-made cases: bytes against its formula.
+add_test(NAME bench.compositing_bound COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/compositing_bound_test.py)
