@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The paper's experiment (section 4) on this machine, side by side with IceT.
+"""The paper's experiment (section 4) on this machine, side by side with IceT and with the limit.
 
 For every case (sample, image size, process count P) the driver renders once with the real
 `sortlast render ... --save-subimages DIR`, then composites exactly those subimages R times per
@@ -8,6 +8,12 @@ method with `sortlast composite --repeat R`, and, when bench/icet_peer was built
 method's (IceT's must agree within 1e-5). Results go to OUT/sweep.csv and OUT/sweep.json, rewritten
 after every case, so an interrupted sweep keeps what it measured.
 
+The limit: at its start the sweep runs bench/limits (`mpirun -n 2`, next to the sortlast binary;
+or reads --limits FILE) for the machine's memory and MPI bandwidths, and gives every case the lower
+bound of bench/compositing_bound.py. Every row, IceT's too, carries frame_over_bound: its median
+t_frame (the whole call, gather to rank 0 included: what the user waits for) over that bound. After
+each case a table of t_frame, t_frame / IceT's best and t_frame / bound is printed.
+
 Times are what the programs report (medians over the R runs of the largest over ranks); nothing is
 estimated except the columns named *_model_*, which apply the network model of docs/results.md to
 the measured per-stage message sizes. On a machine with fewer cores than ranks the runs are
@@ -15,7 +21,7 @@ oversubscribed; the JSON says how many cores there were.
 
     bench/paper_sweep.py [--samples cube,ct-skin] [--sizes 384,768] [--ranks 2,4,8]
                          [--methods paper|default|all|bs,bsbr,...] [--repeat 5] [--out DIR]
-                         [--wire-formats half,rgba8] [--wire-method bs-auto]
+                         [--wire-formats half,rgba8] [--wire-method bs-auto] [--limits FILE]
 
 Compact wire pixels: the method --wire-method runs once more per --wire-formats entry (rows named
 "bs-auto+half", ...); those rows carry the PSNR of their final image against the float image of
@@ -37,6 +43,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+import compositing_bound
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -64,6 +72,9 @@ ADAPTIVE = "bs-auto"
 WIRE_FORMATS = ["half", "rgba8"]
 ICET_STRATEGIES = ["bswap", "radixkr"]
 IMAGE_TOLERANCE = 1e-5
+# The pixel format every composite here runs with, and its bytes a pixel (the bound's s).
+COMPOSITE_FORMAT = "rgba32"
+PIXEL_BYTES = {"rgba32": 16}
 
 # The network model: modelled communication time = sum over stages of the largest over ranks of
 # (messages received * Ts + bytes received * Tc), as src/sortlast/composite/network_model.cpp has
@@ -74,7 +85,8 @@ NETWORKS = {
 }
 
 COLUMNS = [
-    "sample", "size", "ranks", "method", "t_frame", "t_frame_min", "frame_over_icet_best", "t_comp", "t_comm", "t_total", "t_total_min", "t_gather", "m_max",
+    "sample", "size", "ranks", "method", "t_frame", "t_frame_min", "frame_over_icet_best", "frame_over_bound",
+    "t_bound", "bound_by", "t_comp", "t_comm", "t_total", "t_total_min", "t_gather", "m_max",
     "bytes_sent",
     "nonblank_fraction", "rect_fraction", "rect_density", "final_nonblank_fraction",
     "t_comm_model_sp2", "t_total_model_sp2", "t_comm_model_cluster", "t_total_model_cluster",
@@ -242,6 +254,30 @@ class Sweep:
         }
         cores = self.meta["machine"]["cores"] or 1
         self.meta["oversubscribed"] = [p for p in args.ranks if p > cores]
+        self.limits = self.measure_limits()
+        self.meta["limits"] = self.limits
+        if self.limits:
+            b = compositing_bound.bandwidths_from_limits(self.limits)
+            self.meta["bound_bandwidths_gbps"] = {k: v / 1e9 for k, v in b.items()}
+
+    def measure_limits(self):
+        """bench/limits' figures: read from --limits, else measured now (mpirun -n 2), else None."""
+        a = self.args
+        if a.limits:
+            return json.loads(Path(a.limits).read_text())
+        if not a.limits_program or not Path(a.limits_program).is_file():
+            log(f"no limits program at {a.limits_program} (built with the benchmarks): no bound")
+            return None
+        path = self.out / "limits.json"
+        log("limits: memcpy, memory read and MPI bandwidths")
+        _, error = run(mpirun_prefix(2) + [a.limits_program, "--json", str(path)], a.timeout)
+        if error:
+            self.fail("limits", "bench/limits", error)
+            return None
+        limits = json.loads(path.read_text())
+        log("limits: memcpy {:.2f}, read {:.2f}, MPI exchange {:.2f} and one way {:.2f} GB/s (medians)".format(
+            *(limits[k]["median_gbps"] for k in ("memcpy", "read", "mpi_exchange", "mpi_one_way"))))
+        return limits
 
     def fail(self, case, what, error):
         log(f"FAILED {case} {what}: {error}")
@@ -286,6 +322,7 @@ class Sweep:
         r["over_icet_best"] = None
         r["min_over_icet_min"] = None
         r["frame_over_icet_best"] = None
+        r["frame_over_bound"] = compositing_bound.ratio(r.get("t_frame"), base.get("bound"))
         return r
 
     def case(self, sample, size, ranks):
@@ -296,7 +333,7 @@ class Sweep:
         (work / "sub").mkdir(parents=True)
         spec = SAMPLES[sample]
         cmd = mpirun_prefix(ranks) + [a.sortlast, "render", "--volume", spec["volume"], "--transfer",
-                                      spec["transfer"], "--size", str(size), "--method", "bs", "--format", "rgba32",
+                                      spec["transfer"], "--size", str(size), "--method", "bs", "--format", COMPOSITE_FORMAT,
                                       "--out", str(work / "render.png"), "--stats", str(work / "render.json"),
                                       "--save-subimages", str(work / "sub"), "--quiet"]
         if a.data_dir:
@@ -317,10 +354,17 @@ class Sweep:
         nonblank, rect, density = subimage_density(subs)
         base = {"sample": sample, "size": size, "ranks": ranks, "nonblank_fraction": nonblank,
                 "rect_fraction": rect, "rect_density": density}
+        if self.limits:
+            try:
+                bound = compositing_bound.case_bound(subs, PIXEL_BYTES[COMPOSITE_FORMAT], self.limits,
+                                                     self.meta["machine"]["cores"] or 1)
+                base.update({"bound": bound, "t_bound": bound["t_bound"], "bound_by": bound["bound_by"]})
+            except (OSError, ValueError) as e:
+                self.fail(name, "bound", str(e))
         reference, case_rows = None, []
 
-        jobs = [(m, [a.sortlast, "composite", "--method", m, "--format", "rgba32"]) for m in a.method_list]
-        jobs += [(f"{a.wire_method}+{w}", [a.sortlast, "composite", "--method", a.wire_method, "--format", "rgba32",
+        jobs = [(m, [a.sortlast, "composite", "--method", m, "--format", COMPOSITE_FORMAT]) for m in a.method_list]
+        jobs += [(f"{a.wire_method}+{w}", [a.sortlast, "composite", "--method", a.wire_method, "--format", COMPOSITE_FORMAT,
                                            "--wire-format", w]) for w in a.wire_list]
         if a.icet_peer:
             jobs += [(f"icet-{s}", [a.icet_peer, "--strategy", s]) for s in a.icet_strategies]
@@ -351,6 +395,8 @@ class Sweep:
                 native = next((x for x in case_rows if x["method"] == a.wire_method), None)
                 r["bytes_vs_float"] = r["bytes_sent"] / native["bytes_sent"] if native and native["bytes_sent"] else None
                 r["image_agrees"] = None
+                # The bound assumes pixels travel whole; a compact wire pixel does not.
+                r["frame_over_bound"] = None
             elif not r["image_agrees"]:
                 self.fail(name, method, f"image differs from {case_rows[0]['method'] if case_rows else 'reference'}"
                                         f" by {diff} (> {IMAGE_TOLERANCE})")
@@ -366,8 +412,25 @@ class Sweep:
             r.setdefault("final_nonblank_fraction", base.get("final_nonblank_fraction"))
         self.rows += case_rows
         self.save()
+        self.print_case(name, base, case_rows)
         if not a.keep_work:
             shutil.rmtree(work, ignore_errors=True)
+
+    def print_case(self, name, base, case_rows):
+        """One line per row of the case: median t_frame, its ratio to IceT's best and to the bound."""
+        bound = base.get("bound")
+        if bound:
+            log(f"{name}: bound {bound['t_bound'] * 1e3:.3f} ms, by the {bound['bound_by']} (wire "
+                f"{bound['t_wire'] * 1e3:.3f} ms for {bound['wire_bytes'] / 1e6:.2f} MB, memory "
+                f"{bound['t_memory'] * 1e3:.3f} ms for {bound['memory_bytes'] / 1e6:.2f} MB a core)")
+
+        def fmt(x, form):
+            return format(x, form) if x is not None else format("-", ">" + form.split(".")[0])
+        log(f"{name}: {'method':<18} {'t_frame ms':>10} {'/ IceT best':>11} {'/ bound':>8}")
+        for r in case_rows:
+            t = r.get("t_frame")
+            log(f"{name}: {r['method']:<18} {fmt(None if t is None else t * 1e3, '10.3f')} "
+                f"{fmt(r.get('frame_over_icet_best'), '11.2f')} {fmt(r.get('frame_over_bound'), '8.2f')}")
 
     def run(self):
         a = self.args
@@ -404,6 +467,9 @@ def main():
     p.add_argument("--sortlast", default=str(build / "bin" / "sortlast"))
     p.add_argument("--icet-peer", default=str(build / "bin" / "icet_peer"), help="the IceT peer, if built")
     p.add_argument("--data-dir", default=None, help="passed to sortlast render")
+    p.add_argument("--limits", default=None, help="bench/limits' JSON to take the bandwidths from, instead of "
+                                                  "measuring them at the start")
+    p.add_argument("--limits-program", default=None, help="bench/limits (default: next to --sortlast)")
     p.add_argument("--timeout", type=int, default=3600, help="seconds allowed per mpirun")
     p.add_argument("--keep-work", action="store_true", help="keep every case's subimages and outputs")
     a = p.parse_args()
@@ -413,6 +479,10 @@ def main():
             p.error(f"unknown sample {s} (expected {', '.join(SAMPLES)})")
     if not Path(a.sortlast).is_file():
         p.error(f"{a.sortlast} not found: build first, or pass --sortlast")
+    if a.limits_program is None:
+        a.limits_program = str(Path(a.sortlast).parent / "limits")
+    if a.limits and not Path(a.limits).is_file():
+        p.error(f"--limits {a.limits}: no such file")
     a.icet_strategies = [s for s in a.icet.split(",") if s]
     if not a.icet_strategies or not Path(a.icet_peer).is_file():
         if a.icet_strategies:

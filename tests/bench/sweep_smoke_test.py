@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Runs bench/paper_sweep.py on its smallest case and checks the CSV it writes: every column, and
 exactly one row for each process count and method the sweep says it ran (IceT's too when the peer
-exists), with the numbers a row must have. Times are checked for being numbers, never for size."""
+exists), with the numbers a row must have, and each row's lower bound against its formula. Times are checked for being numbers, never for size."""
 
 import argparse
 import csv
@@ -74,6 +74,26 @@ def main():
                 errors.append(f"row {key}: sends {r['bytes_vs_float']} times the bytes of the float run")
         elif r["image_agrees"] != "True":
             errors.append(f"row {key}: image differs by {r['max_abs_diff']}")
+    # The bound (bench/compositing_bound.py), when bench/limits was built next to sortlast: its bytes
+    # against the formula, and every float row's ratio against its own t_frame.
+    doc = json.loads((out / "sweep.json").read_text())
+    if doc["meta"].get("limits") is None:
+        print("no bench/limits next to sortlast: the bound is not checked")
+    for r in doc["rows"] if doc["meta"].get("limits") else []:
+        key = (r["sample"], r["size"], r["ranks"], r["method"])
+        b = r.get("bound")
+        if not b:
+            errors.append(f"row {key}: no bound")
+            continue
+        cores = doc["meta"]["machine"]["cores"] or 1
+        if b["wire_bytes"] != 16 * b["union_others"] or not max(b["nonblank"][1:]) <= b["union_others"] <= 384 * 384:
+            errors.append(f"row {key}: wire bytes {b['wire_bytes']} for {b['union_others']} pixels of others")
+        if b["memory_bytes"] != 16 * 384 * 384 * r["ranks"] / min(r["ranks"], cores):
+            errors.append(f"row {key}: memory bytes {b['memory_bytes']}")
+        if r["t_bound"] != max(b["t_wire"], b["t_memory"]) or not r["t_bound"] > 0:
+            errors.append(f"row {key}: t_bound {r['t_bound']} is not the larger of wire and memory")
+        if r["wire_format"] == "float" and r["frame_over_bound"] != r["t_frame"] / r["t_bound"]:
+            errors.append(f"row {key}: frame_over_bound {r['frame_over_bound']} is not t_frame / t_bound")
     for p_ in RANKS:
         for m in methods:
             n = seen.get(("cube", "384", str(p_), m), 0)
