@@ -36,8 +36,10 @@ if(TARGET sortlast)
            COMMAND ${SORTLAST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_view_command.py
                    --sortlast $<TARGET_FILE:sortlast> --mpirun "${_mpirun}")
   set_tests_properties(view.command PROPERTIES TIMEOUT 600 LABELS mpi)
-  # Both check that every rank exits within 2 s of SIGINT to mpirun. Run side by side under
-  # AddressSanitizer on 2 cores, they once missed it (a rank killed by mpirun before it could
-  # report; 2026-12-18, the fresh clone's asan-mpi phase), so they never run at once.
-  set_tests_properties(view.browser_ranks view.command PROPERTIES RESOURCE_LOCK view_ranks_signals)
+  # Both check that every rank exits 0 before mpirun's SIGKILL, which comes 2 s after SIGINT to
+  # mpirun (1 s to its SIGTERM, 1 s more). Under AddressSanitizer a rank exits 0.36 s after its
+  # SIGTERM; on 2 cores shared with other MPI tests, whose ranks spin while they wait, a rank
+  # missed the SIGKILL twice (2026-12-18 beside each other, 2026-12-25 beside icet.* at P = 3
+  # and 4, both in asan-mpi). So they run alone.
+  set_tests_properties(view.browser_ranks view.command PROPERTIES RUN_SERIAL TRUE)
 endif()

@@ -206,6 +206,9 @@ def rank_wrapper(report_dir, cmd):
 
     def forward(number, _frame):
         received.append(time.monotonic())
+        if len(received) == 1:  # at once: a rank killed before its command ends reports nothing else
+            with open(os.path.join(report_dir, f"rank{rank}.signalled"), "w") as f:
+                f.write(f"{received[0]} {number}")
         if child is not None:
             try:
                 child.send_signal(number)
@@ -920,6 +923,12 @@ def stop_ranks(ranks, server, url):
         if name.endswith(".json"):
             with open(os.path.join(ranks.reports, name)) as f:
                 reports.append(json.load(f))
+    if len(reports) != 2:
+        for name in sorted(os.listdir(ranks.reports)):
+            if name.endswith(".signalled"):
+                with open(os.path.join(ranks.reports, name)) as f:
+                    at, number = f.read().split()
+                print(f"{name[:-len('.signalled')]}: signal {number} {float(at) - signalled:.2f} s after SIGINT to mpirun")
     check(len(reports) == 2, f"both ranks reported how they ended (got {len(reports)}; a rank killed by mpirun "
                              f"reports nothing); stderr: {server.stderr_lines()}")
     for r in reports:
