@@ -48,13 +48,23 @@ import compositing_bound
 
 ROOT = Path(__file__).resolve().parent.parent
 
-# The samples: the paper's dense and sparse cases on our volumes (scripts/get-data), and the
-# synthetic cube, which needs no download.
+# The samples: the paper's dense and sparse cases on our volumes (scripts/get-data), the
+# synthetic cube, which needs no download, and two dense scenes. In those a ball fills the image
+# (zoom 3) and is viewed along the k-d tree's first cut (--split longest, the eye on +x), so every
+# subimage is non-blank over all of it at P = 2, half at P = 4 and a quarter at P = 8: "sphere"
+# opaque, "shell" a translucent shell (SHELL_TRANSFER) that every ray crosses twice.
+DENSE_VIEW = ["--zoom", "3", "--split", "longest", "--azimuth", "90"]
+SHELL_TRANSFER = {"domain": "normalized",
+                  "opacity": [[0, 0], [0.2, 0], [0.5, 0.35], [0.8, 0], [1, 0]],
+                  "color": [[0, 0.9, 0.5, 0.2], [1, 1.0, 0.8, 0.4]],
+                  "shading": {"ambient": 0.35, "diffuse": 0.65, "specular": 0.2, "shininess": 20}}
 SAMPLES = {
     "ct-skin": {"volume": "ct-head", "transfer": "ct-skin"},
     "ct-bone": {"volume": "ct-head", "transfer": "ct-bone"},
     "mri-head": {"volume": "mri-head", "transfer": "mri"},
     "cube": {"volume": "cube", "transfer": "cube"},
+    "sphere": {"volume": "sphere:192", "transfer": "cube", "args": DENSE_VIEW},
+    "shell": {"volume": "sphere:192", "transfer": SHELL_TRANSFER, "args": DENSE_VIEW},
 }
 SIZES = [384, 768]
 LARGE_SIZE = 2048  # the larger case, only when asked for (--sizes 384,768,2048)
@@ -332,8 +342,13 @@ class Sweep:
         shutil.rmtree(work, ignore_errors=True)
         (work / "sub").mkdir(parents=True)
         spec = SAMPLES[sample]
+        transfer = spec["transfer"]
+        if isinstance(transfer, dict):  # a transfer function of the sweep's own, written for the run
+            path = work / "transfer.json"
+            path.write_text(json.dumps(transfer))
+            transfer = str(path)
         cmd = mpirun_prefix(ranks) + [a.sortlast, "render", "--volume", spec["volume"], "--transfer",
-                                      spec["transfer"], "--size", str(size), "--method", "bs", "--format", COMPOSITE_FORMAT,
+                                      transfer, *spec.get("args", []), "--size", str(size), "--method", "bs", "--format", COMPOSITE_FORMAT,
                                       "--out", str(work / "render.png"), "--stats", str(work / "render.json"),
                                       "--save-subimages", str(work / "sub"), "--quiet"]
         if a.data_dir:
