@@ -184,6 +184,12 @@ std::string frame_range(const FramePaths& paths, std::int64_t frames) {
   return paths.path(0) + " ... " + paths.path(frames - 1);
 }
 
+// Rank 0's writer thread: two frames may wait, and the thread runs at a nice value 10 above the
+// ranks', so that on cores that all render the PNG of frame i is encoded inside the render of
+// frame i + 1 instead of preempting rank 0 when it is handed off (docs/options.md, t_wait_writer).
+constexpr std::size_t kWriterQueueDepth = 2;
+constexpr int kWriterNiceness = 10;
+
 // The frames of one run, step by step: every rank renders and composites each frame (the azimuth
 // turning by plan.orbit); rank 0 hands each to its writer thread, then the statistics are
 // gathered and written. Every step is collective and returns "" or this rank's error, which the
@@ -223,7 +229,10 @@ class FrameRun {
     if (comm_.rank() == 0 && !args_.movie.empty() && error.empty())
       error = attempt([&] { movie_ = std::make_unique<MovieWriter>(args_.movie, args_.size, args_.size, args_.movie_fps); });
     if (any_rank_failed(comm_, error)) return false;
-    if (comm_.rank() == 0) writer_.emplace();
+    if (comm_.rank() == 0) {
+      writer_.emplace(kWriterQueueDepth, kWriterNiceness);
+      run_.writer_niceness = writer_->niceness();
+    }
     loop_start_ = seconds_now();
     return true;
   }
@@ -232,17 +241,23 @@ class FrameRun {
   bool frame(std::int64_t f) {
     FrameTimes& t = run_.times[static_cast<std::size_t>(f)];
     if (series_ && !next_step(f, t)) return false;
+    const double barrier_start = seconds_now();
     comm_.barrier();  // a common start, as the library Renderer's, so that t_frame means the same
     const double frame_start = seconds_now();
+    t.t_barrier = frame_start - barrier_start;
     Subimage& sub = render(f, t);
     if (!args_.save_subimages.empty() && any_rank_failed(comm_, save_subimage(sub))) return false;
-    // Before compositing, the ranks agree on whether rank 0 wrote the previous frames.
-    std::string error = writer_ ? writer_->error() : std::string();
+    // Before compositing, the ranks agree on whether rank 0 handed off and wrote the previous
+    // frames: the one agreement of a frame (a failed hand-off is agreed on by the next frame or
+    // by finish(), so that no collective waits for rank 0's hand-off).
+    std::string error = handoff_error_;
+    if (error.empty() && writer_) error = writer_->error();
+    const double agree_start = seconds_now();
     if (any_rank_failed(comm_, error)) return false;
+    t.t_agree = seconds_now() - agree_start;
     const CompositeFrame<P>& composited = composite(f, t);
     t.t_frame = seconds_now() - frame_start;
-    if (comm_.rank() == 0) error = attempt([&] { hand_off(f, composited.image); });
-    if (any_rank_failed(comm_, error)) return false;
+    if (comm_.rank() == 0) handoff_error_ = attempt([&] { hand_off(f, composited.image, t); });
     t.t_wall = seconds_now() - frame_start;
     bar_.update(f + 1, seconds_now() - loop_start_);
     return true;
@@ -250,8 +265,11 @@ class FrameRun {
 
   // Waits for rank 0's files and movie, then gathers and writes the statistics.
   bool finish(double t_read) {
-    std::string error;
-    if (writer_) error = writer_->finish();
+    std::string error = handoff_error_;
+    if (writer_) {
+      const std::string written = writer_->finish();
+      if (error.empty()) error = written;
+    }
     if (movie_ && error.empty()) error = attempt([&] { movie_->commit(); });
     run_.t_loop = seconds_now() - loop_start_;
     if (any_rank_failed(comm_, error)) return false;
@@ -343,7 +361,8 @@ class FrameRun {
 
   // Rank 0: the frame over the background, converted for display and handed to the writer
   // thread, which compresses, writes and syncs the files while the next frame is rendered.
-  void hand_off(std::int64_t f, std::span<const P> image) {
+  void hand_off(std::int64_t f, std::span<const P> image, FrameTimes& t) {
+    const double convert_start = seconds_now();
     std::vector<P> behind;
     if constexpr (!std::is_same_v<P, RGBAZ32>) {
       if (!plan_.settings.background.empty()) {
@@ -366,12 +385,29 @@ class FrameRun {
     }
     const std::string png_path = args_.out.empty() ? "" : plan_.png.path(f);
     const std::string npy_path = args_.npy.empty() ? "" : plan_.npy.path(f);
+    const double submit_start = seconds_now();
+    t.t_convert = submit_start - convert_start;
+    // The job fills in its own frame's times (nothing else touches them until finish()).
     writer_->submit([rgb = std::move(rgb), npy = std::move(npy), png_path, npy_path, side = args_.size,
-                     movie = movie_.get()] {
-      if (!png_path.empty()) write_png(png_path, side, side, 3, rgb.data());
+                     movie = movie_.get(), &t] {
+      if (!png_path.empty()) {
+        const double encode_start = seconds_now();
+        std::vector<std::uint8_t> png;
+        try {
+          png = encode_png(side, side, 3, rgb.data());
+        } catch (const std::exception& e) {
+          throw std::runtime_error(png_path + ": " + e.what());
+        }
+        const double write_start = seconds_now();
+        write_file_atomically(png_path, std::as_bytes(std::span(png)));
+        t.t_encode = write_start - encode_start;
+        t.t_write = seconds_now() - write_start;
+        t.png_level = kPngZlibLevel;
+      }
       if (npy) write_npy(npy_path, *npy);
       if (movie) movie->add_frame(rgb);
     });
+    t.t_wait_writer = seconds_now() - submit_start;
   }
 
   void report_memory() const {
@@ -413,6 +449,7 @@ class FrameRun {
   std::unique_ptr<SeriesReader> series_;  // a series' steps after the first
   std::unique_ptr<MovieWriter> movie_;
   std::optional<FrameWriter> writer_;
+  std::string handoff_error_;  // rank 0's failure to hand a frame off, agreed on with the next
   RunRecord run_;
   SubimageStats mine_;  // this rank's subimage of the last frame
   double loop_start_ = 0;

@@ -103,6 +103,47 @@ def test_statistics(args, folder):
     check(sorted(os.listdir(work)) == ["s.json"], f"--out '': {sorted(os.listdir(work))}")
 
 
+def test_output_times_and_png(args, folder):
+    # Rank 0's output of each frame, split into its steps (docs/options.md), and the PNG written on
+    # its writer thread decoding to the frame's display bytes: round(clamp(channel) * 255) over black.
+    from PIL import Image
+    work = fresh(folder, "output")
+    p = render(args, 2, ["--frames", "3", "--out", "f_%d.png", "--npy", "f_%d.npy", "--stats", "s.json"], work)
+    check(p.returncode == 0, f"output: exit {p.returncode}: {p.stderr.strip()}")
+    if p.returncode != 0:
+        return
+    s = json.loads(Path(work, "s.json").read_text())
+    keys = ("t_barrier", "t_agree", "t_convert", "t_wait_writer", "t_encode", "t_write")
+    for f in s["frames"]:
+        for key in keys:
+            check(key in f and f[key] >= 0, f"frame {f['frame']}: {key} {f.get(key)}")
+        check(f["png_level"] == 1, f"frame {f['frame']}: png_level {f.get('png_level')}")
+        check(f["t_wall"] >= f["t_convert"], f"frame {f['frame']}: t_convert above t_wall")
+    summary = s["frame_summary"]
+    for key in keys:
+        values = sorted(f[key] for f in s["frames"])
+        check(summary.get("median_" + key) == values[1], f"median_{key} {summary.get('median_' + key)} of {values}")
+    check(summary.get("png_row_filter") == "up", f"png_row_filter {summary.get('png_row_filter')}")
+    # The writer runs 10 above the ranks' nice value (which is this process's), 19 at most.
+    check(summary.get("writer_niceness") == min(19, os.nice(0) + 10) - os.nice(0),
+          f"writer_niceness {summary.get('writer_niceness')}")
+    renders = [f["t_render"] for f in s["frames"]]
+    check(abs(summary["mean_t_render"] - sum(renders) / 3) < 1e-12, f"mean_t_render {summary['mean_t_render']}")
+    for i in range(3):
+        frame = np.load(os.path.join(work, f"f_{i}.npy")).astype(np.float64)
+        expected = (np.clip(frame[..., :3], 0, 1) * 255 + 0.5).astype(np.uint8)
+        decoded = np.asarray(Image.open(os.path.join(work, f"f_{i}.png")).convert("RGB"))
+        check(expected.max() > 0, f"frame {i} is blank")
+        check(np.array_equal(decoded, expected), f"frame {i}: the PNG decodes to other bytes than the frame's")
+    # No output: no PNG times, and the level says no PNG was made.
+    p = render(args, 2, ["--frames", "2", "--out", "", "--stats", "t.json"], work)
+    check(p.returncode == 0, f"no output: exit {p.returncode}: {p.stderr.strip()}")
+    if p.returncode == 0:
+        frames = json.loads(Path(work, "t.json").read_text())["frames"]
+        check(all(f["png_level"] == -1 and f["t_encode"] == 0 and f["t_write"] == 0 for f in frames),
+              f"--out '': {[(f['png_level'], f['t_encode'], f['t_write']) for f in frames]}")
+
+
 def test_termination(args, folder):
     # A ray that stops at opacity `termination` leaves out at most 1 - termination of its colour
     # (premultiplied, each channel at most 1) per brick; stopping earlier takes fewer samples.
@@ -202,5 +243,5 @@ def test_errors(args, folder):
 
 
 if __name__ == "__main__":
-    run_tests(test_frame_equals_single_render, test_numbered_names, test_statistics, test_termination, test_movie,
-              test_errors)
+    run_tests(test_frame_equals_single_render, test_numbered_names, test_statistics, test_output_times_and_png,
+              test_termination, test_movie, test_errors)

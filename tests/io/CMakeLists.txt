@@ -7,4 +7,4 @@ sortlast_add_unit_test(io_test
   depth_io_test.cpp
   png_test.cpp
 )
-target_link_libraries(io_test PRIVATE sortlast_io)
+target_link_libraries(io_test PRIVATE sortlast_io ZLIB::ZLIB)  # ZLIB: png_test inflates the IDAT

@@ -1,7 +1,10 @@
 #include "sortlast/io/png.hpp"
 
 #include <gtest/gtest.h>
+#include <zlib.h>
 
+#include <cmath>
+#include <cstring>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -52,6 +55,72 @@ TEST(Png, EncodedInMemoryReadsBackEqual) {
   }
   EXPECT_THROW(encode_png(0, 1, 3, nullptr), std::runtime_error);
   EXPECT_THROW(encode_png(1, 1, 5, nullptr), std::runtime_error);
+}
+
+// The bytes inside the IDAT chunks of the PNG `png`, in order (the chunks' CRCs checked).
+std::vector<std::uint8_t> idat_bytes(const std::vector<std::uint8_t>& png) {
+  std::vector<std::uint8_t> data;
+  std::size_t at = 8;  // after the signature
+  while (at + 12 <= png.size()) {
+    const std::size_t length = std::size_t{png[at]} << 24 | std::size_t{png[at + 1]} << 16 |
+                               std::size_t{png[at + 2]} << 8 | std::size_t{png[at + 3]};
+    const std::string type(png.begin() + static_cast<std::ptrdiff_t>(at + 4), png.begin() + static_cast<std::ptrdiff_t>(at + 8));
+    const std::uint8_t* body = png.data() + at + 8;
+    const std::uint8_t* crc = body + length;
+    const auto expected = static_cast<std::uint32_t>(crc32(crc32(0, png.data() + at + 4, 4), body, static_cast<uInt>(length)));
+    EXPECT_EQ(std::uint32_t{crc[0]} << 24 | std::uint32_t{crc[1]} << 16 | std::uint32_t{crc[2]} << 8 | crc[3], expected) << type;
+    if (type == "IDAT") data.insert(data.end(), body, body + length);
+    at += 12 + length;
+  }
+  return data;
+}
+
+// A frame as rendered: a blank margin, a smooth disc and a noisy band, 3 bytes a pixel.
+std::vector<std::uint8_t> rendered_like(std::int64_t width, std::int64_t height) {
+  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(width * height * 3), 0);
+  std::mt19937 random(11);
+  for (std::int64_t y = 0; y < height; ++y)
+    for (std::int64_t x = 0; x < width; ++x) {
+      const double dx = static_cast<double>(x - width / 2), dy = static_cast<double>(y - height / 2);
+      const double r = std::sqrt(dx * dx + dy * dy) / static_cast<double>(height / 3);
+      std::uint8_t* p = &rgb[static_cast<std::size_t>((y * width + x) * 3)];
+      if (r < 1)
+        for (int c = 0; c < 3; ++c) p[c] = static_cast<std::uint8_t>(255 * (1 - r) * (c + 1) / 3);
+      if (y > height * 3 / 4 && x < width / 2)
+        for (int c = 0; c < 3; ++c) p[c] = static_cast<std::uint8_t>(random());
+    }
+  return rgb;
+}
+
+TEST(Png, EveryRowIsFilteredUpAtZlibsFastestLevelAndDecodesToThePixels) {
+  const std::int64_t width = 96, height = 64;
+  const std::vector<std::uint8_t> rgb = rendered_like(width, height);
+  const std::vector<std::uint8_t> png = encode_png(width, height, 3, rgb.data());
+  ASSERT_EQ(std::memcmp(png.data(), "\x89PNG\r\n\x1a\n", 8), 0);
+  const std::vector<std::uint8_t> stream = idat_bytes(png);
+  ASSERT_GE(stream.size(), 2u);
+  EXPECT_EQ(kPngZlibLevel, 1);
+  EXPECT_STREQ(kPngRowFilter, "up");
+  // The zlib header's FLEVEL (the top two bits of its second byte): 0, the fastest levels (0, 1).
+  EXPECT_EQ(stream[1] >> 6, 0);
+  const std::size_t row_bytes = static_cast<std::size_t>(width) * 3 + 1;
+  std::vector<std::uint8_t> raw(row_bytes * static_cast<std::size_t>(height));
+  uLongf raw_size = static_cast<uLongf>(raw.size());
+  ASSERT_EQ(uncompress(raw.data(), &raw_size, stream.data(), static_cast<uLong>(stream.size())), Z_OK);
+  ASSERT_EQ(raw_size, raw.size());
+  // Each row: the filter type 2 ("up"), then each byte less the byte above it (0 above row 0).
+  for (std::int64_t y = 0; y < height; ++y) {
+    const std::uint8_t* row = raw.data() + static_cast<std::size_t>(y) * row_bytes;
+    ASSERT_EQ(row[0], 2) << "row " << y;
+    for (std::size_t i = 0; i + 1 < row_bytes; ++i) {
+      const std::size_t at = static_cast<std::size_t>(y * width * 3) + i;
+      const std::uint8_t above = y > 0 ? rgb[at - static_cast<std::size_t>(width * 3)] : 0;
+      ASSERT_EQ(static_cast<std::uint8_t>(row[i + 1] + above), rgb[at]) << "row " << y << " byte " << i;
+    }
+  }
+  TestDir dir;
+  write_png(dir / "frame.png", width, height, 3, rgb.data());
+  EXPECT_EQ(read_png(dir / "frame.png").pixels, rgb);
 }
 
 TEST(Png, OnePixelAndWideImages) {

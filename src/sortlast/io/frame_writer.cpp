@@ -1,14 +1,43 @@
 #include "sortlast/io/frame_writer.hpp"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <cerrno>
+
+#include <algorithm>
 #include <exception>
 #include <stdexcept>
 #include <utility>
 
 namespace sortlast {
 
-FrameWriter::FrameWriter(std::size_t queue_depth) : queue_depth_(queue_depth) {
+FrameWriter::FrameWriter(std::size_t queue_depth, int niceness) : queue_depth_(queue_depth) {
   if (queue_depth < 1) throw std::invalid_argument("FrameWriter: queue depth must be at least 1");
-  thread_ = std::thread([this] { work(); });
+  if (niceness < 0 || niceness > 19) throw std::invalid_argument("FrameWriter: niceness must be in 0..19");
+  std::unique_lock lock(mutex_);
+  bool started = false;
+  thread_ = std::thread([this, niceness, &started] {
+    {
+      // Linux applies setpriority to one thread when given its id.
+      std::lock_guard start_lock(mutex_);
+      const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
+      errno = 0;
+      const int base = ::getpriority(PRIO_PROCESS, tid);
+      if (niceness > 0 && errno == 0 && ::setpriority(PRIO_PROCESS, tid, std::min(19, base + niceness)) == 0)
+        niceness_ = std::min(19, base + niceness) - base;
+      started = true;
+    }
+    changed_.notify_all();
+    work();
+  });
+  changed_.wait(lock, [&] { return started; });
+}
+
+int FrameWriter::niceness() const {
+  std::lock_guard lock(mutex_);
+  return niceness_;
 }
 
 FrameWriter::~FrameWriter() {

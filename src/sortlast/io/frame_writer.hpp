@@ -15,7 +15,10 @@ namespace sortlast {
 class FrameWriter {
  public:
   // Starts the thread. At most `queue_depth` (>= 1) jobs wait at a time; submit() blocks beyond.
-  explicit FrameWriter(std::size_t queue_depth = 2);
+  // The thread's nice value is raised by `niceness` (0..19; Linux sets it per thread), so that a
+  // job woken by submit() yields the core to the caller instead of preempting it: on a machine
+  // whose every core renders, the job then runs in the caller's render, not after it.
+  explicit FrameWriter(std::size_t queue_depth = 2, int niceness = 0);
   FrameWriter(const FrameWriter&) = delete;
   FrameWriter& operator=(const FrameWriter&) = delete;
   // Runs the jobs still queued, then stops the thread.
@@ -28,6 +31,8 @@ class FrameWriter {
   std::string error() const;
   // Waits until every queued job has run; returns error().
   std::string finish();
+  // The thread's nice value over the caller's as set (0 when the system refused to lower it).
+  int niceness() const;
 
  private:
   void work();
@@ -37,6 +42,7 @@ class FrameWriter {
   std::condition_variable changed_;
   std::deque<std::function<void()>> jobs_;
   bool busy_ = false, stopping_ = false;
+  int niceness_ = 0;
   std::string error_;
   std::thread thread_;
 };

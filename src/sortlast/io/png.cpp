@@ -110,10 +110,11 @@ bool write_png_rows(png_structp png, png_infop info, std::int64_t width, std::in
   const int color_type = color_types[channels - 1];
   return png_guarded(png, [&] {
     // Speed over size, since a frame of an orbit or of the viewer is waited for: zlib's fastest
-    // level and the one filter "sub" instead of libpng's trial of all five on every row (about
-    // four times faster for a 768 x 768 frame, and about a fifth bigger).
-    png_set_compression_level(png, 1);
-    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+    // level and one filter for every row instead of libpng's trial of all five. Of the one-filter
+    // choices "up" is the cheapest and smallest on rendered frames (docs/rendering.md).
+    static_assert(kPngZlibLevel >= 0 && kPngZlibLevel <= 9);
+    png_set_compression_level(png, kPngZlibLevel);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_UP);
     png_set_IHDR(png, info, w, h, 8, color_type, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                  PNG_FILTER_TYPE_DEFAULT);
     png_write_info(png, info);

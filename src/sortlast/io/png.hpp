@@ -10,6 +10,11 @@
 
 namespace sortlast {
 
+// How write_png and encode_png compress (lossless either way): zlib's level, and the one PNG
+// row filter of every row ("up": each byte less the byte above it).
+inline constexpr int kPngZlibLevel = 1;
+inline constexpr const char* kPngRowFilter = "up";
+
 // Writes a width x height 8-bit PNG of `channels` per pixel (1 gray, 2 gray + alpha, 3 RGB,
 // 4 RGBA) from `pixels`, row-major with the top row first and no row padding. Written atomically;
 // throws std::runtime_error naming `path` (with libpng's message) on failure, leaving no file.
@@ -17,7 +22,7 @@ void write_png(const std::filesystem::path& path, std::int64_t width, std::int64
                const std::uint8_t* pixels);
 
 // The same PNG as write_png, as bytes in memory (for the viewer's socket), compressed for speed
-// (zlib level 1). Throws std::runtime_error naming the problem on bad arguments.
+// (kPngZlibLevel). Throws std::runtime_error naming the problem on bad arguments.
 std::vector<std::uint8_t> encode_png(std::int64_t width, std::int64_t height, int channels, const std::uint8_t* pixels);
 
 // Writes `image` as an RGB PNG, row 0 at the top, composited over `background` as display_rgb does.

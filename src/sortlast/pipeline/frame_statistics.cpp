@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cstring>
+#include <map>
 #include <span>
 #include <stdexcept>
 
 #include "sortlast/image/image.hpp"
+#include "sortlast/io/png.hpp"
 #include "sortlast/io/stats_json.hpp"
 
 namespace sortlast {
@@ -52,11 +54,20 @@ std::vector<SubimageStats> gather_subimage_stats(Communicator& comm, const Subim
 nlohmann::json frames_json(const std::vector<FrameTimes>& times, double orbit, double t_loop) {
   nlohmann::json list = nlohmann::json::array();
   std::vector<double> render, frame, composite, wall;
+  // Rank 0's output times, whose medians the summary gives as median_<key>.
+  const std::map<std::string, double FrameTimes::*> output_fields = {
+      {"t_barrier", &FrameTimes::t_barrier},   {"t_agree", &FrameTimes::t_agree},
+      {"t_convert", &FrameTimes::t_convert},   {"t_wait_writer", &FrameTimes::t_wait_writer},
+      {"t_encode", &FrameTimes::t_encode},     {"t_write", &FrameTimes::t_write}};
+  std::map<std::string, std::vector<double>> output_medians;
+  for (const auto& [key, field] : output_fields) output_medians[key];
   for (std::size_t f = 0; f < times.size(); ++f) {
     const FrameTimes& t = times[f];
     list.push_back({{"frame", f}, {"azimuth", t.azimuth}, {"t_render", t.t_render}, {"t_frame", t.t_frame},
                     {"t_composite", t.summary.t_frame}, {"t_wall", t.t_wall}, {"t_comp", t.summary.t_comp}, {"t_comm", t.summary.t_comm},
-                    {"t_total", t.summary.t_total}, {"m_max", t.summary.m_max}});
+                    {"t_total", t.summary.t_total}, {"m_max", t.summary.m_max}, {"t_barrier", t.t_barrier},
+                    {"t_agree", t.t_agree}, {"t_convert", t.t_convert}, {"t_wait_writer", t.t_wait_writer},
+                    {"t_encode", t.t_encode}, {"t_write", t.t_write}, {"png_level", t.png_level}});
     if (t.step >= 0) {
       nlohmann::json& entry = list.back();
       entry["step"] = t.step;
@@ -67,18 +78,24 @@ nlohmann::json frames_json(const std::vector<FrameTimes>& times, double orbit, d
       entry["t_read_wait"] = t.t_read_wait;
       entry["read_overlapped"] = t.read_overlapped;
     }
+    for (auto& [key, value] : output_medians) value.push_back(t.*output_fields.at(key));
     render.push_back(t.t_render);
     frame.push_back(t.t_frame);
     composite.push_back(t.summary.t_frame);
     wall.push_back(t.t_wall);
   }
   const double count = static_cast<double>(times.size());
-  return {{"frames", list},
-          {"frame_summary",
-           {{"count", times.size()}, {"orbit", orbit}, {"t_loop", t_loop},
-            {"frames_per_second", t_loop > 0 ? count / t_loop : 0.0}, {"median_t_render", median(render)},
-            {"median_t_frame", median(frame)}, {"median_t_composite", median(composite)},
-            {"median_t_wall", median(wall)}}}};
+  nlohmann::json summary = {{"count", times.size()}, {"orbit", orbit}, {"t_loop", t_loop},
+                            {"frames_per_second", t_loop > 0 ? count / t_loop : 0.0}, {"median_t_render", median(render)},
+                            {"median_t_frame", median(frame)}, {"median_t_composite", median(composite)},
+                            {"median_t_wall", median(wall)}};
+  // The mean beside the median: frames_per_second is count over the sum of the frames, so a few
+  // slow views pull it below 1 / median_t_render even when nothing but rendering takes time.
+  double render_sum = 0;
+  for (double r : render) render_sum += r;
+  summary["mean_t_render"] = times.empty() ? 0.0 : render_sum / count;
+  for (const auto& [key, values] : output_medians) summary["median_" + key] = median(values);
+  return {{"frames", list}, {"frame_summary", summary}};
 }
 
 nlohmann::json render_statistics_json(const RunRecord& run) {
@@ -164,6 +181,8 @@ nlohmann::json render_statistics_json(const RunRecord& run) {
   json["order"] = run.last_order;
   json["frames"] = frames["frames"];
   json["frame_summary"] = frames["frame_summary"];
+  json["frame_summary"]["writer_niceness"] = run.writer_niceness;
+  json["frame_summary"]["png_row_filter"] = kPngRowFilter;
   return json;
 }
 

@@ -52,6 +52,12 @@ struct FrameTimes {
   double t_read = 0, t_read_wait = 0;
   bool read_overlapped = false;
   double t_render = 0, t_frame = 0, t_wall = 0;
+  // Rank 0's output of the frame: the frame-start barrier's wait and the error agreements'
+  // (collectives), the display conversion before the hand-off, the hand-off's wait for room in
+  // the writer's queue; on the writer thread the PNG's encoding (in memory) and the file's write
+  // (with its sync), and the zlib level the PNG was compressed at (-1: no PNG).
+  double t_barrier = 0, t_agree = 0, t_convert = 0, t_wait_writer = 0, t_encode = 0, t_write = 0;
+  int png_level = -1;
   Summary summary;
 };
 
@@ -75,6 +81,7 @@ struct RunRecord {
   std::string renderer;                  // the ray caster chosen: "simd" or "scalar"
   double orbit = 0, t_loop = 0, t_read = 0;
   double t_composite = 0;                // one frame: its compositing wall time
+  int writer_niceness = 0;               // rank 0's writer thread's nice value over the run's
   // The values the transfer function spans (--range, else the data's; a series' first step's),
   // and where they came from: "range", "data" or "first step".
   std::array<double, 2> transfer_range{0, 0};
