@@ -4,8 +4,9 @@
 # P = 2 with one thread a rank (each bound to a core, Open MPI's default), and one rank of two
 # threads (--bind-to none). A variant is NAME=BINARY, optionally followed by options for
 # `render` in the same word ("views=build/bin/sortlast --split views"). Writes
-# OUT/rR_pP_NAME.json and prints the frames per second.
-#   bench/orbit_ab_bench.sh OUT ROUNDS NAME_A=BINARY_A NAME_B=BINARY_B ...
+# OUT/rR_pP_NAME.json and prints the frames per second, their ratio to 1 / median t_render (the goal:
+# >= 0.95 at P = 2) and rank 0's output split (bench/orbit_summary.py; OUT is summed up by it too).
+#   bench/orbit_ab_bench.sh OUT ROUNDS NAME_A=BINARY_A NAME_B=BINARY_B ...   (volumes from $SORTLAST_DATA, else data/)
 # Copy binaries being compared aside first (cp build/bin/sortlast /tmp/sortlast-new), so that a
 # rebuild cannot change them mid-run.
 set -euo pipefail
@@ -25,12 +26,13 @@ for round in $(seq 1 "$rounds"); do
     for build in "$@"; do
       name=${build%%=*}
       read -r -a command <<<"${build#*=}"  # the binary, then its extra options
-      "${mpirun[@]}" --bind-to "$bind" -n "$ranks" "${command[0]}" render --data-dir "$root/data" \
+      "${mpirun[@]}" --bind-to "$bind" -n "$ranks" "${command[0]}" render --data-dir "${SORTLAST_DATA:-$root/data}" \
         --volume ct-head --transfer ct-skin --frames 36 --size 768 --threads "$threads" "${command[@]:1}" \
         --out "$frames/f.png" --stats "$out/r${round}_p${ranks}_${name}.json" --quiet
-      python3 -c "import json,sys; d=json.load(open(sys.argv[1])); s=d['frame_summary']; print(sys.argv[2], round(s['frames_per_second'], 2), 'median t_render', round(s['median_t_render'] * 1000), 'ms')" \
-        "$out/r${round}_p${ranks}_${name}.json" "round $round P=$ranks threads=$threads $name: frames/s"
+      python3 "$root/bench/orbit_summary.py" "$out/r${round}_p${ranks}_${name}.json" \
+        "round $round P=$ranks threads=$threads $name:"
     done
   done
 done
 echo "load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
+python3 "$root/bench/orbit_summary.py" "$out"/r*_p*.json
