@@ -375,7 +375,7 @@ class FrameRun {
       }
     }
     std::vector<std::uint8_t> rgb;
-    if (!args_.out.empty() || movie_) rgb = display_rgb(image);
+    if (!args_.out.empty() || movie_) rgb = display_bytes(image, behind.empty());
     if (legend_ && !rgb.empty()) draw_legend_rgb8(rgb.data(), args_.size, args_.size, *legend_);
     std::optional<NpyArray> npy;
     if (!args_.npy.empty()) {
@@ -408,6 +408,24 @@ class FrameRun {
       if (movie) movie->add_frame(rgb);
     });
     t.t_wait_writer = seconds_now() - submit_start;
+  }
+
+  // The display bytes of the composited `image` (over black): when `blank_outside` (no
+  // background was laid under it), only the rows and columns of the frame's non-blank rectangle
+  // are converted; outside it, every pixel is blank, whose bytes are 0.
+  std::vector<std::uint8_t> display_bytes(std::span<const P> image, bool blank_outside) const {
+    const std::int64_t side = args_.size;
+    Rect rect{0, 0, side, side};
+    if constexpr (!std::is_same_v<P, RGBAZ32>)  // a blank depth pixel may have colour
+      if (blank_outside) rect = intersect(loop_->final_nonblank(), rect);
+    if (rect.area() == side * side) return display_rgb(image);
+    std::vector<std::uint8_t> rgb(static_cast<std::size_t>(side * side * 3), 0);
+    const std::span<std::uint8_t> bytes(rgb);
+    for (std::int64_t y = rect.y0; y < rect.y1; ++y) {
+      const auto first = static_cast<std::size_t>(y * side + rect.x0), count = static_cast<std::size_t>(rect.width());
+      display_rgb_into(image.subspan(first, count), bytes.subspan(first * 3, count * 3));
+    }
+    return rgb;
   }
 
   void report_memory() const {

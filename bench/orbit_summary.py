@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The orbit statistics of `sortlast render --frames N --stats` in one line each: frames per second,
 their ratio to 1 / median t_render (issue 34's goal: >= 0.95 at P = 2), mean over median t_render
-(the ratio's ceiling when nothing but rendering takes time) and the medians of rank 0's output
+(its inverse is the ratio's ceiling when nothing but rendering takes time), frames/s times the mean
+t_render (the share of the loop spent rendering) and the medians of rank 0's output
 split, where the run recorded them (t_composite, t_convert, t_wait_writer, t_encode, t_write).
 
     bench/orbit_summary.py STATS.json [LABEL]        one run
@@ -23,6 +24,9 @@ def summary(path):
            "t_render": s["median_t_render"]}
     if "mean_t_render" in s:
         row["mean/median"] = s["mean_t_render"] / s["median_t_render"]
+        # The share of the loop spent rendering (frame 0's tables, built before the loop, make it
+        # a little high).
+        row["render share"] = s["frames_per_second"] * s["mean_t_render"]
     for key in SPLIT:
         if "median_" + key in s:
             row[key] = s["median_" + key]
@@ -32,7 +36,7 @@ def summary(path):
 def line(label, row):
     text = f"{label} {row['fps']:.2f} frames/s, x median t_render {row['ratio']:.3f}, t_render {row['t_render'] * 1e3:.1f} ms"
     if "mean/median" in row:
-        text += f", mean/median {row['mean/median']:.3f}"
+        text += f", mean/median {row['mean/median']:.3f}, x mean t_render {row['render share']:.3f}"
     split = [f"{key} {row[key] * 1e3:.1f}" for key in SPLIT if key in row]
     return text + (" | ms: " + ", ".join(split) if split else "")
 

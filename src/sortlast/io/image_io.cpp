@@ -234,10 +234,20 @@ std::vector<std::uint8_t> display_rgb(const Image<P>& image, DisplayColor backgr
 
 template <class P>
 std::vector<std::uint8_t> display_rgb(std::span<const P> image, DisplayColor background) {
+  std::vector<std::uint8_t> rgb(image.size() * 3);
+  display_rgb_into(image, std::span(rgb), background);
+  return rgb;
+}
+
+template <class P>
+void display_rgb_into(std::span<const P> image, std::span<std::uint8_t> rgb, DisplayColor background) {
+  if (rgb.size() != image.size() * 3)
+    throw std::invalid_argument("display_rgb_into: " + std::to_string(rgb.size()) + " bytes for " +
+                                std::to_string(image.size()) + " pixels (3 bytes a pixel)");
   const double bg[3] = {clamp01(background.r), clamp01(background.g), clamp01(background.b)};
   const std::size_t pixels = image.size();
-  std::vector<std::uint8_t> rgb(pixels * 3);
   const P* in = image.data();
+  std::uint8_t* out = rgb.data();
   using Channel = typename P::channel_type;
   if constexpr (std::is_same_v<Channel, float>) {
     if (bg[0] == 0 && bg[1] == 0 && bg[2] == 0) {
@@ -247,19 +257,18 @@ std::vector<std::uint8_t> display_rgb(std::span<const P> image, DisplayColor bac
       for (std::size_t i = 0; i < pixels; ++i)
         for (int k = 0; k < 3; ++k) {
           const double v = clamp01(static_cast<double>(in[i].c[P::channels == 2 ? 0 : k])) * 255.0;
-          rgb[i * 3 + static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(static_cast<int>(v + 0.5));
+          out[i * 3 + static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(static_cast<int>(v + 0.5));
         }
-      return rgb;
+      return;
     }
   }
   for (std::size_t i = 0; i < pixels; ++i) {
     const double transmit = 1.0 - clamp01(channel_value(in[i], alpha_channel<P>()));
     for (int k = 0; k < 3; ++k) {
       const double colour = clamp01(channel_value(in[i], P::channels == 2 ? 0 : k));
-      rgb[i * 3 + static_cast<std::size_t>(k)] = to_byte(colour + transmit * bg[k]);
+      out[i * 3 + static_cast<std::size_t>(k)] = to_byte(colour + transmit * bg[k]);
     }
   }
-  return rgb;
 }
 
 template Image<GA64> image_from_npy<GA64>(const NpyArray&, const std::string&);
@@ -284,5 +293,10 @@ template std::vector<std::uint8_t> display_rgb<RGBA32>(std::span<const RGBA32>, 
 template std::vector<std::uint8_t> display_rgb<GA32>(std::span<const GA32>, DisplayColor);
 template std::vector<std::uint8_t> display_rgb<RGBA8>(std::span<const RGBA8>, DisplayColor);
 template std::vector<std::uint8_t> display_rgb<RGBAZ32>(std::span<const RGBAZ32>, DisplayColor);
+template void display_rgb_into<GA64>(std::span<const GA64>, std::span<std::uint8_t>, DisplayColor);
+template void display_rgb_into<RGBA32>(std::span<const RGBA32>, std::span<std::uint8_t>, DisplayColor);
+template void display_rgb_into<GA32>(std::span<const GA32>, std::span<std::uint8_t>, DisplayColor);
+template void display_rgb_into<RGBA8>(std::span<const RGBA8>, std::span<std::uint8_t>, DisplayColor);
+template void display_rgb_into<RGBAZ32>(std::span<const RGBAZ32>, std::span<std::uint8_t>, DisplayColor);
 
 }  // namespace sortlast

@@ -60,4 +60,9 @@ std::vector<std::uint8_t> display_rgb(const Image<P>& image, DisplayColor backgr
 template <class P>
 std::vector<std::uint8_t> display_rgb(std::span<const P> pixels, DisplayColor background = {});
 
+// The same bytes written to `rgb`, which must hold 3 bytes a pixel of `pixels` (a row of a
+// frame, for example). Throws std::invalid_argument for an `rgb` of another size.
+template <class P>
+void display_rgb_into(std::span<const P> pixels, std::span<std::uint8_t> rgb, DisplayColor background = {});
+
 }  // namespace sortlast

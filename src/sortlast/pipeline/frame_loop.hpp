@@ -189,6 +189,7 @@ class FrameLoop {
   // out gets a frame with nothing in it (no image, no pixels, an empty piece).
   const CompositeFrame<P>& composite(FrameTarget target = {}, bool adopt = true) {
     compositing_ranks_ = comm_->size();
+    final_nonblank_ = Rect{0, 0, settings_.width, settings_.height};
     if (settings_.skip_empty_ranks && take_part(target.root)) {
       target.root = part_rank_[static_cast<std::size_t>(target.root)];
       part_order_.clear();
@@ -202,6 +203,9 @@ class FrameLoop {
 
   // The ranks that took part in the last frame's compositing (all of them unless some sat out).
   int ranks_compositing() const { return compositing_ranks_; }
+  // After composite(): a rectangle outside which every pixel of the frame's final image is blank
+  // (on the root; the whole image unless the compositor worked in the adopted subimage).
+  Rect final_nonblank() const { return final_nonblank_; }
 
   Subimage& subimage() { return subimage_; }
   const SceneBricks& bricks() const { return *bricks_; }
@@ -265,6 +269,7 @@ class FrameLoop {
         subimage_.image = Image<RGBA32>();
         stale_ = Rect{};
         spare_ = compositor.release_image(spare_nonblank_);
+        final_nonblank_ = spare_nonblank_;
         return frame;
       }
     }
@@ -308,6 +313,7 @@ class FrameLoop {
   // into, and a rectangle holding its pixels that may be non-blank.
   Image<RGBA32> spare_;
   Rect spare_nonblank_;
+  Rect final_nonblank_;  // final_nonblank()'s
   // Compositing over part of the ranks: who, their ranks in the part, its compositor.
   std::vector<bool> members_;
   std::vector<int> part_rank_, part_order_;
