@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -195,6 +196,26 @@ TEST(DisplayRgb, PremultipliedColourOverTheBackgroundClamped) {
   Image<GA32> ga(1, 2);
   ga.at(0, 1) = GA32{{0.25f, 0.25f}};
   EXPECT_EQ(display_rgb(ga), (std::vector<std::uint8_t>{0, 0, 0, 64, 64, 64}));
+}
+
+TEST(DisplayRgb, IntoARowOfBytesGivesTheSameBytesAndRefusesAnotherSize) {
+  Image<RGBA32> image(3, 2);
+  image.at(1, 0) = RGBA32{{0.2f, 0.4f, 0.0f, 0.5f}};
+  image.at(2, 1) = RGBA32{{1.0f, 0.5f, 0.25f, 1.0f}};
+  const std::vector<std::uint8_t> whole = display_rgb(image, {0.0, 0.0, 1.0});
+  // Row by row into one buffer, as render converts a frame's non-blank rectangle.
+  std::vector<std::uint8_t> rows(whole.size(), 7);
+  for (std::int64_t y = 0; y < 2; ++y)
+    display_rgb_into(std::span<const RGBA32>(&image.at(0, y), 3), std::span(rows).subspan(static_cast<std::size_t>(y * 9), 9),
+                     {0.0, 0.0, 1.0});
+  EXPECT_EQ(rows, whole);
+  std::vector<std::uint8_t> small(8);
+  try {
+    display_rgb_into(std::span<const RGBA32>(&image.at(0, 0), 3), std::span(small));
+    ADD_FAILURE() << "an 8-byte buffer for 3 pixels was taken";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "display_rgb_into: 8 bytes for 3 pixels (3 bytes a pixel)");
+  }
 }
 
 }  // namespace
