@@ -54,20 +54,22 @@ std::vector<SubimageStats> gather_subimage_stats(Communicator& comm, const Subim
 nlohmann::json frames_json(const std::vector<FrameTimes>& times, double orbit, double t_loop) {
   nlohmann::json list = nlohmann::json::array();
   std::vector<double> render, frame, composite, wall;
-  // Rank 0's output times, whose medians the summary gives as median_<key>.
+  // Rank 0's output times: each frame's entry has them, and the summary their medians as
+  // median_<key>.
   const std::map<std::string, double FrameTimes::*> output_fields = {
       {"t_barrier", &FrameTimes::t_barrier},   {"t_agree", &FrameTimes::t_agree},
       {"t_convert", &FrameTimes::t_convert},   {"t_wait_writer", &FrameTimes::t_wait_writer},
       {"t_encode", &FrameTimes::t_encode},     {"t_write", &FrameTimes::t_write}};
-  std::map<std::string, std::vector<double>> output_medians;
-  for (const auto& [key, field] : output_fields) output_medians[key];
+  std::map<std::string, std::vector<double>> output_values;
   for (std::size_t f = 0; f < times.size(); ++f) {
     const FrameTimes& t = times[f];
     list.push_back({{"frame", f}, {"azimuth", t.azimuth}, {"t_render", t.t_render}, {"t_frame", t.t_frame},
                     {"t_composite", t.summary.t_frame}, {"t_wall", t.t_wall}, {"t_comp", t.summary.t_comp}, {"t_comm", t.summary.t_comm},
-                    {"t_total", t.summary.t_total}, {"m_max", t.summary.m_max}, {"t_barrier", t.t_barrier},
-                    {"t_agree", t.t_agree}, {"t_convert", t.t_convert}, {"t_wait_writer", t.t_wait_writer},
-                    {"t_encode", t.t_encode}, {"t_write", t.t_write}, {"png_level", t.png_level}});
+                    {"t_total", t.summary.t_total}, {"m_max", t.summary.m_max}, {"png_level", t.png_level}});
+    for (const auto& [key, field] : output_fields) {
+      list.back()[key] = t.*field;
+      output_values[key].push_back(t.*field);
+    }
     if (t.step >= 0) {
       nlohmann::json& entry = list.back();
       entry["step"] = t.step;
@@ -78,7 +80,6 @@ nlohmann::json frames_json(const std::vector<FrameTimes>& times, double orbit, d
       entry["t_read_wait"] = t.t_read_wait;
       entry["read_overlapped"] = t.read_overlapped;
     }
-    for (auto& [key, value] : output_medians) value.push_back(t.*output_fields.at(key));
     render.push_back(t.t_render);
     frame.push_back(t.t_frame);
     composite.push_back(t.summary.t_frame);
@@ -94,7 +95,7 @@ nlohmann::json frames_json(const std::vector<FrameTimes>& times, double orbit, d
   double render_sum = 0;
   for (double r : render) render_sum += r;
   summary["mean_t_render"] = times.empty() ? 0.0 : render_sum / count;
-  for (const auto& [key, values] : output_medians) summary["median_" + key] = median(values);
+  for (const auto& [key, field] : output_fields) summary["median_" + key] = median(output_values[key]);
   return {{"frames", list}, {"frame_summary", summary}};
 }
 
