@@ -49,15 +49,16 @@ def main():
             if r is None:
                 cells.append("–")
                 continue
-            q = r["t_frame"] / icet_best["t_frame"]
+            # The sweep's own ratios: t_frame over IceT's best and over the case's bound.
+            q = r["frame_over_icet_best"]
             over_icet[m].append(q)
-            b = f"{r['t_frame'] / bound:.1f}" if bound else "–"
+            b = f"{r['frame_over_bound']:.1f}" if r.get("frame_over_bound") else "–"
             cells.append(f"{q:.2f}, {b}")
         winner = min(ours, key=lambda r: r["t_frame"])
         fastest[winner["method"]] += 1
-        best_over_icet.append(winner["t_frame"] / icet_best["t_frame"])
-        if bound:
-            over_bound.append(winner["t_frame"] / bound)
+        best_over_icet.append(winner["frame_over_icet_best"])
+        if winner.get("frame_over_bound"):
+            over_bound.append(winner["frame_over_bound"])
         nonblank = ours[0].get("nonblank_fraction")
         print(f"| {sample} | {size}² | {ranks} | {nonblank:.2f} | {bound * 1e3:.2f} ({ours[0].get('bound_by')}) | "
               f"{icet_best['t_frame'] * 1e3:.2f} ({icet_best['method'][5:]}) | "
