@@ -34,6 +34,17 @@ def fresh(folder, name):
     return path
 
 
+def render_stats(args, folder, name, extra):
+    """`render` on 2 ranks in a fresh folder `name` with `extra`, which writes --stats s.json: the
+    folder and the statistics, or None for them after a failed check of the exit code."""
+    work = fresh(folder, name)
+    p = render(args, 2, extra + ["--stats", "s.json"], work)
+    check(p.returncode == 0, f"{name}: exit {p.returncode}: {p.stderr.strip()}")
+    if p.returncode != 0:
+        return work, None
+    return work, json.loads(Path(work, "s.json").read_text())
+
+
 def test_frame_equals_single_render(args, folder):
     for ranks, pixel, threads in ((1, "rgba32", 1), (3, "rgba32", 1), (3, "ga64", 1), (2, "rgba8", 1),
                                   (1, "rgba32", 2)):
@@ -78,12 +89,9 @@ def test_numbered_names(args, folder):
 
 
 def test_statistics(args, folder):
-    work = fresh(folder, "stats")
-    p = render(args, 2, ["--frames", "4", "--azimuth", "10", "--out", "", "--stats", "s.json"], work)
-    check(p.returncode == 0, f"stats: exit {p.returncode}: {p.stderr.strip()}")
-    if p.returncode != 0:
+    work, s = render_stats(args, folder, "stats", ["--frames", "4", "--azimuth", "10", "--out", ""])
+    if s is None:
         return
-    s = json.loads(Path(work, "s.json").read_text())
     check([f["azimuth"] for f in s["frames"]] == [10, 100, 190, 280], f"azimuths {[f['azimuth'] for f in s['frames']]}")
     check([f["frame"] for f in s["frames"]] == [0, 1, 2, 3], "frame numbers")
     for f in s["frames"]:
@@ -107,12 +115,9 @@ def test_output_times_and_png(args, folder):
     # Rank 0's output of each frame, split into its steps (docs/options.md), and the PNG written on
     # its writer thread decoding to the frame's display bytes: round(clamp(channel) * 255) over black.
     from PIL import Image
-    work = fresh(folder, "output")
-    p = render(args, 2, ["--frames", "3", "--out", "f_%d.png", "--npy", "f_%d.npy", "--stats", "s.json"], work)
-    check(p.returncode == 0, f"output: exit {p.returncode}: {p.stderr.strip()}")
-    if p.returncode != 0:
+    work, s = render_stats(args, folder, "output", ["--frames", "3", "--out", "f_%d.png", "--npy", "f_%d.npy"])
+    if s is None:
         return
-    s = json.loads(Path(work, "s.json").read_text())
     keys = ("t_barrier", "t_agree", "t_convert", "t_wait_writer", "t_encode", "t_write")
     for f in s["frames"]:
         for key in keys:
